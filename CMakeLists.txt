@@ -1,0 +1,26 @@
+cmake_minimum_required(VERSION 3.25)
+project(grasp VERSION 0.1.0 DESCRIPTION "Minimum-torque prediction of the human tripod grasp"
+        LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(GRASP_BUILD_TESTS "Build the tests" ON)
+option(GRASP_BUILD_SERVICE "Build the gRPC server and clients (needs gRPC, protobuf, spdlog)" ON)
+option(GRASP_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+
+# Warnings as a target that others link to, never as global flags.
+add_library(grasp_warnings INTERFACE)
+add_library(grasp::warnings ALIAS grasp_warnings)
+target_compile_options(grasp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                       -Wno-sign-conversion $<$<BOOL:${GRASP_WARNINGS_AS_ERRORS}>:-Werror>)
+
+if(GRASP_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+add_subdirectory(core)

@@ -1,0 +1,27 @@
+# grasp::core: the numerics of the minimum-torque model, on Eigen and NLopt only.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED)
+
+set(GRASP_CORE_SOURCES
+  angular_error contact contact_constraints contact_plane default_hand dh_row external_wrench
+  finger_model force_focus grasp_matrix grasp_solution grip_force hand_model inverse_kinematics
+  joint_weights min_torque predict_grasp types valid_focus_map)
+list(TRANSFORM GRASP_CORE_SOURCES PREPEND grasp/core/)
+list(TRANSFORM GRASP_CORE_SOURCES APPEND .cc)
+
+add_library(grasp_core ${GRASP_CORE_SOURCES})
+add_library(grasp::core ALIAS grasp_core)
+target_include_directories(grasp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(grasp_core PUBLIC Eigen3::Eigen PRIVATE NLopt::nlopt grasp::warnings)
+target_compile_features(grasp_core PUBLIC cxx_std_20)
+set_target_properties(grasp_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_executable(grasp-solve-example examples/solve_example.cc)
+target_link_libraries(grasp-solve-example PRIVATE grasp::core grasp::warnings)
+
+if(GRASP_BUILD_TESTS)
+  file(GLOB GRASP_CORE_TESTS CONFIGURE_DEPENDS grasp/core/test/*_test.cc)
+  add_executable(grasp_core_tests ${GRASP_CORE_TESTS})
+  target_link_libraries(grasp_core_tests PRIVATE grasp::core grasp::warnings GTest::gtest_main)
+  gtest_discover_tests(grasp_core_tests DISCOVERY_TIMEOUT 60)
+endif()

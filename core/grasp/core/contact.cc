@@ -1,0 +1,48 @@
+#include "grasp/core/contact.h"
+
+#include <cmath>
+
+#include "grasp/core/grasp_error.h"
+
+namespace grasp {
+
+int WrenchDimension(ContactModel model) {
+  switch (model) {
+    case ContactModel::kHardFinger:
+      return 3;
+  }
+  throw GraspError("model", "unknown contact model");
+}
+
+void ValidateContact(const Contact& contact, const std::string& field_prefix) {
+  if (!contact.p_OC.allFinite()) {
+    throw GraspError(field_prefix + ".position",
+                     Describe("must be finite, got (", contact.p_OC.transpose(), ")"));
+  }
+  if (!contact.n_O.allFinite()) {
+    throw GraspError(field_prefix + ".normal",
+                     Describe("must be finite, got (", contact.n_O.transpose(), ")"));
+  }
+  const double norm = contact.n_O.norm();
+  if (std::abs(norm - 1.0) > kUnitNormalTolerance) {
+    throw GraspError(field_prefix + ".normal",
+                     Describe("must be a unit vector (|n| within ", kUnitNormalTolerance,
+                              " of 1), got |n| = ", norm));
+  }
+  const double mu = contact.friction_coefficient;
+  if (!std::isfinite(mu) || mu <= 0.0) {
+    throw GraspError(field_prefix + ".friction_coefficient",
+                     Describe("must be finite and > 0, got ", mu));
+  }
+  if (contact.model != ContactModel::kHardFinger) {
+    throw GraspError(field_prefix + ".model", "only the hard-finger model is implemented");
+  }
+}
+
+void ValidateContacts(const TripodContacts& contacts) {
+  for (int i = 0; i < kNumFingers; ++i) {
+    ValidateContact(contacts[i], Describe("contacts[", i, "]"));
+  }
+}
+
+}  // namespace grasp

@@ -1,0 +1,22 @@
+#include "grasp/core/contact_constraints.h"
+
+#include <cmath>
+
+namespace grasp {
+
+ContactConstraintReport EvaluateContactConstraints(const Contact& contact, const Vector3& F_O) {
+  ContactConstraintReport report;
+  const double mu = contact.friction_coefficient;
+  report.normal_force_n = contact.n_O.dot(F_O);
+  report.tangential_force_n = (F_O - report.normal_force_n * contact.n_O).norm();
+  report.friction_margin_n = mu * report.normal_force_n - report.tangential_force_n;
+  if (F_O.norm() > 0.0) {
+    const double angle = std::atan2(report.tangential_force_n, report.normal_force_n);
+    report.friction_angle_margin_rad = std::atan(mu) - angle;
+  }
+  report.unilateral_holds = report.normal_force_n > 0.0;
+  report.friction_holds = report.unilateral_holds && report.friction_margin_n >= 0.0;
+  return report;
+}
+
+}  // namespace grasp

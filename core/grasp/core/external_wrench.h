@@ -1,0 +1,20 @@
+#pragma once
+/// @file
+/// External wrenches acting on the grasped object.
+
+#include "grasp/core/types.h"
+
+namespace grasp {
+
+/// Standard gravity, m/s^2.
+inline constexpr double kStandardGravity = 9.80665;
+
+/// The wrench of gravity on an object of weight `weight_n` (N, >= 0) whose centre of mass is at
+/// p_OCm (m, in O), with gravity along O's -z: force (0, 0, -weight), torque p_OCm x force.
+/// @throws GraspError when the weight is negative or not finite, or p_OCm is not finite.
+Wrench GravityWrench(double weight_n, const Vector3& p_OCm = Vector3::Zero());
+
+/// @throws GraspError naming "external_wrench" when any component is not finite.
+void ValidateWrench(const Wrench& w_ext);
+
+}  // namespace grasp

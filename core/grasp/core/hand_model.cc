@@ -1,0 +1,45 @@
+#include "grasp/core/hand_model.h"
+
+#include <cmath>
+
+#include "grasp/core/grasp_error.h"
+
+namespace grasp {
+
+void ValidateHandModel(const HandModel& hand) {
+  for (Finger f : kAllFingers) {
+    ValidateFingerModel(hand.finger(f), Describe("hand.fingers[", FingerIndex(f), "]"));
+  }
+  if (!std::isfinite(hand.dip_pip_ratio) || hand.dip_pip_ratio < 0.0) {
+    throw GraspError("hand.dip_pip_ratio",
+                     Describe("must be finite and >= 0, got ", hand.dip_pip_ratio));
+  }
+}
+
+std::array<FingerKinematics, kNumFingers> ComputeHandKinematics(const HandModel& hand,
+                                                                const HandPosture& posture) {
+  std::array<FingerKinematics, kNumFingers> kin;
+  for (Finger f : kAllFingers) {
+    kin[FingerIndex(f)] = ComputeFingerKinematics(hand.finger(f), posture.X_OP, posture.finger_q(f));
+  }
+  return kin;
+}
+
+std::array<Vector3, kNumFingers> ComputeFingertipPositions(const HandModel& hand,
+                                                           const HandPosture& posture) {
+  const auto kin = ComputeHandKinematics(hand, posture);
+  return {kin[0].X_OT.translation(), kin[1].X_OT.translation(), kin[2].X_OT.translation()};
+}
+
+HandJacobian ComputeHandJacobian(const HandModel& hand, const HandPosture& posture,
+                                 const TripodContacts& contacts) {
+  HandJacobian J = HandJacobian::Zero();
+  const auto kin = ComputeHandKinematics(hand, posture);
+  for (int i = 0; i < kNumFingers; ++i) {
+    J.block<3, kJointsPerFinger>(3 * i, kJointsPerFinger * i) =
+        ComputeFingerJacobian(kin[i], contacts[i].p_OC);
+  }
+  return J;
+}
+
+}  // namespace grasp

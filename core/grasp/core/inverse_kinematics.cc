@@ -1,0 +1,143 @@
+#include "grasp/core/inverse_kinematics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/LU>
+
+namespace grasp {
+namespace {
+
+// Joint angles as an affine map of the three free variables u: q = M u + o.
+struct PostureRule {
+  Eigen::Matrix<double, 4, 3> M{Eigen::Matrix<double, 4, 3>::Zero()};
+  Vector4 o{Vector4::Zero()};
+  Vector3 lower;
+  Vector3 upper;
+};
+
+PostureRule MakeRule(const HandModel& hand, Finger finger, double thumb_ip_rad) {
+  PostureRule rule;
+  rule.M(0, 0) = 1.0;
+  rule.M(1, 1) = 1.0;
+  rule.M(2, 2) = 1.0;
+  const FingerModel& model = hand.finger(finger);
+  for (int k = 0; k < 3; ++k) {
+    rule.lower[k] = model.limits[k].lower_rad;
+    rule.upper[k] = model.limits[k].upper_rad;
+  }
+  if (finger == Finger::kThumb) {
+    if (!std::isfinite(thumb_ip_rad) || !model.limits[3].Contains(thumb_ip_rad)) {
+      throw GraspError("thumb_ip_angle",
+                       Describe("must lie in the thumb IP limit [", model.limits[3].lower_rad, ", ",
+                                model.limits[3].upper_rad, "] rad, got ", thumb_ip_rad));
+    }
+    rule.o[3] = thumb_ip_rad;
+  } else {
+    const double r = hand.dip_pip_ratio;
+    rule.M(3, 2) = r;
+    if (r > 0.0) {  // the DIP limit bounds the PIP angle too
+      rule.lower[2] = std::max(rule.lower[2], model.limits[3].lower_rad / r);
+      rule.upper[2] = std::min(rule.upper[2], model.limits[3].upper_rad / r);
+    } else if (!model.limits[3].Contains(0.0)) {
+      rule.upper[2] = rule.lower[2] - 1.0;  // empty: no posture satisfies the limits
+    }
+  }
+  return rule;
+}
+
+struct Attempt {
+  Vector3 u;
+  double residual_m;
+};
+
+Attempt DampedLeastSquares(const FingerModel& model, const PostureRule& rule,
+                           const RigidTransform& X_OP, const Vector3& target, Vector3 u,
+                           const InverseKinematicsOptions& options) {
+  auto residual = [&](const Vector3& uu, FingerKinematics* kin) {
+    *kin = ComputeFingerKinematics(model, X_OP, rule.M * uu + rule.o);
+    return Vector3(kin->X_OT.translation() - target);
+  };
+  FingerKinematics kin;
+  Vector3 e = residual(u, &kin);
+  double lambda = 1e-3;
+  for (int it = 0; it < options.max_iterations && e.norm() > options.tolerance_m; ++it) {
+    const Matrix3 Ju = ComputeFingerJacobian(kin, kin.X_OT.translation()) * rule.M;
+    const Matrix3 H = Ju.transpose() * Ju;
+    bool improved = false;
+    while (lambda < 1e10) {
+      Matrix3 damped = H;
+      damped.diagonal().array() += lambda * (H.diagonal().array() + 1e-12);
+      const Vector3 du = damped.partialPivLu().solve(-Ju.transpose() * e);
+      const Vector3 candidate = (u + du).cwiseMax(rule.lower).cwiseMin(rule.upper);
+      FingerKinematics candidate_kin;
+      const Vector3 candidate_e = residual(candidate, &candidate_kin);
+      if (candidate_e.norm() < e.norm()) {
+        u = candidate;
+        e = candidate_e;
+        kin = candidate_kin;
+        lambda = std::max(lambda / 3.0, 1e-12);
+        improved = true;
+        break;
+      }
+      lambda *= 4.0;
+    }
+    if (!improved) break;  // a local minimum of the distance within the limits
+  }
+  return {u, e.norm()};
+}
+
+}  // namespace
+
+UnreachableContactError::UnreachableContactError(Finger finger, double miss_distance_m,
+                                                 const Vector3& p_OC)
+    : GraspError(Describe("contacts[", FingerIndex(finger), "]"),
+                 Describe("the ", FingerName(finger), " cannot reach the contact at (",
+                          p_OC.transpose(), ") m within its joint limits: the closest fingertip "
+                          "position found is ", miss_distance_m, " m away")),
+      finger_(finger),
+      miss_distance_m_(miss_distance_m) {}
+
+Vector4 SolveFingerInverseKinematics(const HandModel& hand, Finger finger,
+                                     const RigidTransform& X_OP, const Vector3& p_OC,
+                                     double thumb_ip_rad,
+                                     const InverseKinematicsOptions& options) {
+  const PostureRule rule = MakeRule(hand, finger, thumb_ip_rad);
+  const FingerModel& model = hand.finger(finger);
+  if ((rule.lower.array() > rule.upper.array()).any()) {
+    throw UnreachableContactError(finger, std::numeric_limits<double>::infinity(), p_OC);
+  }
+  // Starts on a 3x3x3 grid over the free ranges, the middle first, then outwards.
+  constexpr std::array<double, 3> kFractions = {0.5, 0.2, 0.8};
+  double best = std::numeric_limits<double>::infinity();
+  for (int sum = 0; sum <= 6; ++sum) {
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) {
+        const int k = sum - i - j;
+        if (k < 0 || k > 2) continue;
+        const Vector3 fraction(kFractions[i], kFractions[j], kFractions[k]);
+        const Vector3 start =
+            rule.lower.array() + fraction.array() * (rule.upper - rule.lower).array();
+        const Attempt attempt = DampedLeastSquares(model, rule, X_OP, p_OC, start, options);
+        if (attempt.residual_m <= options.tolerance_m) return rule.M * attempt.u + rule.o;
+        best = std::min(best, attempt.residual_m);
+      }
+    }
+  }
+  throw UnreachableContactError(finger, best, p_OC);
+}
+
+HandPosture SolveHandInverseKinematics(const HandModel& hand, const RigidTransform& X_OP,
+                                       const TripodContacts& contacts, double thumb_ip_rad,
+                                       const InverseKinematicsOptions& options) {
+  HandPosture posture;
+  posture.X_OP = X_OP;
+  for (Finger f : kAllFingers) {
+    posture.q.segment<kJointsPerFinger>(4 * FingerIndex(f)) = SolveFingerInverseKinematics(
+        hand, f, X_OP, contacts[FingerIndex(f)].p_OC, thumb_ip_rad, options);
+  }
+  return posture;
+}
+
+}  // namespace grasp

@@ -1,0 +1,51 @@
+#pragma once
+/// @file
+/// Inverse kinematics of the hand for a given palm pose (paper 4.1): the joint angles that put the
+/// three fingertips on the three contact points. Index and middle use theta_DIP = r * theta_PIP
+/// (r = HandModel::dip_pip_ratio); the thumb's IP angle is given and its other three joints solved.
+
+#include <array>
+
+#include "grasp/core/grasp_error.h"
+#include "grasp/core/hand_model.h"
+#include "grasp/core/types.h"
+
+namespace grasp {
+
+/// A fingertip that cannot reach its contact within the joint limits.
+class UnreachableContactError : public GraspError {
+ public:
+  UnreachableContactError(Finger finger, double miss_distance_m, const Vector3& p_OC);
+  Finger finger() const { return finger_; }
+  /// Distance (m) from the contact to the closest fingertip position found within the limits.
+  double miss_distance_m() const { return miss_distance_m_; }
+
+ private:
+  Finger finger_;
+  double miss_distance_m_;
+};
+
+struct InverseKinematicsOptions {
+  /// A fingertip closer than this to its contact (m) is on it.
+  double tolerance_m{1e-12};
+  /// Damped least-squares iterations per start.
+  int max_iterations{200};
+};
+
+/// Joint angles (4, rad) of one finger that place its tip on p_OC with the palm at X_OP, inside the
+/// finger's limits. `finger` selects the rule: thumb (joint 4 fixed at thumb_ip_rad) or index and
+/// middle (joint 4 = hand.dip_pip_ratio * joint 3). Deterministic: starts are tried in a fixed
+/// order from the middle of the joint ranges outwards and the first that converges is returned.
+/// @throws UnreachableContactError when no start reaches the contact within tolerance_m.
+/// @throws GraspError naming "thumb_ip_angle" when that angle is outside the thumb's IP limit.
+Vector4 SolveFingerInverseKinematics(const HandModel& hand, Finger finger,
+                                     const RigidTransform& X_OP, const Vector3& p_OC,
+                                     double thumb_ip_rad,
+                                     const InverseKinematicsOptions& options = {});
+
+/// The posture of the whole hand: SolveFingerInverseKinematics for each finger.
+HandPosture SolveHandInverseKinematics(const HandModel& hand, const RigidTransform& X_OP,
+                                       const TripodContacts& contacts, double thumb_ip_rad,
+                                       const InverseKinematicsOptions& options = {});
+
+}  // namespace grasp

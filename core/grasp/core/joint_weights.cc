@@ -1,0 +1,30 @@
+#include "grasp/core/joint_weights.h"
+
+#include <cmath>
+
+#include "grasp/core/grasp_error.h"
+
+namespace grasp {
+
+JointWeights PresetWeights(WeightPreset preset) {
+  JointWeights k;
+  switch (preset) {
+    case WeightPreset::kBiomechanical:
+      k << 0.3, 0.7, 0.7, 3.1, 7.3, 0.5, 1.0, 5.2, 7.3, 0.5, 1.0, 5.2;
+      return k;
+    case WeightPreset::kHeuristic:
+      k << 0.1, 0.1, 0.5, 1.0, 4.0, 1.0, 2.0, 3.0, 4.0, 1.0, 2.0, 3.0;
+      return k;
+  }
+  throw GraspError("weights", "unknown weight preset");
+}
+
+void ValidateWeights(const JointWeights& k) {
+  for (int j = 0; j < kNumJoints; ++j) {
+    if (!std::isfinite(k[j]) || k[j] <= 0.0) {
+      throw GraspError(Describe("weights[", j, "]"), Describe("must be finite and > 0, got ", k[j]));
+    }
+  }
+}
+
+}  // namespace grasp

@@ -1,0 +1,24 @@
+#pragma once
+/// @file
+/// The diagonal weight matrix K of the minimum-torque cost ||K tau|| (paper 2.6, 4.2, Table 2).
+
+#include "grasp/core/types.h"
+
+namespace grasp {
+
+/// The weight presets of Table 2.
+enum class WeightPreset {
+  /// Kb: k_j = 1 / (m_j PCSA_j), moment arm times physiological cross-sectional area.
+  kBiomechanical,
+  /// Kh: the paper's heuristic modification of Kb.
+  kHeuristic,
+};
+
+/// The 12 diagonal entries of a preset (dimensionless as published), thumb 1..4, index 1..4,
+/// middle 1..4.
+JointWeights PresetWeights(WeightPreset preset);
+
+/// @throws GraspError naming "weights[j]" unless every entry is finite and > 0.
+void ValidateWeights(const JointWeights& k);
+
+}  // namespace grasp

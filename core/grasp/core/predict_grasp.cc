@@ -1,0 +1,65 @@
+#include "grasp/core/predict_grasp.h"
+
+#include <cmath>
+
+#include "grasp/core/external_wrench.h"
+#include "grasp/core/grasp_matrix.h"
+
+namespace grasp {
+
+void ValidateGraspCondition(const GraspCondition& condition) {
+  ValidateContacts(condition.contacts);
+  CheckContactLayout(condition.contacts);
+  ValidateHandModel(condition.hand);
+  const RigidTransform& X = condition.X_OP;
+  if (!X.matrix().allFinite()) throw GraspError("palm_pose", "must be finite");
+  const Matrix3 R = X.linear();
+  if (!(R.transpose() * R).isApprox(Matrix3::Identity(), 1e-9) || R.determinant() < 0.0) {
+    throw GraspError("palm_pose", "rotation must be orthonormal and proper");
+  }
+  if (condition.joint_angles && !condition.joint_angles->allFinite()) {
+    throw GraspError("joint_angles", "must be finite");
+  }
+  ValidateWeights(condition.weights);
+  ValidateWrench(condition.w_ext);
+  if (condition.grip_force_n &&
+      (!std::isfinite(*condition.grip_force_n) || *condition.grip_force_n <= 0.0)) {
+    throw GraspError("grip_force", Describe("must be finite and > 0 N, got ", *condition.grip_force_n));
+  }
+}
+
+Prediction PredictGraspAtPosture(const GraspCondition& condition, const HandPosture& posture) {
+  Prediction prediction;
+  prediction.posture = posture;
+  prediction.J = ComputeHandJacobian(condition.hand, posture, condition.contacts);
+  const MinTorqueProblem problem =
+      MakeMinTorqueProblem(condition.contacts, prediction.J, condition.weights, condition.w_ext);
+  if (condition.grip_force_n) {
+    const GripForceSolution solved =
+        SolveMinTorqueAtGripForce(problem, *condition.grip_force_n, condition.search);
+    prediction.solution = DescribeSolution(condition.contacts, problem, solved.y);
+    prediction.solution.status = solved.status;
+    prediction.solution.evaluations = solved.evaluations;
+    prediction.solution.solver_message = solved.message;
+  } else {
+    prediction.solution =
+        DescribeSolution(condition.contacts, problem, SolveMinTorqueUnconstrained(problem));
+    prediction.solution.solver_message = "closed form (least squares)";
+  }
+  return prediction;
+}
+
+Prediction PredictGrasp(const GraspCondition& condition) {
+  ValidateGraspCondition(condition);
+  HandPosture posture;
+  if (condition.joint_angles) {
+    posture.X_OP = condition.X_OP;
+    posture.q = *condition.joint_angles;
+  } else {
+    posture = SolveHandInverseKinematics(condition.hand, condition.X_OP, condition.contacts,
+                                         condition.thumb_ip_rad, condition.inverse_kinematics);
+  }
+  return PredictGraspAtPosture(condition, posture);
+}
+
+}  // namespace grasp

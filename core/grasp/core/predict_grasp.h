@@ -1,0 +1,57 @@
+#pragma once
+/// @file
+/// One grasp condition in, one minimum-torque prediction out: the pipeline the service runs.
+
+#include <optional>
+
+#include "grasp/core/contact.h"
+#include "grasp/core/default_hand.h"
+#include "grasp/core/grasp_solution.h"
+#include "grasp/core/hand_model.h"
+#include "grasp/core/inverse_kinematics.h"
+#include "grasp/core/joint_weights.h"
+#include "grasp/core/min_torque.h"
+
+namespace grasp {
+
+/// A grasp to predict. Defaults: the default hand at its default palm pose, Kb, no external wrench,
+/// grip force free.
+struct GraspCondition {
+  TripodContacts contacts{ExampleContacts()};
+  HandModel hand{DefaultHandModel()};
+  /// X_OP: the palm pose; with `joint_angles` unset the posture comes from inverse kinematics.
+  RigidTransform X_OP{DefaultPalmPose()};
+  /// Thumb IP angle for inverse kinematics, rad.
+  double thumb_ip_rad{DefaultThumbIpAngle()};
+  /// A given posture (12, rad): used as is, no inverse kinematics.
+  std::optional<JointAngles> joint_angles;
+  /// Diagonal of K.
+  JointWeights weights{PresetWeights(WeightPreset::kBiomechanical)};
+  /// External wrench on the object (force N; torque about O, N m), in O.
+  Wrench w_ext{Wrench::Zero()};
+  /// When set, the grip force (N) held constant; otherwise the unconstrained minimum.
+  std::optional<double> grip_force_n;
+  GripForceSearchOptions search;
+  InverseKinematicsOptions inverse_kinematics;
+};
+
+struct Prediction {
+  /// The posture used (given, or solved).
+  HandPosture posture;
+  /// The hand Jacobian at that posture (9x12).
+  HandJacobian J{HandJacobian::Zero()};
+  GraspSolution solution;
+};
+
+/// Validates every input, poses the hand, solves and reports.
+/// @throws GraspError (or UnreachableContactError) for input it cannot accept, naming the field.
+Prediction PredictGrasp(const GraspCondition& condition);
+
+/// The same with the posture already known (skips validation of the hand and inverse kinematics).
+Prediction PredictGraspAtPosture(const GraspCondition& condition, const HandPosture& posture);
+
+/// Validates everything in a condition except reachability.
+/// @throws GraspError naming the field.
+void ValidateGraspCondition(const GraspCondition& condition);
+
+}  // namespace grasp

@@ -1,0 +1,193 @@
+// The reported quantities: constraints, force focus, angular error, the valid-focus map.
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "grasp/core/angular_error.h"
+#include "grasp/core/contact_constraints.h"
+#include "grasp/core/contact_plane.h"
+#include "grasp/core/default_hand.h"
+#include "grasp/core/force_focus.h"
+#include "grasp/core/grasp_error.h"
+#include "grasp/core/grasp_matrix.h"
+#include "grasp/core/valid_focus_map.h"
+
+namespace grasp {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+TEST(ContactConstraints, PushInsideTheConeHoldsBoth) {
+  Contact c;
+  c.n_O = Vector3::UnitY();
+  c.friction_coefficient = 0.5;
+  const auto r = EvaluateContactConstraints(c, Vector3(0.4, 1.0, 0.0));
+  EXPECT_DOUBLE_EQ(r.normal_force_n, 1.0);
+  EXPECT_DOUBLE_EQ(r.tangential_force_n, 0.4);
+  EXPECT_NEAR(r.friction_margin_n, 0.1, 1e-15);
+  EXPECT_NEAR(r.friction_angle_margin_rad, std::atan(0.5) - std::atan(0.4), 1e-15);
+  EXPECT_TRUE(r.unilateral_holds);
+  EXPECT_TRUE(r.friction_holds);
+}
+
+TEST(ContactConstraints, OutsideTheConeOrPullingFails) {
+  Contact c;
+  c.n_O = Vector3::UnitY();
+  c.friction_coefficient = 0.5;
+  auto r = EvaluateContactConstraints(c, Vector3(0.6, 1.0, 0.0));
+  EXPECT_TRUE(r.unilateral_holds);
+  EXPECT_FALSE(r.friction_holds);
+  EXPECT_LT(r.friction_angle_margin_rad, 0.0);
+  r = EvaluateContactConstraints(c, Vector3(0.0, -1.0, 0.0));
+  EXPECT_FALSE(r.unilateral_holds);
+  EXPECT_FALSE(r.friction_holds);
+  EXPECT_NEAR(r.friction_angle_margin_rad, std::atan(0.5) - kPi, 1e-15);
+}
+
+TEST(ForceFocus, ConcurrentLinesMeetAtTheirCommonPoint) {
+  const TripodContacts contacts = ExampleContacts();
+  const Vector3 focus(0.004, 0.002, 0.0);
+  ContactForces t;
+  for (int i = 0; i < 3; ++i) t.segment<3>(3 * i) = (i + 1.0) * (focus - contacts[i].p_OC) + Vector3(0, 0, 0.3);
+  const ForceFocus f = ComputeForceFocus(contacts, t);
+  ASSERT_TRUE(f.defined);
+  EXPECT_LT((f.p_OF - focus).norm(), 1e-12);
+  EXPECT_LT(f.residual_m, 1e-12);
+  EXPECT_EQ(f.lines_used, 3);
+}
+
+TEST(ForceFocus, NonConcurrentLinesHaveAResidualAndParallelLinesNoFocus) {
+  const TripodContacts contacts = ExampleContacts();
+  ContactForces t;
+  t << 0, 1, 0, 1, 0, 0, 0, -1, 0.2;
+  const ForceFocus f = ComputeForceFocus(contacts, t);
+  ASSERT_TRUE(f.defined);
+  EXPECT_GT(f.residual_m, 1e-4);
+  t << 0, 1, 0, 0, -1, 0, 0, 2, 0;
+  EXPECT_FALSE(ComputeForceFocus(contacts, t).defined);
+  t.setZero();
+  EXPECT_FALSE(ComputeForceFocus(contacts, t).defined);
+}
+
+TEST(AngularError, ZeroForEqualAndPiForOppositeForces) {
+  const ContactPlane plane = ComputeContactPlane(ExampleContacts());
+  ContactForces a;
+  a << 1, 2, 0.5, -1, 0.3, 2, 0.1, -0.2, 1;
+  for (AngularErrorMode mode : {AngularErrorMode::kInPlane, AngularErrorMode::k3d}) {
+    const FingerAngularErrors same = ComputeAngularErrors(plane, a, 2.5 * a, mode);
+    const FingerAngularErrors opposite = ComputeAngularErrors(plane, a, -a, mode);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(*same[i], 0.0);
+      EXPECT_EQ(*opposite[i], kPi);
+    }
+  }
+}
+
+TEST(AngularError, InPlaneIgnoresTheNormalComponent) {
+  const ContactPlane plane = ComputeContactPlane(ExampleContacts());  // z = 0 plane
+  ContactForces observed, predicted;
+  observed << 1, 0, 0, 0, 1, 0, 1, 1, 0;
+  predicted << 1, 0, 5, 1, 0, 0, 1, 1, -3;
+  const FingerAngularErrors in_plane = ComputeAngularErrors(plane, observed, predicted);
+  EXPECT_NEAR(*in_plane[0], 0.0, 1e-15);
+  EXPECT_NEAR(*in_plane[1], kPi / 2, 1e-15);
+  EXPECT_NEAR(*in_plane[2], 0.0, 1e-15);
+  const FingerAngularErrors full = ComputeAngularErrors(plane, observed, predicted, AngularErrorMode::k3d);
+  EXPECT_NEAR(*full[0], std::atan(5.0), 1e-15);
+  // A vertical-only force has no in-plane direction.
+  predicted << 0, 0, 1, 1, 0, 0, 1, 1, 0;
+  EXPECT_FALSE(ComputeAngularErrors(plane, observed, predicted)[0].has_value());
+}
+
+TEST(AngularError, SummaryIsMeanAndSampleStandardDeviation) {
+  std::vector<FingerAngularErrors> errors = {
+      {0.1, 0.2, std::nullopt}, {0.3, 0.4, 0.5}, {0.5, std::nullopt, 0.7}};
+  const AngularErrorSummary s = SummariseAngularErrors(errors);
+  EXPECT_EQ(s.per_finger[0].count, 3);
+  EXPECT_NEAR(s.per_finger[0].mean_rad, 0.3, 1e-15);
+  EXPECT_NEAR(s.per_finger[0].sd_rad, 0.2, 1e-15);
+  EXPECT_EQ(s.per_finger[1].count, 2);
+  EXPECT_NEAR(s.per_finger[2].mean_rad, 0.6, 1e-15);
+  EXPECT_EQ(s.overall.count, 7);
+  EXPECT_NEAR(s.overall.mean_rad, (0.1 + 0.2 + 0.3 + 0.4 + 0.5 + 0.5 + 0.7) / 7, 1e-15);
+}
+
+// Internal forces with focus p: F_i = s lambda_i (p - r_i), closing the triangle.
+ContactForces InternalForcesWithFocus(const TripodContacts& c, const ContactPlane& plane,
+                                      const Vector3& p, double s) {
+  std::array<Vector2, 3> u;
+  for (int i = 0; i < 3; ++i) u[i] = plane.InPlane(p - c[i].p_OC).normalized();
+  auto cross = [](const Vector2& a, const Vector2& b) { return a.x() * b.y() - a.y() * b.x(); };
+  const double lambda[3] = {cross(u[1], u[2]), cross(u[2], u[0]), cross(u[0], u[1])};
+  ContactForces t;
+  for (int i = 0; i < 3; ++i) {
+    t.segment<3>(3 * i) = s * lambda[i] * (u[i].x() * plane.x_axis + u[i].y() * plane.y_axis);
+  }
+  return t;
+}
+
+TEST(ValidFocusMap, ClassificationAgreesWithTheConstraintsOfTheForcesItImplies) {
+  TripodContacts contacts = ExampleContacts();
+  contacts[1].n_O = Vector3(0.3, -1.0, 0.0).normalized();  // a less symmetric layout
+  FocusGrid grid;
+  grid.u_count = 60;
+  grid.v_count = 60;
+  const ValidFocusMap map = ComputeValidFocusMap(contacts, grid);
+  const GraspMatrix G = ComputeGraspMatrix(contacts);
+  int counts[4] = {0, 0, 0, 0};
+  for (int iv = 0; iv < grid.v_count; ++iv) {
+    for (int iu = 0; iu < grid.u_count; ++iu) {
+      const Vector3 p = map.plane.PointAt(grid.CellCentre(iu, iv));
+      const FocusValidity v = map.at(iu, iv);
+      ++counts[static_cast<int>(v)];
+      bool any_unilateral = false, friction = false;
+      for (double s : {1.0, -1.0}) {
+        const ContactForces t = InternalForcesWithFocus(contacts, map.plane, p, s);
+        ASSERT_LT((G * t).norm(), 1e-12);  // the forces really are internal
+        bool all_push = true, all_cone = true;
+        for (int i = 0; i < 3; ++i) {
+          const auto r = EvaluateContactConstraints(contacts[i], t.segment<3>(3 * i));
+          all_push = all_push && r.normal_force_n > 1e-12;  // a zero force does not push
+          const double a = std::abs(r.normal_force_n);
+          all_cone = all_cone && r.tangential_force_n <= contacts[i].friction_coefficient * a + 1e-12;
+        }
+        any_unilateral = any_unilateral || all_push;
+        friction = all_cone;  // sign-free
+      }
+      const FocusValidity expected = any_unilateral && friction ? FocusValidity::kBoth
+                                     : friction               ? FocusValidity::kFrictionOnly
+                                     : any_unilateral         ? FocusValidity::kUnilateralOnly
+                                                              : FocusValidity::kNeither;
+      EXPECT_EQ(v, expected) << "cell " << iu << ", " << iv;
+    }
+  }
+  // The layout of the example has a non-empty valid region and every class present.
+  for (int k = 0; k < 4; ++k) EXPECT_GT(counts[k], 0) << "class " << k;
+}
+
+TEST(ValidFocusMap, TheCentreOfASymmetricGraspWithInwardNormalsIsValid) {
+  TripodContacts contacts;
+  for (int i = 0; i < 3; ++i) {
+    const double a = 2 * kPi * i / 3;
+    contacts[i].p_OC = 0.03 * Vector3(std::cos(a), std::sin(a), 0);
+    contacts[i].n_O = -Vector3(std::cos(a), std::sin(a), 0);
+    contacts[i].friction_coefficient = 0.3;
+  }
+  const ContactPlane plane = ComputeContactPlane(contacts);
+  EXPECT_EQ(ClassifyFocus(contacts, plane, Vector3(0.001, -0.001, 0)), FocusValidity::kBoth);
+  EXPECT_EQ(ClassifyFocus(contacts, plane, contacts[0].p_OC), FocusValidity::kNeither);
+}
+
+TEST(ValidFocusMap, BadGridIsAnError) {
+  FocusGrid grid;
+  grid.u_min_m = 1.0;
+  EXPECT_THROW(ComputeValidFocusMap(ExampleContacts(), grid), GraspError);
+  grid = FocusGrid{};
+  grid.v_count = 0;
+  EXPECT_THROW(ComputeValidFocusMap(ExampleContacts(), grid), GraspError);
+}
+
+}  // namespace
+}  // namespace grasp

@@ -1,0 +1,32 @@
+#pragma once
+// Shared fixtures for the core tests: deterministic random layouts and the default example.
+
+#include <random>
+
+#include "grasp/core/contact.h"
+#include "grasp/core/default_hand.h"
+#include "grasp/core/predict_grasp.h"
+
+namespace grasp::test {
+
+/// A random non-degenerate tripod layout in a plane through O with random unit normals.
+inline TripodContacts RandomContacts(std::mt19937& rng) {
+  std::uniform_real_distribution<double> coord(-0.08, 0.08);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  TripodContacts contacts;
+  for (;;) {
+    for (auto& c : contacts) {
+      c.p_OC = Vector3(coord(rng), coord(rng), coord(rng));
+      c.n_O = Vector3(gauss(rng), gauss(rng), gauss(rng)).normalized();
+      c.friction_coefficient = 0.8;
+    }
+    const Vector3 e1 = contacts[1].p_OC - contacts[0].p_OC;
+    const Vector3 e2 = contacts[2].p_OC - contacts[0].p_OC;
+    if (e1.cross(e2).norm() > 1e-4) return contacts;
+  }
+}
+
+/// The example condition with the solved posture.
+inline GraspCondition ExampleCondition() { return GraspCondition{}; }
+
+}  // namespace grasp::test
