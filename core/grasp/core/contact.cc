@@ -16,7 +16,7 @@ int WrenchDimension(ContactModel model) {
 
 void ValidateContact(const Contact& contact, const std::string& field_prefix) {
   if (!contact.p_OC.allFinite()) {
-    throw GraspError(field_prefix + ".position",
+    throw GraspError(field_prefix + ".position_m",
                      Describe("must be finite, got (", contact.p_OC.transpose(), ")"));
   }
   if (!contact.n_O.allFinite()) {

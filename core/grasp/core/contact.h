@@ -36,7 +36,7 @@ using TripodContacts = std::array<Contact, kNumFingers>;
 inline constexpr double kUnitNormalTolerance = 1e-6;
 
 /// Checks one contact: finite position, finite unit normal, finite positive friction coefficient.
-/// @throws GraspError naming `field_prefix` + ".position" / ".normal" / ".friction_coefficient".
+/// @throws GraspError naming `field_prefix` + ".position_m" / ".normal" / ".friction_coefficient".
 void ValidateContact(const Contact& contact, const std::string& field_prefix);
 
 /// ValidateContact for each of the three, with prefixes "contacts[i]".

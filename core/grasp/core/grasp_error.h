@@ -32,7 +32,7 @@ class GraspError : public std::invalid_argument {
 template <typename... Args>
 std::string Describe(Args&&... args) {
   std::ostringstream out;
-  out.precision(17);
+  out.precision(12);
   (out << ... << std::forward<Args>(args));
   return out.str();
 }

@@ -19,10 +19,10 @@ JointWeights PresetWeights(WeightPreset preset) {
   throw GraspError("weights", "unknown weight preset");
 }
 
-void ValidateWeights(const JointWeights& k) {
+void ValidateWeights(const JointWeights& k, const std::string& field_prefix) {
   for (int j = 0; j < kNumJoints; ++j) {
     if (!std::isfinite(k[j]) || k[j] <= 0.0) {
-      throw GraspError(Describe("weights[", j, "]"), Describe("must be finite and > 0, got ", k[j]));
+      throw GraspError(Describe(field_prefix, "[", j, "]"), Describe("must be finite and > 0, got ", k[j]));
     }
   }
 }

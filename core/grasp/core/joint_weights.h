@@ -2,6 +2,8 @@
 /// @file
 /// The diagonal weight matrix K of the minimum-torque cost ||K tau|| (paper 2.6, 4.2, Table 2).
 
+#include <string>
+
 #include "grasp/core/types.h"
 
 namespace grasp {
@@ -18,7 +20,7 @@ enum class WeightPreset {
 /// middle 1..4.
 JointWeights PresetWeights(WeightPreset preset);
 
-/// @throws GraspError naming "weights[j]" unless every entry is finite and > 0.
-void ValidateWeights(const JointWeights& k);
+/// @throws GraspError naming `field_prefix` + "[j]" unless every entry is finite and > 0.
+void ValidateWeights(const JointWeights& k, const std::string& field_prefix = "weights");
 
 }  // namespace grasp

@@ -29,9 +29,15 @@ void ValidateGraspCondition(const GraspCondition& condition) {
 }
 
 Prediction PredictGraspAtPosture(const GraspCondition& condition, const HandPosture& posture) {
+  return PredictGraspWithJacobian(condition, posture,
+                                  ComputeHandJacobian(condition.hand, posture, condition.contacts));
+}
+
+Prediction PredictGraspWithJacobian(const GraspCondition& condition, const HandPosture& posture,
+                                    const HandJacobian& J) {
   Prediction prediction;
   prediction.posture = posture;
-  prediction.J = ComputeHandJacobian(condition.hand, posture, condition.contacts);
+  prediction.J = J;
   const MinTorqueProblem problem =
       MakeMinTorqueProblem(condition.contacts, prediction.J, condition.weights, condition.w_ext);
   if (condition.grip_force_n) {

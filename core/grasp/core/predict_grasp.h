@@ -50,6 +50,11 @@ Prediction PredictGrasp(const GraspCondition& condition);
 /// The same with the posture already known (skips validation of the hand and inverse kinematics).
 Prediction PredictGraspAtPosture(const GraspCondition& condition, const HandPosture& posture);
 
+/// The same with the posture and the hand Jacobian given (for example one average J_av for a whole
+/// experiment, paper 4.1); the contacts, weights, wrench and grip force come from `condition`.
+Prediction PredictGraspWithJacobian(const GraspCondition& condition, const HandPosture& posture,
+                                    const HandJacobian& J);
+
 /// Validates everything in a condition except reachability.
 /// @throws GraspError naming the field.
 void ValidateGraspCondition(const GraspCondition& condition);

@@ -26,7 +26,7 @@ TEST(Contact, EachRuleNamesItsField) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   TripodContacts c = ExampleContacts();
   c[1].p_OC.x() = nan;
-  EXPECT_EQ(FieldOf(c), "contacts[1].position");
+  EXPECT_EQ(FieldOf(c), "contacts[1].position_m");
   c = ExampleContacts();
   c[2].n_O = Vector3::Zero();
   EXPECT_EQ(FieldOf(c), "contacts[2].normal");

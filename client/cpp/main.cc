@@ -1,0 +1,260 @@
+// grasp-client: predict one condition, evaluate a batch file, or check a server's health.
+//   grasp-client [common flags] predict [FILE.json] [--contact px,py,pz,nx,ny,nz,mu]x3 ...
+//   grasp-client [common flags] evaluate BATCH.json [--json] [--per-condition]
+//   grasp-client [common flags] health [--service NAME]
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <algorithm>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "client/cpp/grasp_client.h"
+#include "client/cpp/json_files.h"
+#include "client/cpp/report.h"
+
+namespace {
+
+using grasp::client::ClientOptions;
+using grasp::client::GraspClient;
+
+constexpr int kExitRpcError = 1;
+constexpr int kExitUsage = 2;
+constexpr int kExitInput = 3;
+
+const char* kUsage =
+    "usage: grasp-client [flags] COMMAND [args]\n"
+    "commands:\n"
+    "  predict [FILE]     one condition: FILE is a PredictGraspRequest in proto3 JSON (- for stdin),\n"
+    "                     or give it by flags: --contact px,py,pz,nx,ny,nz,mu three times (thumb,\n"
+    "                     index, middle; m), --weights kb|kh, --weight-n W (gravity), --grip-force N\n"
+    "  evaluate FILE      a batch: an EvaluateConditionsRequest in proto3 JSON; prints a summary,\n"
+    "                     --per-condition adds a row per condition, --json prints the response\n"
+    "  health             grpc.health.v1 Check; exit 0 when SERVING (--service NAME to ask for one)\n"
+    "flags:\n"
+    "  --address HOST:PORT   server (env GRASP_ADDRESS; default 127.0.0.1:50051)\n"
+    "  --deadline S          seconds per call (default 60)\n"
+    "  --retries N           attempts per call while UNAVAILABLE (default 5)\n"
+    "  --chunk-size N        conditions per call (default 1000)\n"
+    "  --in-flight N         chunks in flight at once (default 4)\n"
+    "  --tls, --ca FILE, --cert FILE, --key FILE   TLS, its CA, and a client certificate for mTLS\n"
+    "  --json                print responses as proto3 JSON\n"
+    "exit codes: 0 ok, 1 the call failed (or NOT_SERVING), 2 usage, 3 unreadable input\n";
+
+struct Args {
+  std::map<std::string, std::string> flags;
+  std::vector<std::string> contacts;
+  std::vector<std::string> positional;
+  bool json = false;
+  bool per_condition = false;
+  bool tls = false;
+};
+
+int Fail(int code, const std::string& message) {
+  std::fprintf(stderr, "grasp-client: %s\n", message.c_str());
+  return code;
+}
+
+const char* CodeName(grpc::StatusCode code) {
+  static const char* kNames[] = {"OK", "CANCELLED", "UNKNOWN", "INVALID_ARGUMENT",
+                                 "DEADLINE_EXCEEDED", "NOT_FOUND", "ALREADY_EXISTS",
+                                 "PERMISSION_DENIED", "RESOURCE_EXHAUSTED", "FAILED_PRECONDITION",
+                                 "ABORTED", "OUT_OF_RANGE", "UNIMPLEMENTED", "INTERNAL",
+                                 "UNAVAILABLE", "DATA_LOSS", "UNAUTHENTICATED"};
+  const int c = static_cast<int>(code);
+  return c >= 0 && c <= 16 ? kNames[c] : "UNKNOWN";
+}
+
+int FailStatus(const grpc::Status& status) {
+  std::string message = status.error_message();
+  for (char& c : message) {
+    if (c == '\n') c = ' ';
+  }
+  return Fail(kExitRpcError, std::string(CodeName(status.error_code())) + ": " + message);
+}
+
+std::optional<double> Number(const std::string& s) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0') return std::nullopt;
+  return v;
+}
+
+std::string ParseContact(const std::string& text, grasp::v1::Contact* contact) {
+  std::vector<double> v;
+  std::stringstream in(text);
+  std::string part;
+  while (std::getline(in, part, ',')) {
+    const auto n = Number(part);
+    if (!n) return "--contact: not a number: \"" + part + "\"";
+    v.push_back(*n);
+  }
+  if (v.size() != 7) return "--contact needs px,py,pz,nx,ny,nz,mu (7 numbers), got " + std::to_string(v.size());
+  contact->mutable_position_m()->set_x(v[0]);
+  contact->mutable_position_m()->set_y(v[1]);
+  contact->mutable_position_m()->set_z(v[2]);
+  contact->mutable_normal()->set_x(v[3]);
+  contact->mutable_normal()->set_y(v[4]);
+  contact->mutable_normal()->set_z(v[5]);
+  contact->set_friction_coefficient(v[6]);
+  return "";
+}
+
+void ShowProgress(int done, int total) {
+  if (total < 2 || !isatty(STDERR_FILENO)) return;
+  constexpr int kWidth = 30;
+  const int filled = kWidth * done / total;
+  std::fprintf(stderr, "\r[%s%s] %d/%d chunks", std::string(filled, '#').c_str(),
+               std::string(kWidth - filled, ' ').c_str(), done, total);
+  if (done == total) std::fprintf(stderr, "\n");
+}
+
+int Predict(GraspClient& client, const Args& args) {
+  grasp::v1::PredictGraspRequest request;
+  if (!args.positional.empty()) {
+    if (const std::string error = grasp::client::ReadJsonFile(args.positional[0], &request); !error.empty()) {
+      return Fail(kExitInput, error);
+    }
+  }
+  grasp::v1::GraspCondition* condition = request.mutable_condition();
+  if (!args.contacts.empty()) {
+    condition->clear_contacts();
+    for (const std::string& c : args.contacts) {
+      if (const std::string error = ParseContact(c, condition->add_contacts()); !error.empty()) {
+        return Fail(kExitUsage, error);
+      }
+    }
+  }
+  if (args.positional.empty() && args.contacts.empty()) {
+    return Fail(kExitUsage, "predict needs a FILE or three --contact flags (see --help)");
+  }
+  if (auto it = args.flags.find("weights"); it != args.flags.end()) {
+    if (it->second != "kb" && it->second != "kh") return Fail(kExitUsage, "--weights: kb or kh");
+    condition->mutable_weights()->set_preset(it->second == "kh" ? grasp::v1::WEIGHT_PRESET_KH
+                                                                : grasp::v1::WEIGHT_PRESET_KB);
+  }
+  if (auto it = args.flags.find("weight-n"); it != args.flags.end()) {
+    const auto w = Number(it->second);
+    if (!w) return Fail(kExitUsage, "--weight-n: a number of newtons");
+    condition->mutable_object_weight()->set_weight_n(*w);
+  }
+  if (auto it = args.flags.find("grip-force"); it != args.flags.end()) {
+    const auto g = Number(it->second);
+    if (!g) return Fail(kExitUsage, "--grip-force: a number of newtons");
+    condition->set_grip_force_n(*g);
+  }
+  grasp::v1::PredictGraspResponse response;
+  const grpc::Status status = client.PredictGrasp(request, &response);
+  if (!status.ok()) return FailStatus(status);
+  std::fputs(args.json ? grasp::client::ToJson(response).c_str()
+                       : grasp::client::FormatPrediction(response.prediction()).c_str(),
+             stdout);
+  if (args.json) std::fputs("\n", stdout);
+  return 0;
+}
+
+int Evaluate(GraspClient& client, const Args& args) {
+  if (args.positional.size() != 1) return Fail(kExitUsage, "evaluate needs one batch FILE");
+  grasp::v1::EvaluateConditionsRequest request;
+  if (const std::string error = grasp::client::ReadJsonFile(args.positional[0], &request); !error.empty()) {
+    return Fail(kExitInput, error);
+  }
+  grasp::v1::EvaluateConditionsResponse response;
+  const grpc::Status status = client.EvaluateConditions(request, &response, ShowProgress);
+  if (!status.ok()) return FailStatus(status);
+  if (args.json) {
+    std::fputs(grasp::client::ToJson(response).c_str(), stdout);
+    std::fputs("\n", stdout);
+  } else {
+    std::fputs(grasp::client::FormatBatch(response, args.per_condition).c_str(), stdout);
+  }
+  return 0;
+}
+
+int Health(GraspClient& client, const Args& args) {
+  bool serving = false;
+  const auto it = args.flags.find("service");
+  const grpc::Status status = client.CheckHealth(it == args.flags.end() ? "" : it->second, &serving);
+  if (!status.ok()) return FailStatus(status);
+  std::printf("%s\n", serving ? "SERVING" : "NOT_SERVING");
+  return serving ? 0 : kExitRpcError;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args args;
+  std::string command;
+  static const char* kValued[] = {"address", "deadline", "retries", "chunk-size", "in-flight", "ca",
+                                  "cert", "key", "weights", "weight-n", "grip-force", "service"};
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (a == "--json") {
+      args.json = true;
+    } else if (a == "--per-condition") {
+      args.per_condition = true;
+    } else if (a == "--tls") {
+      args.tls = true;
+    } else if (a.rfind("--", 0) == 0) {
+      std::string name = a.substr(2), value;
+      if (const size_t eq = name.find('='); eq != std::string::npos) {
+        value = name.substr(eq + 1);
+        name = name.substr(0, eq);
+      } else if (i + 1 < argc) {
+        value = argv[++i];
+      } else {
+        return Fail(kExitUsage, "--" + name + " needs a value");
+      }
+      if (name == "contact") {
+        args.contacts.push_back(value);
+      } else if (std::find(std::begin(kValued), std::end(kValued), name) != std::end(kValued)) {
+        args.flags[name] = value;
+      } else {
+        return Fail(kExitUsage, "unknown flag --" + name + " (see --help)");
+      }
+    } else if (command.empty()) {
+      command = a;
+    } else {
+      args.positional.push_back(a);
+    }
+  }
+  ClientOptions options;
+  if (const char* env = std::getenv("GRASP_ADDRESS"); env != nullptr && *env != '\0') options.address = env;
+  if (auto it = args.flags.find("address"); it != args.flags.end()) options.address = it->second;
+  auto positive = [&](const char* name, auto apply) -> bool {
+    const auto it = args.flags.find(name);
+    if (it == args.flags.end()) return true;
+    const auto v = Number(it->second);
+    if (!v || *v <= 0) return false;
+    apply(*v);
+    return true;
+  };
+  if (!positive("deadline", [&](double v) { options.deadline = std::chrono::milliseconds(static_cast<long>(v * 1e3)); }) ||
+      !positive("retries", [&](double v) { options.max_attempts = static_cast<int>(v); }) ||
+      !positive("chunk-size", [&](double v) { options.chunk_size = static_cast<int>(v); }) ||
+      !positive("in-flight", [&](double v) { options.max_in_flight = static_cast<int>(v); })) {
+    return Fail(kExitUsage, "--deadline, --retries, --chunk-size and --in-flight take positive numbers");
+  }
+  options.tls.enabled = args.tls || args.flags.count("ca") || args.flags.count("cert");
+  if (auto it = args.flags.find("ca"); it != args.flags.end()) options.tls.ca_file = it->second;
+  if (auto it = args.flags.find("cert"); it != args.flags.end()) options.tls.cert_file = it->second;
+  if (auto it = args.flags.find("key"); it != args.flags.end()) options.tls.key_file = it->second;
+  if (command.empty()) return Fail(kExitUsage, "no command (predict, evaluate or health; see --help)");
+  try {
+    GraspClient client(options);
+    if (command == "predict") return Predict(client, args);
+    if (command == "evaluate") return Evaluate(client, args);
+    if (command == "health") return Health(client, args);
+  } catch (const std::exception& e) {
+    return Fail(kExitInput, e.what());
+  }
+  return Fail(kExitUsage, "unknown command \"" + command + "\" (predict, evaluate or health)");
+}

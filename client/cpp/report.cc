@@ -1,0 +1,101 @@
+#include "client/cpp/report.h"
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+namespace grasp::client {
+namespace {
+
+constexpr double kDeg = 180.0 / std::numbers::pi;
+const char* kFingers[3] = {"thumb", "index", "middle"};
+
+template <typename... Args>
+std::string Format(const char* format, Args... args) {
+  char buffer[512];
+  std::snprintf(buffer, sizeof buffer, format, args...);
+  return buffer;
+}
+
+const char* SolverName(v1::SolverStatus s) {
+  switch (s) {
+    case v1::SOLVER_STATUS_CONVERGED: return "converged";
+    case v1::SOLVER_STATUS_ITERATION_LIMIT: return "iteration limit";
+    case v1::SOLVER_STATUS_FAILURE: return "FAILURE";
+    default: return "unspecified";
+  }
+}
+
+}  // namespace
+
+std::string FormatPrediction(const v1::Prediction& p) {
+  std::string out = Format("%-7s %27s %8s %9s %9s %5s %5s\n", "finger", "force (N, in O)", "|F| N",
+                           "normal N", "margin N", "push", "cone");
+  for (int i = 0; i < p.fingers_size() && i < 3; ++i) {
+    const v1::FingerPrediction& f = p.fingers(i);
+    const v1::Vector3& F = f.force_n();
+    const double norm = std::sqrt(F.x() * F.x() + F.y() * F.y() + F.z() * F.z());
+    out += Format("%-7s (%7.3f, %7.3f, %7.3f) %8.3f %9.3f %9.3f %5s %5s\n", kFingers[i], F.x(),
+                  F.y(), F.z(), norm, f.constraints().normal_force_n(),
+                  f.constraints().friction_margin_n(), f.constraints().unilateral_holds() ? "yes" : "NO",
+                  f.constraints().friction_holds() ? "yes" : "NO");
+  }
+  if (p.focus().defined()) {
+    out += Format("force focus (mm, in O): (%.1f, %.1f, %.1f), residual %.2g mm\n",
+                  1e3 * p.focus().position_m().x(), 1e3 * p.focus().position_m().y(),
+                  1e3 * p.focus().position_m().z(), 1e3 * p.focus().residual_m());
+  } else {
+    out += "force focus: undefined\n";
+  }
+  out += Format("grip force %.4f N   cost %.6f N m   stable %s   solver %s (%d evaluations)\n",
+                p.grip_force_n(), p.cost_nm(), p.stable() ? "yes" : "no", SolverName(p.solver_status()),
+                p.evaluations());
+  out += "joint torques (N m) / angles (deg), joints 1..4\n";
+  for (int i = 0; i < p.fingers_size() && i < 3; ++i) {
+    out += Format("  %-7s", kFingers[i]);
+    for (double t : p.fingers(i).joint_torques_nm()) out += Format(" %8.4f", t);
+    out += "  /";
+    for (double q : p.fingers(i).joint_angles_rad()) out += Format(" %7.2f", kDeg * q);
+    out += "\n";
+  }
+  return out;
+}
+
+std::string FormatBatch(const v1::EvaluateConditionsResponse& r, bool per_condition) {
+  const v1::BatchSummary& s = r.summary();
+  std::string out;
+  if (per_condition) {
+    out += Format("%-14s %-6s %9s %22s %8s %8s %8s\n", "id", "stable", "grip N", "focus (mm)",
+                  "thumb", "index", "middle");
+    for (const v1::ConditionResult& c : r.results()) {
+      if (c.status().code() != 0) {
+        out += Format("%-14s error: %s\n", c.id().c_str(), c.status().message().c_str());
+        continue;
+      }
+      const v1::Prediction& p = c.prediction();
+      std::string focus = p.focus().defined()
+                              ? Format("(%.1f, %.1f)", 1e3 * p.focus().position_m().x(),
+                                       1e3 * p.focus().position_m().y())
+                              : "undefined";
+      auto angle = [](bool has, double v) { return has ? Format("%7.1f", kDeg * v) : std::string("      -"); };
+      const v1::AngularErrors& e = c.angular_errors();
+      out += Format("%-14s %-6s %9.3f %22s %8s %8s %8s\n", c.id().c_str(), p.stable() ? "yes" : "no",
+                    p.grip_force_n(), focus.c_str(), angle(e.has_thumb_rad(), e.thumb_rad()).c_str(),
+                    angle(e.has_index_rad(), e.index_rad()).c_str(),
+                    angle(e.has_middle_rad(), e.middle_rad()).c_str());
+    }
+    out += "\n";
+  }
+  out += Format("conditions %d   solved %d   stable %d   failed %d\n", r.results_size(),
+                s.solved_count(), s.stable_count(), s.failed_count());
+  out += Format("%-22s %6s %9s %9s\n", "angular error (deg)", "n", "mean", "sd");
+  for (int i = 0; i < s.per_finger_size() && i < 3; ++i) {
+    const v1::AngleStatistics& a = s.per_finger(i);
+    out += Format("%-22s %6d %9.2f %9.2f\n", kFingers[i], a.count(), kDeg * a.mean_rad(), kDeg * a.sd_rad());
+  }
+  out += Format("%-22s %6d %9.2f %9.2f\n", "overall", s.overall().count(), kDeg * s.overall().mean_rad(),
+                kDeg * s.overall().sd_rad());
+  return out;
+}
+
+}  // namespace grasp::client

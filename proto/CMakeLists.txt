@@ -1,0 +1,45 @@
+# grasp::proto: the generated protobuf and gRPC code of grasp.v1, in one library target.
+find_program(GRPC_CPP_PLUGIN grpc_cpp_plugin REQUIRED)
+
+set(GRASP_PROTOS grasp/v1/types.proto grasp/v1/errors.proto grasp/v1/grasp_service.proto)
+set(generated_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
+file(MAKE_DIRECTORY ${generated_dir})
+
+set(generated_sources)
+foreach(proto ${GRASP_PROTOS})
+  get_filename_component(dir ${proto} DIRECTORY)
+  get_filename_component(name ${proto} NAME_WE)
+  set(stem ${generated_dir}/${dir}/${name})
+  set(outputs ${stem}.pb.cc ${stem}.pb.h)
+  set(grpc_flags)
+  if(name STREQUAL "grasp_service")
+    list(APPEND outputs ${stem}.grpc.pb.cc ${stem}.grpc.pb.h)
+    set(grpc_flags --grpc_out=${generated_dir} --plugin=protoc-gen-grpc=${GRPC_CPP_PLUGIN})
+  endif()
+  add_custom_command(
+    OUTPUT ${outputs}
+    COMMAND protobuf::protoc --proto_path=${CMAKE_CURRENT_SOURCE_DIR} --cpp_out=${generated_dir}
+            ${grpc_flags} ${proto}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${proto}
+    COMMENT "protoc ${proto}")
+  list(APPEND generated_sources ${outputs})
+endforeach()
+
+# The standard health-checking protocol, from Debian's grpc-proto package, for the clients.
+set(GRPC_PROTO_DIR /usr/share/grpc-proto CACHE PATH "Where grpc-proto's .proto files are")
+set(health_stem ${generated_dir}/grpc/health/v1/health)
+add_custom_command(
+  OUTPUT ${health_stem}.pb.cc ${health_stem}.pb.h ${health_stem}.grpc.pb.cc ${health_stem}.grpc.pb.h
+  COMMAND protobuf::protoc --proto_path=${GRPC_PROTO_DIR} --cpp_out=${generated_dir}
+          --grpc_out=${generated_dir} --plugin=protoc-gen-grpc=${GRPC_CPP_PLUGIN}
+          grpc/health/v1/health.proto
+  DEPENDS ${GRPC_PROTO_DIR}/grpc/health/v1/health.proto
+  COMMENT "protoc grpc/health/v1/health.proto")
+list(APPEND generated_sources ${health_stem}.pb.cc ${health_stem}.pb.h ${health_stem}.grpc.pb.cc
+     ${health_stem}.grpc.pb.h)
+
+add_library(grasp_proto ${generated_sources})
+add_library(grasp::proto ALIAS grasp_proto)
+target_include_directories(grasp_proto PUBLIC ${generated_dir})
+target_link_libraries(grasp_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+set_target_properties(grasp_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)

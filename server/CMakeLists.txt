@@ -1,0 +1,16 @@
+# grasp-server: the gRPC adapter around grasp::core.
+
+# The adapter logic, without main, so that tests can serve it in process.
+add_library(grasp_service
+  batch_evaluation.cc call_log.cc error_status.cc field_violation.cc grasp_service.cc
+  proto_conversion.cc request_validation.cc server_config.cc service_metrics.cc thread_pool.cc)
+add_library(grasp::service ALIAS grasp_service)
+target_include_directories(grasp_service PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(grasp_service
+  PUBLIC grasp::core grasp::proto gRPC::grpc++ prometheus-cpp::core spdlog::spdlog
+  PRIVATE grasp::warnings)
+
+add_executable(grasp-server main.cc)
+target_link_libraries(grasp-server PRIVATE grasp::service gRPC::grpc++_reflection
+                      prometheus-cpp::pull grasp::warnings)
+install(TARGETS grasp-server RUNTIME DESTINATION bin)

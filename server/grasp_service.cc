@@ -1,0 +1,99 @@
+#include "server/grasp_service.h"
+
+#include <chrono>
+#include <exception>
+
+#include "grasp/core/grasp_error.h"
+#include "grasp/core/predict_grasp.h"
+#include "server/batch_evaluation.h"
+#include "server/call_log.h"
+#include "server/error_status.h"
+#include "server/proto_conversion.h"
+#include "server/request_validation.h"
+
+namespace grasp::server {
+namespace {
+
+double NowSeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+GraspServiceImpl::GraspServiceImpl(Options options, ThreadPool& pool, ServiceMetrics* metrics)
+    : options_(options), pool_(pool), metrics_(metrics) {}
+
+void GraspServiceImpl::Finish(grpc::ServerUnaryReactor* reactor, const char* method,
+                              int conditions, int solved, double started_s,
+                              const grpc::Status& status) {
+  const double latency = NowSeconds() - started_s;
+  const int code = static_cast<int>(status.error_code());
+  if (metrics_ != nullptr) metrics_->RecordCall(method, code, latency, solved);
+  LogCall(method, conditions, latency, code, status.error_message());
+  reactor->Finish(status);
+}
+
+grpc::ServerUnaryReactor* GraspServiceImpl::PredictGrasp(grpc::CallbackServerContext* context,
+                                                         const v1::PredictGraspRequest* request,
+                                                         v1::PredictGraspResponse* response) {
+  const double started = NowSeconds();
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  grpc::Status status;
+  try {
+    const FieldViolations violations = ValidatePredictGraspRequest(*request);
+    if (!violations.empty()) {
+      status = InvalidArgumentStatus(violations);
+    } else {
+      const Prediction prediction = grasp::PredictGrasp(ToCore(request->condition(), {}));
+      ToProto(prediction, true, response->mutable_prediction());
+    }
+  } catch (const GraspError& e) {
+    status = InvalidArgumentStatus({{JoinFieldPath("condition", e.field()), e.rule()}});
+  } catch (const std::exception& e) {
+    status = grpc::Status(grpc::StatusCode::INTERNAL, std::string("internal error: ") + e.what());
+  }
+  Finish(reactor, "PredictGrasp", 1, status.ok() ? 1 : 0, started, status);
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* GraspServiceImpl::EvaluateConditions(
+    grpc::CallbackServerContext* context, const v1::EvaluateConditionsRequest* request,
+    v1::EvaluateConditionsResponse* response) {
+  const double started = NowSeconds();
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  const int n = request->conditions_size();
+  const FieldViolations violations = ValidateBatchRequest(*request, options_.max_batch);
+  if (!violations.empty()) {
+    Finish(reactor, "EvaluateConditions", n, 0, started, InvalidArgumentStatus(violations));
+    return reactor;
+  }
+  // Solve off the gRPC callback thread; the pool's thread takes part in the parallel loop.
+  pool_.Submit([this, context, request, response, reactor, started, n] {
+    const auto deadline = context->deadline();
+    bool expired = false;
+    auto stop = [&] {
+      if (context->IsCancelled()) return true;
+      expired = std::chrono::system_clock::now() >= deadline;
+      return expired;
+    };
+    grpc::Status status;
+    int solved = 0;
+    try {
+      BatchOutcome outcome = EvaluateBatch(*request, pool_, stop);
+      solved = outcome.solved;
+      if (outcome.stopped) {
+        status = expired ? grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
+                                        "deadline expired before the batch was solved")
+                         : grpc::Status(grpc::StatusCode::CANCELLED, "the call was cancelled");
+      } else {
+        response->Swap(&outcome.response);
+      }
+    } catch (const std::exception& e) {
+      status = grpc::Status(grpc::StatusCode::INTERNAL, std::string("internal error: ") + e.what());
+    }
+    Finish(reactor, "EvaluateConditions", n, solved, started, status);
+  });
+  return reactor;
+}
+
+}  // namespace grasp::server

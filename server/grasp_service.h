@@ -1,0 +1,42 @@
+#pragma once
+/// @file
+/// The grasp.v1.GraspService handlers (callback API): validate, convert, solve, convert back. The
+/// one place where exceptions become status codes.
+
+#include <grpcpp/grpcpp.h>
+
+#include "grasp/v1/grasp_service.grpc.pb.h"
+#include "server/service_metrics.h"
+#include "server/thread_pool.h"
+
+namespace grasp::server {
+
+class GraspServiceImpl final : public v1::GraspService::CallbackService {
+ public:
+  struct Options {
+    /// Largest accepted batch, conditions.
+    int max_batch{10000};
+  };
+
+  /// @param pool solves batches; must outlive the server.
+  /// @param metrics may be null.
+  GraspServiceImpl(Options options, ThreadPool& pool, ServiceMetrics* metrics);
+
+  grpc::ServerUnaryReactor* PredictGrasp(grpc::CallbackServerContext* context,
+                                         const v1::PredictGraspRequest* request,
+                                         v1::PredictGraspResponse* response) override;
+
+  grpc::ServerUnaryReactor* EvaluateConditions(grpc::CallbackServerContext* context,
+                                               const v1::EvaluateConditionsRequest* request,
+                                               v1::EvaluateConditionsResponse* response) override;
+
+ private:
+  void Finish(grpc::ServerUnaryReactor* reactor, const char* method, int conditions,
+              int solved, double started_s, const grpc::Status& status);
+
+  Options options_;
+  ThreadPool& pool_;
+  ServiceMetrics* metrics_;
+};
+
+}  // namespace grasp::server

@@ -1,0 +1,122 @@
+// grasp-server: serves grasp.v1.GraspService with health, reflection and Prometheus metrics.
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <prometheus/exposer.h>
+#include <prometheus/registry.h>
+
+#include "server/call_log.h"
+#include "server/grasp_service.h"
+#include "server/server_config.h"
+#include "server/service_metrics.h"
+#include "server/thread_pool.h"
+
+namespace {
+
+using grasp::server::LogField;
+
+constexpr const char* kServiceName = "grasp.v1.GraspService";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  const grasp::server::ParsedConfig parsed =
+      grasp::server::ParseServerConfig(args, [](const std::string& name) -> std::optional<std::string> {
+        const char* value = std::getenv(name.c_str());
+        if (value == nullptr) return std::nullopt;
+        return std::string(value);
+      });
+  if (std::holds_alternative<grasp::server::HelpRequested>(parsed)) {
+    std::fputs(grasp::server::ServerUsage().c_str(), stdout);
+    return 0;
+  }
+  if (const auto* error = std::get_if<std::string>(&parsed)) {
+    std::fprintf(stderr, "grasp-server: %s\n", error->c_str());
+    return 2;
+  }
+  const auto& config = std::get<grasp::server::ServerConfig>(parsed);
+  grasp::server::ConfigureLogging(config.log_level, config.log_format);
+
+  // Block the shutdown signals in every thread; one thread waits for them with sigwait, so that
+  // Shutdown is never called from a signal handler.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  const int threads = config.threads > 0 ? config.threads
+                                         : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  grasp::server::ThreadPool pool(threads);
+
+  auto registry = std::make_shared<prometheus::Registry>();
+  grasp::server::ServiceMetrics metrics(*registry);
+  std::unique_ptr<prometheus::Exposer> exposer;
+  if (!config.metrics_address.empty()) {
+    try {
+      exposer = std::make_unique<prometheus::Exposer>(config.metrics_address);
+      exposer->RegisterCollectable(registry);
+    } catch (const std::exception& e) {
+      grasp::server::LogError("metrics_failed", {{"address", config.metrics_address}, {"error", e.what()}});
+      return 1;
+    }
+  }
+
+  grasp::server::GraspServiceImpl service({config.max_batch}, pool, &metrics);
+  grpc::EnableDefaultHealthCheckService(true);
+  if (config.reflection) grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort(config.address, grpc::InsecureServerCredentials(), &port);
+  builder.SetMaxReceiveMessageSize(grasp::server::MaxMessageBytes(config.max_batch));
+  builder.SetMaxSendMessageSize(grasp::server::MaxMessageBytes(config.max_batch));
+  builder.RegisterService(&service);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (!server || port == 0) {
+    grasp::server::LogError("listen_failed", {{"address", config.address}});
+    return 1;
+  }
+  grpc::HealthCheckServiceInterface* health = server->GetHealthCheckService();
+  health->SetServingStatus(true);
+  health->SetServingStatus(kServiceName, true);
+  if (!config.port_file.empty()) {
+    std::ofstream(config.port_file) << port << "\n";
+  }
+  grasp::server::LogInfo("listening", {{"address", config.address},
+                                       {"port", std::to_string(port), false},
+                                       {"threads", std::to_string(threads), false},
+                                       {"max_batch", std::to_string(config.max_batch), false},
+                                       {"metrics", config.metrics_address},
+                                       {"reflection", config.reflection ? "true" : "false"}});
+
+  std::thread drainer([&] {
+    int signal = 0;
+    sigwait(&signals, &signal);
+    grasp::server::LogInfo("draining", {{"signal", signal == SIGTERM ? "SIGTERM" : "SIGINT"},
+                                        {"grace_period_s", std::to_string(config.grace_period_s), false}});
+    health->SetServingStatus(false);
+    health->SetServingStatus(kServiceName, false);
+    if (config.shutdown_delay_s > 0) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(config.shutdown_delay_s));
+    }
+    // Refuses new calls at once, lets calls in flight finish until the deadline, then cancels them.
+    server->Shutdown(std::chrono::system_clock::now() +
+                     std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                         std::chrono::duration<double>(config.grace_period_s)));
+  });
+  server->Wait();
+  drainer.join();
+  grasp::server::LogInfo("stopped", {});
+  return 0;
+}

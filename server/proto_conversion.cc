@@ -1,0 +1,185 @@
+#include "server/proto_conversion.h"
+
+#include <numbers>
+
+#include "grasp/core/external_wrench.h"
+
+namespace grasp::server {
+
+Vector3 ToCore(const v1::Vector3& v) { return {v.x(), v.y(), v.z()}; }
+
+void ToProto(const Vector3& v, v1::Vector3* out) {
+  out->set_x(v.x());
+  out->set_y(v.y());
+  out->set_z(v.z());
+}
+
+RigidTransform ToCore(const v1::Pose& pose) {
+  RigidTransform X = RigidTransform::Identity();
+  if (pose.has_orientation()) {
+    const v1::Quaternion& q = pose.orientation();
+    X.linear() = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized().toRotationMatrix();
+  }
+  X.translation() = ToCore(pose.position_m());
+  return X;
+}
+
+void ToProto(const RigidTransform& X, v1::Pose* out) {
+  ToProto(X.translation(), out->mutable_position_m());
+  const Eigen::Quaterniond q(X.linear());
+  v1::Quaternion* o = out->mutable_orientation();
+  o->set_w(q.w());
+  o->set_x(q.x());
+  o->set_y(q.y());
+  o->set_z(q.z());
+}
+
+Contact ToCore(const v1::Contact& contact) {
+  Contact c;
+  c.p_OC = ToCore(contact.position_m());
+  c.n_O = ToCore(contact.normal());
+  c.friction_coefficient = contact.friction_coefficient();
+  return c;
+}
+
+DhRow ToCore(const v1::DhRow& row) { return {row.a_m(), row.alpha_rad(), row.d_m(), row.theta_rad()}; }
+
+JointWeights ToCoreWeights(const v1::Weights& weights, const JointWeights& fallback) {
+  switch (weights.weights_case()) {
+    case v1::Weights::kPreset:
+      if (weights.preset() == v1::WEIGHT_PRESET_KH) return PresetWeights(WeightPreset::kHeuristic);
+      if (weights.preset() == v1::WEIGHT_PRESET_KB) return PresetWeights(WeightPreset::kBiomechanical);
+      return fallback;
+    case v1::Weights::kCustom: {
+      JointWeights k;
+      for (int j = 0; j < kNumJoints; ++j) k[j] = weights.custom().values(j);
+      return k;
+    }
+    case v1::Weights::WEIGHTS_NOT_SET:
+      break;
+  }
+  return fallback;
+}
+
+FullHandPosture ToCore(const v1::FullHand& hand) {
+  FullHandPosture out;
+  out.posture.X_OP = RigidTransform::Identity();
+  for (int i = 0; i < kNumFingers; ++i) {
+    const v1::FingerSpec& spec = hand.fingers(i);
+    FingerModel& finger = out.hand.fingers[i];
+    finger.X_PB = ToCore(spec.base_pose());
+    finger.fixed_row = ToCore(spec.fixed_row());
+    for (int j = 0; j < kJointsPerFinger; ++j) {
+      finger.joint_rows[j] = ToCore(spec.joint_rows(j));
+      finger.limits[j] = JointLimit{-std::numbers::pi, std::numbers::pi};
+      out.posture.q[4 * i + j] = spec.joint_angles_rad(j);
+    }
+  }
+  return out;
+}
+
+std::optional<Wrench> LoadOf(const v1::GraspCondition& condition) {
+  switch (condition.load_case()) {
+    case v1::GraspCondition::kExternalWrench: {
+      Wrench w;
+      w << ToCore(condition.external_wrench().force_n()), ToCore(condition.external_wrench().torque_nm());
+      return w;
+    }
+    case v1::GraspCondition::kObjectWeight:
+      return GravityWrench(condition.object_weight().weight_n(),
+                           ToCore(condition.object_weight().center_of_mass_m()));
+    case v1::GraspCondition::LOAD_NOT_SET:
+      break;
+  }
+  return std::nullopt;
+}
+
+GraspCondition ToCore(const v1::GraspCondition& condition, const ConditionDefaults& defaults) {
+  GraspCondition c;
+  for (int i = 0; i < kNumFingers; ++i) c.contacts[i] = ToCore(condition.contacts(i));
+  switch (condition.hand_case()) {
+    case v1::GraspCondition::kPalmPose:
+      c.X_OP = ToCore(condition.palm_pose().pose());
+      if (condition.palm_pose().has_thumb_ip_angle_rad()) {
+        c.thumb_ip_rad = condition.palm_pose().thumb_ip_angle_rad();
+      }
+      break;
+    case v1::GraspCondition::kFullHand: {
+      FullHandPosture full = ToCore(condition.full_hand());
+      c.hand = full.hand;
+      c.X_OP = full.posture.X_OP;
+      c.joint_angles = full.posture.q;
+      break;
+    }
+    case v1::GraspCondition::HAND_NOT_SET:
+      break;
+  }
+  c.weights = condition.has_weights() ? ToCoreWeights(condition.weights(), defaults.weights)
+                                      : defaults.weights;
+  c.w_ext = LoadOf(condition).value_or(defaults.w_ext);
+  c.grip_force_n = condition.has_grip_force_n() ? std::optional<double>(condition.grip_force_n())
+                                                : defaults.grip_force_n;
+  return c;
+}
+
+v1::SolverStatus ToProto(SolverStatus status) {
+  switch (status) {
+    case SolverStatus::kConverged:
+      return v1::SOLVER_STATUS_CONVERGED;
+    case SolverStatus::kIterationLimit:
+      return v1::SOLVER_STATUS_ITERATION_LIMIT;
+    case SolverStatus::kFailure:
+      return v1::SOLVER_STATUS_FAILURE;
+  }
+  return v1::SOLVER_STATUS_UNSPECIFIED;
+}
+
+void ToProto(const Prediction& prediction, bool include_hand_jacobian, v1::Prediction* out) {
+  const GraspSolution& s = prediction.solution;
+  for (Finger f : kAllFingers) {
+    const int i = FingerIndex(f);
+    v1::FingerPrediction* finger = out->add_fingers();
+    finger->set_finger(static_cast<v1::Finger>(i + 1));
+    ToProto(FingerForce(s.forces, f), finger->mutable_force_n());
+    ToProto(FingerForce(s.manipulating_forces, f), finger->mutable_manipulating_force_n());
+    ToProto(FingerForce(s.internal_forces, f), finger->mutable_internal_force_n());
+    const ContactConstraintReport& r = s.constraints[i];
+    v1::ContactConstraints* c = finger->mutable_constraints();
+    c->set_normal_force_n(r.normal_force_n);
+    c->set_tangential_force_n(r.tangential_force_n);
+    c->set_friction_margin_n(r.friction_margin_n);
+    c->set_friction_angle_margin_rad(r.friction_angle_margin_rad);
+    c->set_unilateral_holds(r.unilateral_holds);
+    c->set_friction_holds(r.friction_holds);
+    for (int j = 0; j < kJointsPerFinger; ++j) {
+      finger->add_joint_torques_nm(s.joint_torques[4 * i + j]);
+      finger->add_joint_angles_rad(prediction.posture.q[4 * i + j]);
+    }
+  }
+  for (int k = 0; k < 3; ++k) out->add_internal_force_coordinates_n(s.y[k]);
+  out->set_cost_nm(s.cost);
+  out->set_grip_force_n(s.grip_force_n);
+  v1::ForceFocus* focus = out->mutable_focus();
+  focus->set_defined(s.focus.defined);
+  if (s.focus.defined) {
+    ToProto(s.focus.p_OF, focus->mutable_position_m());
+    focus->set_residual_m(s.focus.residual_m);
+  }
+  out->set_stable(s.stable);
+  out->set_solver_status(ToProto(s.status));
+  out->set_evaluations(s.evaluations);
+  out->set_solver_message(s.solver_message);
+  v1::Posture* posture = out->mutable_posture();
+  ToProto(prediction.posture.X_OP, posture->mutable_palm_pose());
+  for (int j = 0; j < kNumJoints; ++j) posture->add_joint_angles_rad(prediction.posture.q[j]);
+  if (include_hand_jacobian) {
+    v1::Matrix* J = posture->mutable_hand_jacobian();
+    J->set_rows(kNumForceComponents);
+    J->set_cols(kNumJoints);
+    for (int r = 0; r < kNumForceComponents; ++r) {
+      for (int col = 0; col < kNumJoints; ++col) J->add_values(prediction.J(r, col));
+    }
+  }
+}
+
+}  // namespace grasp::server

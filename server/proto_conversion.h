@@ -1,0 +1,52 @@
+#pragma once
+/// @file
+/// Conversion between grasp.v1 messages and core types. Pure functions; the inputs are assumed
+/// valid (see request_validation.h), except where a function says otherwise.
+
+#include <optional>
+
+#include "grasp/core/predict_grasp.h"
+#include "grasp/v1/grasp_service.pb.h"
+
+namespace grasp::server {
+
+Vector3 ToCore(const v1::Vector3& v);
+void ToProto(const Vector3& v, v1::Vector3* out);
+
+/// Unset orientation means identity; a set one is normalised.
+RigidTransform ToCore(const v1::Pose& pose);
+void ToProto(const RigidTransform& X, v1::Pose* out);
+
+Contact ToCore(const v1::Contact& contact);
+DhRow ToCore(const v1::DhRow& row);
+
+/// K from the message; an unset message or WEIGHT_PRESET_UNSPECIFIED gives `fallback`.
+JointWeights ToCoreWeights(const v1::Weights& weights, const JointWeights& fallback);
+
+/// The hand model and posture of a full hand: each finger's chain based at its own X_OB (the palm
+/// frame is O itself), limits wide open (no inverse kinematics is run), the angles as given.
+struct FullHandPosture {
+  HandModel hand;
+  HandPosture posture;
+};
+FullHandPosture ToCore(const v1::FullHand& hand);
+
+/// What a condition inherits when it does not say: the batch options, or the defaults.
+struct ConditionDefaults {
+  JointWeights weights{PresetWeights(WeightPreset::kBiomechanical)};
+  Wrench w_ext{Wrench::Zero()};
+  std::optional<double> grip_force_n;
+};
+
+/// The core condition. A full hand sets `joint_angles` (no inverse kinematics).
+GraspCondition ToCore(const v1::GraspCondition& condition, const ConditionDefaults& defaults);
+
+/// The external wrench of a condition's load; nullopt when the condition sets none.
+std::optional<Wrench> LoadOf(const v1::GraspCondition& condition);
+
+/// Fills a Prediction message.
+void ToProto(const Prediction& prediction, bool include_hand_jacobian, v1::Prediction* out);
+
+v1::SolverStatus ToProto(SolverStatus status);
+
+}  // namespace grasp::server

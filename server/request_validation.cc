@@ -1,0 +1,286 @@
+#include "server/request_validation.h"
+
+#include <cmath>
+#include <unordered_set>
+
+#include "grasp/core/contact.h"
+#include "grasp/core/external_wrench.h"
+#include "grasp/core/grasp_error.h"
+#include "grasp/core/grasp_matrix.h"
+#include "grasp/core/joint_weights.h"
+#include "server/proto_conversion.h"
+
+namespace grasp::server {
+namespace {
+
+class Collector {
+ public:
+  explicit Collector(FieldViolations* out) : out_(out) {}
+  void Add(const std::string& field, std::string description) {
+    out_->push_back({field, std::move(description)});
+  }
+  // Runs a core validator and records what it throws, its field below `prefix`.
+  template <typename F>
+  bool Check(const std::string& prefix, F&& validator) {
+    try {
+      validator();
+      return true;
+    } catch (const GraspError& e) {
+      Add(JoinFieldPath(prefix, e.field()), e.rule());
+      return false;
+    }
+  }
+  size_t size() const { return out_->size(); }
+
+ private:
+  FieldViolations* out_;
+};
+
+bool Finite(const v1::Vector3& v) {
+  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
+}
+
+std::string Show(const v1::Vector3& v) {
+  return Describe("(", v.x(), ", ", v.y(), ", ", v.z(), ")");
+}
+
+void CheckPosition(Collector& c, const std::string& field, const v1::Vector3& p) {
+  if (!Finite(p)) {
+    c.Add(field, Describe("must be finite, got ", Show(p)));
+  } else if (ToCore(p).norm() > kMaxPositionM) {
+    c.Add(field, Describe("must lie within ", kMaxPositionM, " m of O's origin, got ", Show(p),
+                          " (a unit mix-up? positions are in metres)"));
+  }
+}
+
+void CheckForce(Collector& c, const std::string& field, const v1::Vector3& f) {
+  if (!Finite(f)) {
+    c.Add(field, Describe("must be finite, got ", Show(f)));
+  } else if (ToCore(f).norm() > kMaxForceN) {
+    c.Add(field, Describe("magnitude must be at most ", kMaxForceN, " N, got ", Show(f)));
+  }
+}
+
+void CheckPose(Collector& c, const std::string& field, const v1::Pose& pose) {
+  CheckPosition(c, field + ".position_m", pose.position_m());
+  if (pose.has_orientation()) {
+    const v1::Quaternion& q = pose.orientation();
+    const double norm = std::sqrt(q.w() * q.w() + q.x() * q.x() + q.y() * q.y() + q.z() * q.z());
+    if (!std::isfinite(norm) || std::abs(norm - 1.0) > 1e-6) {
+      c.Add(field + ".orientation",
+            Describe("must be a unit quaternion (|q| within 1e-06 of 1), got |q| = ", norm));
+    }
+  }
+}
+
+void CheckCount(Collector& c, const std::string& field, int count, int expected,
+                const char* what) {
+  if (count != expected) {
+    c.Add(field, Describe("must hold exactly ", expected, " ", what, ", got ", count));
+  }
+}
+
+void CheckWeights(Collector& c, const std::string& field, const v1::Weights& weights) {
+  if (weights.weights_case() == v1::Weights::kPreset) {
+    if (!v1::WeightPreset_IsValid(weights.preset())) {
+      c.Add(field + ".preset", Describe("unknown weight preset ", weights.preset()));
+    }
+  } else if (weights.weights_case() == v1::Weights::kCustom) {
+    const auto& values = weights.custom().values();
+    if (values.size() != kNumJoints) {
+      CheckCount(c, field + ".custom.values", values.size(), kNumJoints,
+                 "weights (thumb 1..4, index 1..4, middle 1..4)");
+      return;
+    }
+    JointWeights k;
+    for (int j = 0; j < kNumJoints; ++j) k[j] = values[j];
+    c.Check("", [&] { ValidateWeights(k, field + ".custom.values"); });
+  }
+}
+
+void CheckGripForce(Collector& c, const std::string& field, double grip_force_n) {
+  if (!std::isfinite(grip_force_n) || grip_force_n <= 0.0) {
+    c.Add(field, Describe("must be finite and > 0 N, got ", grip_force_n));
+  } else if (grip_force_n > kMaxForceN) {
+    c.Add(field, Describe("must be at most ", kMaxForceN, " N, got ", grip_force_n));
+  }
+}
+
+void CheckFullHand(Collector& c, const std::string& field, const v1::FullHand& hand,
+                   const v1::GraspCondition& condition) {
+  if (hand.fingers_size() != kNumFingers) {
+    CheckCount(c, field + ".fingers", hand.fingers_size(), kNumFingers,
+               "fingers (thumb, index, middle)");
+    return;
+  }
+  const size_t before = c.size();
+  for (int i = 0; i < kNumFingers; ++i) {
+    const v1::FingerSpec& f = hand.fingers(i);
+    const std::string path = Describe(field, ".fingers[", i, "]");
+    CheckPose(c, path + ".base_pose", f.base_pose());
+    if (f.joint_rows_size() != kJointsPerFinger) {
+      CheckCount(c, path + ".joint_rows", f.joint_rows_size(), kJointsPerFinger, "DH rows");
+    }
+    if (f.joint_angles_rad_size() != kJointsPerFinger) {
+      CheckCount(c, path + ".joint_angles_rad", f.joint_angles_rad_size(), kJointsPerFinger,
+                 "joint angles");
+    }
+    for (int j = 0; j < f.joint_angles_rad_size(); ++j) {
+      if (!std::isfinite(f.joint_angles_rad(j))) {
+        c.Add(Describe(path, ".joint_angles_rad[", j, "]"),
+              Describe("must be finite, got ", f.joint_angles_rad(j)));
+      }
+    }
+  }
+  if (c.size() != before) return;
+  const FullHandPosture full = ToCore(hand);
+  for (int i = 0; i < kNumFingers; ++i) {
+    const std::string path = Describe(field, ".fingers[", i, "]");
+    c.Check("", [&] { ValidateFingerModel(full.hand.fingers[i], path); });
+  }
+  if (c.size() != before || condition.contacts_size() != kNumFingers) return;
+  const auto tips = ComputeFingertipPositions(full.hand, full.posture);
+  for (int i = 0; i < kNumFingers; ++i) {
+    const double offset = (tips[i] - ToCore(condition.contacts(i).position_m())).norm();
+    if (!(offset <= kMaxFingertipOffsetM)) {
+      c.Add(Describe(field, ".fingers[", i, "]"),
+            Describe("the ", FingerName(kAllFingers[i]), " fingertip lies ", offset,
+                     " m from contacts[", i, "] (at most ", kMaxFingertipOffsetM,
+                     " m): the joint angles do not put it on its contact"));
+    }
+  }
+}
+
+}  // namespace
+
+FieldViolations ValidateCondition(const v1::GraspCondition& condition, const std::string& prefix) {
+  FieldViolations violations;
+  Collector c(&violations);
+  const std::string contacts = JoinFieldPath(prefix, "contacts");
+  if (condition.contacts_size() != kNumFingers) {
+    CheckCount(c, contacts, condition.contacts_size(), kNumFingers,
+               "contacts (thumb, index, middle)");
+  } else {
+    bool contacts_valid = true;
+    TripodContacts core;
+    for (int i = 0; i < kNumFingers; ++i) {
+      const v1::Contact& contact = condition.contacts(i);
+      const std::string path = Describe(contacts, "[", i, "]");
+      const size_t before = c.size();
+      CheckPosition(c, path + ".position_m", contact.position_m());
+      if (c.size() == before) {
+        core[i] = ToCore(contact);
+        c.Check("", [&] { ValidateContact(core[i], path); });
+      }
+      contacts_valid = contacts_valid && c.size() == before;
+    }
+    if (contacts_valid) c.Check(prefix, [&] { CheckContactLayout(core); });
+  }
+  switch (condition.hand_case()) {
+    case v1::GraspCondition::kPalmPose: {
+      const std::string path = JoinFieldPath(prefix, "palm_pose");
+      CheckPose(c, path + ".pose", condition.palm_pose().pose());
+      if (condition.palm_pose().has_thumb_ip_angle_rad()) {
+        const double ip = condition.palm_pose().thumb_ip_angle_rad();
+        const JointLimit limit = DefaultHandModel().finger(Finger::kThumb).limits[3];
+        if (!std::isfinite(ip) || !limit.Contains(ip)) {
+          c.Add(path + ".thumb_ip_angle_rad",
+                Describe("must lie in the thumb IP limit [", limit.lower_rad, ", ",
+                         limit.upper_rad, "] rad, got ", ip));
+        }
+      }
+      break;
+    }
+    case v1::GraspCondition::kFullHand:
+      CheckFullHand(c, JoinFieldPath(prefix, "full_hand"), condition.full_hand(), condition);
+      break;
+    case v1::GraspCondition::HAND_NOT_SET:
+      break;
+  }
+  if (condition.has_weights()) CheckWeights(c, JoinFieldPath(prefix, "weights"), condition.weights());
+  if (condition.has_external_wrench()) {
+    const std::string path = JoinFieldPath(prefix, "external_wrench");
+    CheckForce(c, path + ".force_n", condition.external_wrench().force_n());
+    if (!Finite(condition.external_wrench().torque_nm())) {
+      c.Add(path + ".torque_nm",
+            Describe("must be finite, got ", Show(condition.external_wrench().torque_nm())));
+    }
+  }
+  if (condition.has_object_weight()) {
+    const std::string path = JoinFieldPath(prefix, "object_weight");
+    const double w = condition.object_weight().weight_n();
+    if (!std::isfinite(w) || w < 0.0 || w > kMaxForceN) {
+      c.Add(path + ".weight_n", Describe("must be finite, >= 0 and at most ", kMaxForceN,
+                                         " N, got ", w));
+    }
+    CheckPosition(c, path + ".center_of_mass_m", condition.object_weight().center_of_mass_m());
+  }
+  if (condition.has_grip_force_n()) {
+    CheckGripForce(c, JoinFieldPath(prefix, "grip_force_n"), condition.grip_force_n());
+  }
+  if (!v1::Model_IsValid(condition.model())) {
+    c.Add(JoinFieldPath(prefix, "model"), Describe("unknown model ", condition.model()));
+  }
+  return violations;
+}
+
+FieldViolations ValidatePredictGraspRequest(const v1::PredictGraspRequest& request) {
+  if (!request.has_condition()) return {{"condition", "must be set"}};
+  return ValidateCondition(request.condition(), "condition");
+}
+
+FieldViolations ValidateBatchRequest(const v1::EvaluateConditionsRequest& request,
+                                     int max_conditions) {
+  FieldViolations violations;
+  Collector c(&violations);
+  const int n = request.conditions_size();
+  if (n == 0) c.Add("conditions", "must hold at least 1 condition, got 0");
+  if (n > max_conditions) {
+    c.Add("conditions", Describe("must hold at most ", max_conditions,
+                                 " conditions (the server's batch limit), got ", n,
+                                 ": split the batch"));
+  }
+  std::unordered_set<std::string> ids;
+  for (int i = 0; i < n && n <= max_conditions; ++i) {
+    const std::string& id = request.conditions(i).id();
+    if (!ids.insert(id).second) {
+      c.Add(Describe("conditions[", i, "].id"), Describe("duplicate id \"", id, "\""));
+    }
+  }
+  const v1::BatchOptions& o = request.options();
+  if (o.has_weights()) CheckWeights(c, "options.weights", o.weights());
+  if (!std::isfinite(o.object_weight_n()) || o.object_weight_n() < 0.0 ||
+      o.object_weight_n() > kMaxForceN) {
+    c.Add("options.object_weight_n", Describe("must be finite, >= 0 and at most ", kMaxForceN,
+                                              " N, got ", o.object_weight_n()));
+  }
+  if (o.has_grip_force_n()) CheckGripForce(c, "options.grip_force_n", o.grip_force_n());
+  if (!v1::PostureMode_IsValid(o.posture_mode())) {
+    c.Add("options.posture_mode", Describe("unknown posture mode ", o.posture_mode()));
+  }
+  if (!v1::AngleMode_IsValid(o.angle_mode())) {
+    c.Add("options.angle_mode", Describe("unknown angle mode ", o.angle_mode()));
+  }
+  return violations;
+}
+
+FieldViolations ValidateBatchCondition(const v1::BatchCondition& condition, int index) {
+  const std::string prefix = Describe("conditions[", index, "]");
+  if (!condition.has_condition()) return {{prefix + ".condition", "must be set"}};
+  FieldViolations violations = ValidateCondition(condition.condition(), prefix + ".condition");
+  if (condition.has_observed()) {
+    Collector c(&violations);
+    const auto& forces = condition.observed().forces_n();
+    if (forces.size() != kNumFingers) {
+      CheckCount(c, prefix + ".observed.forces_n", forces.size(), kNumFingers,
+                 "forces (thumb, index, middle)");
+    } else {
+      for (int i = 0; i < kNumFingers; ++i) {
+        CheckForce(c, Describe(prefix, ".observed.forces_n[", i, "]"), forces[i]);
+      }
+    }
+  }
+  return violations;
+}
+
+}  // namespace grasp::server

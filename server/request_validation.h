@@ -1,0 +1,37 @@
+#pragma once
+/// @file
+/// Every rule a request must satisfy before anything is solved. Pure functions: a request in, the
+/// list of violations out (empty when valid). The numeric rules are the core's own validators,
+/// called here so that each rule lives in one place; the rules of the wire format (counts, enum
+/// values, quaternions) are checked here.
+
+#include <string>
+
+#include "grasp/v1/grasp_service.pb.h"
+#include "server/field_violation.h"
+
+namespace grasp::server {
+
+/// Largest accepted distance of a point from O's origin, m (absurd beyond: a unit mix-up).
+inline constexpr double kMaxPositionM = 10.0;
+/// Largest accepted force, grip force or weight, N.
+inline constexpr double kMaxForceN = 1e5;
+/// Largest accepted distance between a given full hand's fingertip and its contact, m.
+inline constexpr double kMaxFingertipOffsetM = 0.01;
+
+/// The rules of one condition; fields are named below `prefix` (e.g. "condition").
+FieldViolations ValidateCondition(const v1::GraspCondition& condition, const std::string& prefix);
+
+/// The rules of a PredictGrasp request.
+FieldViolations ValidatePredictGraspRequest(const v1::PredictGraspRequest& request);
+
+/// The rules of the batch as a whole: size within 1..max_conditions, unique ids, valid options.
+/// Per-condition rules are not included: a bad condition fails alone (see ValidateCondition).
+FieldViolations ValidateBatchRequest(const v1::EvaluateConditionsRequest& request,
+                                     int max_conditions);
+
+/// The rules of one batch condition (its condition and observed forces), named below
+/// "conditions[index]".
+FieldViolations ValidateBatchCondition(const v1::BatchCondition& condition, int index);
+
+}  // namespace grasp::server

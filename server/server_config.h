@@ -1,0 +1,58 @@
+#pragma once
+/// @file
+/// The server's settings from command-line flags and environment variables (flags win). Pure: the
+/// environment comes in as a function, so parsing is testable.
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace grasp::server {
+
+enum class LogFormat { kText, kJson };
+
+struct ServerConfig {
+  /// host:port to listen on. Loopback by default; the container image passes 0.0.0.0 explicitly.
+  std::string address{"127.0.0.1:50051"};
+  /// Worker threads solving batches; 0 means one per core.
+  int threads{0};
+  /// Largest accepted batch, conditions.
+  int max_batch{10000};
+  /// trace, debug, info, warn, error, critical or off.
+  std::string log_level{"info"};
+  LogFormat log_format{LogFormat::kText};
+  /// host:port of the Prometheus metrics endpoint; empty disables it.
+  std::string metrics_address{"127.0.0.1:9464"};
+  /// Seconds that calls in flight get to finish after SIGTERM or SIGINT.
+  double grace_period_s{10.0};
+  /// Seconds to keep serving (health NOT_SERVING) after the signal before refusing new calls, so
+  /// that load balancers notice first.
+  double shutdown_delay_s{0.0};
+  /// Serve grpc.reflection.v1alpha (for grpcurl).
+  bool reflection{true};
+  /// When set, the bound port is written to this file once listening (useful with port 0).
+  std::string port_file;
+};
+
+/// Request for the usage text.
+struct HelpRequested {};
+
+using ParsedConfig = std::variant<ServerConfig, HelpRequested, std::string /* error */>;
+
+/// Parses flags (`--name value` or `--name=value`) over the environment (GRASP_ADDRESS,
+/// GRASP_THREADS, GRASP_MAX_BATCH, GRASP_LOG_LEVEL, GRASP_LOG_FORMAT, GRASP_METRICS_ADDRESS,
+/// GRASP_GRACE_PERIOD_S, GRASP_SHUTDOWN_DELAY_S, GRASP_REFLECTION, GRASP_PORT_FILE).
+ParsedConfig ParseServerConfig(const std::vector<std::string>& args,
+                               const std::function<std::optional<std::string>(const std::string&)>& env);
+
+/// The --help text.
+std::string ServerUsage();
+
+/// Largest request / response the server accepts / sends for a batch limit, bytes: 4 KiB per
+/// condition (a full-hand condition is about 1.3 KB, a response with its Jacobian about 2.5 KB)
+/// plus 1 MiB.
+int MaxMessageBytes(int max_batch);
+
+}  // namespace grasp::server

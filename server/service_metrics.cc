@@ -1,0 +1,31 @@
+#include "server/service_metrics.h"
+
+#include <prometheus/counter.h>
+
+namespace grasp::server {
+
+ServiceMetrics::ServiceMetrics(prometheus::Registry& registry)
+    : calls_(prometheus::BuildCounter()
+                 .Name("grasp_rpc_calls_total")
+                 .Help("Finished calls by method and gRPC status code")
+                 .Register(registry)),
+      latency_(prometheus::BuildHistogram()
+                   .Name("grasp_rpc_latency_seconds")
+                   .Help("Call latency by method, from the handler's start to its finish")
+                   .Register(registry)),
+      conditions_solved_(prometheus::BuildCounter()
+                             .Name("grasp_conditions_solved_total")
+                             .Help("Grasp conditions solved successfully")
+                             .Register(registry)
+                             .Add({})) {}
+
+void ServiceMetrics::RecordCall(const std::string& method, int code, double latency_s,
+                                int conditions_solved) {
+  calls_.Add({{"method", method}, {"code", std::to_string(code)}}).Increment();
+  static const prometheus::Histogram::BucketBoundaries kBuckets = {
+      1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2, 0.1, 0.3, 1.0, 3.0, 10.0};
+  latency_.Add({{"method", method}}, kBuckets).Observe(latency_s);
+  if (conditions_solved > 0) conditions_solved_.Increment(conditions_solved);
+}
+
+}  // namespace grasp::server
