@@ -1,0 +1,121 @@
+// The C++ client against a real grasp-server: chunking, failures, and the CLI.
+#include <cstdio>
+#include <fstream>
+#include <future>
+
+#include <google/protobuf/util/message_differencer.h>
+#include <gtest/gtest.h>
+
+#include "client/cpp/batch_chunks.h"
+#include "client/cpp/json_files.h"
+#include "tests/support/example_requests.h"
+#include "tests/support/server_process.h"
+
+namespace grasp {
+namespace {
+
+using google::protobuf::util::MessageDifferencer;
+
+TEST(BatchChunks, SplitAndMergeRoundTrip) {
+  const v1::EvaluateConditionsRequest batch = test::ExampleBatch(10);
+  const auto chunks = client::SplitBatch(batch, 4);
+  ASSERT_EQ(chunks.size(), 3u);
+  EXPECT_EQ(chunks[2].conditions_size(), 2);
+  EXPECT_EQ(chunks[1].conditions(0).id(), "c4");
+  EXPECT_TRUE(MessageDifferencer::Equals(chunks[2].options(), batch.options()));
+}
+
+TEST(GraspClient, ChunkedBatchGivesExactlyTheUnsplitResult) {
+  test::ServerProcess server;
+  client::ClientOptions whole = server.ClientOptionsFor();
+  whole.chunk_size = 5000;
+  client::GraspClient unsplit(whole);
+  ASSERT_TRUE(test::WaitHealthy(unsplit));
+  v1::EvaluateConditionsRequest batch = test::ExampleBatch(5000);
+  batch.mutable_options()->clear_grip_force_n();  // the closed form keeps this test quick
+  batch.mutable_options()->set_gravity(true);
+  v1::EvaluateConditionsResponse expected, chunked;
+  ASSERT_TRUE(unsplit.EvaluateConditions(batch, &expected).ok());
+  client::ClientOptions pieces = server.ClientOptionsFor();
+  pieces.chunk_size = 700;
+  pieces.max_in_flight = 3;
+  client::GraspClient split(pieces);
+  int last_done = 0, total = 0;
+  ASSERT_TRUE(split.EvaluateConditions(batch, &chunked, [&](int done, int all) {
+    last_done = done;
+    total = all;
+  }).ok());
+  EXPECT_EQ(total, 8);
+  EXPECT_EQ(last_done, 8);
+  EXPECT_TRUE(MessageDifferencer::Equals(expected, chunked));  // summaries included, bit for bit
+  EXPECT_EQ(chunked.summary().overall().count(), 15000);
+}
+
+TEST(GraspClient, ServerStoppedMidBatchGivesAClearErrorNotAHang) {
+  auto server = std::make_unique<test::ServerProcess>(std::vector<std::string>{"--threads", "1"});
+  client::ClientOptions options = server->ClientOptionsFor();
+  options.chunk_size = 200;
+  options.max_in_flight = 1;
+  options.max_attempts = 3;
+  client::GraspClient client(options);
+  ASSERT_TRUE(test::WaitHealthy(client));
+  v1::EvaluateConditionsResponse response;
+  const v1::EvaluateConditionsRequest batch = test::ExampleBatch(6000);
+  auto call = std::async(std::launch::async, [&] { return client.EvaluateConditions(batch, &response); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  server->Signal(SIGKILL);
+  ASSERT_EQ(call.wait_for(std::chrono::seconds(30)), std::future_status::ready) << "the client hangs";
+  const grpc::Status status = call.get();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE);
+  EXPECT_NE(status.error_message().find("chunk"), std::string::npos) << status.error_message();
+}
+
+std::string RunCommand(const std::string& command, int* exit_code) {
+  std::string output;
+  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+  char buffer[4096];
+  while (size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) output.append(buffer, n);
+  const int status = ::pclose(pipe);
+  *exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return output;
+}
+
+TEST(GraspClientCli, EvaluatesTheBundledBatchAndReportsMalformedFiles) {
+  test::ServerProcess server;
+  const std::string cli = std::string(GRASP_CLIENT_PATH) + " --address " + server.address();
+  int code = -1;
+  std::string out = RunCommand(cli + " health", &code);
+  for (int i = 0; i < 100 && code != 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    out = RunCommand(cli + " health", &code);
+  }
+  ASSERT_EQ(code, 0) << out;
+  out = RunCommand(cli + " evaluate " + GRASP_DATA_DIR + "/example-batch.json", &code);
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("conditions 15   solved 15"), std::string::npos) << out;
+  out = RunCommand(cli + " evaluate --json " + GRASP_DATA_DIR + "/example-batch.json", &code);
+  v1::EvaluateConditionsResponse parsed;
+  EXPECT_EQ(client::ParseJson(out, &parsed), "");
+  EXPECT_EQ(parsed.results_size(), 15);
+
+  const std::string bad = std::filesystem::temp_directory_path() / "grasp-bad-batch.json";
+  std::ofstream(bad) << "{\n \"conditions\": [\n  {\"id\": \"a\" \"x\"}\n ]\n}\n";
+  out = RunCommand(cli + " evaluate " + bad, &code);
+  EXPECT_EQ(code, 3);
+  EXPECT_NE(out.find("line 3, column 14"), std::string::npos) << out;
+  std::ofstream(bad) << R"({"conditions": [{"condition": {"contacts": [{"frictionCoefficient": "high"}]}}]})";
+  out = RunCommand(cli + " evaluate " + bad, &code);
+  EXPECT_EQ(code, 3);
+  EXPECT_NE(out.find("conditions[0].condition.contacts[0].friction_coefficient"), std::string::npos) << out;
+  out = RunCommand(cli + " evaluate /nonexistent.json", &code);
+  EXPECT_EQ(code, 3);
+  out = RunCommand(cli + " bogus", &code);
+  EXPECT_EQ(code, 2);
+  out = RunCommand(std::string(GRASP_CLIENT_PATH) + " --address 127.0.0.1:1 --retries 1 --deadline 2 health", &code);
+  EXPECT_EQ(code, 1);
+  EXPECT_NE(out.find("UNAVAILABLE"), std::string::npos) << out;
+  std::filesystem::remove(bad);
+}
+
+}  // namespace
+}  // namespace grasp

@@ -1,0 +1,87 @@
+// The grasp-server binary: started on a free loopback port, health, both RPCs, SIGTERM drain.
+#include <algorithm>
+#include <future>
+
+#include <google/protobuf/util/message_differencer.h>
+#include <gtest/gtest.h>
+
+#include "server/batch_evaluation.h"
+#include "tests/support/example_requests.h"
+#include "tests/support/server_process.h"
+
+namespace grasp {
+namespace {
+
+using google::protobuf::util::MessageDifferencer;
+
+TEST(ServerProcess, ServesBothRpcsAndFinishesABatchInFlightOnSigterm) {
+  test::ServerProcess server({"--threads", "1", "--grace-period", "60"});
+  client::GraspClient client(server.ClientOptionsFor());
+  ASSERT_TRUE(test::WaitHealthy(client));
+  bool serving = false;
+  ASSERT_TRUE(client.CheckHealth("grasp.v1.GraspService", &serving).ok());
+  EXPECT_TRUE(serving);
+
+  v1::PredictGraspRequest predict;
+  *predict.mutable_condition() = test::ExampleConditionMessage();
+  v1::PredictGraspResponse predicted;
+  ASSERT_TRUE(client.PredictGrasp(predict, &predicted).ok());
+  EXPECT_EQ(predicted.prediction().fingers_size(), 3);
+
+  // A batch that takes about 2 s on one thread (timed on this machine with a small one first), in
+  // one chunk; SIGTERM while it is in flight.
+  v1::EvaluateConditionsResponse probe;
+  ASSERT_TRUE(client.EvaluateConditions(test::ExampleBatch(20), &probe).ok());  // warm up
+  const auto start = std::chrono::steady_clock::now();
+  ASSERT_TRUE(client.EvaluateConditions(test::ExampleBatch(200), &probe).ok());
+  const double per_condition_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 200;
+  const int n = std::clamp(static_cast<int>(2.0 / per_condition_s), 5000, 10000);
+  const v1::EvaluateConditionsRequest batch = test::ExampleBatch(n);
+  client::ClientOptions one_chunk = server.ClientOptionsFor();
+  one_chunk.chunk_size = n;
+  client::GraspClient batch_client(one_chunk);
+  v1::EvaluateConditionsResponse response;
+  auto call = std::async(std::launch::async, [&] { return batch_client.EvaluateConditions(batch, &response); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_EQ(call.wait_for(std::chrono::seconds(0)), std::future_status::timeout)
+      << "the batch finished before SIGTERM (n = " << n << "): " << call.get().error_message();
+  server.Signal(SIGTERM);
+  const grpc::Status status = call.get();
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_EQ(response.results_size(), n);
+  EXPECT_EQ(response.summary().solved_count(), n);
+  EXPECT_EQ(server.Wait(std::chrono::seconds(30)), std::optional<int>(0));
+}
+
+TEST(ServerProcess, DrainingReportsNotServingAndThenRefusesCalls) {
+  test::ServerProcess server({"--shutdown-delay", "1.5"});
+  client::ClientOptions options = server.ClientOptionsFor();
+  options.max_attempts = 1;
+  client::GraspClient client(options);
+  ASSERT_TRUE(test::WaitHealthy(client));
+  server.Signal(SIGTERM);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  bool serving = true;
+  ASSERT_TRUE(client.CheckHealth("", &serving).ok());
+  EXPECT_FALSE(serving);
+  EXPECT_EQ(server.Wait(std::chrono::seconds(20)), std::optional<int>(0));
+  v1::PredictGraspRequest predict;
+  *predict.mutable_condition() = test::ExampleConditionMessage();
+  v1::PredictGraspResponse response;
+  EXPECT_EQ(client.PredictGrasp(predict, &response).error_code(), grpc::StatusCode::UNAVAILABLE);
+}
+
+TEST(ServerProcess, ClientResultsEqualTheInProcessEvaluation) {
+  test::ServerProcess server;
+  client::GraspClient client(server.ClientOptionsFor());
+  ASSERT_TRUE(test::WaitHealthy(client));
+  const v1::EvaluateConditionsRequest batch = test::ExampleBatch(50);
+  v1::EvaluateConditionsResponse remote;
+  ASSERT_TRUE(client.EvaluateConditions(batch, &remote).ok());
+  server::ThreadPool pool(1);
+  const server::BatchOutcome local = server::EvaluateBatch(batch, pool, [] { return false; });
+  EXPECT_TRUE(MessageDifferencer::Equals(remote, local.response));
+}
+
+}  // namespace
+}  // namespace grasp

@@ -1,0 +1,59 @@
+#include "server/batch_evaluation.h"
+
+#include <gtest/gtest.h>
+
+#include "grasp/core/predict_grasp.h"
+#include "server/proto_conversion.h"
+#include "tests/support/example_requests.h"
+
+namespace grasp::server {
+namespace {
+
+TEST(BatchEvaluation, AveragePostureUsesOneJacobianForEveryCondition) {
+  ThreadPool pool(2);
+  v1::EvaluateConditionsRequest request = test::ExampleBatch(5);
+  request.mutable_options()->set_posture_mode(v1::POSTURE_MODE_AVERAGE);
+  request.mutable_options()->set_include_hand_jacobian(true);
+  const BatchOutcome outcome = EvaluateBatch(request, pool, [] { return false; });
+  ASSERT_EQ(outcome.solved, 5);
+  const auto& first = outcome.response.results(0).prediction().posture();
+  for (const auto& r : outcome.response.results()) {
+    const auto& posture = r.prediction().posture();
+    ASSERT_EQ(posture.hand_jacobian().values_size(), 108);
+    for (int k = 0; k < 108; ++k) EXPECT_EQ(posture.hand_jacobian().values(k), first.hand_jacobian().values(k));
+    for (int k = 0; k < 12; ++k) EXPECT_EQ(posture.joint_angles_rad(k), first.joint_angles_rad(k));
+  }
+  // The average posture is that of the mean contacts (the thumb shifts are symmetric about 0).
+  GraspCondition middle;
+  const Prediction expected = PredictGrasp(middle);
+  for (int k = 0; k < 12; ++k) EXPECT_NEAR(first.joint_angles_rad(k), expected.posture.q[k], 1e-9);
+}
+
+TEST(BatchEvaluation, GravityOptionLoadsConditionsWithoutTheirOwnLoad) {
+  ThreadPool pool(1);
+  v1::EvaluateConditionsRequest request = test::ExampleBatch(2);
+  request.mutable_options()->set_gravity(true);
+  request.mutable_options()->set_object_weight_n(3.0);
+  request.mutable_conditions(1)->mutable_condition()->mutable_object_weight()->set_weight_n(0.5);
+  const BatchOutcome outcome = EvaluateBatch(request, pool, [] { return false; });
+  auto up = [](const v1::Prediction& p) {
+    double sum = 0;
+    for (const auto& f : p.fingers()) sum += f.force_n().z();
+    return sum;
+  };
+  EXPECT_NEAR(up(outcome.response.results(0).prediction()), 3.0, 1e-9);
+  EXPECT_NEAR(up(outcome.response.results(1).prediction()), 0.5, 1e-9);
+}
+
+TEST(BatchEvaluation, StoppedBatchMarksTheUnsolvedConditions) {
+  ThreadPool pool(1);
+  const v1::EvaluateConditionsRequest request = test::ExampleBatch(100);
+  int asked = 0;
+  const BatchOutcome outcome = EvaluateBatch(request, pool, [&] { return ++asked > 10; });
+  EXPECT_TRUE(outcome.stopped);
+  EXPECT_LT(outcome.solved, 100);
+  EXPECT_EQ(outcome.response.results(99).status().code(), 1);
+}
+
+}  // namespace
+}  // namespace grasp::server

@@ -1,0 +1,193 @@
+// The service in process, through a real channel: each RPC and each error path.
+#include <chrono>
+
+#include <google/protobuf/util/message_differencer.h>
+#include <gtest/gtest.h>
+
+#include "grasp/core/predict_grasp.h"
+#include "server/error_status.h"
+#include "server/proto_conversion.h"
+#include "tests/support/example_requests.h"
+#include "tests/support/in_process_server.h"
+
+namespace grasp::server {
+namespace {
+
+using google::protobuf::util::MessageDifferencer;
+
+grpc::Status Predict(test::InProcessServer& server, const v1::PredictGraspRequest& request,
+                     v1::PredictGraspResponse* response) {
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+  return server.stub().PredictGrasp(&context, request, response);
+}
+
+grpc::Status Evaluate(test::InProcessServer& server, const v1::EvaluateConditionsRequest& request,
+                      v1::EvaluateConditionsResponse* response,
+                      std::chrono::milliseconds deadline = std::chrono::seconds(60)) {
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + deadline);
+  return server.stub().EvaluateConditions(&context, request, response);
+}
+
+TEST(GraspService, PredictGraspReturnsTheCoresPrediction) {
+  test::InProcessServer server;
+  v1::PredictGraspRequest request;
+  *request.mutable_condition() = test::ExampleConditionMessage();
+  request.mutable_condition()->mutable_object_weight()->set_weight_n(2.0);
+  request.mutable_condition()->set_grip_force_n(4.0);
+  v1::PredictGraspResponse response;
+  ASSERT_TRUE(Predict(server, request, &response).ok());
+  GraspCondition core;
+  core.w_ext = GravityWrench(2.0);
+  core.grip_force_n = 4.0;
+  v1::Prediction expected;
+  ToProto(grasp::PredictGrasp(core), true, &expected);
+  EXPECT_TRUE(MessageDifferencer::Equals(response.prediction(), expected))
+      << response.prediction().DebugString();
+  EXPECT_EQ(response.prediction().posture().hand_jacobian().values_size(), 9 * 12);
+  EXPECT_EQ(response.prediction().fingers_size(), 3);
+}
+
+TEST(GraspService, InvalidRequestGetsInvalidArgumentWithEveryViolation) {
+  test::InProcessServer server;
+  v1::PredictGraspRequest request;
+  *request.mutable_condition() = test::ExampleConditionMessage();
+  request.mutable_condition()->mutable_contacts(1)->mutable_normal()->set_x(0.0);
+  request.mutable_condition()->mutable_contacts(1)->mutable_normal()->set_y(0.0);
+  request.mutable_condition()->mutable_contacts(2)->set_friction_coefficient(-1.0);
+  v1::PredictGraspResponse response;
+  const grpc::Status status = Predict(server, request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(status.error_message().find("condition.contacts[1].normal"), std::string::npos)
+      << status.error_message();
+  const v1::BadRequest details = BadRequestOf(status);
+  ASSERT_EQ(details.field_violations_size(), 2);
+  EXPECT_EQ(details.field_violations(0).field(), "condition.contacts[1].normal");
+  EXPECT_EQ(details.field_violations(1).field(), "condition.contacts[2].friction_coefficient");
+  EXPECT_EQ(Predict(server, v1::PredictGraspRequest(), &response).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+}
+
+TEST(GraspService, UnreachableContactIsInvalidArgumentNamingTheContact) {
+  test::InProcessServer server;
+  v1::PredictGraspRequest request;
+  *request.mutable_condition() = test::ExampleConditionMessage();
+  request.mutable_condition()->mutable_contacts(1)->mutable_position_m()->set_y(0.4);
+  v1::PredictGraspResponse response;
+  const grpc::Status status = Predict(server, request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  const v1::BadRequest details = BadRequestOf(status);
+  ASSERT_EQ(details.field_violations_size(), 1);
+  EXPECT_EQ(details.field_violations(0).field(), "condition.contacts[1]");
+  EXPECT_NE(details.field_violations(0).description().find("index cannot reach"), std::string::npos);
+}
+
+TEST(GraspService, OneBadConditionDoesNotFailTheBatch) {
+  test::InProcessServer server;
+  v1::EvaluateConditionsRequest request = test::ExampleBatch(4);
+  request.mutable_conditions(1)->mutable_condition()->mutable_contacts(0)->set_friction_coefficient(0.0);
+  request.mutable_conditions(2)->mutable_condition()->mutable_contacts(2)->mutable_position_m()->set_x(0.3);
+  v1::EvaluateConditionsResponse response;
+  ASSERT_TRUE(Evaluate(server, request, &response).ok());
+  ASSERT_EQ(response.results_size(), 4);
+  EXPECT_EQ(response.results(0).status().code(), 0);
+  EXPECT_EQ(response.results(1).status().code(), 3);
+  EXPECT_EQ(response.results(1).status().field_violations(0).field(),
+            "conditions[1].condition.contacts[0].friction_coefficient");
+  EXPECT_EQ(response.results(2).status().code(), 3);
+  EXPECT_EQ(response.results(2).status().field_violations(0).field(), "conditions[2].condition.contacts[2]");
+  EXPECT_EQ(response.results(3).status().code(), 0);
+  EXPECT_EQ(response.summary().solved_count(), 2);
+  EXPECT_EQ(response.summary().failed_count(), 2);
+  EXPECT_EQ(response.summary().overall().count(), 6);  // two conditions x three fingers observed
+  for (int i = 0; i < response.results_size(); ++i) EXPECT_EQ(response.results(i).id(), "c" + std::to_string(i));
+}
+
+TEST(GraspService, BatchPredictionsEqualSinglePredictionsAndErrorsAreTheAngles) {
+  test::InProcessServer server;
+  const v1::EvaluateConditionsRequest request = test::ExampleBatch(5);
+  v1::EvaluateConditionsResponse response;
+  ASSERT_TRUE(Evaluate(server, request, &response).ok());
+  for (int i = 0; i < 5; ++i) {
+    v1::PredictGraspRequest single;
+    *single.mutable_condition() = request.conditions(i).condition();
+    single.mutable_condition()->mutable_weights()->set_preset(v1::WEIGHT_PRESET_KH);
+    single.mutable_condition()->set_grip_force_n(5.0);
+    v1::PredictGraspResponse one;
+    ASSERT_TRUE(Predict(server, single, &one).ok());
+    v1::Prediction expected = one.prediction();
+    expected.mutable_posture()->clear_hand_jacobian();  // batches omit J unless asked
+    EXPECT_TRUE(MessageDifferencer::Equals(response.results(i).prediction(), expected));
+    // The thumb's error is the in-plane angle between the observed and predicted forces.
+    const v1::Vector3& F = one.prediction().fingers(0).force_n();
+    const v1::Vector3& O = request.conditions(i).observed().forces_n(0);
+    const double angle = std::abs(std::atan2(F.x() * O.y() - F.y() * O.x(), F.x() * O.x() + F.y() * O.y()));
+    EXPECT_NEAR(response.results(i).angular_errors().thumb_rad(), angle, 1e-12);
+  }
+}
+
+TEST(GraspService, BatchResultsDoNotDependOnTheNumberOfThreads) {
+  const v1::EvaluateConditionsRequest request = test::ExampleBatch(64);
+  v1::EvaluateConditionsResponse one, four;
+  test::InProcessServer single(1), several(4);
+  ASSERT_TRUE(Evaluate(single, request, &one).ok());
+  ASSERT_TRUE(Evaluate(several, request, &four).ok());
+  EXPECT_TRUE(MessageDifferencer::Equals(one, four));
+}
+
+TEST(GraspService, BatchOverTheLimitIsRefusedWithAStatusThatSaysSo) {
+  test::InProcessServer server(2, 10);
+  v1::EvaluateConditionsResponse response;
+  const grpc::Status status = Evaluate(server, test::ExampleBatch(11), &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(status.error_message().find("at most 10 conditions"), std::string::npos);
+  EXPECT_EQ(Evaluate(server, v1::EvaluateConditionsRequest(), &response).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+}
+
+TEST(GraspService, ExpiredDeadlineStopsTheBatch) {
+  test::InProcessServer server(2);
+  v1::EvaluateConditionsRequest request = test::ExampleBatch(10000);
+  v1::EvaluateConditionsResponse response;
+  const auto start = std::chrono::steady_clock::now();
+  const grpc::Status status = Evaluate(server, request, &response, std::chrono::milliseconds(50));
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));
+}
+
+TEST(GraspService, AMaximalBatchFitsTheMessageLimits) {
+  // A full-hand condition with every field set, repeated up to the batch limit, fits the limit.
+  v1::EvaluateConditionsRequest request = test::ExampleBatch(1);
+  v1::GraspCondition* c = request.mutable_conditions(0)->mutable_condition();
+  for (int f = 0; f < 3; ++f) {
+    v1::FingerSpec* finger = c->mutable_full_hand()->add_fingers();
+    finger->mutable_base_pose()->mutable_position_m()->set_x(0.123456789);
+    finger->mutable_base_pose()->mutable_orientation()->set_w(0.123456789);
+    for (int j = 0; j < 4; ++j) {
+      v1::DhRow* row = finger->add_joint_rows();
+      row->set_a_m(0.123456789);
+      row->set_alpha_rad(0.123456789);
+      row->set_d_m(0.123456789);
+      row->set_theta_rad(0.123456789);
+      finger->add_joint_angles_rad(0.123456789);
+    }
+  }
+  c->mutable_weights()->mutable_custom()->mutable_values()->Resize(12, 0.123456789);
+  request.mutable_conditions(0)->set_id(std::string(36, 'x'));
+  const size_t per_condition = request.conditions(0).ByteSizeLong() + 4;
+  EXPECT_LT(per_condition * 10000 + request.options().ByteSizeLong(),
+            static_cast<size_t>(MaxMessageBytes(10000)));
+  // And a response condition with its Jacobian.
+  test::InProcessServer server;
+  v1::EvaluateConditionsRequest example = test::ExampleBatch(1);
+  example.mutable_options()->set_include_hand_jacobian(true);
+  v1::EvaluateConditionsResponse response;
+  ASSERT_TRUE(Evaluate(server, example, &response).ok());
+  v1::ConditionResult result = response.results(0);
+  result.set_id(std::string(36, 'x'));
+  EXPECT_LT((result.ByteSizeLong() + 4) * 10000 + 1000, static_cast<size_t>(MaxMessageBytes(10000)));
+}
+
+}  // namespace
+}  // namespace grasp::server

@@ -1,0 +1,155 @@
+#include "server/request_validation.h"
+
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "tests/support/example_requests.h"
+
+namespace grasp::server {
+namespace {
+
+const double kNan = std::numeric_limits<double>::quiet_NaN();
+const double kInf = std::numeric_limits<double>::infinity();
+
+// The fields named by the violations of a condition under "condition".
+std::vector<std::string> Fields(const v1::GraspCondition& condition) {
+  std::vector<std::string> fields;
+  for (const FieldViolation& v : ValidateCondition(condition, "condition")) fields.push_back(v.field);
+  return fields;
+}
+
+
+
+TEST(RequestValidation, TheExampleIsValid) {
+  EXPECT_TRUE(ValidateCondition(test::ExampleConditionMessage(), "condition").empty());
+}
+
+TEST(RequestValidation, NonFiniteNumbersNameTheirField) {
+  v1::GraspCondition c = test::ExampleConditionMessage();
+  c.mutable_contacts(1)->mutable_position_m()->set_y(kNan);
+  c.mutable_contacts(2)->mutable_normal()->set_x(kInf);
+  EXPECT_EQ(Fields(c), (std::vector<std::string>{"condition.contacts[1].position_m",
+                                                 "condition.contacts[2].normal"}));
+}
+
+TEST(RequestValidation, ZeroAndNonUnitNormals) {
+  v1::GraspCondition c = test::ExampleConditionMessage();
+  c.mutable_contacts(0)->clear_normal();
+  c.mutable_contacts(2)->mutable_normal()->set_x(0.9);
+  const FieldViolations v = ValidateCondition(c, "condition");
+  ASSERT_EQ(v.size(), 2u);
+  EXPECT_EQ(v[0].field, "condition.contacts[0].normal");
+  EXPECT_NE(v[0].description.find("unit vector"), std::string::npos) << v[0].description;
+  EXPECT_EQ(v[1].field, "condition.contacts[2].normal");
+}
+
+TEST(RequestValidation, CoincidentAndCollinearContacts) {
+  v1::GraspCondition c = test::ExampleConditionMessage();
+  *c.mutable_contacts(2)->mutable_position_m() = c.contacts(1).position_m();
+  EXPECT_EQ(Fields(c), std::vector<std::string>{"condition.contacts"});
+  c = test::ExampleConditionMessage();
+  c.mutable_contacts(0)->mutable_position_m()->set_y(0.02);  // all three on y = 0.02
+  const FieldViolations v = ValidateCondition(c, "condition");
+  ASSERT_EQ(v.size(), 1u);
+  EXPECT_NE(v[0].description.find("collinear"), std::string::npos);
+}
+
+TEST(RequestValidation, NonPositiveFrictionWeightsAndGripForce) {
+  v1::GraspCondition c = test::ExampleConditionMessage();
+  c.mutable_contacts(1)->set_friction_coefficient(0.0);
+  auto* w = c.mutable_weights()->mutable_custom();
+  for (int j = 0; j < 12; ++j) w->add_values(j == 7 ? -1.0 : 1.0);
+  c.set_grip_force_n(0.0);
+  EXPECT_EQ(Fields(c), (std::vector<std::string>{"condition.contacts[1].friction_coefficient",
+                                                 "condition.weights.custom.values[7]",
+                                                 "condition.grip_force_n"}));
+  c.set_grip_force_n(-3.0);
+  c.mutable_contacts(1)->set_friction_coefficient(kNan);
+  EXPECT_EQ(Fields(c).size(), 3u);
+}
+
+TEST(RequestValidation, WrongCounts) {
+  v1::GraspCondition c = test::ExampleConditionMessage();
+  c.mutable_contacts()->RemoveLast();
+  c.mutable_weights()->mutable_custom()->add_values(1.0);
+  EXPECT_EQ(Fields(c), (std::vector<std::string>{"condition.contacts",
+                                                 "condition.weights.custom.values"}));
+  c = test::ExampleConditionMessage();
+  c.mutable_full_hand()->add_fingers();
+  EXPECT_EQ(Fields(c), std::vector<std::string>{"condition.full_hand.fingers"});
+}
+
+TEST(RequestValidation, UnknownEnumValues) {
+  v1::GraspCondition c = test::ExampleConditionMessage();
+  c.mutable_weights()->set_preset(static_cast<v1::WeightPreset>(7));
+  c.set_model(static_cast<v1::Model>(9));
+  EXPECT_EQ(Fields(c), (std::vector<std::string>{"condition.weights.preset", "condition.model"}));
+}
+
+TEST(RequestValidation, AbsurdMagnitudes) {
+  v1::GraspCondition c = test::ExampleConditionMessage();
+  c.mutable_contacts(0)->mutable_position_m()->set_x(35.0);  // millimetres sent as metres
+  c.mutable_object_weight()->set_weight_n(1e7);
+  EXPECT_EQ(Fields(c), (std::vector<std::string>{"condition.contacts[0].position_m",
+                                                 "condition.object_weight.weight_n"}));
+}
+
+TEST(RequestValidation, PalmPoseRules) {
+  v1::GraspCondition c = test::ExampleConditionMessage();
+  c.mutable_palm_pose()->mutable_pose()->mutable_orientation()->set_w(0.5);
+  c.mutable_palm_pose()->set_thumb_ip_angle_rad(3.0);
+  EXPECT_EQ(Fields(c), (std::vector<std::string>{"condition.palm_pose.pose.orientation",
+                                                 "condition.palm_pose.thumb_ip_angle_rad"}));
+}
+
+TEST(RequestValidation, FullHandWhoseFingertipsMissTheContacts) {
+  v1::GraspCondition c = test::ExampleConditionMessage();
+  v1::FullHand* hand = c.mutable_full_hand();
+  for (int f = 0; f < 3; ++f) {
+    v1::FingerSpec* finger = hand->add_fingers();
+    for (int j = 0; j < 4; ++j) {
+      finger->add_joint_rows()->set_a_m(0.02);
+      finger->add_joint_angles_rad(0.1);
+    }
+  }
+  const FieldViolations v = ValidateCondition(c, "condition");
+  ASSERT_EQ(v.size(), 3u);
+  EXPECT_EQ(v[0].field, "condition.full_hand.fingers[0]");
+  EXPECT_NE(v[0].description.find("fingertip lies"), std::string::npos);
+}
+
+TEST(RequestValidation, BatchRules) {
+  v1::EvaluateConditionsRequest request = test::ExampleBatch(3);
+  EXPECT_TRUE(ValidateBatchRequest(request, 10).empty());
+  FieldViolations v = ValidateBatchRequest(request, 2);
+  ASSERT_EQ(v.size(), 1u);
+  EXPECT_EQ(v[0].field, "conditions");
+  EXPECT_NE(v[0].description.find("at most 2"), std::string::npos);
+  request.mutable_conditions(2)->set_id("c0");
+  v = ValidateBatchRequest(request, 10);
+  ASSERT_EQ(v.size(), 1u);
+  EXPECT_EQ(v[0].field, "conditions[2].id");
+  EXPECT_EQ(ValidateBatchRequest(v1::EvaluateConditionsRequest(), 10).size(), 1u);
+  request = test::ExampleBatch(1);
+  request.mutable_options()->set_grip_force_n(-1);
+  request.mutable_options()->set_posture_mode(static_cast<v1::PostureMode>(5));
+  v = ValidateBatchRequest(request, 10);
+  ASSERT_EQ(v.size(), 2u);
+  EXPECT_EQ(v[0].field, "options.grip_force_n");
+  EXPECT_EQ(v[1].field, "options.posture_mode");
+}
+
+TEST(RequestValidation, BatchConditionPaths) {
+  v1::BatchCondition c = test::ExampleBatch(1).conditions(0);
+  c.mutable_condition()->mutable_contacts(1)->mutable_normal()->set_z(5.0);
+  c.mutable_observed()->mutable_forces_n()->RemoveLast();
+  const FieldViolations v = ValidateBatchCondition(c, 3);
+  ASSERT_EQ(v.size(), 2u);
+  EXPECT_EQ(v[0].field, "conditions[3].condition.contacts[1].normal");
+  EXPECT_EQ(v[1].field, "conditions[3].observed.forces_n");
+}
+
+}  // namespace
+}  // namespace grasp::server
