@@ -38,6 +38,21 @@ add_custom_command(
 list(APPEND generated_sources ${health_stem}.pb.cc ${health_stem}.pb.h ${health_stem}.grpc.pb.cc
      ${health_stem}.grpc.pb.h)
 
+# Server reflection v1alpha (what gRPC 1.51 serves), for the tests that check it answers.
+set(reflection_stem ${generated_dir}/grpc/reflection/v1alpha/reflection)
+add_custom_command(
+  OUTPUT ${reflection_stem}.pb.cc ${reflection_stem}.pb.h ${reflection_stem}.grpc.pb.cc
+         ${reflection_stem}.grpc.pb.h
+  COMMAND protobuf::protoc --proto_path=${GRPC_PROTO_DIR} --cpp_out=${generated_dir}
+          --grpc_out=${generated_dir} --plugin=protoc-gen-grpc=${GRPC_CPP_PLUGIN}
+          grpc/reflection/v1alpha/reflection.proto
+  DEPENDS ${GRPC_PROTO_DIR}/grpc/reflection/v1alpha/reflection.proto
+  COMMENT "protoc grpc/reflection/v1alpha/reflection.proto")
+add_library(grasp_reflection_proto ${reflection_stem}.pb.cc ${reflection_stem}.grpc.pb.cc)
+add_library(grasp::reflection_proto ALIAS grasp_reflection_proto)
+target_include_directories(grasp_reflection_proto PUBLIC ${generated_dir})
+target_link_libraries(grasp_reflection_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+
 add_library(grasp_proto ${generated_sources})
 add_library(grasp::proto ALIAS grasp_proto)
 target_include_directories(grasp_proto PUBLIC ${generated_dir})

@@ -1,5 +1,6 @@
 #include "server/call_log.h"
 
+#include <algorithm>
 #include <cstdio>
 
 #include <spdlog/sinks/stdout_sinks.h>
@@ -69,8 +70,13 @@ std::string FormatEvent(LogFormat format, std::string_view event, const std::vec
   } else {
     out = std::string(event);
     for (const LogField& f : fields) {
-      const bool needs_quotes = f.value.empty() || f.value.find(' ') != std::string::npos;
-      out += " " + f.key + "=" + (needs_quotes ? "\"" + f.value + "\"" : f.value);
+      // One event, one line: values with spaces, quotes or control characters are quoted and
+      // escaped as in JSON.
+      const bool needs_quotes =
+          f.value.empty() || std::any_of(f.value.begin(), f.value.end(), [](char ch) {
+            return ch == ' ' || ch == '"' || ch == '\\' || static_cast<unsigned char>(ch) < 0x20;
+          });
+      out += " " + f.key + "=" + (needs_quotes ? "\"" + JsonEscape(f.value) + "\"" : f.value);
     }
   }
   return out;

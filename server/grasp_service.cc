@@ -96,4 +96,28 @@ grpc::ServerUnaryReactor* GraspServiceImpl::EvaluateConditions(
   return reactor;
 }
 
+grpc::ServerUnaryReactor* GraspServiceImpl::ComputeValidFocusMap(
+    grpc::CallbackServerContext* context, const v1::ComputeValidFocusMapRequest* request,
+    v1::ComputeValidFocusMapResponse* response) {
+  const double started = NowSeconds();
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  grpc::Status status;
+  try {
+    const FieldViolations violations = ValidateFocusMapRequest(*request);
+    if (!violations.empty()) {
+      status = InvalidArgumentStatus(violations);
+    } else {
+      TripodContacts contacts;
+      for (int i = 0; i < kNumFingers; ++i) contacts[i] = ToCore(request->contacts(i));
+      ToProto(grasp::ComputeValidFocusMap(contacts, ToCore(request->grid(), request->has_grid())), response);
+    }
+  } catch (const GraspError& e) {
+    status = InvalidArgumentStatus({{e.field(), e.rule()}});
+  } catch (const std::exception& e) {
+    status = grpc::Status(grpc::StatusCode::INTERNAL, std::string("internal error: ") + e.what());
+  }
+  Finish(reactor, "ComputeValidFocusMap", 1, 0, started, status);
+  return reactor;
+}
+
 }  // namespace grasp::server

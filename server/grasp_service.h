@@ -30,6 +30,10 @@ class GraspServiceImpl final : public v1::GraspService::CallbackService {
                                                const v1::EvaluateConditionsRequest* request,
                                                v1::EvaluateConditionsResponse* response) override;
 
+  grpc::ServerUnaryReactor* ComputeValidFocusMap(grpc::CallbackServerContext* context,
+                                                 const v1::ComputeValidFocusMapRequest* request,
+                                                 v1::ComputeValidFocusMapResponse* response) override;
+
  private:
   void Finish(grpc::ServerUnaryReactor* reactor, const char* method, int conditions,
               int solved, double started_s, const grpc::Status& status);

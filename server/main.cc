@@ -12,10 +12,18 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
+#include <grpcpp/impl/server_builder_option.h>
+#include <grpcpp/impl/server_builder_plugin.h>
 #include <prometheus/exposer.h>
 #include <prometheus/registry.h>
 
+#include <google/protobuf/util/json_util.h>
+
+#include <sstream>
+
+#include "server/batch_evaluation.h"
 #include "server/call_log.h"
+#include "server/request_validation.h"
 #include "server/grasp_service.h"
 #include "server/server_config.h"
 #include "server/service_metrics.h"
@@ -26,6 +34,49 @@ namespace {
 using grasp::server::LogField;
 
 constexpr const char* kServiceName = "grasp.v1.GraspService";
+
+// Linking grpc++_reflection registers its plugin with every ServerBuilder from a static
+// initializer; this option takes it out again when reflection is switched off.
+class WithoutReflection final : public grpc::ServerBuilderOption {
+ public:
+  void UpdateArguments(grpc::ChannelArguments*) override {}
+  void UpdatePlugins(std::vector<std::unique_ptr<grpc::ServerBuilderPlugin>>* plugins) override {
+    std::erase_if(*plugins, [](const auto& p) { return p->name() == "proto_server_reflection"; });
+  }
+};
+
+// --evaluate FILE: the batch in process, the response as proto3 JSON on stdout.
+int EvaluateFile(const grasp::server::ServerConfig& config, int threads) {
+  std::ifstream in(config.evaluate_file);
+  if (!in) {
+    std::fprintf(stderr, "grasp-server: cannot read %s\n", config.evaluate_file.c_str());
+    return 3;
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  grasp::v1::EvaluateConditionsRequest request;
+  const auto parsed = google::protobuf::util::JsonStringToMessage(text.str(), &request);
+  if (!parsed.ok()) {
+    std::fprintf(stderr, "grasp-server: %s: %s\n", config.evaluate_file.c_str(),
+                 std::string(parsed.message()).c_str());
+    return 3;
+  }
+  const auto violations = grasp::server::ValidateBatchRequest(request, config.max_batch);
+  if (!violations.empty()) {
+    std::fprintf(stderr, "grasp-server: %s\n", grasp::server::SummariseViolations(violations).c_str());
+    return 3;
+  }
+  grasp::server::ThreadPool pool(threads);
+  const grasp::server::BatchOutcome outcome =
+      grasp::server::EvaluateBatch(request, pool, [] { return false; });
+  std::string json;
+  google::protobuf::util::JsonPrintOptions options;
+  options.add_whitespace = true;
+  (void)google::protobuf::util::MessageToJsonString(outcome.response, &json, options);
+  std::fputs(json.c_str(), stdout);
+  std::fputs("\n", stdout);
+  return 0;
+}
 
 }  // namespace
 
@@ -47,6 +98,9 @@ int main(int argc, char** argv) {
   }
   const auto& config = std::get<grasp::server::ServerConfig>(parsed);
   grasp::server::ConfigureLogging(config.log_level, config.log_format);
+  const int threads = config.threads > 0 ? config.threads
+                                         : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (!config.evaluate_file.empty()) return EvaluateFile(config, threads);
 
   // Block the shutdown signals in every thread; one thread waits for them with sigwait, so that
   // Shutdown is never called from a signal handler.
@@ -56,8 +110,6 @@ int main(int argc, char** argv) {
   sigaddset(&signals, SIGINT);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
-  const int threads = config.threads > 0 ? config.threads
-                                         : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   grasp::server::ThreadPool pool(threads);
 
   auto registry = std::make_shared<prometheus::Registry>();
@@ -75,8 +127,9 @@ int main(int argc, char** argv) {
 
   grasp::server::GraspServiceImpl service({config.max_batch}, pool, &metrics);
   grpc::EnableDefaultHealthCheckService(true);
-  if (config.reflection) grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
+  if (!config.reflection) builder.SetOption(std::make_unique<WithoutReflection>());
   int port = 0;
   builder.AddListeningPort(config.address, grpc::InsecureServerCredentials(), &port);
   builder.SetMaxReceiveMessageSize(grasp::server::MaxMessageBytes(config.max_batch));

@@ -5,13 +5,20 @@
 #include "grasp/core/external_wrench.h"
 
 namespace grasp::server {
+namespace {
+
+// -0.0 becomes +0.0: proto3 sends -0.0 in binary but its JSON mapping omits it as a default, so
+// the binary and JSON forms of a response would differ.
+double Canonical(double v) { return v + 0.0; }
+
+}  // namespace
 
 Vector3 ToCore(const v1::Vector3& v) { return {v.x(), v.y(), v.z()}; }
 
 void ToProto(const Vector3& v, v1::Vector3* out) {
-  out->set_x(v.x());
-  out->set_y(v.y());
-  out->set_z(v.z());
+  out->set_x(Canonical(v.x()));
+  out->set_y(Canonical(v.y()));
+  out->set_z(Canonical(v.z()));
 }
 
 RigidTransform ToCore(const v1::Pose& pose) {
@@ -28,10 +35,10 @@ void ToProto(const RigidTransform& X, v1::Pose* out) {
   ToProto(X.translation(), out->mutable_position_m());
   const Eigen::Quaterniond q(X.linear());
   v1::Quaternion* o = out->mutable_orientation();
-  o->set_w(q.w());
-  o->set_x(q.x());
-  o->set_y(q.y());
-  o->set_z(q.z());
+  o->set_w(Canonical(q.w()));
+  o->set_x(Canonical(q.x()));
+  o->set_y(Canonical(q.y()));
+  o->set_z(Canonical(q.z()));
 }
 
 Contact ToCore(const v1::Contact& contact) {
@@ -145,10 +152,10 @@ void ToProto(const Prediction& prediction, bool include_hand_jacobian, v1::Predi
     ToProto(FingerForce(s.internal_forces, f), finger->mutable_internal_force_n());
     const ContactConstraintReport& r = s.constraints[i];
     v1::ContactConstraints* c = finger->mutable_constraints();
-    c->set_normal_force_n(r.normal_force_n);
-    c->set_tangential_force_n(r.tangential_force_n);
-    c->set_friction_margin_n(r.friction_margin_n);
-    c->set_friction_angle_margin_rad(r.friction_angle_margin_rad);
+    c->set_normal_force_n(Canonical(r.normal_force_n));
+    c->set_tangential_force_n(Canonical(r.tangential_force_n));
+    c->set_friction_margin_n(Canonical(r.friction_margin_n));
+    c->set_friction_angle_margin_rad(Canonical(r.friction_angle_margin_rad));
     c->set_unilateral_holds(r.unilateral_holds);
     c->set_friction_holds(r.friction_holds);
     for (int j = 0; j < kJointsPerFinger; ++j) {
@@ -157,13 +164,13 @@ void ToProto(const Prediction& prediction, bool include_hand_jacobian, v1::Predi
     }
   }
   for (int k = 0; k < 3; ++k) out->add_internal_force_coordinates_n(s.y[k]);
-  out->set_cost_nm(s.cost);
-  out->set_grip_force_n(s.grip_force_n);
+  out->set_cost_nm(Canonical(s.cost));
+  out->set_grip_force_n(Canonical(s.grip_force_n));
   v1::ForceFocus* focus = out->mutable_focus();
   focus->set_defined(s.focus.defined);
   if (s.focus.defined) {
     ToProto(s.focus.p_OF, focus->mutable_position_m());
-    focus->set_residual_m(s.focus.residual_m);
+    focus->set_residual_m(Canonical(s.focus.residual_m));
   }
   out->set_stable(s.stable);
   out->set_solver_status(ToProto(s.status));
@@ -178,6 +185,47 @@ void ToProto(const Prediction& prediction, bool include_hand_jacobian, v1::Predi
     J->set_cols(kNumJoints);
     for (int r = 0; r < kNumForceComponents; ++r) {
       for (int col = 0; col < kNumJoints; ++col) J->add_values(prediction.J(r, col));
+    }
+  }
+}
+
+}  // namespace grasp::server
+
+namespace grasp::server {
+
+FocusGrid ToCore(const v1::FocusGrid& grid, bool is_set) {
+  if (!is_set) return FocusGrid{};
+  FocusGrid g;
+  g.u_min_m = grid.u_min_m();
+  g.u_max_m = grid.u_max_m();
+  g.v_min_m = grid.v_min_m();
+  g.v_max_m = grid.v_max_m();
+  g.u_count = grid.u_count();
+  g.v_count = grid.v_count();
+  return g;
+}
+
+void ToProto(const ValidFocusMap& map, v1::ComputeValidFocusMapResponse* out) {
+  v1::ContactPlaneFrame* plane = out->mutable_plane();
+  ToProto(map.plane.origin, plane->mutable_origin_m());
+  ToProto(map.plane.x_axis, plane->mutable_x_axis());
+  ToProto(map.plane.y_axis, plane->mutable_y_axis());
+  ToProto(map.plane.normal, plane->mutable_normal());
+  v1::FocusGrid* grid = out->mutable_grid();
+  grid->set_u_min_m(map.grid.u_min_m);
+  grid->set_u_max_m(map.grid.u_max_m);
+  grid->set_v_min_m(map.grid.v_min_m);
+  grid->set_v_max_m(map.grid.v_max_m);
+  grid->set_u_count(map.grid.u_count);
+  grid->set_v_count(map.grid.v_count);
+  auto* cells = out->mutable_cells();
+  cells->Reserve(static_cast<int>(map.cells.size()));
+  for (FocusValidity v : map.cells) {
+    switch (v) {
+      case FocusValidity::kBoth: cells->Add(v1::FOCUS_VALIDITY_BOTH); break;
+      case FocusValidity::kFrictionOnly: cells->Add(v1::FOCUS_VALIDITY_FRICTION_ONLY); break;
+      case FocusValidity::kUnilateralOnly: cells->Add(v1::FOCUS_VALIDITY_UNILATERAL_ONLY); break;
+      case FocusValidity::kNeither: cells->Add(v1::FOCUS_VALIDITY_NEITHER); break;
     }
   }
 }

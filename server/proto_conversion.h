@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "grasp/core/predict_grasp.h"
+#include "grasp/core/valid_focus_map.h"
 #include "grasp/v1/grasp_service.pb.h"
 
 namespace grasp::server {
@@ -48,5 +49,11 @@ std::optional<Wrench> LoadOf(const v1::GraspCondition& condition);
 void ToProto(const Prediction& prediction, bool include_hand_jacobian, v1::Prediction* out);
 
 v1::SolverStatus ToProto(SolverStatus status);
+
+/// The grid of a focus-map request; an unset grid gives the core's default (100 x 100, +-60 mm).
+FocusGrid ToCore(const v1::FocusGrid& grid, bool is_set);
+
+/// Fills a ComputeValidFocusMap response.
+void ToProto(const ValidFocusMap& map, v1::ComputeValidFocusMapResponse* out);
 
 }  // namespace grasp::server

@@ -151,20 +151,16 @@ void CheckFullHand(Collector& c, const std::string& field, const v1::FullHand& h
   }
 }
 
-}  // namespace
-
-FieldViolations ValidateCondition(const v1::GraspCondition& condition, const std::string& prefix) {
-  FieldViolations violations;
-  Collector c(&violations);
+void CheckContacts(Collector& c, const std::string& prefix,
+                   const google::protobuf::RepeatedPtrField<v1::Contact>& list) {
   const std::string contacts = JoinFieldPath(prefix, "contacts");
-  if (condition.contacts_size() != kNumFingers) {
-    CheckCount(c, contacts, condition.contacts_size(), kNumFingers,
-               "contacts (thumb, index, middle)");
+  if (list.size() != kNumFingers) {
+    CheckCount(c, contacts, list.size(), kNumFingers, "contacts (thumb, index, middle)");
   } else {
     bool contacts_valid = true;
     TripodContacts core;
     for (int i = 0; i < kNumFingers; ++i) {
-      const v1::Contact& contact = condition.contacts(i);
+      const v1::Contact& contact = list[i];
       const std::string path = Describe(contacts, "[", i, "]");
       const size_t before = c.size();
       CheckPosition(c, path + ".position_m", contact.position_m());
@@ -176,6 +172,14 @@ FieldViolations ValidateCondition(const v1::GraspCondition& condition, const std
     }
     if (contacts_valid) c.Check(prefix, [&] { CheckContactLayout(core); });
   }
+}
+
+}  // namespace
+
+FieldViolations ValidateCondition(const v1::GraspCondition& condition, const std::string& prefix) {
+  FieldViolations violations;
+  Collector c(&violations);
+  CheckContacts(c, prefix, condition.contacts());
   switch (condition.hand_case()) {
     case v1::GraspCondition::kPalmPose: {
       const std::string path = JoinFieldPath(prefix, "palm_pose");
@@ -260,6 +264,33 @@ FieldViolations ValidateBatchRequest(const v1::EvaluateConditionsRequest& reques
   }
   if (!v1::AngleMode_IsValid(o.angle_mode())) {
     c.Add("options.angle_mode", Describe("unknown angle mode ", o.angle_mode()));
+  }
+  return violations;
+}
+
+FieldViolations ValidateFocusMapRequest(const v1::ComputeValidFocusMapRequest& request) {
+  FieldViolations violations;
+  Collector c(&violations);
+  CheckContacts(c, "", request.contacts());
+  if (request.has_grid()) {
+    const v1::FocusGrid& g = request.grid();
+    if (!std::isfinite(g.u_min_m()) || !std::isfinite(g.u_max_m()) || !(g.u_min_m() < g.u_max_m())) {
+      c.Add("grid.u_max_m", Describe("u range must be finite with u_min_m < u_max_m, got [",
+                                     g.u_min_m(), ", ", g.u_max_m(), "] m"));
+    }
+    if (!std::isfinite(g.v_min_m()) || !std::isfinite(g.v_max_m()) || !(g.v_min_m() < g.v_max_m())) {
+      c.Add("grid.v_max_m", Describe("v range must be finite with v_min_m < v_max_m, got [",
+                                     g.v_min_m(), ", ", g.v_max_m(), "] m"));
+    }
+    if (g.u_count() < 1 || g.u_count() > 4096) {
+      c.Add("grid.u_count", Describe("must lie in 1..4096, got ", g.u_count()));
+    }
+    if (g.v_count() < 1 || g.v_count() > 4096) {
+      c.Add("grid.v_count", Describe("must lie in 1..4096, got ", g.v_count()));
+    }
+    if (static_cast<long>(g.u_count()) * g.v_count() > 1000000) {
+      c.Add("grid", Describe("at most 1,000,000 cells, got ", static_cast<long>(g.u_count()) * g.v_count()));
+    }
   }
   return violations;
 }

@@ -34,4 +34,8 @@ FieldViolations ValidateBatchRequest(const v1::EvaluateConditionsRequest& reques
 /// "conditions[index]".
 FieldViolations ValidateBatchCondition(const v1::BatchCondition& condition, int index);
 
+/// The rules of a ComputeValidFocusMap request: three valid contacts in a non-degenerate layout,
+/// a grid with finite ranges, min < max, counts in 1..4096 and at most 1,000,000 cells.
+FieldViolations ValidateFocusMapRequest(const v1::ComputeValidFocusMapRequest& request);
+
 }  // namespace grasp::server

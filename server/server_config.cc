@@ -29,6 +29,8 @@ const Option kOptions[] = {
      "seconds to keep serving as NOT_SERVING before refusing calls (default 0)"},
     {"reflection", "GRASP_REFLECTION", "true|false: serve gRPC reflection (default true)"},
     {"port-file", "GRASP_PORT_FILE", "write the bound port to this file once listening"},
+    {"evaluate", "GRASP_EVALUATE",
+     "no server: evaluate this batch file (proto3 JSON) in process, print the JSON response, exit"},
 };
 
 std::optional<long> ParseInt(const std::string& s) {
@@ -93,6 +95,8 @@ std::optional<std::string> Apply(ServerConfig& c, const std::string& name, const
     }
   } else if (name == "port-file") {
     c.port_file = value;
+  } else if (name == "evaluate") {
+    c.evaluate_file = value;
   } else {
     return "unknown flag --" + name + " (see --help)";
   }

@@ -34,6 +34,9 @@ struct ServerConfig {
   bool reflection{true};
   /// When set, the bound port is written to this file once listening (useful with port 0).
   std::string port_file;
+  /// When set, no server: evaluate this batch file (EvaluateConditionsRequest, proto3 JSON) in
+  /// process, print the response as proto3 JSON and exit.
+  std::string evaluate_file;
 };
 
 /// Request for the usage text.

@@ -191,3 +191,39 @@ TEST(GraspService, AMaximalBatchFitsTheMessageLimits) {
 
 }  // namespace
 }  // namespace grasp::server
+
+namespace grasp::server {
+namespace {
+
+TEST(GraspService, ValidFocusMapIsTheCoresMap) {
+  test::InProcessServer server;
+  v1::ComputeValidFocusMapRequest request;
+  *request.mutable_contacts() = test::ExampleConditionMessage().contacts();
+  request.mutable_grid()->set_u_min_m(-0.05);
+  request.mutable_grid()->set_u_max_m(0.05);
+  request.mutable_grid()->set_v_min_m(-0.08);
+  request.mutable_grid()->set_v_max_m(0.04);
+  request.mutable_grid()->set_u_count(40);
+  request.mutable_grid()->set_v_count(30);
+  v1::ComputeValidFocusMapResponse response;
+  grpc::ClientContext context;
+  ASSERT_TRUE(server.stub().ComputeValidFocusMap(&context, request, &response).ok());
+  const ValidFocusMap map = ComputeValidFocusMap(ExampleContacts(), ToCore(request.grid(), true));
+  v1::ComputeValidFocusMapResponse expected;
+  ToProto(map, &expected);
+  EXPECT_TRUE(MessageDifferencer::Equals(response, expected));
+  EXPECT_EQ(response.cells_size(), 1200);
+
+  request.mutable_grid()->set_u_count(0);
+  request.mutable_contacts(0)->set_friction_coefficient(-1);
+  grpc::ClientContext bad;
+  const grpc::Status status = server.stub().ComputeValidFocusMap(&bad, request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  const v1::BadRequest details = BadRequestOf(status);
+  ASSERT_EQ(details.field_violations_size(), 2);
+  EXPECT_EQ(details.field_violations(0).field(), "contacts[0].friction_coefficient");
+  EXPECT_EQ(details.field_violations(1).field(), "grid.u_count");
+}
+
+}  // namespace
+}  // namespace grasp::server

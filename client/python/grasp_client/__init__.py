@@ -1,0 +1,16 @@
+"""Python client of the grasp.v1 service: minimum-torque predictions of the tripod grasp.
+
+    from grasp_client import GraspClient, load_batch
+    with GraspClient("127.0.0.1:50051") as client:
+        result = client.evaluate(load_batch("data/example-batch.json"))
+        print(result.summary_table())
+        result.forces          # (N, 3, 3) numpy array, N, in the object frame
+        result.angular_errors  # (N, 3) radians, NaN where undefined
+"""
+from .batch import batch_from_csv, load_batch, load_condition, to_json
+from .client import GraspClient, GraspError, TlsOptions
+from .results import BatchResult, ConditionResult, FocusMap, Prediction, summarise_results
+
+__all__ = ["GraspClient", "GraspError", "TlsOptions", "load_batch", "load_condition",
+           "batch_from_csv", "to_json", "BatchResult", "ConditionResult", "Prediction",
+           "FocusMap", "summarise_results"]

@@ -1,0 +1,189 @@
+"""Plain Python and numpy views of the service's responses."""
+import math
+from dataclasses import dataclass, field
+from typing import List, Optional
+
+import numpy as np
+
+from ._stubs import grasp_service_pb2 as pb
+from ._stubs import types_pb2
+
+FINGERS = ("thumb", "index", "middle")
+
+
+def _vec(v) -> np.ndarray:
+    return np.array([v.x, v.y, v.z], dtype=float)
+
+
+@dataclass
+class Prediction:
+    """One prediction. Forces are what each finger applies to the object, N, in the object frame O,
+    rows thumb, index, middle."""
+    forces: np.ndarray                 # (3, 3) N
+    manipulating_forces: np.ndarray    # (3, 3) N, from -G^+ w_ext
+    internal_forces: np.ndarray        # (3, 3) N, from E y
+    joint_torques: np.ndarray          # (12,) N m, thumb 1..4, index 1..4, middle 1..4
+    joint_angles: np.ndarray           # (12,) rad
+    cost: float                        # ||K tau||, N m
+    grip_force: float                  # perimeter of the internal-force triangle, N
+    focus: Optional[np.ndarray]        # (3,) m in O, None when undefined
+    focus_residual: float              # m
+    stable: bool
+    solver_status: str
+    constraints: List[dict]            # per finger: normal_force_n, tangential_force_n, ...
+    hand_jacobian: Optional[np.ndarray]  # (9, 12) m/rad when sent
+    message: types_pb2.Prediction = field(repr=False)
+
+    @classmethod
+    def from_message(cls, p: types_pb2.Prediction) -> "Prediction":
+        c = [{"normal_force_n": f.constraints.normal_force_n,
+              "tangential_force_n": f.constraints.tangential_force_n,
+              "friction_margin_n": f.constraints.friction_margin_n,
+              "friction_angle_margin_rad": f.constraints.friction_angle_margin_rad,
+              "unilateral_holds": f.constraints.unilateral_holds,
+              "friction_holds": f.constraints.friction_holds} for f in p.fingers]
+        jac = p.posture.hand_jacobian
+        return cls(
+            forces=np.array([_vec(f.force_n) for f in p.fingers]),
+            manipulating_forces=np.array([_vec(f.manipulating_force_n) for f in p.fingers]),
+            internal_forces=np.array([_vec(f.internal_force_n) for f in p.fingers]),
+            joint_torques=np.array([t for f in p.fingers for t in f.joint_torques_nm]),
+            joint_angles=np.array(list(p.posture.joint_angles_rad)),
+            cost=p.cost_nm, grip_force=p.grip_force_n,
+            focus=_vec(p.focus.position_m) if p.focus.defined else None,
+            focus_residual=p.focus.residual_m, stable=p.stable,
+            solver_status=types_pb2.SolverStatus.Name(p.solver_status), constraints=c,
+            hand_jacobian=(np.array(jac.values).reshape(jac.rows, jac.cols) if jac.values else None),
+            message=p)
+
+
+@dataclass
+class ConditionResult:
+    id: str
+    ok: bool
+    status_code: int
+    status_message: str
+    violations: List[tuple]            # (field, description)
+    prediction: Optional[Prediction]
+    angular_errors: np.ndarray         # (3,) rad, NaN where undefined or not observed
+
+
+@dataclass
+class FocusMap:
+    """The valid-focus map (Fig. 3). cells[iv, iu] is one of BOTH, FRICTION_ONLY,
+    UNILATERAL_ONLY, NEITHER; cell centres at origin + u x_axis + v y_axis."""
+    BOTH = 1
+    FRICTION_ONLY = 2
+    UNILATERAL_ONLY = 3
+    NEITHER = 4
+    cells: np.ndarray       # (v_count, u_count) ints
+    u: np.ndarray           # (u_count,) cell centres, m
+    v: np.ndarray           # (v_count,) cell centres, m
+    origin: np.ndarray
+    x_axis: np.ndarray
+    y_axis: np.ndarray
+
+    @classmethod
+    def from_message(cls, r: pb.ComputeValidFocusMapResponse) -> "FocusMap":
+        g = r.grid
+        du = (g.u_max_m - g.u_min_m) / g.u_count
+        dv = (g.v_max_m - g.v_min_m) / g.v_count
+        return cls(cells=np.array(r.cells, dtype=int).reshape(g.v_count, g.u_count),
+                   u=g.u_min_m + du * (np.arange(g.u_count) + 0.5),
+                   v=g.v_min_m + dv * (np.arange(g.v_count) + 0.5),
+                   origin=_vec(r.plane.origin_m), x_axis=_vec(r.plane.x_axis),
+                   y_axis=_vec(r.plane.y_axis))
+
+
+class _Accumulator:
+    """Welford's running mean and variance, in the same order and arithmetic as the server."""
+
+    def __init__(self):
+        self.n, self.mean, self.m2 = 0, 0.0, 0.0
+
+    def add(self, x: float):
+        self.n += 1
+        delta = x - self.mean
+        self.mean += delta / self.n
+        self.m2 += delta * (x - self.mean)
+
+    def fill(self, out):
+        out.count = self.n
+        out.mean_rad = self.mean if self.n > 0 else 0.0
+        out.sd_rad = math.sqrt(self.m2 / (self.n - 1)) if self.n > 1 else 0.0
+
+
+def summarise_results(results) -> pb.BatchSummary:
+    """The summary of a sequence of ConditionResult messages, exactly as the server computes it."""
+    per_finger = [_Accumulator() for _ in FINGERS]
+    overall = _Accumulator()
+    solved = stable = failed = 0
+    for r in results:
+        if r.status.code != 0:
+            failed += 1
+            continue
+        solved += 1
+        stable += bool(r.prediction.stable)
+        if not r.HasField("angular_errors"):
+            continue
+        e = r.angular_errors
+        for i, name in enumerate(FINGERS):
+            if e.HasField(name + "_rad"):
+                value = getattr(e, name + "_rad")
+                per_finger[i].add(value)
+                overall.add(value)
+    summary = pb.BatchSummary()
+    for acc in per_finger:
+        acc.fill(summary.per_finger.add())
+    overall.fill(summary.overall)
+    summary.solved_count, summary.stable_count, summary.failed_count = solved, stable, failed
+    return summary
+
+
+class BatchResult:
+    """The result of EvaluateConditions, as objects and numpy arrays (one row per condition)."""
+
+    def __init__(self, response: pb.EvaluateConditionsResponse):
+        self.response = response
+        self.results: List[ConditionResult] = []
+        for r in response.results:
+            errors = np.full(3, np.nan)
+            if r.HasField("angular_errors"):
+                for i, name in enumerate(FINGERS):
+                    if r.angular_errors.HasField(name + "_rad"):
+                        errors[i] = getattr(r.angular_errors, name + "_rad")
+            ok = r.status.code == 0
+            self.results.append(ConditionResult(
+                id=r.id, ok=ok, status_code=r.status.code, status_message=r.status.message,
+                violations=[(v.field, v.description) for v in r.status.field_violations],
+                prediction=Prediction.from_message(r.prediction) if ok else None,
+                angular_errors=errors))
+        n = len(self.results)
+        self.ids = [r.id for r in self.results]
+        self.ok = np.array([r.ok for r in self.results], dtype=bool)
+        self.stable = np.array([bool(r.prediction and r.prediction.stable) for r in self.results], dtype=bool)
+        self.forces = np.full((n, 3, 3), np.nan)
+        self.grip_force = np.full(n, np.nan)
+        self.focus = np.full((n, 3), np.nan)
+        for k, r in enumerate(self.results):
+            if r.prediction is not None:
+                self.forces[k] = r.prediction.forces
+                self.grip_force[k] = r.prediction.grip_force
+                if r.prediction.focus is not None:
+                    self.focus[k] = r.prediction.focus
+        self.angular_errors = np.array([r.angular_errors for r in self.results]).reshape(n, 3)
+
+    @property
+    def summary(self) -> pb.BatchSummary:
+        return self.response.summary
+
+    def summary_table(self) -> str:
+        s = self.summary
+        lines = [f"conditions {len(self.results)}   solved {s.solved_count}   stable "
+                 f"{s.stable_count}   failed {s.failed_count}",
+                 f"{'angular error (deg)':<22} {'n':>6} {'mean':>9} {'sd':>9}"]
+        rows = list(zip(FINGERS, s.per_finger)) + [("overall", s.overall)]
+        for name, a in rows:
+            lines.append(f"{name:<22} {a.count:>6} {math.degrees(a.mean_rad):>9.2f} "
+                         f"{math.degrees(a.sd_rad):>9.2f}")
+        return "\n".join(lines)

@@ -1,0 +1,132 @@
+"""The Python client against a real grasp-server."""
+import math
+import threading
+import time
+
+import numpy as np
+import pytest
+from google.protobuf import json_format
+
+from conftest import EXAMPLE_BATCH, Server, example_batch_dict, in_process, large_batch_dict
+
+import grasp_client
+from grasp_client import GraspClient, GraspError, batch_from_csv, load_batch
+from grasp_client._stubs import grasp_service_pb2 as pb
+
+
+def test_evaluate_gives_the_servers_in_process_numbers(shared_server):
+    batch = large_batch_dict(40)
+    with GraspClient(shared_server.address) as client:
+        result = client.evaluate(batch)
+    expected = json_format.Parse(in_process(batch), pb.EvaluateConditionsResponse())
+    assert result.response == expected
+    assert result.forces.shape == (40, 3, 3)
+    assert np.all(np.isfinite(result.angular_errors))
+    assert result.summary.overall.count == 120
+
+
+def test_predict_matches_the_batch_prediction(shared_server):
+    batch = example_batch_dict()
+    condition = dict(batch["conditions"][0]["condition"], weights={"preset": "WEIGHT_PRESET_KH"},
+                     gripForceN=5.0)
+    with GraspClient(shared_server.address) as client:
+        single = client.predict(condition)
+        result = client.evaluate(batch)
+    assert np.array_equal(single.forces, result.results[0].prediction.forces)
+    assert single.hand_jacobian.shape == (9, 12)
+    assert math.isclose(single.grip_force, 5.0, rel_tol=1e-9)
+    assert single.solver_status == "SOLVER_STATUS_CONVERGED"
+    # Equilibrium without gravity: the forces sum to zero.
+    assert np.allclose(single.forces.sum(axis=0), 0.0, atol=1e-9)
+
+
+def test_chunked_batch_gives_exactly_the_unsplit_result(shared_server):
+    batch = large_batch_dict(5000)
+    with GraspClient(shared_server.address, chunk_size=5000) as whole:
+        expected = whole.evaluate(batch)
+    progress = []
+    with GraspClient(shared_server.address, chunk_size=650, max_in_flight=3) as split:
+        chunked = split.evaluate(batch, progress=lambda done, total: progress.append((done, total)))
+    assert chunked.response == expected.response  # summaries included, bit for bit
+    assert progress[-1] == (8, 8)
+    assert chunked.ids == [f"c{i}" for i in range(5000)]
+
+
+def test_invalid_condition_error_names_the_field(shared_server):
+    batch = example_batch_dict()
+    condition = batch["conditions"][0]["condition"]
+    condition["contacts"][1]["normal"] = {"x": 0.0, "y": 0.0, "z": 0.0}
+    with GraspClient(shared_server.address) as client:
+        with pytest.raises(GraspError) as error:
+            client.predict(condition)
+    assert error.value.code.name == "INVALID_ARGUMENT"
+    assert error.value.violations[0][0] == "condition.contacts[1].normal"
+
+
+def test_server_stopped_mid_batch_gives_a_clear_error_not_a_hang():
+    server = Server("--threads", "1")
+    try:
+        client = GraspClient(server.address, chunk_size=200, max_in_flight=1, max_attempts=3)
+        client.health()
+        outcome = {}
+
+        def run():
+            try:
+                client.evaluate(large_batch_dict(6000))
+                outcome["error"] = None
+            except GraspError as e:
+                outcome["error"] = e
+
+        thread = threading.Thread(target=run)
+        thread.start()
+        time.sleep(0.4)
+        server.process.kill()
+        thread.join(30)
+        assert not thread.is_alive(), "the client hangs"
+        assert outcome["error"] is not None and outcome["error"].code.name == "UNAVAILABLE"
+        assert "chunk" in str(outcome["error"])
+    finally:
+        server.stop()
+
+
+def test_malformed_batch_files_name_the_line_or_field(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{\n "conditions": [\n  {"id": "a" "x"}\n ]\n}\n')
+    with pytest.raises(ValueError, match="line 3 column 14"):
+        load_batch(str(bad))
+    bad.write_text('{"conditions": [{"condition": {"contacts": [{"frictionCoefficient": "high"}]}}]}')
+    with pytest.raises(ValueError, match="frictionCoefficient"):
+        load_batch(str(bad))
+
+
+def test_csv_import_builds_the_same_batch_as_json(tmp_path):
+    batch = load_batch(str(EXAMPLE_BATCH))
+    fingers = ("thumb", "index", "middle")
+    header = ["id"] + [f"{f}_{c}" for f in fingers for c in ("x_m", "y_m", "z_m", "nx", "ny", "nz", "mu")]
+    rows = [",".join(header)]
+    for c in batch.conditions:
+        values = [c.id]
+        for contact in c.condition.contacts:
+            values += [repr(v) for v in (contact.position_m.x, contact.position_m.y, contact.position_m.z,
+                                         contact.normal.x, contact.normal.y, contact.normal.z,
+                                         contact.friction_coefficient)]
+        rows.append(",".join(values))
+    path = tmp_path / "batch.csv"
+    path.write_text("\n".join(rows) + "\n")
+    from_csv = batch_from_csv(str(path), json_format.MessageToDict(batch.options))
+    assert from_csv == batch
+    path.write_text("\n".join(rows[:2] + [rows[2].replace(rows[2].split(",")[3], "abc", 1)]) + "\n")
+    with pytest.raises(ValueError, match="line 3: column .*not a number"):
+        batch_from_csv(str(path))
+
+
+def test_valid_focus_map_and_health(shared_server):
+    contacts = example_batch_dict()["conditions"][8]["condition"]["contacts"]
+    with GraspClient(shared_server.address) as client:
+        assert client.health()
+        assert client.health("grasp.v1.GraspService")
+        focus_map = client.valid_focus_map(contacts, {"u_min_m": -0.05, "u_max_m": 0.05, "v_min_m": -0.08,
+                                                      "v_max_m": 0.04, "u_count": 50, "v_count": 40})
+    assert focus_map.cells.shape == (40, 50)
+    assert set(np.unique(focus_map.cells)) <= {1, 2, 3, 4}
+    assert (focus_map.cells == grasp_client.FocusMap.BOTH).any()
