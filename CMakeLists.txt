@@ -11,11 +11,13 @@ option(GRASP_BUILD_TESTS "Build the tests" ON)
 option(GRASP_BUILD_SERVICE "Build the gRPC server and clients (needs gRPC, protobuf, spdlog)" ON)
 option(GRASP_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 
-# Warnings as a target that others link to, never as global flags.
-add_library(grasp_warnings INTERFACE)
-add_library(grasp::warnings ALIAS grasp_warnings)
-target_compile_options(grasp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
-                       -Wno-sign-conversion $<$<BOOL:${GRASP_WARNINGS_AS_ERRORS}>:-Werror>)
+# Warnings and build options as a target that the project's targets link to, never global flags.
+# Debug builds are -O1: Eigen at -O0 makes the test suite about 100x slower.
+add_library(grasp_compile_options INTERFACE)
+add_library(grasp::compile_options ALIAS grasp_compile_options)
+target_compile_options(grasp_compile_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                       -Wno-sign-conversion $<$<BOOL:${GRASP_WARNINGS_AS_ERRORS}>:-Werror>
+                       $<$<CONFIG:Debug>:-O1>)
 
 if(GRASP_BUILD_TESTS)
   enable_testing()

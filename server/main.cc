@@ -20,6 +20,7 @@
 #include <google/protobuf/util/json_util.h>
 
 #include <sstream>
+#include <stdexcept>
 
 #include "server/batch_evaluation.h"
 #include "server/call_log.h"
@@ -44,6 +45,26 @@ class WithoutReflection final : public grpc::ServerBuilderOption {
     std::erase_if(*plugins, [](const auto& p) { return p->name() == "proto_server_reflection"; });
   }
 };
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Plaintext, TLS, or mutual TLS (client certificates required and verified against a CA).
+std::shared_ptr<grpc::ServerCredentials> MakeServerCredentials(const grasp::server::ServerConfig& c) {
+  if (c.tls_cert_file.empty()) return grpc::InsecureServerCredentials();
+  grpc::SslServerCredentialsOptions options;
+  options.pem_key_cert_pairs.push_back({ReadFile(c.tls_key_file), ReadFile(c.tls_cert_file)});
+  if (!c.tls_client_ca_file.empty()) {
+    options.pem_root_certs = ReadFile(c.tls_client_ca_file);
+    options.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
+  }
+  return grpc::SslServerCredentials(options);
+}
 
 // --evaluate FILE: the batch in process, the response as proto3 JSON on stdout.
 int EvaluateFile(const grasp::server::ServerConfig& config, int threads) {
@@ -131,7 +152,14 @@ int main(int argc, char** argv) {
   grpc::ServerBuilder builder;
   if (!config.reflection) builder.SetOption(std::make_unique<WithoutReflection>());
   int port = 0;
-  builder.AddListeningPort(config.address, grpc::InsecureServerCredentials(), &port);
+  std::shared_ptr<grpc::ServerCredentials> credentials;
+  try {
+    credentials = MakeServerCredentials(config);
+  } catch (const std::exception& e) {
+    grasp::server::LogError("tls_failed", {{"error", e.what()}});
+    return 1;
+  }
+  builder.AddListeningPort(config.address, credentials, &port);
   builder.SetMaxReceiveMessageSize(grasp::server::MaxMessageBytes(config.max_batch));
   builder.SetMaxSendMessageSize(grasp::server::MaxMessageBytes(config.max_batch));
   builder.RegisterService(&service);
@@ -151,7 +179,9 @@ int main(int argc, char** argv) {
                                        {"threads", std::to_string(threads), false},
                                        {"max_batch", std::to_string(config.max_batch), false},
                                        {"metrics", config.metrics_address},
-                                       {"reflection", config.reflection ? "true" : "false"}});
+                                       {"reflection", config.reflection ? "true" : "false"},
+                                       {"tls", config.tls_cert_file.empty() ? "off"
+                                               : config.tls_client_ca_file.empty() ? "tls" : "mutual"}});
 
   std::thread drainer([&] {
     int signal = 0;

@@ -29,6 +29,10 @@ const Option kOptions[] = {
      "seconds to keep serving as NOT_SERVING before refusing calls (default 0)"},
     {"reflection", "GRASP_REFLECTION", "true|false: serve gRPC reflection (default true)"},
     {"port-file", "GRASP_PORT_FILE", "write the bound port to this file once listening"},
+    {"tls-cert", "GRASP_TLS_CERT", "PEM certificate chain of the server: serve TLS (with --tls-key)"},
+    {"tls-key", "GRASP_TLS_KEY", "PEM private key of the server's certificate"},
+    {"tls-client-ca", "GRASP_TLS_CLIENT_CA",
+     "mutual TLS: require client certificates signed by this PEM CA"},
     {"evaluate", "GRASP_EVALUATE",
      "no server: evaluate this batch file (proto3 JSON) in process, print the JSON response, exit"},
 };
@@ -95,6 +99,12 @@ std::optional<std::string> Apply(ServerConfig& c, const std::string& name, const
     }
   } else if (name == "port-file") {
     c.port_file = value;
+  } else if (name == "tls-cert") {
+    c.tls_cert_file = value;
+  } else if (name == "tls-key") {
+    c.tls_key_file = value;
+  } else if (name == "tls-client-ca") {
+    c.tls_client_ca_file = value;
   } else if (name == "evaluate") {
     c.evaluate_file = value;
   } else {
@@ -130,6 +140,12 @@ ParsedConfig ParseServerConfig(const std::vector<std::string>& args,
       return "--" + name + " needs a value";
     }
     if (auto error = Apply(config, name, value)) return *error;
+  }
+  if (config.tls_cert_file.empty() != config.tls_key_file.empty()) {
+    return std::string("--tls-cert and --tls-key go together");
+  }
+  if (!config.tls_client_ca_file.empty() && config.tls_cert_file.empty()) {
+    return std::string("--tls-client-ca needs --tls-cert and --tls-key (mutual TLS is TLS)");
   }
   return config;
 }

@@ -34,6 +34,11 @@ struct ServerConfig {
   bool reflection{true};
   /// When set, the bound port is written to this file once listening (useful with port 0).
   std::string port_file;
+  /// TLS: PEM files of the server's certificate chain and private key (both or neither).
+  std::string tls_cert_file;
+  std::string tls_key_file;
+  /// Mutual TLS: PEM file of the CA that client certificates must be signed by (needs TLS).
+  std::string tls_client_ca_file;
   /// When set, no server: evaluate this batch file (EvaluateConditionsRequest, proto3 JSON) in
   /// process, print the response as proto3 JSON and exit.
   std::string evaluate_file;
@@ -46,7 +51,8 @@ using ParsedConfig = std::variant<ServerConfig, HelpRequested, std::string /* er
 
 /// Parses flags (`--name value` or `--name=value`) over the environment (GRASP_ADDRESS,
 /// GRASP_THREADS, GRASP_MAX_BATCH, GRASP_LOG_LEVEL, GRASP_LOG_FORMAT, GRASP_METRICS_ADDRESS,
-/// GRASP_GRACE_PERIOD_S, GRASP_SHUTDOWN_DELAY_S, GRASP_REFLECTION, GRASP_PORT_FILE).
+/// GRASP_GRACE_PERIOD_S, GRASP_SHUTDOWN_DELAY_S, GRASP_REFLECTION, GRASP_PORT_FILE, GRASP_TLS_CERT, GRASP_TLS_KEY,
+/// GRASP_TLS_CLIENT_CA, GRASP_EVALUATE).
 ParsedConfig ParseServerConfig(const std::vector<std::string>& args,
                                const std::function<std::optional<std::string>(const std::string&)>& env);
 

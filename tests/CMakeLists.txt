@@ -3,19 +3,20 @@
 add_executable(grasp_service_tests
   server/batch_evaluation_test.cc server/grasp_service_test.cc server/request_validation_test.cc
   server/call_log_test.cc server/server_config_test.cc server/thread_pool_test.cc)
-target_link_libraries(grasp_service_tests PRIVATE grasp::service grasp::warnings GTest::gtest_main GTest::gmock)
+target_link_libraries(grasp_service_tests PRIVATE grasp::service grasp::compile_options GTest::gtest_main GTest::gmock)
 target_include_directories(grasp_service_tests PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(grasp_service_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 add_executable(grasp_integration_tests integration/server_process_test.cc
-  integration/observability_test.cc client/grasp_client_test.cc)
+  integration/observability_test.cc integration/tls_test.cc client/grasp_client_test.cc)
 target_link_libraries(grasp_integration_tests PRIVATE grasp::service grasp::client
-                      grasp::reflection_proto grasp::warnings GTest::gtest_main)
+                      grasp::reflection_proto grasp::compile_options GTest::gtest_main)
 target_include_directories(grasp_integration_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(grasp_integration_tests PRIVATE
   GRASP_SERVER_PATH="$<TARGET_FILE:grasp-server>"
   GRASP_CLIENT_PATH="$<TARGET_FILE:grasp-client>"
-  GRASP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  GRASP_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  GRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(grasp_integration_tests grasp-server grasp-client)
 # Each test starts its own server processes on free ports; they may run in parallel.
 gtest_discover_tests(grasp_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

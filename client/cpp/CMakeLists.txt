@@ -2,8 +2,8 @@
 add_library(grasp_client batch_chunks.cc grasp_client.cc json_files.cc report.cc)
 add_library(grasp::client ALIAS grasp_client)
 target_include_directories(grasp_client PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(grasp_client PUBLIC grasp::proto gRPC::grpc++ PRIVATE grasp::warnings)
+target_link_libraries(grasp_client PUBLIC grasp::proto gRPC::grpc++ PRIVATE grasp::compile_options)
 
 add_executable(grasp-client main.cc)
-target_link_libraries(grasp-client PRIVATE grasp::client grasp::warnings)
+target_link_libraries(grasp-client PRIVATE grasp::client grasp::compile_options)
 install(TARGETS grasp-client RUNTIME DESTINATION bin)

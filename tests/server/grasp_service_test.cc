@@ -1,5 +1,6 @@
 // The service in process, through a real channel: each RPC and each error path.
 #include <chrono>
+#include <thread>
 
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
@@ -146,14 +147,37 @@ TEST(GraspService, BatchOverTheLimitIsRefusedWithAStatusThatSaysSo) {
             grpc::StatusCode::INVALID_ARGUMENT);
 }
 
-TEST(GraspService, ExpiredDeadlineStopsTheBatch) {
-  test::InProcessServer server(2);
-  v1::EvaluateConditionsRequest request = test::ExampleBatch(10000);
-  v1::EvaluateConditionsResponse response;
+// On a one-thread server a batch that kept running would hold the only worker, so a small call
+// right after it is answered promptly only if the server really stopped the first one.
+void ExpectServerFreeSoonAfter(test::InProcessServer& server) {
   const auto start = std::chrono::steady_clock::now();
-  const grpc::Status status = Evaluate(server, request, &response, std::chrono::milliseconds(50));
+  v1::EvaluateConditionsResponse small;
+  ASSERT_TRUE(Evaluate(server, test::ExampleBatch(2), &small).ok());
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(500));
+}
+
+TEST(GraspService, ExpiredDeadlineStopsTheWork) {
+  test::InProcessServer server(1);
+  const v1::EvaluateConditionsRequest request = test::ExampleBatch(10000);  // seconds of work
+  v1::EvaluateConditionsResponse response;
+  const grpc::Status status = Evaluate(server, request, &response, std::chrono::milliseconds(100));
   EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
-  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));
+  ExpectServerFreeSoonAfter(server);
+}
+
+TEST(GraspService, CancelledCallStopsTheWork) {
+  test::InProcessServer server(1);
+  const v1::EvaluateConditionsRequest request = test::ExampleBatch(10000);
+  v1::EvaluateConditionsResponse response;
+  grpc::ClientContext context;
+  std::thread canceller([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(150));
+    context.TryCancel();
+  });
+  const grpc::Status status = server.stub().EvaluateConditions(&context, request, &response);
+  canceller.join();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::CANCELLED);
+  ExpectServerFreeSoonAfter(server);
 }
 
 TEST(GraspService, AMaximalBatchFitsTheMessageLimits) {

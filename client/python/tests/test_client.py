@@ -130,3 +130,32 @@ def test_valid_focus_map_and_health(shared_server):
     assert focus_map.cells.shape == (40, 50)
     assert set(np.unique(focus_map.cells)) <= {1, 2, 3, 4}
     assert (focus_map.cells == grasp_client.FocusMap.BOTH).any()
+
+
+def test_tls_and_mutual_tls(tmp_path):
+    import subprocess
+    from conftest import ROOT
+    from grasp_client import TlsOptions
+    subprocess.run([str(ROOT / "tests" / "support" / "make-test-certs"), str(tmp_path)], check=True)
+    tls = Server("--tls-cert", str(tmp_path / "server.pem"), "--tls-key", str(tmp_path / "server.key"))
+    try:
+        with GraspClient(tls.address, tls=TlsOptions(ca_file=str(tmp_path / "ca.pem"))) as client:
+            assert client.health()
+        with GraspClient(tls.address, max_attempts=1, deadline_s=3) as plaintext:
+            with pytest.raises(GraspError):
+                plaintext.health()
+    finally:
+        tls.stop()
+    mutual = Server("--tls-cert", str(tmp_path / "server.pem"), "--tls-key", str(tmp_path / "server.key"),
+                    "--tls-client-ca", str(tmp_path / "ca.pem"))
+    try:
+        options = TlsOptions(ca_file=str(tmp_path / "ca.pem"), cert_file=str(tmp_path / "client.pem"),
+                             key_file=str(tmp_path / "client.key"))
+        with GraspClient(mutual.address, tls=options) as client:
+            assert client.health()
+        with GraspClient(mutual.address, tls=TlsOptions(ca_file=str(tmp_path / "ca.pem")), max_attempts=1,
+                         deadline_s=3) as anonymous:
+            with pytest.raises(GraspError):
+                anonymous.health()
+    finally:
+        mutual.stop()
