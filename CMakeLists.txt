@@ -10,6 +10,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(GRASP_BUILD_TESTS "Build the tests" ON)
 option(GRASP_BUILD_SERVICE "Build the gRPC server and clients (needs gRPC, protobuf, spdlog)" ON)
 option(GRASP_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(GRASP_BUILD_BENCHMARKS "Build the benchmarks (Google Benchmark)" ON)
 
 # Warnings and build options as a target that the project's targets link to, never global flags.
 # Debug builds are -O1: Eigen at -O0 makes the test suite about 100x slower.
@@ -26,6 +27,9 @@ if(GRASP_BUILD_TESTS)
 endif()
 
 add_subdirectory(core)
+if(GRASP_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
 if(GRASP_BUILD_SERVICE)
   find_package(Protobuf REQUIRED)
   find_package(gRPC CONFIG REQUIRED)

@@ -62,6 +62,10 @@ class GraspClient {
   /// answer is SERVING.
   grpc::Status CheckHealth(const std::string& service, bool* serving);
 
+  /// The stubs themselves, for callers that manage their own contexts (the load generator).
+  v1::GraspService::Stub& stub() { return *stub_; }
+  std::shared_ptr<grpc::Channel> channel() const { return channel_; }
+
  private:
   // Runs `call` with a fresh context per attempt, retrying UNAVAILABLE.
   grpc::Status WithRetries(const std::function<grpc::Status(grpc::ClientContext*)>& call);

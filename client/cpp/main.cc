@@ -15,6 +15,8 @@
 
 #include "client/cpp/grasp_client.h"
 #include "client/cpp/json_files.h"
+#include "client/cpp/load_generator.h"
+#include "grpc/health/v1/health.grpc.pb.h"
 #include "client/cpp/report.h"
 
 namespace {
@@ -33,8 +35,12 @@ const char* kUsage =
     "                     or give it by flags: --contact px,py,pz,nx,ny,nz,mu three times (thumb,\n"
     "                     index, middle; m), --weights kb|kh, --weight-n W (gravity), --grip-force N\n"
     "  evaluate FILE      a batch: an EvaluateConditionsRequest in proto3 JSON; prints a summary,\n"
-    "                     --per-condition adds a row per condition, --json prints the response\n"
+    "                     --per-condition adds a row per condition, --json prints the response,\n"
+    "                     --timing prints the call's time (file reading excluded) on stderr\n"
     "  health             grpc.health.v1 Check; exit 0 when SERVING (--service NAME to ask for one)\n"
+    "  load               load test: --rpc predict|check|evaluate, --concurrency N, --duration S or\n"
+    "                     --count N, --batch FILE (predict uses its first condition as given,\n"
+    "                     evaluate the whole batch in one call); prints QPS and latency percentiles\n"
     "flags:\n"
     "  --address HOST:PORT   server (env GRASP_ADDRESS; default 127.0.0.1:50051)\n"
     "  --deadline S          seconds per call (default 60)\n"
@@ -52,6 +58,7 @@ struct Args {
   bool json = false;
   bool per_condition = false;
   bool tls = false;
+  bool timing = false;
 };
 
 int Fail(int code, const std::string& message) {
@@ -164,8 +171,19 @@ int Evaluate(GraspClient& client, const Args& args) {
     return Fail(kExitInput, error);
   }
   grasp::v1::EvaluateConditionsResponse response;
+  if (args.timing) {  // warm the channel so that the timing is the batch's, not the connection's
+    bool serving = false;
+    (void)client.CheckHealth("", &serving);
+  }
+  const auto start = std::chrono::steady_clock::now();
   const grpc::Status status = client.EvaluateConditions(request, &response, ShowProgress);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!status.ok()) return FailStatus(status);
+  if (args.timing) {
+    std::fprintf(stderr, "evaluate: %d conditions in %.3f s (%.1f us per condition; chunks of %d, %d in flight)\n",
+                 request.conditions_size(), seconds, 1e6 * seconds / std::max(1, request.conditions_size()),
+                 client.options().chunk_size, client.options().max_in_flight);
+  }
   if (args.json) {
     std::fputs(grasp::client::ToJson(response).c_str(), stdout);
     std::fputs("\n", stdout);
@@ -184,13 +202,67 @@ int Health(GraspClient& client, const Args& args) {
   return serving ? 0 : kExitRpcError;
 }
 
+int Load(GraspClient& client, const Args& args) {
+  auto get = [&](const char* name, const char* fallback) {
+    const auto it = args.flags.find(name);
+    return it == args.flags.end() ? std::string(fallback) : it->second;
+  };
+  const std::string rpc = get("rpc", "predict");
+  grasp::client::LoadOptions options;
+  const auto concurrency = Number(get("concurrency", "4"));
+  const auto duration = Number(get("duration", "10"));
+  const auto count = Number(get("count", "0"));
+  if (!concurrency || *concurrency < 1 || !duration || *duration <= 0 || !count || *count < 0) {
+    return Fail(kExitUsage, "--concurrency >= 1, --duration > 0 and --count >= 0");
+  }
+  options.concurrency = static_cast<int>(*concurrency);
+  options.duration = std::chrono::milliseconds(static_cast<long>(*duration * 1e3));
+  options.count = static_cast<long>(*count);
+  grasp::v1::EvaluateConditionsRequest batch;
+  if (rpc != "check") {
+    const std::string path = get("batch", "data/example-batch.json");
+    if (const std::string error = grasp::client::ReadJsonFile(path, &batch); !error.empty()) {
+      return Fail(kExitInput, error);
+    }
+    if (batch.conditions_size() == 0) return Fail(kExitInput, path + ": no conditions");
+  }
+  grasp::client::LoadReport report;
+  if (rpc == "check") {
+    auto health = grpc::health::v1::Health::NewStub(client.channel());
+    grpc::health::v1::HealthCheckRequest request;
+    report = grasp::client::RunLoad("grpc.health.v1.Health/Check", options, [&](grpc::ClientContext* c) {
+      grpc::health::v1::HealthCheckResponse response;
+      return health->Check(c, request, &response);
+    });
+  } else if (rpc == "predict") {
+    grasp::v1::PredictGraspRequest request;
+    *request.mutable_condition() = batch.conditions(0).condition();
+    report = grasp::client::RunLoad("grasp.v1.GraspService/PredictGrasp", options, [&](grpc::ClientContext* c) {
+      grasp::v1::PredictGraspResponse response;
+      return client.stub().PredictGrasp(c, request, &response);
+    });
+  } else if (rpc == "evaluate") {
+    report = grasp::client::RunLoad("grasp.v1.GraspService/EvaluateConditions", options, [&](grpc::ClientContext* c) {
+      grasp::v1::EvaluateConditionsResponse response;
+      return client.stub().EvaluateConditions(c, batch, &response);
+    });
+  } else {
+    return Fail(kExitUsage, "--rpc: predict, check or evaluate");
+  }
+  std::fputs(args.json ? (grasp::client::LoadReportJson(report) + "\n").c_str()
+                       : grasp::client::FormatLoadReport(report).c_str(),
+             stdout);
+  return report.errors == 0 ? 0 : kExitRpcError;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   Args args;
   std::string command;
   static const char* kValued[] = {"address", "deadline", "retries", "chunk-size", "in-flight", "ca",
-                                  "cert", "key", "weights", "weight-n", "grip-force", "service"};
+                                  "cert", "key", "weights", "weight-n", "grip-force", "service",
+                                  "rpc", "concurrency", "duration", "count", "batch"};
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--help" || a == "-h") {
@@ -203,6 +275,8 @@ int main(int argc, char** argv) {
       args.per_condition = true;
     } else if (a == "--tls") {
       args.tls = true;
+    } else if (a == "--timing") {
+      args.timing = true;
     } else if (a.rfind("--", 0) == 0) {
       std::string name = a.substr(2), value;
       if (const size_t eq = name.find('='); eq != std::string::npos) {
@@ -253,6 +327,7 @@ int main(int argc, char** argv) {
     if (command == "predict") return Predict(client, args);
     if (command == "evaluate") return Evaluate(client, args);
     if (command == "health") return Health(client, args);
+    if (command == "load") return Load(client, args);
   } catch (const std::exception& e) {
     return Fail(kExitInput, e.what());
   }

@@ -109,6 +109,15 @@ TEST(GraspClientCli, EvaluatesTheBundledBatchAndReportsMalformedFiles) {
   EXPECT_NE(out.find("conditions[0].condition.contacts[0].friction_coefficient"), std::string::npos) << out;
   out = RunCommand(cli + " evaluate /nonexistent.json", &code);
   EXPECT_EQ(code, 3);
+  out = RunCommand(cli + " --json load --rpc check --count 40 --concurrency 2", &code);
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("\"calls\":40"), std::string::npos) << out;
+  out = RunCommand(cli + " load --rpc predict --count 10 --batch " + GRASP_DATA_DIR + "/example-batch.json", &code);
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("calls 10  errors 0"), std::string::npos) << out;
+  out = RunCommand(cli + " evaluate --timing " + GRASP_DATA_DIR + "/example-batch.json", &code);
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("evaluate: 15 conditions in"), std::string::npos) << out;
   out = RunCommand(cli + " bogus", &code);
   EXPECT_EQ(code, 2);
   out = RunCommand(std::string(GRASP_CLIENT_PATH) + " --address 127.0.0.1:1 --retries 1 --deadline 2 health", &code);

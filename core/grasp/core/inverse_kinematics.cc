@@ -108,22 +108,45 @@ Vector4 SolveFingerInverseKinematics(const HandModel& hand, Finger finger,
   if ((rule.lower.array() > rule.upper.array()).any()) {
     throw UnreachableContactError(finger, std::numeric_limits<double>::infinity(), p_OC);
   }
-  // Starts on a 3x3x3 grid over the free ranges, the middle first, then outwards.
+  // Starts on a 3x3x3 grid over the free ranges: the middle of the ranges first (it usually
+  // converges), then the others in order of how close their fingertip already is to the contact.
   constexpr std::array<double, 3> kFractions = {0.5, 0.2, 0.8};
-  double best = std::numeric_limits<double>::infinity();
+  struct Start {
+    Vector3 u;
+    double distance;
+    int rank;
+  };
+  std::array<Start, 27> starts;
+  int count = 0;
   for (int sum = 0; sum <= 6; ++sum) {
     for (int i = 0; i < 3; ++i) {
       for (int j = 0; j < 3; ++j) {
         const int k = sum - i - j;
         if (k < 0 || k > 2) continue;
         const Vector3 fraction(kFractions[i], kFractions[j], kFractions[k]);
-        const Vector3 start =
-            rule.lower.array() + fraction.array() * (rule.upper - rule.lower).array();
-        const Attempt attempt = DampedLeastSquares(model, rule, X_OP, p_OC, start, options);
-        if (attempt.residual_m <= options.tolerance_m) return rule.M * attempt.u + rule.o;
-        best = std::min(best, attempt.residual_m);
+        const Vector3 u = rule.lower.array() + fraction.array() * (rule.upper - rule.lower).array();
+        starts[count] = {u, 0.0, count};
+        ++count;
       }
     }
+  }
+  double best = std::numeric_limits<double>::infinity();
+  {
+    const Attempt attempt = DampedLeastSquares(model, rule, X_OP, p_OC, starts[0].u, options);
+    if (attempt.residual_m <= options.tolerance_m) return rule.M * attempt.u + rule.o;
+    best = attempt.residual_m;
+  }
+  for (Start& start : starts) {
+    start.distance = (ComputeFingerKinematics(model, X_OP, rule.M * start.u + rule.o).X_OT.translation() - p_OC).norm();
+  }
+  std::sort(starts.begin() + 1, starts.end(), [](const Start& a, const Start& b) {
+    return a.distance < b.distance || (a.distance == b.distance && a.rank < b.rank);
+  });
+  for (auto it = starts.begin() + 1; it != starts.end(); ++it) {
+    const Start& start = *it;
+    const Attempt attempt = DampedLeastSquares(model, rule, X_OP, p_OC, start.u, options);
+    if (attempt.residual_m <= options.tolerance_m) return rule.M * attempt.u + rule.o;
+    best = std::min(best, attempt.residual_m);
   }
   throw UnreachableContactError(finger, best, p_OC);
 }

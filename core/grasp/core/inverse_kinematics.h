@@ -28,14 +28,17 @@ class UnreachableContactError : public GraspError {
 struct InverseKinematicsOptions {
   /// A fingertip closer than this to its contact (m) is on it.
   double tolerance_m{1e-12};
-  /// Damped least-squares iterations per start.
-  int max_iterations{200};
+  /// Damped least-squares iterations per start. Near a solution the method converges in about 6
+  /// iterations; a start that needs more is abandoned for the next one. On 2,000 jittered example
+  /// layouts every cap from 15 to 200 found the same solutions (see docs/performance.md).
+  int max_iterations{20};
 };
 
 /// Joint angles (4, rad) of one finger that place its tip on p_OC with the palm at X_OP, inside the
 /// finger's limits. `finger` selects the rule: thumb (joint 4 fixed at thumb_ip_rad) or index and
-/// middle (joint 4 = hand.dip_pip_ratio * joint 3). Deterministic: starts are tried in a fixed
-/// order from the middle of the joint ranges outwards and the first that converges is returned.
+/// middle (joint 4 = hand.dip_pip_ratio * joint 3). Deterministic: 27 starts on a grid over the
+/// joint ranges are tried in order of their fingertip's distance to the contact, and the first that
+/// converges is returned.
 /// @throws UnreachableContactError when no start reaches the contact within tolerance_m.
 /// @throws GraspError naming "thumb_ip_angle" when that angle is outside the thumb's IP limit.
 Vector4 SolveFingerInverseKinematics(const HandModel& hand, Finger finger,

@@ -1,0 +1,110 @@
+// Benchmarks of the solver core (Google Benchmark). Run by scripts/bench; see docs/performance.md.
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "grasp/core/default_hand.h"
+#include "grasp/core/external_wrench.h"
+#include "grasp/core/grasp_matrix.h"
+#include "grasp/core/inverse_kinematics.h"
+#include "grasp/core/min_torque.h"
+#include "grasp/core/predict_grasp.h"
+#include "grasp/core/valid_focus_map.h"
+
+namespace grasp {
+namespace {
+
+struct Example {
+  TripodContacts contacts = ExampleContacts();
+  HandModel hand = DefaultHandModel();
+  HandPosture posture = SolveHandInverseKinematics(hand, DefaultPalmPose(), contacts, DefaultThumbIpAngle());
+  HandJacobian J = ComputeHandJacobian(hand, posture, contacts);
+};
+
+const Example& TheExample() {
+  static const Example example;
+  return example;
+}
+
+MinTorqueProblem Problem(const Wrench& w) {
+  const Example& e = TheExample();
+  return MakeMinTorqueProblem(e.contacts, e.J, PresetWeights(WeightPreset::kHeuristic), w);
+}
+
+void BM_GraspMatrixAndBasis(benchmark::State& state) {
+  const TripodContacts contacts = ExampleContacts();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(ComputeGraspMatrix(contacts));
+    benchmark::DoNotOptimize(ComputeInternalForceBasis(contacts));
+  }
+}
+BENCHMARK(BM_GraspMatrixAndBasis);
+
+void BM_ForwardKinematicsAndJacobian(benchmark::State& state) {
+  const Example& e = TheExample();
+  for (auto _ : state) benchmark::DoNotOptimize(ComputeHandJacobian(e.hand, e.posture, e.contacts));
+}
+BENCHMARK(BM_ForwardKinematicsAndJacobian);
+
+void BM_InverseKinematics(benchmark::State& state) {
+  const Example& e = TheExample();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(
+        SolveHandInverseKinematics(e.hand, DefaultPalmPose(), e.contacts, DefaultThumbIpAngle()));
+  }
+}
+BENCHMARK(BM_InverseKinematics);
+
+void BM_UnconstrainedSolve(benchmark::State& state) {
+  const MinTorqueProblem p = Problem(GravityWrench(2.0));
+  for (auto _ : state) benchmark::DoNotOptimize(SolveMinTorqueUnconstrained(p));
+}
+BENCHMARK(BM_UnconstrainedSolve);
+
+void BM_ConstrainedSolve(benchmark::State& state) {
+  const MinTorqueProblem p = Problem(state.range(0) ? GravityWrench(2.0) : Wrench::Zero());
+  for (auto _ : state) benchmark::DoNotOptimize(SolveMinTorqueAtGripForce(p, 5.0));
+}
+BENCHMARK(BM_ConstrainedSolve)->ArgName("gravity")->Arg(0)->Arg(1);
+
+void BM_WholeCondition(benchmark::State& state) {
+  // As the server solves it: validation, inverse kinematics, J, the solve, the report.
+  GraspCondition c;
+  c.weights = PresetWeights(WeightPreset::kHeuristic);
+  if (state.range(0)) c.grip_force_n = 5.0;
+  for (auto _ : state) benchmark::DoNotOptimize(PredictGrasp(c));
+}
+BENCHMARK(BM_WholeCondition)->ArgName("grip_constrained")->Arg(0)->Arg(1);
+
+void BM_ValidFocusMap100x100(benchmark::State& state) {
+  const TripodContacts contacts = ExampleContacts();
+  FocusGrid grid;  // 100 x 100
+  for (auto _ : state) benchmark::DoNotOptimize(ComputeValidFocusMap(contacts, grid));
+}
+BENCHMARK(BM_ValidFocusMap100x100);
+
+void BM_BaselineConditions(benchmark::State& state) {
+  // The conditions of bench/make_batch.py 200 and bench/scipy_baseline.py, solved as the baseline
+  // solves them: the posture known, J built, the grip-force-constrained minimum (Kh, 5 N) found and
+  // reported. Time per condition.
+  std::vector<GraspCondition> conditions(200);
+  std::vector<HandPosture> postures;
+  for (int i = 0; i < 200; ++i) {
+    GraspCondition& c = conditions[i];
+    c.contacts[0].p_OC.x() = -0.01 + 0.02 * i / 199.0;
+    c.weights = PresetWeights(WeightPreset::kHeuristic);
+    c.grip_force_n = 5.0;
+    postures.push_back(SolveHandInverseKinematics(c.hand, c.X_OP, c.contacts, c.thumb_ip_rad));
+  }
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(PredictGraspAtPosture(conditions[i], postures[i]));
+    i = (i + 1) % conditions.size();
+  }
+}
+BENCHMARK(BM_BaselineConditions);
+
+}  // namespace
+}  // namespace grasp
+
+BENCHMARK_MAIN();
