@@ -6,6 +6,7 @@
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/predict_grasp.h"
 #include "server/batch_evaluation.h"
+#include "server/bearer_token.h"
 #include "server/call_log.h"
 #include "server/error_status.h"
 #include "server/proto_conversion.h"
@@ -33,11 +34,21 @@ void GraspServiceImpl::Finish(grpc::ServerUnaryReactor* reactor, const char* met
   reactor->Finish(status);
 }
 
+bool GraspServiceImpl::RejectUnauthenticated(grpc::CallbackServerContext* context,
+                                             grpc::ServerUnaryReactor* reactor, const char* method,
+                                             double started_s) {
+  const std::optional<grpc::Status> rejected = CheckBearerToken(context->client_metadata(), options_.auth_token);
+  if (!rejected) return false;
+  Finish(reactor, method, 0, 0, started_s, *rejected);
+  return true;
+}
+
 grpc::ServerUnaryReactor* GraspServiceImpl::PredictGrasp(grpc::CallbackServerContext* context,
                                                          const v1::PredictGraspRequest* request,
                                                          v1::PredictGraspResponse* response) {
   const double started = NowSeconds();
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  if (RejectUnauthenticated(context, reactor, "PredictGrasp", started)) return reactor;
   grpc::Status status;
   try {
     const FieldViolations violations = ValidatePredictGraspRequest(*request);
@@ -61,6 +72,7 @@ grpc::ServerUnaryReactor* GraspServiceImpl::EvaluateConditions(
     v1::EvaluateConditionsResponse* response) {
   const double started = NowSeconds();
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  if (RejectUnauthenticated(context, reactor, "EvaluateConditions", started)) return reactor;
   const int n = request->conditions_size();
   const FieldViolations violations = ValidateBatchRequest(*request, options_.max_batch);
   if (!violations.empty()) {
@@ -101,6 +113,7 @@ grpc::ServerUnaryReactor* GraspServiceImpl::ComputeValidFocusMap(
     v1::ComputeValidFocusMapResponse* response) {
   const double started = NowSeconds();
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  if (RejectUnauthenticated(context, reactor, "ComputeValidFocusMap", started)) return reactor;
   grpc::Status status;
   try {
     const FieldViolations violations = ValidateFocusMapRequest(*request);

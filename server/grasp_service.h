@@ -3,6 +3,8 @@
 /// The grasp.v1.GraspService handlers (callback API): validate, convert, solve, convert back. The
 /// one place where exceptions become status codes.
 
+#include <string>
+
 #include <grpcpp/grpcpp.h>
 
 #include "grasp/v1/grasp_service.grpc.pb.h"
@@ -16,6 +18,8 @@ class GraspServiceImpl final : public v1::GraspService::CallbackService {
   struct Options {
     /// Largest accepted batch, conditions.
     int max_batch{10000};
+    /// When not empty, every grasp.v1 call must carry "authorization: Bearer <auth_token>".
+    std::string auth_token;
   };
 
   /// @param pool solves batches; must outlive the server.
@@ -35,6 +39,9 @@ class GraspServiceImpl final : public v1::GraspService::CallbackService {
                                                  v1::ComputeValidFocusMapResponse* response) override;
 
  private:
+  // Finishes the call with UNAUTHENTICATED and returns true when its token is wrong or missing.
+  bool RejectUnauthenticated(grpc::CallbackServerContext* context, grpc::ServerUnaryReactor* reactor,
+                             const char* method, double started_s);
   void Finish(grpc::ServerUnaryReactor* reactor, const char* method, int conditions,
               int solved, double started_s, const grpc::Status& status);
 

@@ -23,6 +23,7 @@
 #include <stdexcept>
 
 #include "server/batch_evaluation.h"
+#include "server/bearer_token.h"
 #include "server/call_log.h"
 #include "server/request_validation.h"
 #include "server/grasp_service.h"
@@ -146,11 +147,21 @@ int main(int argc, char** argv) {
     }
   }
 
-  grasp::server::GraspServiceImpl service({config.max_batch}, pool, &metrics);
+  std::string auth_token = config.auth_token;
+  if (!config.auth_token_file.empty()) {
+    try {
+      auth_token = grasp::server::ReadTokenFile(config.auth_token_file);
+    } catch (const std::exception& e) {
+      grasp::server::LogError("auth_failed", {{"error", e.what()}});
+      return 1;
+    }
+  }
+  const bool reflection = config.reflection && auth_token.empty();
+  grasp::server::GraspServiceImpl service({config.max_batch, auth_token}, pool, &metrics);
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
-  if (!config.reflection) builder.SetOption(std::make_unique<WithoutReflection>());
+  if (!reflection) builder.SetOption(std::make_unique<WithoutReflection>());
   int port = 0;
   std::shared_ptr<grpc::ServerCredentials> credentials;
   try {
@@ -179,7 +190,8 @@ int main(int argc, char** argv) {
                                        {"threads", std::to_string(threads), false},
                                        {"max_batch", std::to_string(config.max_batch), false},
                                        {"metrics", config.metrics_address},
-                                       {"reflection", config.reflection ? "true" : "false"},
+                                       {"reflection", reflection ? "true" : "false"},
+                                       {"auth", auth_token.empty() ? "none" : "bearer token"},
                                        {"tls", config.tls_cert_file.empty() ? "off"
                                                : config.tls_client_ca_file.empty() ? "tls" : "mutual"}});
 

@@ -33,6 +33,9 @@ const Option kOptions[] = {
     {"tls-key", "GRASP_TLS_KEY", "PEM private key of the server's certificate"},
     {"tls-client-ca", "GRASP_TLS_CLIENT_CA",
      "mutual TLS: require client certificates signed by this PEM CA"},
+    {"auth-token-file", "GRASP_AUTH_TOKEN_FILE",
+     "require 'authorization: Bearer <token>' on every grasp.v1 call (the token in this file;\n"
+     "      or the token itself in GRASP_AUTH_TOKEN); health stays open, reflection is switched off"},
     {"evaluate", "GRASP_EVALUATE",
      "no server: evaluate this batch file (proto3 JSON) in process, print the JSON response, exit"},
 };
@@ -105,6 +108,8 @@ std::optional<std::string> Apply(ServerConfig& c, const std::string& name, const
     c.tls_key_file = value;
   } else if (name == "tls-client-ca") {
     c.tls_client_ca_file = value;
+  } else if (name == "auth-token-file") {
+    c.auth_token_file = value;
   } else if (name == "evaluate") {
     c.evaluate_file = value;
   } else {
@@ -118,6 +123,7 @@ std::optional<std::string> Apply(ServerConfig& c, const std::string& name, const
 ParsedConfig ParseServerConfig(const std::vector<std::string>& args,
                                const std::function<std::optional<std::string>(const std::string&)>& env) {
   ServerConfig config;
+  if (const auto token = env("GRASP_AUTH_TOKEN")) config.auth_token = *token;
   for (const Option& o : kOptions) {
     if (const auto value = env(o.env)) {
       if (auto error = Apply(config, o.flag, *value)) {

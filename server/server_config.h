@@ -39,6 +39,11 @@ struct ServerConfig {
   std::string tls_key_file;
   /// Mutual TLS: PEM file of the CA that client certificates must be signed by (needs TLS).
   std::string tls_client_ca_file;
+  /// Bearer-token authentication: a file holding the token (GRASP_AUTH_TOKEN_FILE), or the token
+  /// itself in GRASP_AUTH_TOKEN. Every grasp.v1 call must then carry it; health stays open, and
+  /// reflection is switched off (it cannot check tokens).
+  std::string auth_token_file;
+  std::string auth_token;
   /// When set, no server: evaluate this batch file (EvaluateConditionsRequest, proto3 JSON) in
   /// process, print the response as proto3 JSON and exit.
   std::string evaluate_file;

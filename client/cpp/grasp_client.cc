@@ -53,12 +53,17 @@ GraspClient::GraspClient(ClientOptions options) : options_(std::move(options)) {
   stub_ = v1::GraspService::NewStub(channel_);
 }
 
+void GraspClient::PrepareContext(grpc::ClientContext* context) const {
+  if (!options_.bearer_token.empty()) context->AddMetadata("authorization", "Bearer " + options_.bearer_token);
+}
+
 grpc::Status GraspClient::WithRetries(const std::function<grpc::Status(grpc::ClientContext*)>& call) {
   auto backoff = options_.initial_backoff;
   grpc::Status status;
   for (int attempt = 1;; ++attempt) {
     grpc::ClientContext context;
     context.set_deadline(std::chrono::system_clock::now() + options_.deadline);
+    PrepareContext(&context);
     status = call(&context);
     if (status.error_code() != grpc::StatusCode::UNAVAILABLE || attempt >= options_.max_attempts) {
       return status;

@@ -37,6 +37,8 @@ struct ClientOptions {
   /// Chunks in flight at once.
   int max_in_flight{4};
   TlsOptions tls;
+  /// When not empty, sent as "authorization: Bearer <token>" on every call.
+  std::string bearer_token;
 };
 
 /// Called after each chunk with (chunks done, chunks in all).
@@ -61,6 +63,9 @@ class GraspClient {
   /// grpc.health.v1 Check of `service` ("" for the server as a whole); `serving` is true when the
   /// answer is SERVING.
   grpc::Status CheckHealth(const std::string& service, bool* serving);
+
+  /// Adds what every call carries (the bearer token) to a context of the caller's own.
+  void PrepareContext(grpc::ClientContext* context) const;
 
   /// The stubs themselves, for callers that manage their own contexts (the load generator).
   v1::GraspService::Stub& stub() { return *stub_; }

@@ -4,7 +4,9 @@
 //   grasp-client [common flags] health [--service NAME]
 #include <unistd.h>
 
+#include <cctype>
 #include <cstdio>
+#include <fstream>
 #include <cstdlib>
 #include <algorithm>
 #include <map>
@@ -48,6 +50,7 @@ const char* kUsage =
     "  --chunk-size N        conditions per call (default 1000)\n"
     "  --in-flight N         chunks in flight at once (default 4)\n"
     "  --tls, --ca FILE, --cert FILE, --key FILE   TLS, its CA, and a client certificate for mTLS\n"
+    "  --token-file FILE     send 'authorization: Bearer <token>' (env GRASP_TOKEN: the token)\n"
     "  --json                print responses as proto3 JSON\n"
     "exit codes: 0 ok, 1 the call failed (or NOT_SERVING), 2 usage, 3 unreadable input\n";
 
@@ -232,6 +235,7 @@ int Load(GraspClient& client, const Args& args) {
     grpc::health::v1::HealthCheckRequest request;
     report = grasp::client::RunLoad("grpc.health.v1.Health/Check", options, [&](grpc::ClientContext* c) {
       grpc::health::v1::HealthCheckResponse response;
+      client.PrepareContext(c);
       return health->Check(c, request, &response);
     });
   } else if (rpc == "predict") {
@@ -239,11 +243,13 @@ int Load(GraspClient& client, const Args& args) {
     *request.mutable_condition() = batch.conditions(0).condition();
     report = grasp::client::RunLoad("grasp.v1.GraspService/PredictGrasp", options, [&](grpc::ClientContext* c) {
       grasp::v1::PredictGraspResponse response;
+      client.PrepareContext(c);
       return client.stub().PredictGrasp(c, request, &response);
     });
   } else if (rpc == "evaluate") {
     report = grasp::client::RunLoad("grasp.v1.GraspService/EvaluateConditions", options, [&](grpc::ClientContext* c) {
       grasp::v1::EvaluateConditionsResponse response;
+      client.PrepareContext(c);
       return client.stub().EvaluateConditions(c, batch, &response);
     });
   } else {
@@ -262,7 +268,7 @@ int main(int argc, char** argv) {
   std::string command;
   static const char* kValued[] = {"address", "deadline", "retries", "chunk-size", "in-flight", "ca",
                                   "cert", "key", "weights", "weight-n", "grip-force", "service",
-                                  "rpc", "concurrency", "duration", "count", "batch"};
+                                  "rpc", "concurrency", "duration", "count", "batch", "token-file"};
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--help" || a == "-h") {
@@ -321,6 +327,15 @@ int main(int argc, char** argv) {
   if (auto it = args.flags.find("ca"); it != args.flags.end()) options.tls.ca_file = it->second;
   if (auto it = args.flags.find("cert"); it != args.flags.end()) options.tls.cert_file = it->second;
   if (auto it = args.flags.find("key"); it != args.flags.end()) options.tls.key_file = it->second;
+  if (const char* env = std::getenv("GRASP_TOKEN"); env != nullptr) options.bearer_token = env;
+  if (auto it = args.flags.find("token-file"); it != args.flags.end()) {
+    std::ifstream in(it->second);
+    if (!in) return Fail(kExitInput, "cannot read the token file " + it->second);
+    std::getline(in, options.bearer_token);
+    while (!options.bearer_token.empty() && std::isspace(static_cast<unsigned char>(options.bearer_token.back()))) {
+      options.bearer_token.pop_back();
+    }
+  }
   if (command.empty()) return Fail(kExitUsage, "no command (predict, evaluate or health; see --help)");
   try {
     GraspClient client(options);

@@ -54,19 +54,21 @@ class GraspClient:
     """A client of grasp.v1.GraspService.
 
     address: host:port, or any gRPC target such as dns:///name:port (round-robin over replicas).
+    token: sent as "authorization: Bearer <token>" on every call.
     deadline_s: per call. max_attempts: per call while the server answers UNAVAILABLE, waiting
     initial_backoff_s, then twice as long each time. chunk_size, max_in_flight: how batches are sent.
     """
 
     def __init__(self, address: str = "127.0.0.1:50051", *, deadline_s: float = 60.0,
                  max_attempts: int = 5, initial_backoff_s: float = 0.1, chunk_size: int = 1000,
-                 max_in_flight: int = 4, tls: Optional[TlsOptions] = None):
+                 max_in_flight: int = 4, tls: Optional[TlsOptions] = None, token: Optional[str] = None):
         self.address = address
         self.deadline_s = deadline_s
         self.max_attempts = max_attempts
         self.initial_backoff_s = initial_backoff_s
         self.chunk_size = chunk_size
         self.max_in_flight = max_in_flight
+        self._metadata = (("authorization", f"Bearer {token}"),) if token else None
         size = _max_message_bytes(chunk_size)
         options = [("grpc.max_receive_message_length", size), ("grpc.max_send_message_length", size),
                    ("grpc.lb_policy_name", "round_robin")]
@@ -97,7 +99,7 @@ class GraspClient:
         backoff = self.initial_backoff_s
         for attempt in range(1, self.max_attempts + 1):
             try:
-                return method(request, timeout=self.deadline_s)
+                return method(request, timeout=self.deadline_s, metadata=self._metadata)
             except grpc.RpcError as error:
                 if error.code() != grpc.StatusCode.UNAVAILABLE or attempt == self.max_attempts:
                     raise GraspError.from_rpc_error(error, context) from None

@@ -159,3 +159,20 @@ def test_tls_and_mutual_tls(tmp_path):
                 anonymous.health()
     finally:
         mutual.stop()
+
+
+def test_bearer_token(tmp_path):
+    token_file = tmp_path / "token"
+    token_file.write_text("python-test-token\n")
+    server = Server("--auth-token-file", str(token_file))
+    try:
+        condition = example_batch_dict()["conditions"][0]["condition"]
+        with GraspClient(server.address) as anonymous:
+            assert anonymous.health()  # probes stay open
+            with pytest.raises(GraspError) as error:
+                anonymous.predict(condition)
+            assert error.value.code.name == "UNAUTHENTICATED"
+        with GraspClient(server.address, token="python-test-token") as client:
+            assert client.predict(condition).forces.shape == (3, 3)
+    finally:
+        server.stop()
