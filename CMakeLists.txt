@@ -11,6 +11,8 @@ option(GRASP_BUILD_TESTS "Build the tests" ON)
 option(GRASP_BUILD_SERVICE "Build the gRPC server and clients (needs gRPC, protobuf, spdlog)" ON)
 option(GRASP_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(GRASP_BUILD_BENCHMARKS "Build the benchmarks (Google Benchmark)" ON)
+option(GRASP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GRASP_FUZZ "Build the libFuzzer harness (clang; implies the sanitizers)" OFF)
 
 # Warnings and build options as a target that the project's targets link to, never global flags.
 # Debug builds are -O1: Eigen at -O0 makes the test suite about 100x slower.
@@ -19,6 +21,14 @@ add_library(grasp::compile_options ALIAS grasp_compile_options)
 target_compile_options(grasp_compile_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                        -Wno-sign-conversion $<$<BOOL:${GRASP_WARNINGS_AS_ERRORS}>:-Werror>
                        $<$<CONFIG:Debug>:-O1>)
+if(GRASP_FUZZ)
+  target_compile_options(grasp_compile_options INTERFACE -fsanitize=fuzzer-no-link)
+endif()
+if(GRASP_SANITIZE OR GRASP_FUZZ)
+  target_compile_options(grasp_compile_options INTERFACE -fsanitize=address,undefined
+                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(grasp_compile_options INTERFACE -fsanitize=address,undefined)
+endif()
 
 if(GRASP_BUILD_TESTS)
   enable_testing()
@@ -40,5 +50,8 @@ if(GRASP_BUILD_SERVICE)
   add_subdirectory(client)
   if(GRASP_BUILD_TESTS)
     add_subdirectory(tests)
+  endif()
+  if(GRASP_FUZZ)
+    add_subdirectory(fuzz)
   endif()
 endif()

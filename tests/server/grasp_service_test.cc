@@ -148,25 +148,39 @@ TEST(GraspService, BatchOverTheLimitIsRefusedWithAStatusThatSaysSo) {
 }
 
 // On a one-thread server a batch that kept running would hold the only worker, so a small call
-// right after it is answered promptly only if the server really stopped the first one.
-void ExpectServerFreeSoonAfter(test::InProcessServer& server) {
+// right after it is answered promptly only if the server really stopped the first one. "Promptly"
+// is relative to this build's speed (the sanitizer build is several times slower): well under the
+// time the abandoned batch would still have needed.
+double SecondsPerCondition(test::InProcessServer& server) {
+  const auto start = std::chrono::steady_clock::now();
+  v1::EvaluateConditionsResponse warm;
+  EXPECT_TRUE(Evaluate(server, test::ExampleBatch(40), &warm).ok());
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 40;
+}
+
+void ExpectServerFreeSoonAfter(test::InProcessServer& server, double seconds_per_condition,
+                               int abandoned_conditions) {
   const auto start = std::chrono::steady_clock::now();
   v1::EvaluateConditionsResponse small;
   ASSERT_TRUE(Evaluate(server, test::ExampleBatch(2), &small).ok());
-  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(500));
+  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_LT(waited, 0.2 * seconds_per_condition * abandoned_conditions)
+      << "the server seems to have kept working on the abandoned batch";
 }
 
 TEST(GraspService, ExpiredDeadlineStopsTheWork) {
   test::InProcessServer server(1);
+  const double per_condition = SecondsPerCondition(server);
   const v1::EvaluateConditionsRequest request = test::ExampleBatch(10000);  // seconds of work
   v1::EvaluateConditionsResponse response;
   const grpc::Status status = Evaluate(server, request, &response, std::chrono::milliseconds(100));
   EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
-  ExpectServerFreeSoonAfter(server);
+  ExpectServerFreeSoonAfter(server, per_condition, 10000);
 }
 
 TEST(GraspService, CancelledCallStopsTheWork) {
   test::InProcessServer server(1);
+  const double per_condition = SecondsPerCondition(server);
   const v1::EvaluateConditionsRequest request = test::ExampleBatch(10000);
   v1::EvaluateConditionsResponse response;
   grpc::ClientContext context;
@@ -177,7 +191,7 @@ TEST(GraspService, CancelledCallStopsTheWork) {
   const grpc::Status status = server.stub().EvaluateConditions(&context, request, &response);
   canceller.join();
   EXPECT_EQ(status.error_code(), grpc::StatusCode::CANCELLED);
-  ExpectServerFreeSoonAfter(server);
+  ExpectServerFreeSoonAfter(server, per_condition, 10000);
 }
 
 TEST(GraspService, AMaximalBatchFitsTheMessageLimits) {

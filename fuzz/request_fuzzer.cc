@@ -1,0 +1,71 @@
+// libFuzzer harness: arbitrary bytes parsed as the grasp.v1 request messages, then validated and,
+// when valid, solved exactly as the server's handlers do. The first byte picks the message. Any
+// exception other than the core's GraspError (which the handlers map to INVALID_ARGUMENT), any
+// crash or sanitizer report, and any input slower than -timeout is a finding.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "grasp/core/grasp_error.h"
+#include "grasp/core/predict_grasp.h"
+#include "grasp/core/valid_focus_map.h"
+#include "grasp/v1/grasp_service.pb.h"
+#include "server/batch_evaluation.h"
+#include "server/proto_conversion.h"
+#include "server/request_validation.h"
+#include "server/thread_pool.h"
+
+namespace {
+
+// Small enough that one input stays well under a second.
+constexpr int kMaxConditions = 64;
+constexpr long kMaxFocusCells = 20000;
+
+void Predict(const std::string& bytes) {
+  grasp::v1::PredictGraspRequest request;
+  if (!request.ParseFromString(bytes)) return;
+  if (!grasp::server::ValidatePredictGraspRequest(request).empty()) return;
+  try {
+    const grasp::Prediction p = grasp::PredictGrasp(grasp::server::ToCore(request.condition(), {}));
+    grasp::v1::Prediction out;
+    grasp::server::ToProto(p, true, &out);
+  } catch (const grasp::GraspError&) {
+    // an unreachable contact: INVALID_ARGUMENT
+  }
+}
+
+void Evaluate(const std::string& bytes) {
+  grasp::v1::EvaluateConditionsRequest request;
+  if (!request.ParseFromString(bytes)) return;
+  if (!grasp::server::ValidateBatchRequest(request, kMaxConditions).empty()) return;
+  static grasp::server::ThreadPool pool(1);
+  grasp::server::EvaluateBatch(request, pool, [] { return false; });
+}
+
+void FocusMap(const std::string& bytes) {
+  grasp::v1::ComputeValidFocusMapRequest request;
+  if (!request.ParseFromString(bytes)) return;
+  if (!grasp::server::ValidateFocusMapRequest(request).empty()) return;
+  if (request.has_grid() &&
+      static_cast<long>(request.grid().u_count()) * request.grid().v_count() > kMaxFocusCells) {
+    return;
+  }
+  grasp::TripodContacts contacts;
+  for (int i = 0; i < 3; ++i) contacts[i] = grasp::server::ToCore(request.contacts(i));
+  grasp::v1::ComputeValidFocusMapResponse out;
+  grasp::server::ToProto(grasp::ComputeValidFocusMap(
+      contacts, grasp::server::ToCore(request.grid(), request.has_grid())), &out);
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size < 1) return 0;
+  const std::string bytes(reinterpret_cast<const char*>(data) + 1, size - 1);
+  switch (data[0] % 3) {
+    case 0: Predict(bytes); break;
+    case 1: Evaluate(bytes); break;
+    default: FocusMap(bytes); break;
+  }
+  return 0;
+}
