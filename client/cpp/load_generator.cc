@@ -1,5 +1,7 @@
 #include "client/cpp/load_generator.h"
 
+#include "client/cpp/status_names.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
@@ -14,15 +16,6 @@ double Percentile(const std::vector<double>& sorted, double p) {
   if (sorted.empty()) return 0.0;
   const size_t k = static_cast<size_t>(std::ceil(p * static_cast<double>(sorted.size()))) - 1;
   return sorted[std::min(k, sorted.size() - 1)];
-}
-
-const char* CodeName(int code) {
-  static const char* kNames[] = {"OK", "CANCELLED", "UNKNOWN", "INVALID_ARGUMENT",
-                                 "DEADLINE_EXCEEDED", "NOT_FOUND", "ALREADY_EXISTS",
-                                 "PERMISSION_DENIED", "RESOURCE_EXHAUSTED", "FAILED_PRECONDITION",
-                                 "ABORTED", "OUT_OF_RANGE", "UNIMPLEMENTED", "INTERNAL",
-                                 "UNAVAILABLE", "DATA_LOSS", "UNAUTHENTICATED"};
-  return code >= 0 && code <= 16 ? kNames[code] : "UNKNOWN";
 }
 
 }  // namespace
@@ -64,7 +57,7 @@ LoadReport RunLoad(const std::string& rpc, const LoadOptions& options,
   std::sort(latencies.begin(), latencies.end());
   for (const auto& [code, count] : errors) {
     r.errors += count;
-    r.error_codes.emplace_back(CodeName(code), count);
+    r.error_codes.emplace_back(StatusCodeName(code), count);
   }
   r.qps = r.elapsed_s > 0 ? static_cast<double>(r.calls) / r.elapsed_s : 0.0;
   r.p50_s = Percentile(latencies, 0.50);

@@ -20,6 +20,7 @@
 #include "client/cpp/load_generator.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "client/cpp/report.h"
+#include "client/cpp/status_names.h"
 
 namespace {
 
@@ -69,22 +70,12 @@ int Fail(int code, const std::string& message) {
   return code;
 }
 
-const char* CodeName(grpc::StatusCode code) {
-  static const char* kNames[] = {"OK", "CANCELLED", "UNKNOWN", "INVALID_ARGUMENT",
-                                 "DEADLINE_EXCEEDED", "NOT_FOUND", "ALREADY_EXISTS",
-                                 "PERMISSION_DENIED", "RESOURCE_EXHAUSTED", "FAILED_PRECONDITION",
-                                 "ABORTED", "OUT_OF_RANGE", "UNIMPLEMENTED", "INTERNAL",
-                                 "UNAVAILABLE", "DATA_LOSS", "UNAUTHENTICATED"};
-  const int c = static_cast<int>(code);
-  return c >= 0 && c <= 16 ? kNames[c] : "UNKNOWN";
-}
-
 int FailStatus(const grpc::Status& status) {
   std::string message = status.error_message();
   for (char& c : message) {
     if (c == '\n') c = ' ';
   }
-  return Fail(kExitRpcError, std::string(CodeName(status.error_code())) + ": " + message);
+  return Fail(kExitRpcError, std::string(grasp::client::StatusCodeName(status.error_code())) + ": " + message);
 }
 
 std::optional<double> Number(const std::string& s) {
