@@ -60,9 +60,11 @@ TEST(GraspClient, ServerStoppedMidBatchGivesAClearErrorNotAHang) {
   client::GraspClient client(options);
   ASSERT_TRUE(test::WaitHealthy(client));
   v1::EvaluateConditionsResponse response;
-  const v1::EvaluateConditionsRequest batch = test::ExampleBatch(6000);
+  // Seconds of work on one thread (grip-constrained), so the kill comes while chunks are in flight.
+  const v1::EvaluateConditionsRequest batch = test::ExampleBatch(30000);
   auto call = std::async(std::launch::async, [&] { return client.EvaluateConditions(batch, &response); });
   std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  ASSERT_EQ(call.wait_for(std::chrono::seconds(0)), std::future_status::timeout) << "finished before the kill";
   server->Signal(SIGKILL);
   ASSERT_EQ(call.wait_for(std::chrono::seconds(30)), std::future_status::ready) << "the client hangs";
   const grpc::Status status = call.get();

@@ -70,9 +70,12 @@ def test_server_stopped_mid_batch_gives_a_clear_error_not_a_hang():
         client.health()
         outcome = {}
 
+        batch = large_batch_dict(30000)  # seconds of work on one thread, grip-constrained
+        batch["options"]["gripForceN"] = 5.0
+
         def run():
             try:
-                client.evaluate(large_batch_dict(6000))
+                client.evaluate(batch)
                 outcome["error"] = None
             except GraspError as e:
                 outcome["error"] = e
@@ -80,6 +83,7 @@ def test_server_stopped_mid_batch_gives_a_clear_error_not_a_hang():
         thread = threading.Thread(target=run)
         thread.start()
         time.sleep(0.4)
+        assert thread.is_alive(), "the batch finished before the kill"
         server.process.kill()
         thread.join(30)
         assert not thread.is_alive(), "the client hangs"
