@@ -5,7 +5,9 @@
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
+#include "grasp/core/predict_grasp.h"
 #include "server/batch_evaluation.h"
+#include "server/proto_conversion.h"
 #include "tests/support/example_requests.h"
 #include "tests/support/server_process.h"
 
@@ -26,7 +28,9 @@ TEST(ServerProcess, ServesBothRpcsAndFinishesABatchInFlightOnSigterm) {
   *predict.mutable_condition() = test::ExampleConditionMessage();
   v1::PredictGraspResponse predicted;
   ASSERT_TRUE(client.PredictGrasp(predict, &predicted).ok());
-  EXPECT_EQ(predicted.prediction().fingers_size(), 3);
+  v1::Prediction in_process;  // the core's own prediction of the same condition, converted
+  server::ToProto(grasp::PredictGrasp(server::ToCore(predict.condition(), {})), true, &in_process);
+  EXPECT_TRUE(MessageDifferencer::Equals(predicted.prediction(), in_process));
 
   // A batch that takes about 2 s on one thread (timed on this machine with a small one first), in
   // one chunk; SIGTERM while it is in flight.
