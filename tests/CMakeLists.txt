@@ -9,6 +9,7 @@ gtest_discover_tests(grasp_service_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT
 
 add_executable(grasp_integration_tests integration/server_process_test.cc
   integration/auth_test.cc integration/observability_test.cc integration/tls_test.cc
+  integration/replicas_test.cc
   client/grasp_client_test.cc)
 target_link_libraries(grasp_integration_tests PRIVATE grasp::service grasp::client
                       grasp::reflection_proto grasp::compile_options GTest::gtest_main)

@@ -1,6 +1,7 @@
 #include "client/cpp/grasp_client.h"
 
 #include <atomic>
+#include <cctype>
 #include <fstream>
 #include <mutex>
 #include <sstream>
@@ -44,45 +45,82 @@ std::shared_ptr<grpc::ChannelCredentials> MakeChannelCredentials(const TlsOption
   return grpc::SslCredentials(ssl);
 }
 
+std::vector<std::string> SplitAddresses(const std::string& address) {
+  std::vector<std::string> targets;
+  size_t begin = 0;
+  while (begin <= address.size()) {
+    size_t end = address.find(',', begin);
+    if (end == std::string::npos) end = address.size();
+    std::string target = address.substr(begin, end - begin);
+    const auto blank = [](unsigned char c) { return std::isspace(c) != 0; };
+    while (!target.empty() && blank(target.back())) target.pop_back();
+    size_t lead = 0;
+    while (lead < target.size() && blank(target[lead])) ++lead;
+    target.erase(0, lead);
+    if (!target.empty()) targets.push_back(std::move(target));
+    begin = end + 1;
+  }
+  return targets;
+}
+
 GraspClient::GraspClient(ClientOptions options) : options_(std::move(options)) {
+  const std::vector<std::string> targets = SplitAddresses(options_.address);
+  if (targets.empty()) throw std::runtime_error("no server address given");
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(MaxMessageBytes(options_.chunk_size));
   args.SetMaxSendMessageSize(MaxMessageBytes(options_.chunk_size));
+  // A dns:/// name may resolve to several replicas (a headless Service): balance per call.
   args.SetLoadBalancingPolicyName("round_robin");
-  channel_ = grpc::CreateCustomChannel(options_.address, MakeChannelCredentials(options_.tls), args);
-  stub_ = v1::GraspService::NewStub(channel_);
+  const auto credentials = MakeChannelCredentials(options_.tls);
+  for (const std::string& target : targets) {
+    channels_.push_back(grpc::CreateCustomChannel(target, credentials, args));
+    stubs_.push_back(v1::GraspService::NewStub(channels_.back()));
+  }
+}
+
+int GraspClient::NextReplica() {
+  return static_cast<int>(next_replica_.fetch_add(1, std::memory_order_relaxed) % channels_.size());
 }
 
 void GraspClient::PrepareContext(grpc::ClientContext* context) const {
   if (!options_.bearer_token.empty()) context->AddMetadata("authorization", "Bearer " + options_.bearer_token);
 }
 
-grpc::Status GraspClient::WithRetries(const std::function<grpc::Status(grpc::ClientContext*)>& call) {
+grpc::Status GraspClient::WithRetries(int first,
+                                      const std::function<grpc::Status(grpc::ClientContext*, int)>& call,
+                                      const std::function<void(int)>& on_retry, int* served_by) {
   auto backoff = options_.initial_backoff;
+  const int replicas = replica_count();
   grpc::Status status;
   for (int attempt = 1;; ++attempt) {
+    const int replica = (first + attempt - 1) % replicas;
     grpc::ClientContext context;
     context.set_deadline(std::chrono::system_clock::now() + options_.deadline);
     PrepareContext(&context);
-    status = call(&context);
+    status = call(&context, replica);
     if (status.error_code() != grpc::StatusCode::UNAVAILABLE || attempt >= options_.max_attempts) {
+      if (served_by != nullptr) *served_by = replica;
       return status;
     }
-    std::this_thread::sleep_for(backoff);
-    backoff *= 2;
+    if (on_retry) on_retry(replica);
+    // Another replica is tried at once; a full round of failures waits before the next round.
+    if (attempt % replicas == 0) {
+      std::this_thread::sleep_for(backoff);
+      backoff *= 2;
+    }
   }
 }
 
 grpc::Status GraspClient::PredictGrasp(const v1::PredictGraspRequest& request,
                                        v1::PredictGraspResponse* response) {
-  return WithRetries([&](grpc::ClientContext* context) {
-    return stub_->PredictGrasp(context, request, response);
+  return WithRetries(NextReplica(), [&](grpc::ClientContext* context, int replica) {
+    return stubs_[replica]->PredictGrasp(context, request, response);
   });
 }
 
 grpc::Status GraspClient::EvaluateConditions(const v1::EvaluateConditionsRequest& request,
                                              v1::EvaluateConditionsResponse* response,
-                                             const ProgressCallback& progress) {
+                                             const ProgressCallback& progress, BatchSpread* spread) {
   const std::vector<v1::EvaluateConditionsRequest> chunks = SplitBatch(request, options_.chunk_size);
   std::vector<v1::EvaluateConditionsResponse> results(chunks.size());
   std::atomic<int> next{0};
@@ -90,13 +128,23 @@ grpc::Status GraspClient::EvaluateConditions(const v1::EvaluateConditionsRequest
   std::mutex mutex;
   grpc::Status first_error;
   int done = 0;
+  const int replicas = replica_count();
+  std::vector<int> served(replicas, 0), retried(replicas, 0);
   auto worker = [&] {
     for (int k = next.fetch_add(1); k < static_cast<int>(chunks.size()) && !failed;
          k = next.fetch_add(1)) {
-      const grpc::Status status = WithRetries([&](grpc::ClientContext* context) {
-        results[k].Clear();
-        return stub_->EvaluateConditions(context, chunks[k], &results[k]);
-      });
+      int served_by = 0;
+      const grpc::Status status = WithRetries(
+          k % replicas,
+          [&](grpc::ClientContext* context, int replica) {
+            results[k].Clear();
+            return stubs_[replica]->EvaluateConditions(context, chunks[k], &results[k]);
+          },
+          [&](int replica) {
+            std::lock_guard lock(mutex);
+            ++retried[replica];
+          },
+          &served_by);
       std::lock_guard lock(mutex);
       if (!status.ok()) {
         if (!failed.exchange(true)) {
@@ -107,6 +155,7 @@ grpc::Status GraspClient::EvaluateConditions(const v1::EvaluateConditionsRequest
         }
         return;
       }
+      ++served[served_by];
       ++done;
       if (progress) progress(done, static_cast<int>(chunks.size()));
     }
@@ -116,21 +165,41 @@ grpc::Status GraspClient::EvaluateConditions(const v1::EvaluateConditionsRequest
   for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
   worker();
   for (std::thread& t : pool) t.join();
+  if (spread != nullptr) {
+    spread->addresses = SplitAddresses(options_.address);
+    spread->chunks_served = served;
+    spread->chunks_retried = retried;
+  }
   if (failed) return first_error;
   *response = chunks.size() == 1 ? std::move(results.front()) : MergeResponses(results);
   return grpc::Status::OK;
 }
 
 grpc::Status GraspClient::CheckHealth(const std::string& service, bool* serving) {
-  auto health = grpc::health::v1::Health::NewStub(channel_);
   grpc::health::v1::HealthCheckRequest request;
   request.set_service(service);
-  grpc::health::v1::HealthCheckResponse response;
-  const grpc::Status status = WithRetries([&](grpc::ClientContext* context) {
-    return health->Check(context, request, &response);
-  });
-  *serving = status.ok() && response.status() == grpc::health::v1::HealthCheckResponse::SERVING;
-  return status;
+  *serving = true;
+  grpc::Status result;
+  for (int r = 0; r < replica_count(); ++r) {
+    auto health = grpc::health::v1::Health::NewStub(channels_[r]);
+    grpc::health::v1::HealthCheckResponse response;
+    // Each replica on its own: a retry must not move the question to another one.
+    auto backoff = options_.initial_backoff;
+    grpc::Status status;
+    for (int attempt = 1;; ++attempt) {
+      grpc::ClientContext context;
+      context.set_deadline(std::chrono::system_clock::now() + options_.deadline);
+      PrepareContext(&context);
+      status = health->Check(&context, request, &response);
+      if (status.error_code() != grpc::StatusCode::UNAVAILABLE || attempt >= options_.max_attempts) break;
+      std::this_thread::sleep_for(backoff);
+      backoff *= 2;
+    }
+    const bool ok = status.ok() && response.status() == grpc::health::v1::HealthCheckResponse::SERVING;
+    *serving = *serving && ok;
+    if (!status.ok() && result.ok()) result = status;
+  }
+  return result;
 }
 
 }  // namespace grasp::client

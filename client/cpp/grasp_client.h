@@ -1,12 +1,15 @@
 #pragma once
 /// @file
 /// A client of grasp.v1.GraspService: deadlines, retries of UNAVAILABLE with exponential backoff,
-/// TLS, and batches split into chunks sent several at a time and merged back in input order.
+/// TLS, one or several server replicas, and batches split into chunks sent several at a time,
+/// spread over the replicas and merged back in input order.
 
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <grpcpp/grpcpp.h>
 
@@ -24,7 +27,9 @@ struct TlsOptions {
 };
 
 struct ClientOptions {
-  /// Server address, host:port or any gRPC target (dns:///name:port).
+  /// Server address: host:port, any gRPC target (dns:///name:port: every address the name resolves
+  /// to, balanced per call with round_robin), or several of these separated by commas, one
+  /// channel each, over which calls and chunks are spread (see SplitAddresses).
   std::string address{"127.0.0.1:50051"};
   /// Deadline of each call.
   std::chrono::milliseconds deadline{std::chrono::seconds(60)};
@@ -44,6 +49,17 @@ struct ClientOptions {
 /// Called after each chunk with (chunks done, chunks in all).
 using ProgressCallback = std::function<void(int, int)>;
 
+/// How a batch was spread: per replica (in ClientOptions::address order), the chunks it answered
+/// and the attempts that failed there with UNAVAILABLE and were retried.
+struct BatchSpread {
+  std::vector<std::string> addresses;
+  std::vector<int> chunks_served;
+  std::vector<int> chunks_retried;
+};
+
+/// The targets in a ClientOptions::address: split at commas, blanks trimmed, empties dropped.
+std::vector<std::string> SplitAddresses(const std::string& address);
+
 class GraspClient {
  public:
   /// @throws std::runtime_error when a TLS file cannot be read.
@@ -54,30 +70,40 @@ class GraspClient {
   grpc::Status PredictGrasp(const v1::PredictGraspRequest& request, v1::PredictGraspResponse* response);
 
   /// Sends the batch in chunks (ClientOptions::chunk_size, up to max_in_flight at once) and merges
-  /// the results in input order with the summary recomputed over the whole batch. The first chunk
-  /// that fails (after its retries) fails the call; the others are then not sent.
+  /// the results in input order with the summary recomputed over the whole batch. With several
+  /// replicas chunk k goes first to replica k mod n and, when that answers UNAVAILABLE, to the
+  /// next one on each retry, so a replica that goes away loses nothing: its chunks are answered by
+  /// the others, and each chunk's result is kept once. The first chunk that fails (after its
+  /// retries) fails the call; the others are then not sent. `spread`, when given, says who served.
   grpc::Status EvaluateConditions(const v1::EvaluateConditionsRequest& request,
                                   v1::EvaluateConditionsResponse* response,
-                                  const ProgressCallback& progress = {});
+                                  const ProgressCallback& progress = {}, BatchSpread* spread = nullptr);
 
-  /// grpc.health.v1 Check of `service` ("" for the server as a whole); `serving` is true when the
-  /// answer is SERVING.
+  /// grpc.health.v1 Check of `service` ("" for the server as a whole) on every replica; `serving`
+  /// is true when all of them answer SERVING. The status is the first failure, or OK.
   grpc::Status CheckHealth(const std::string& service, bool* serving);
 
   /// Adds what every call carries (the bearer token) to a context of the caller's own.
   void PrepareContext(grpc::ClientContext* context) const;
 
-  /// The stubs themselves, for callers that manage their own contexts (the load generator).
-  v1::GraspService::Stub& stub() { return *stub_; }
-  std::shared_ptr<grpc::Channel> channel() const { return channel_; }
+  /// The replicas (one channel per target in ClientOptions::address), and their stubs, for callers
+  /// that manage their own contexts (the load generator).
+  int replica_count() const { return static_cast<int>(channels_.size()); }
+  v1::GraspService::Stub& stub(int replica = 0) { return *stubs_.at(replica); }
+  std::shared_ptr<grpc::Channel> channel(int replica = 0) const { return channels_.at(replica); }
+  /// The next replica in turn (thread-safe), for spreading single calls.
+  int NextReplica();
 
  private:
-  // Runs `call` with a fresh context per attempt, retrying UNAVAILABLE.
-  grpc::Status WithRetries(const std::function<grpc::Status(grpc::ClientContext*)>& call);
+  // Runs `call(context, replica)` with a fresh context per attempt, starting at replica `first`
+  // and moving to the next one on each UNAVAILABLE; `on_retry(replica)` hears of each.
+  grpc::Status WithRetries(int first, const std::function<grpc::Status(grpc::ClientContext*, int)>& call,
+                           const std::function<void(int)>& on_retry = {}, int* served_by = nullptr);
 
   ClientOptions options_;
-  std::shared_ptr<grpc::Channel> channel_;
-  std::unique_ptr<v1::GraspService::Stub> stub_;
+  std::vector<std::shared_ptr<grpc::Channel>> channels_;
+  std::vector<std::unique_ptr<v1::GraspService::Stub>> stubs_;
+  std::atomic<unsigned> next_replica_{0};
 };
 
 /// The channel credentials for `tls`.

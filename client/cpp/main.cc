@@ -45,7 +45,10 @@ const char* kUsage =
     "                     --count N, --batch FILE (predict uses its first condition as given,\n"
     "                     evaluate the whole batch in one call); prints QPS and latency percentiles\n"
     "flags:\n"
-    "  --address HOST:PORT   server (env GRASP_ADDRESS; default 127.0.0.1:50051)\n"
+    "  --address TARGETS     server: HOST:PORT, dns:///NAME:PORT (every address it resolves to, per\n"
+    "                        call round robin), or several separated by commas; calls and chunks\n"
+    "                        are spread over them and retried on the next when one is UNAVAILABLE\n"
+    "                        (env GRASP_ADDRESS; default 127.0.0.1:50051)\n"
     "  --deadline S          seconds per call (default 60)\n"
     "  --retries N           attempts per call while UNAVAILABLE (default 5)\n"
     "  --chunk-size N        conditions per call (default 1000)\n"
@@ -170,13 +173,18 @@ int Evaluate(GraspClient& client, const Args& args) {
     (void)client.CheckHealth("", &serving);
   }
   const auto start = std::chrono::steady_clock::now();
-  const grpc::Status status = client.EvaluateConditions(request, &response, ShowProgress);
+  grasp::client::BatchSpread spread;
+  const grpc::Status status = client.EvaluateConditions(request, &response, ShowProgress, &spread);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!status.ok()) return FailStatus(status);
   if (args.timing) {
     std::fprintf(stderr, "evaluate: %d conditions in %.3f s (%.1f us per condition; chunks of %d, %d in flight)\n",
                  request.conditions_size(), seconds, 1e6 * seconds / std::max(1, request.conditions_size()),
                  client.options().chunk_size, client.options().max_in_flight);
+    for (size_t r = 0; spread.addresses.size() > 1 && r < spread.addresses.size(); ++r) {
+      std::fprintf(stderr, "evaluate: %s served %d chunks (%d retried elsewhere)\n", spread.addresses[r].c_str(),
+                   spread.chunks_served[r], spread.chunks_retried[r]);
+    }
   }
   if (args.json) {
     std::fputs(grasp::client::ToJson(response).c_str(), stdout);
@@ -222,12 +230,13 @@ int Load(GraspClient& client, const Args& args) {
   }
   grasp::client::LoadReport report;
   if (rpc == "check") {
-    auto health = grpc::health::v1::Health::NewStub(client.channel());
+    std::vector<std::unique_ptr<grpc::health::v1::Health::Stub>> health;
+    for (int r = 0; r < client.replica_count(); ++r) health.push_back(grpc::health::v1::Health::NewStub(client.channel(r)));
     grpc::health::v1::HealthCheckRequest request;
     report = grasp::client::RunLoad("grpc.health.v1.Health/Check", options, [&](grpc::ClientContext* c) {
       grpc::health::v1::HealthCheckResponse response;
       client.PrepareContext(c);
-      return health->Check(c, request, &response);
+      return health[client.NextReplica()]->Check(c, request, &response);
     });
   } else if (rpc == "predict") {
     grasp::v1::PredictGraspRequest request;
@@ -235,13 +244,13 @@ int Load(GraspClient& client, const Args& args) {
     report = grasp::client::RunLoad("grasp.v1.GraspService/PredictGrasp", options, [&](grpc::ClientContext* c) {
       grasp::v1::PredictGraspResponse response;
       client.PrepareContext(c);
-      return client.stub().PredictGrasp(c, request, &response);
+      return client.stub(client.NextReplica()).PredictGrasp(c, request, &response);
     });
   } else if (rpc == "evaluate") {
     report = grasp::client::RunLoad("grasp.v1.GraspService/EvaluateConditions", options, [&](grpc::ClientContext* c) {
       grasp::v1::EvaluateConditionsResponse response;
       client.PrepareContext(c);
-      return client.stub().EvaluateConditions(c, batch, &response);
+      return client.stub(client.NextReplica()).EvaluateConditions(c, batch, &response);
     });
   } else {
     return Fail(kExitUsage, "--rpc: predict, check or evaluate");

@@ -8,9 +8,9 @@
         result.angular_errors  # (N, 3) radians, NaN where undefined
 """
 from .batch import batch_from_csv, load_batch, load_condition, to_json
-from .client import GraspClient, GraspError, TlsOptions
+from .client import BatchSpread, GraspClient, GraspError, TlsOptions, split_addresses
 from .results import BatchResult, ConditionResult, FocusMap, Prediction, summarise_results
 
 __all__ = ["GraspClient", "GraspError", "TlsOptions", "load_batch", "load_condition",
            "batch_from_csv", "to_json", "BatchResult", "ConditionResult", "Prediction",
-           "FocusMap", "summarise_results"]
+           "FocusMap", "summarise_results", "BatchSpread", "split_addresses"]

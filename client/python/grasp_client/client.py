@@ -1,10 +1,11 @@
 """GraspClient: predictions, batches (split in chunks, several in flight, merged in input order
 with the summary recomputed exactly), the valid-focus map, and health."""
 import concurrent.futures
+import itertools
 import threading
 import time
-from dataclasses import dataclass
-from typing import Callable, Optional, Union
+from dataclasses import dataclass, field
+from typing import Callable, List, Optional, Sequence, Union
 
 import grpc
 
@@ -50,16 +51,34 @@ def _max_message_bytes(chunk_size: int) -> int:
     return 4096 * max(chunk_size, 1) + (1 << 20)  # the server's own rule
 
 
+def split_addresses(address: Union[str, Sequence[str]]) -> List[str]:
+    """The targets in `address`: a string with commas between targets, or a sequence of them."""
+    parts = address.split(",") if isinstance(address, str) else list(address)
+    return [p.strip() for p in parts if p and p.strip()]
+
+
+@dataclass
+class BatchSpread:
+    """How the last batch was spread: per replica (in address order), the chunks it answered and
+    the attempts that failed there with UNAVAILABLE and were retried on another."""
+    addresses: List[str] = field(default_factory=list)
+    chunks_served: List[int] = field(default_factory=list)
+    chunks_retried: List[int] = field(default_factory=list)
+
+
 class GraspClient:
     """A client of grasp.v1.GraspService.
 
-    address: host:port, or any gRPC target such as dns:///name:port (round-robin over replicas).
+    address: host:port, any gRPC target such as dns:///name:port (per-call round robin over every
+    address the name resolves to), or several targets (a list, or one string with commas): one
+    channel each; calls and batch chunks are spread over them in turn, and a call that gets
+    UNAVAILABLE is retried on the next, so a replica that goes away loses nothing.
     token: sent as "authorization: Bearer <token>" on every call.
     deadline_s: per call. max_attempts: per call while the server answers UNAVAILABLE, waiting
     initial_backoff_s, then twice as long each time. chunk_size, max_in_flight: how batches are sent.
     """
 
-    def __init__(self, address: str = "127.0.0.1:50051", *, deadline_s: float = 60.0,
+    def __init__(self, address: Union[str, Sequence[str]] = "127.0.0.1:50051", *, deadline_s: float = 60.0,
                  max_attempts: int = 5, initial_backoff_s: float = 0.1, chunk_size: int = 1000,
                  max_in_flight: int = 4, tls: Optional[TlsOptions] = None, token: Optional[str] = None):
         self.address = address
@@ -72,9 +91,8 @@ class GraspClient:
         size = _max_message_bytes(chunk_size)
         options = [("grpc.max_receive_message_length", size), ("grpc.max_send_message_length", size),
                    ("grpc.lb_policy_name", "round_robin")]
-        if tls is None:
-            self._channel = grpc.insecure_channel(address, options=options)
-        else:
+        credentials = None
+        if tls is not None:
             def read(path):
                 if path is None:
                     return None
@@ -82,12 +100,20 @@ class GraspClient:
                     return f.read()
             credentials = grpc.ssl_channel_credentials(read(tls.ca_file), read(tls.key_file),
                                                        read(tls.cert_file))
-            self._channel = grpc.secure_channel(address, credentials, options=options)
-        self._stub = grasp_service_pb2_grpc.GraspServiceStub(self._channel)
-        self._health = health_pb2_grpc.HealthStub(self._channel)
+        self.addresses = split_addresses(address)
+        if not self.addresses:
+            raise ValueError(f"no server address in {address!r}")
+        self._channels = [grpc.insecure_channel(a, options=options) if credentials is None
+                          else grpc.secure_channel(a, credentials, options=options)
+                          for a in self.addresses]
+        self._stubs = [grasp_service_pb2_grpc.GraspServiceStub(c) for c in self._channels]
+        self._health = [health_pb2_grpc.HealthStub(c) for c in self._channels]
+        self._turn = itertools.count()
+        self.last_spread = BatchSpread()
 
     def close(self):
-        self._channel.close()
+        for channel in self._channels:
+            channel.close()
 
     def __enter__(self):
         return self
@@ -95,20 +121,34 @@ class GraspClient:
     def __exit__(self, *exc):
         self.close()
 
-    def _call(self, method, request, context: str = ""):
+    def _call(self, method: str, request, context: str = "", first: Optional[int] = None,
+              stubs=None, on_served=None, on_retry=None):
+        """Calls `method` of the stubs, starting at replica `first` (default: the next in turn) and
+        moving to the next replica on each UNAVAILABLE; after a round of failures it waits."""
+        stubs = self._stubs if stubs is None else stubs
+        replicas = len(stubs)
+        start = next(self._turn) % replicas if first is None else first
         backoff = self.initial_backoff_s
         for attempt in range(1, self.max_attempts + 1):
+            replica = (start + attempt - 1) % replicas
             try:
-                return method(request, timeout=self.deadline_s, metadata=self._metadata)
+                response = getattr(stubs[replica], method)(request, timeout=self.deadline_s,
+                                                           metadata=self._metadata)
+                if on_served:
+                    on_served(replica)
+                return response
             except grpc.RpcError as error:
                 if error.code() != grpc.StatusCode.UNAVAILABLE or attempt == self.max_attempts:
                     raise GraspError.from_rpc_error(error, context) from None
-                time.sleep(backoff)
-                backoff *= 2
+                if on_retry:
+                    on_retry(replica)
+                if attempt % replicas == 0:
+                    time.sleep(backoff)
+                    backoff *= 2
 
     # Single predictions ------------------------------------------------------------------------
     def predict_message(self, request: pb.PredictGraspRequest) -> pb.PredictGraspResponse:
-        return self._call(self._stub.PredictGrasp, request)
+        return self._call("PredictGrasp", request)
 
     def predict(self, condition: Union[types_pb2.GraspCondition, dict, pb.PredictGraspRequest]) -> Prediction:
         """One prediction. `condition` is a GraspCondition, its proto3-JSON dict, or a request."""
@@ -125,7 +165,8 @@ class GraspClient:
                          progress: Optional[Callable[[int, int], None]] = None
                          ) -> pb.EvaluateConditionsResponse:
         """The batch in chunks of chunk_size, up to max_in_flight at once, merged in input order;
-        the summary is recomputed over the whole batch exactly as the server computes it."""
+        the summary is recomputed over the whole batch exactly as the server computes it. Chunk k
+        goes first to replica k mod n (see the class); last_spread then says who served what."""
         n = len(request.conditions)
         starts = list(range(0, n, self.chunk_size)) or [0]
         chunks = []
@@ -134,14 +175,26 @@ class GraspClient:
             chunk.options.CopyFrom(request.options)
             chunk.conditions.extend(request.conditions[start:start + self.chunk_size])
             chunks.append(chunk)
-        if len(chunks) == 1:
-            return self._call(self._stub.EvaluateConditions, chunks[0])
+        replicas = len(self._stubs)
+        spread = BatchSpread(list(self.addresses), [0] * replicas, [0] * replicas)
+        self.last_spread = spread
         done = [0]
         lock = threading.Lock()
 
+        def served(replica):
+            with lock:
+                spread.chunks_served[replica] += 1
+
+        def retried(replica):
+            with lock:
+                spread.chunks_retried[replica] += 1
+
+        if len(chunks) == 1:
+            return self._call("EvaluateConditions", chunks[0], on_served=served, on_retry=retried)
+
         def send(k):
-            response = self._call(self._stub.EvaluateConditions, chunks[k],
-                                  f"chunk {k + 1} of {len(chunks)}")
+            response = self._call("EvaluateConditions", chunks[k], f"chunk {k + 1} of {len(chunks)}",
+                                  first=k % replicas, on_served=served, on_retry=retried)
             with lock:
                 done[0] += 1
                 if progress:
@@ -181,9 +234,10 @@ class GraspClient:
         if grid:
             for key, value in grid.items():
                 setattr(request.grid, key, value)
-        return FocusMap.from_message(self._call(self._stub.ComputeValidFocusMap, request))
+        return FocusMap.from_message(self._call("ComputeValidFocusMap", request))
 
     def health(self, service: str = "") -> bool:
-        """True when grpc.health.v1 answers SERVING."""
-        response = self._call(self._health.Check, health_pb2.HealthCheckRequest(service=service))
-        return response.status == health_pb2.HealthCheckResponse.SERVING
+        """True when grpc.health.v1 answers SERVING on every replica."""
+        request = health_pb2.HealthCheckRequest(service=service)
+        return all(self._call("Check", request, first=0, stubs=[stub]).status
+                   == health_pb2.HealthCheckResponse.SERVING for stub in self._health)

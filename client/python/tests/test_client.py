@@ -93,6 +93,42 @@ def test_server_stopped_mid_batch_gives_a_clear_error_not_a_hang():
         server.stop()
 
 
+def test_batch_spread_over_replicas_survives_losing_one():
+    servers = [Server() for _ in range(3)]
+    try:
+        batch = large_batch_dict(6000)
+        with GraspClient(servers[0].address, chunk_size=6000) as one:
+            expected = one.evaluate(batch)
+        addresses = ",".join(s.address for s in servers)
+        with GraspClient(addresses, chunk_size=250, max_in_flight=3) as client:
+            assert client.health()
+            spread_result = client.evaluate(batch)
+            assert all(n > 0 for n in client.last_spread.chunks_served), client.last_spread
+            assert sum(client.last_spread.chunks_served) == 24
+            assert spread_result.response == expected.response
+
+            def kill_second(done, _total):
+                if done == 6:
+                    servers[1].process.kill()
+
+            after_kill = client.evaluate(batch, progress=kill_second)
+            assert servers[1].process.wait(10) == -9
+            assert client.last_spread.chunks_retried[1] > 0
+            assert sum(client.last_spread.chunks_served) == 24
+            assert after_kill.ids == [f"c{i}" for i in range(6000)]
+            assert after_kill.response == expected.response
+    finally:
+        for s in servers:
+            s.stop()
+
+
+def test_split_addresses():
+    assert grasp_client.split_addresses(" a:1, b:2 ,,") == ["a:1", "b:2"]
+    assert grasp_client.split_addresses(["dns:///grasp:50051"]) == ["dns:///grasp:50051"]
+    with pytest.raises(ValueError):
+        GraspClient(" , ")
+
+
 def test_malformed_batch_files_name_the_line_or_field(tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text('{\n "conditions": [\n  {"id": "a" "x"}\n ]\n}\n')
