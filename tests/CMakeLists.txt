@@ -22,3 +22,9 @@ target_compile_definitions(grasp_integration_tests PRIVATE
 add_dependencies(grasp_integration_tests grasp-server grasp-client)
 # Each test starts its own server processes on free ports; they may run in parallel.
 gtest_discover_tests(grasp_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# deploy/ (compose, Kubernetes) parsed and checked against the Dockerfile and the server's flags.
+add_test(NAME deploy_manifests
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/deploy)
+set_tests_properties(deploy_manifests PROPERTIES
+  ENVIRONMENT "GRASP_SERVER_BIN=$<TARGET_FILE:grasp-server>;PYTHONDONTWRITEBYTECODE=1" TIMEOUT 120)
