@@ -149,6 +149,11 @@ BatchOutcome EvaluateBatch(const v1::EvaluateConditionsRequest& request, ThreadP
   std::vector<bool> valid(n, false), uses_average(n, false);
   const bool average_mode = options.posture_mode() == v1::POSTURE_MODE_AVERAGE;
   for (int i = 0; i < n; ++i) {
+    // Checking and converting 10,000 conditions takes tens of ms: stop here too when asked.
+    if (i % 256 == 255 && stop && stop()) {
+      outcome.stopped = true;
+      return outcome;
+    }
     const v1::BatchCondition& in = request.conditions(i);
     v1::ConditionResult* result = results->Add();
     result->set_id(in.id());

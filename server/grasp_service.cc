@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <exception>
+#include <memory>
 
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/predict_grasp.h"
@@ -22,7 +23,23 @@ double NowSeconds() {
 }  // namespace
 
 GraspServiceImpl::GraspServiceImpl(Options options, ThreadPool& pool, ServiceMetrics* metrics)
-    : options_(options), pool_(pool), metrics_(metrics) {}
+    : options_(options), pool_(pool), metrics_(metrics), admission_(options.max_in_flight) {}
+
+std::optional<AdmissionControl::Ticket> GraspServiceImpl::Admit(grpc::CallbackServerContext* context,
+                                                                grpc::ServerUnaryReactor* reactor,
+                                                                const char* method, int units,
+                                                                double started_s) {
+  std::optional<AdmissionControl::Ticket> ticket = admission_.TryAdmit(units);
+  if (!ticket) {
+    context->AddTrailingMetadata(kRetryAfterKey, "100");
+    Finish(reactor, method, units, 0, started_s,
+           grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                        "server busy: " + std::to_string(admission_.in_flight()) + " conditions in flight, " +
+                            std::to_string(units) + " more would pass the limit of " +
+                            std::to_string(admission_.limit()) + "; retry after a backoff or on another replica"));
+  }
+  return ticket;
+}
 
 void GraspServiceImpl::Finish(grpc::ServerUnaryReactor* reactor, const char* method,
                               int conditions, int solved, double started_s,
@@ -49,6 +66,8 @@ grpc::ServerUnaryReactor* GraspServiceImpl::PredictGrasp(grpc::CallbackServerCon
   const double started = NowSeconds();
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
   if (RejectUnauthenticated(context, reactor, "PredictGrasp", started)) return reactor;
+  const auto ticket = Admit(context, reactor, "PredictGrasp", 1, started);
+  if (!ticket) return reactor;
   grpc::Status status;
   try {
     const FieldViolations violations = ValidatePredictGraspRequest(*request);
@@ -74,13 +93,23 @@ grpc::ServerUnaryReactor* GraspServiceImpl::EvaluateConditions(
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
   if (RejectUnauthenticated(context, reactor, "EvaluateConditions", started)) return reactor;
   const int n = request->conditions_size();
+  std::optional<AdmissionControl::Ticket> ticket = Admit(context, reactor, "EvaluateConditions", n, started);
+  if (!ticket) return reactor;
+  // A large request can take longer to arrive and parse than its deadline: nothing more to do.
+  if (context->IsCancelled() || std::chrono::system_clock::now() >= context->deadline()) {
+    Finish(reactor, "EvaluateConditions", n, 0, started,
+           grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline expired before the batch was solved"));
+    return reactor;
+  }
   const FieldViolations violations = ValidateBatchRequest(*request, options_.max_batch);
   if (!violations.empty()) {
     Finish(reactor, "EvaluateConditions", n, 0, started, InvalidArgumentStatus(violations));
     return reactor;
   }
   // Solve off the gRPC callback thread; the pool's thread takes part in the parallel loop.
-  pool_.Submit([this, context, request, response, reactor, started, n] {
+  // The ticket is held until the batch is finished.
+  auto held = std::make_shared<AdmissionControl::Ticket>(std::move(*ticket));
+  pool_.Submit([this, context, request, response, reactor, started, n, held] {
     const auto deadline = context->deadline();
     bool expired = false;
     auto stop = [&] {
@@ -114,6 +143,8 @@ grpc::ServerUnaryReactor* GraspServiceImpl::ComputeValidFocusMap(
   const double started = NowSeconds();
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
   if (RejectUnauthenticated(context, reactor, "ComputeValidFocusMap", started)) return reactor;
+  const auto ticket = Admit(context, reactor, "ComputeValidFocusMap", 1, started);
+  if (!ticket) return reactor;
   grpc::Status status;
   try {
     const FieldViolations violations = ValidateFocusMapRequest(*request);

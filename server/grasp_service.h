@@ -8,6 +8,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include "grasp/v1/grasp_service.grpc.pb.h"
+#include "server/admission_control.h"
 #include "server/service_metrics.h"
 #include "server/thread_pool.h"
 
@@ -20,7 +21,15 @@ class GraspServiceImpl final : public v1::GraspService::CallbackService {
     int max_batch{10000};
     /// When not empty, every grasp.v1 call must carry "authorization: Bearer <auth_token>".
     std::string auth_token;
+    /// Conditions admitted at once over all calls (a prediction or a focus map counts 1, a batch
+    /// its size); calls beyond get RESOURCE_EXHAUSTED at once.
+    long max_in_flight{20000};
   };
+
+  /// Trailing metadata key on a RESOURCE_EXHAUSTED refusal for being busy: a hint, in ms, of
+  /// how long to wait before retrying. Clients retry only refusals that carry it (gRPC's own
+  /// RESOURCE_EXHAUSTED, for a message too large, is not worth retrying).
+  static constexpr const char* kRetryAfterKey = "grasp-retry-after-ms";
 
   /// @param pool solves batches; must outlive the server.
   /// @param metrics may be null.
@@ -44,10 +53,15 @@ class GraspServiceImpl final : public v1::GraspService::CallbackService {
                              const char* method, double started_s);
   void Finish(grpc::ServerUnaryReactor* reactor, const char* method, int conditions,
               int solved, double started_s, const grpc::Status& status);
+  // A ticket for `units` conditions, or nullopt after finishing the call with RESOURCE_EXHAUSTED.
+  std::optional<AdmissionControl::Ticket> Admit(grpc::CallbackServerContext* context,
+                                                grpc::ServerUnaryReactor* reactor, const char* method,
+                                                int units, double started_s);
 
   Options options_;
   ThreadPool& pool_;
   ServiceMetrics* metrics_;
+  AdmissionControl admission_;
 };
 
 }  // namespace grasp::server

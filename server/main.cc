@@ -157,7 +157,7 @@ int main(int argc, char** argv) {
     }
   }
   const bool reflection = config.reflection && auth_token.empty();
-  grasp::server::GraspServiceImpl service({config.max_batch, auth_token}, pool, &metrics);
+  grasp::server::GraspServiceImpl service({config.max_batch, auth_token, config.max_in_flight}, pool, &metrics);
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
@@ -189,6 +189,7 @@ int main(int argc, char** argv) {
                                        {"port", std::to_string(port), false},
                                        {"threads", std::to_string(threads), false},
                                        {"max_batch", std::to_string(config.max_batch), false},
+                                       {"max_in_flight", std::to_string(config.max_in_flight), false},
                                        {"metrics", config.metrics_address},
                                        {"reflection", reflection ? "true" : "false"},
                                        {"auth", auth_token.empty() ? "none" : "bearer token"},

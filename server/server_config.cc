@@ -19,6 +19,8 @@ const Option kOptions[] = {
     {"address", "GRASP_ADDRESS", "host:port to listen on (default 127.0.0.1:50051)"},
     {"threads", "GRASP_THREADS", "worker threads for batches, 0 = one per core (default 0)"},
     {"max-batch", "GRASP_MAX_BATCH", "largest accepted batch in conditions (default 10000)"},
+    {"max-in-flight", "GRASP_MAX_IN_FLIGHT",
+     "conditions admitted at once over all calls; beyond: RESOURCE_EXHAUSTED (default 20000)"},
     {"log-level", "GRASP_LOG_LEVEL", "trace|debug|info|warn|error|critical|off (default info)"},
     {"log-format", "GRASP_LOG_FORMAT", "text|json (default text)"},
     {"metrics-address", "GRASP_METRICS_ADDRESS",
@@ -71,6 +73,10 @@ std::optional<std::string> Apply(ServerConfig& c, const std::string& name, const
     const auto v = ParseInt(value);
     if (!v || *v < 1 || *v > 500000) return bad("expected an integer in 1..500000");
     c.max_batch = static_cast<int>(*v);
+  } else if (name == "max-in-flight") {
+    const auto v = ParseInt(value);
+    if (!v || *v < 1 || *v > 100000000) return bad("expected an integer in 1..100000000");
+    c.max_in_flight = *v;
   } else if (name == "log-level") {
     static const char* kLevels[] = {"trace", "debug", "info", "warn", "error", "critical", "off"};
     if (std::find(std::begin(kLevels), std::end(kLevels), value) == std::end(kLevels)) {
@@ -146,6 +152,10 @@ ParsedConfig ParseServerConfig(const std::vector<std::string>& args,
       return "--" + name + " needs a value";
     }
     if (auto error = Apply(config, name, value)) return *error;
+  }
+  if (config.max_in_flight < config.max_batch) {
+    return "--max-in-flight (" + std::to_string(config.max_in_flight) + ") must be at least --max-batch (" +
+           std::to_string(config.max_batch) + "), or the largest batch could never be admitted";
   }
   if (config.tls_cert_file.empty() != config.tls_key_file.empty()) {
     return std::string("--tls-cert and --tls-key go together");

@@ -20,6 +20,10 @@ struct ServerConfig {
   int threads{0};
   /// Largest accepted batch, conditions.
   int max_batch{10000};
+  /// Conditions admitted at once over all calls (solving or waiting); calls beyond are refused
+  /// with RESOURCE_EXHAUSTED. At least max_batch. The default, two full batches, is about 1 s of
+  /// work on 2 cores.
+  long max_in_flight{20000};
   /// trace, debug, info, warn, error, critical or off.
   std::string log_level{"info"};
   LogFormat log_format{LogFormat::kText};
@@ -55,7 +59,7 @@ struct HelpRequested {};
 using ParsedConfig = std::variant<ServerConfig, HelpRequested, std::string /* error */>;
 
 /// Parses flags (`--name value` or `--name=value`) over the environment (GRASP_ADDRESS,
-/// GRASP_THREADS, GRASP_MAX_BATCH, GRASP_LOG_LEVEL, GRASP_LOG_FORMAT, GRASP_METRICS_ADDRESS,
+/// GRASP_THREADS, GRASP_MAX_BATCH, GRASP_MAX_IN_FLIGHT, GRASP_LOG_LEVEL, GRASP_LOG_FORMAT, GRASP_METRICS_ADDRESS,
 /// GRASP_GRACE_PERIOD_S, GRASP_SHUTDOWN_DELAY_S, GRASP_REFLECTION, GRASP_PORT_FILE, GRASP_TLS_CERT, GRASP_TLS_KEY,
 /// GRASP_TLS_CLIENT_CA, GRASP_EVALUATE).
 ParsedConfig ParseServerConfig(const std::vector<std::string>& args,

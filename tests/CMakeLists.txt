@@ -1,7 +1,7 @@
 # Tests of the service: unit tests of the adapter, the service in process, and integration tests
 # against real grasp-server processes.
 add_executable(grasp_service_tests
-  server/batch_evaluation_test.cc server/grasp_service_test.cc server/request_validation_test.cc
+  server/admission_control_test.cc server/batch_evaluation_test.cc server/grasp_service_test.cc server/request_validation_test.cc
   server/call_log_test.cc server/server_config_test.cc server/thread_pool_test.cc)
 target_link_libraries(grasp_service_tests PRIVATE grasp::service grasp::compile_options GTest::gtest_main GTest::gmock)
 target_include_directories(grasp_service_tests PRIVATE ${PROJECT_SOURCE_DIR})
@@ -22,6 +22,16 @@ target_compile_definitions(grasp_integration_tests PRIVATE
 add_dependencies(grasp_integration_tests grasp-server grasp-client)
 # Each test starts its own server processes on free ports; they may run in parallel.
 gtest_discover_tests(grasp_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# Load and fault tests: they measure a server's capacity, latency and CPU and compare them, so
+# each runs alone (RUN_SERIAL), with no other test taking the cores.
+add_executable(grasp_load_tests integration/overload_test.cc integration/restart_under_load_test.cc
+  integration/deadline_test.cc)
+target_link_libraries(grasp_load_tests PRIVATE grasp::service grasp::client grasp::compile_options GTest::gtest_main)
+target_include_directories(grasp_load_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(grasp_load_tests PRIVATE GRASP_SERVER_PATH="$<TARGET_FILE:grasp-server>")
+add_dependencies(grasp_load_tests grasp-server)
+gtest_discover_tests(grasp_load_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 
 # deploy/ (compose, Kubernetes) parsed and checked against the Dockerfile and the server's flags.
 add_test(NAME deploy_manifests

@@ -29,6 +29,20 @@ int MaxMessageBytes(int chunk_size) {
   return static_cast<int>(std::min<long>(bytes, 1L << 30));
 }
 
+// Every grasp.v1 method is a pure function of its request, so a call may be repeated safely.
+// Retried: UNAVAILABLE (no server, or one draining); CANCELLED, which this client never causes
+// itself (it never cancels), so it comes from a server going away with the call received but not
+// yet started; and RESOURCE_EXHAUSTED when the server says it is busy (it then sends this
+// trailer). gRPC's own RESOURCE_EXHAUSTED, for a message too large, is final.
+constexpr const char* kRetryAfterKey = "grasp-retry-after-ms";
+
+bool IsRetryable(const grpc::Status& status, const grpc::ClientContext& context) {
+  if (status.error_code() == grpc::StatusCode::UNAVAILABLE) return true;
+  if (status.error_code() == grpc::StatusCode::CANCELLED) return true;
+  return status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED &&
+         context.GetServerTrailingMetadata().count(kRetryAfterKey) > 0;
+}
+
 }  // namespace
 
 std::shared_ptr<grpc::ChannelCredentials> MakeChannelCredentials(const TlsOptions& tls) {
@@ -71,6 +85,11 @@ GraspClient::GraspClient(ClientOptions options) : options_(std::move(options)) {
   args.SetMaxSendMessageSize(MaxMessageBytes(options_.chunk_size));
   // A dns:/// name may resolve to several replicas (a headless Service): balance per call.
   args.SetLoadBalancingPolicyName("round_robin");
+  // Reconnect soon after a server comes back (gRPC's default waits 1 s, then longer each time),
+  // so that a restart costs a retry or two rather than seconds.
+  args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 100);
+  args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, 100);
+  args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 2000);
   const auto credentials = MakeChannelCredentials(options_.tls);
   for (const std::string& target : targets) {
     channels_.push_back(grpc::CreateCustomChannel(target, credentials, args));
@@ -98,7 +117,7 @@ grpc::Status GraspClient::WithRetries(int first,
     context.set_deadline(std::chrono::system_clock::now() + options_.deadline);
     PrepareContext(&context);
     status = call(&context, replica);
-    if (status.error_code() != grpc::StatusCode::UNAVAILABLE || attempt >= options_.max_attempts) {
+    if (!IsRetryable(status, context) || attempt >= options_.max_attempts) {
       if (served_by != nullptr) *served_by = replica;
       return status;
     }
@@ -106,7 +125,7 @@ grpc::Status GraspClient::WithRetries(int first,
     // Another replica is tried at once; a full round of failures waits before the next round.
     if (attempt % replicas == 0) {
       std::this_thread::sleep_for(backoff);
-      backoff *= 2;
+      backoff = std::min(2 * backoff, options_.max_backoff);
     }
   }
 }
@@ -193,7 +212,7 @@ grpc::Status GraspClient::CheckHealth(const std::string& service, bool* serving)
       status = health->Check(&context, request, &response);
       if (status.error_code() != grpc::StatusCode::UNAVAILABLE || attempt >= options_.max_attempts) break;
       std::this_thread::sleep_for(backoff);
-      backoff *= 2;
+      backoff = std::min(2 * backoff, options_.max_backoff);
     }
     const bool ok = status.ok() && response.status() == grpc::health::v1::HealthCheckResponse::SERVING;
     *serving = *serving && ok;

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// A client of grasp.v1.GraspService: deadlines, retries of UNAVAILABLE with exponential backoff,
+/// A client of grasp.v1.GraspService: deadlines, retries of UNAVAILABLE and of "busy" with exponential backoff,
 /// TLS, one or several server replicas, and batches split into chunks sent several at a time,
 /// spread over the replicas and merged back in input order.
 
@@ -33,10 +33,12 @@ struct ClientOptions {
   std::string address{"127.0.0.1:50051"};
   /// Deadline of each call.
   std::chrono::milliseconds deadline{std::chrono::seconds(60)};
-  /// Attempts per call, the first included, while the server answers UNAVAILABLE.
+  /// Attempts per call, the first included, while the server answers UNAVAILABLE or says it is
+  /// busy (RESOURCE_EXHAUSTED with the grasp-retry-after-ms trailer).
   int max_attempts{5};
-  /// Wait before the first retry; doubles each time.
+  /// Wait before the first retry; doubles each time, up to max_backoff.
   std::chrono::milliseconds initial_backoff{std::chrono::milliseconds(100)};
+  std::chrono::milliseconds max_backoff{std::chrono::seconds(5)};
   /// Conditions per EvaluateConditions call.
   int chunk_size{1000};
   /// Chunks in flight at once.

@@ -147,6 +147,22 @@ TEST(GraspService, BatchOverTheLimitIsRefusedWithAStatusThatSaysSo) {
             grpc::StatusCode::INVALID_ARGUMENT);
 }
 
+TEST(GraspService, WorkBeyondTheInFlightLimitIsRefusedAtOnceAsBusy) {
+  // Limit 10 conditions at once: a batch of 11 can never be admitted; one of 10 can.
+  test::InProcessServer server(2, 100, 10);
+  v1::EvaluateConditionsResponse response;
+  grpc::ClientContext context;
+  const grpc::Status busy = server.stub().EvaluateConditions(&context, test::ExampleBatch(11), &response);
+  EXPECT_EQ(busy.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(busy.error_message().find("server busy"), std::string::npos) << busy.error_message();
+  EXPECT_NE(busy.error_message().find("limit of 10"), std::string::npos) << busy.error_message();
+  const auto& trailers = context.GetServerTrailingMetadata();
+  ASSERT_EQ(trailers.count(server::GraspServiceImpl::kRetryAfterKey), 1u);
+  EXPECT_TRUE(Evaluate(server, test::ExampleBatch(10), &response).ok());
+  // The refused call took nothing: the limit is whole again.
+  EXPECT_TRUE(Evaluate(server, test::ExampleBatch(10), &response).ok());
+}
+
 // On a one-thread server a batch that kept running would hold the only worker, so a small call
 // right after it is answered promptly only if the server really stopped the first one. "Promptly"
 // is relative to this build's speed (the sanitizer build is several times slower): well under the

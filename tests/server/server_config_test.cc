@@ -19,6 +19,7 @@ TEST(ServerConfig, DefaultsAreSafeForALaptop) {
   const auto c = std::get<ServerConfig>(Parse({}));
   EXPECT_EQ(c.address, "127.0.0.1:50051");  // loopback unless told otherwise
   EXPECT_EQ(c.max_batch, 10000);
+  EXPECT_EQ(c.max_in_flight, 20000);
   EXPECT_TRUE(c.reflection);
   EXPECT_EQ(c.log_format, LogFormat::kText);
 }
@@ -41,6 +42,9 @@ TEST(ServerConfig, BadValuesAreErrorsThatNameTheFlag) {
             std::string::npos);
   EXPECT_TRUE(std::holds_alternative<std::string>(Parse({"--max-batch"})));
   EXPECT_TRUE(std::holds_alternative<HelpRequested>(Parse({"--help"})));
+  EXPECT_EQ(std::get<ServerConfig>(Parse({"--max-in-flight", "50000"})).max_in_flight, 50000);
+  const std::string too_small = std::get<std::string>(Parse({"--max-batch", "500", "--max-in-flight", "100"}));
+  EXPECT_NE(too_small.find("--max-in-flight (100) must be at least --max-batch (500)"), std::string::npos) << too_small;
   EXPECT_NE(ServerUsage().find("GRASP_MAX_BATCH"), std::string::npos);
 }
 

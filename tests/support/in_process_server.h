@@ -15,8 +15,8 @@ namespace grasp::test {
 
 class InProcessServer {
  public:
-  explicit InProcessServer(int threads = 2, int max_batch = 10000)
-      : pool_(threads), service_({max_batch, ""}, pool_, nullptr) {
+  explicit InProcessServer(int threads = 2, int max_batch = 10000, long max_in_flight = 20000)
+      : pool_(threads), service_({max_batch, "", max_in_flight}, pool_, nullptr) {
     grpc::ServerBuilder builder;
     builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port_);
     builder.SetMaxReceiveMessageSize(server::MaxMessageBytes(max_batch));

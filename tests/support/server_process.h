@@ -24,12 +24,13 @@ namespace grasp::test {
 
 class ServerProcess {
  public:
-  explicit ServerProcess(std::vector<std::string> extra_args = {}) {
+  /// @param port 0 for a free one; another to start on that one (a restart).
+  explicit ServerProcess(std::vector<std::string> extra_args = {}, int port = 0) {
     dir_ = std::filesystem::temp_directory_path() /
            ("grasp-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter_++));
     std::filesystem::create_directories(dir_);
     const std::string port_file = (dir_ / "port").string();
-    std::vector<std::string> args = {GRASP_SERVER_PATH, "--address", "127.0.0.1:0", "--port-file",
+    std::vector<std::string> args = {GRASP_SERVER_PATH, "--address", "127.0.0.1:" + std::to_string(port), "--port-file",
                                      port_file, "--metrics-address", "", "--log-level", "warn"};
     args.insert(args.end(), extra_args.begin(), extra_args.end());
     std::vector<char*> argv;
@@ -57,6 +58,7 @@ class ServerProcess {
   }
 
   std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
+  int port() const { return port_; }
   pid_t pid() const { return pid_; }
   void Signal(int signal) { ::kill(pid_, signal); }
 

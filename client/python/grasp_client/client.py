@@ -51,6 +51,18 @@ def _max_message_bytes(chunk_size: int) -> int:
     return 4096 * max(chunk_size, 1) + (1 << 20)  # the server's own rule
 
 
+def _retryable(error: grpc.RpcError) -> bool:
+    """Every grasp.v1 method is a pure function of its request, so a call may be repeated. Retried:
+    UNAVAILABLE (no server, or one draining); CANCELLED, which this client never causes itself, so
+    it comes from a server going away with the call received but not started; RESOURCE_EXHAUSTED
+    when the server says it is busy (the grasp-retry-after-ms trailer). gRPC's own
+    RESOURCE_EXHAUSTED (message too large) is final."""
+    if error.code() in (grpc.StatusCode.UNAVAILABLE, grpc.StatusCode.CANCELLED):
+        return True
+    return (error.code() == grpc.StatusCode.RESOURCE_EXHAUSTED
+            and any(key == "grasp-retry-after-ms" for key, _ in (error.trailing_metadata() or ())))
+
+
 def split_addresses(address: Union[str, Sequence[str]]) -> List[str]:
     """The targets in `address`: a string with commas between targets, or a sequence of them."""
     parts = address.split(",") if isinstance(address, str) else list(address)
@@ -74,7 +86,7 @@ class GraspClient:
     channel each; calls and batch chunks are spread over them in turn, and a call that gets
     UNAVAILABLE is retried on the next, so a replica that goes away loses nothing.
     token: sent as "authorization: Bearer <token>" on every call.
-    deadline_s: per call. max_attempts: per call while the server answers UNAVAILABLE, waiting
+    deadline_s: per call. max_attempts: per call while the server answers UNAVAILABLE or busy, waiting
     initial_backoff_s, then twice as long each time. chunk_size, max_in_flight: how batches are sent.
     """
 
@@ -90,7 +102,10 @@ class GraspClient:
         self._metadata = (("authorization", f"Bearer {token}"),) if token else None
         size = _max_message_bytes(chunk_size)
         options = [("grpc.max_receive_message_length", size), ("grpc.max_send_message_length", size),
-                   ("grpc.lb_policy_name", "round_robin")]
+                   ("grpc.lb_policy_name", "round_robin"),
+                   # reconnect soon after a server comes back (gRPC's default waits 1 s and more)
+                   ("grpc.initial_reconnect_backoff_ms", 100), ("grpc.min_reconnect_backoff_ms", 100),
+                   ("grpc.max_reconnect_backoff_ms", 2000)]
         credentials = None
         if tls is not None:
             def read(path):
@@ -138,13 +153,13 @@ class GraspClient:
                     on_served(replica)
                 return response
             except grpc.RpcError as error:
-                if error.code() != grpc.StatusCode.UNAVAILABLE or attempt == self.max_attempts:
+                if not _retryable(error) or attempt == self.max_attempts:
                     raise GraspError.from_rpc_error(error, context) from None
                 if on_retry:
                     on_retry(replica)
                 if attempt % replicas == 0:
                     time.sleep(backoff)
-                    backoff *= 2
+                    backoff = min(2 * backoff, 5.0)
 
     # Single predictions ------------------------------------------------------------------------
     def predict_message(self, request: pb.PredictGraspRequest) -> pb.PredictGraspResponse:
