@@ -61,6 +61,10 @@ std::shared_ptr<grpc::ChannelCredentials> MakeChannelCredentials(const TlsOption
 
 std::vector<std::string> SplitAddresses(const std::string& address) {
   std::vector<std::string> targets;
+  // gRPC's own address lists ("ipv4:a:1,b:2") are one target: one channel, round_robin over them.
+  for (const char* scheme : {"ipv4:", "ipv6:"}) {
+    if (address.rfind(scheme, 0) == 0) return {address};
+  }
   size_t begin = 0;
   while (begin <= address.size()) {
     size_t end = address.find(',', begin);

@@ -59,7 +59,9 @@ struct BatchSpread {
   std::vector<int> chunks_retried;
 };
 
-/// The targets in a ClientOptions::address: split at commas, blanks trimmed, empties dropped.
+/// The targets in a ClientOptions::address: split at commas, blanks trimmed, empties dropped;
+/// except a gRPC address list ("ipv4:10.0.0.5:50051,10.0.0.6:50051", also ipv6:), which is one
+/// target, balanced per call with round_robin like a dns:/// name.
 std::vector<std::string> SplitAddresses(const std::string& address);
 
 class GraspClient {

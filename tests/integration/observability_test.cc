@@ -8,6 +8,7 @@
 
 #include "grpc/reflection/v1alpha/reflection.grpc.pb.h"
 #include "tests/support/example_requests.h"
+#include "tests/support/free_port.h"
 #include "tests/support/server_process.h"
 
 namespace grasp {
@@ -48,20 +49,8 @@ TEST(Observability, ReflectionListsTheServiceAndCanBeSwitchedOff) {
   EXPECT_TRUE(ListServices(quiet.address()).empty());
 }
 
-int FreePort() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
-  socklen_t len = sizeof addr;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  ::close(fd);
-  return ntohs(addr.sin_port);
-}
-
 TEST(Observability, MetricsCountCallsErrorsAndConditions) {
-  const int metrics_port = FreePort();
+  const int metrics_port = test::FreePort();
   test::ServerProcess server({"--metrics-address", "127.0.0.1:" + std::to_string(metrics_port)});
   client::GraspClient client(server.ClientOptionsFor());
   ASSERT_TRUE(test::WaitHealthy(client));

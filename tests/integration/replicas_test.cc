@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/support/example_requests.h"
+#include "tests/support/free_port.h"
 #include "tests/support/server_process.h"
 
 namespace grasp {
@@ -99,11 +100,48 @@ TEST_F(Replicas, AReplicaKilledMidBatchLosesNothingAndDuplicatesNothing) {
   EXPECT_TRUE(MessageDifferencer::Equals(response, single_server_));
 }
 
+// One channel over a list of addresses the resolver returns (as dns:/// returns a headless
+// Service's pods): gRPC's round_robin spreads the chunks. Each server's metrics say what it solved.
+TEST(RoundRobin, OneTargetResolvingToThreeServersSpreadsTheChunks) {
+  int metrics_ports[3];
+  std::vector<std::unique_ptr<test::ServerProcess>> servers;
+  std::string target = "ipv4:";
+  for (int r = 0; r < 3; ++r) {
+    metrics_ports[r] = test::FreePort();
+    servers.push_back(std::make_unique<test::ServerProcess>(
+        std::vector<std::string>{"--metrics-address", "127.0.0.1:" + std::to_string(metrics_ports[r])}));
+    target += (r ? "," : "") + servers.back()->address();
+  }
+  client::ClientOptions options = servers[0]->ClientOptionsFor();
+  options.address = target;
+  options.chunk_size = 250;
+  options.max_in_flight = 3;
+  client::GraspClient client(options);
+  ASSERT_EQ(client.replica_count(), 1);
+  ASSERT_TRUE(test::WaitHealthy(client));
+  v1::EvaluateConditionsResponse response;
+  ASSERT_TRUE(client.EvaluateConditions(test::ExampleBatch(6000), &response).ok());
+  EXPECT_EQ(response.summary().solved_count(), 6000);
+  long total = 0;
+  for (int r = 0; r < 3; ++r) {
+    const std::string metrics = test::HttpGet(metrics_ports[r], "/metrics");
+    const std::string sample = "\ngrasp_conditions_solved_total ";  // the sample line, not # HELP
+    const size_t at = metrics.find(sample);
+    ASSERT_NE(at, std::string::npos) << "replica " << r << " solved nothing:\n" << metrics;
+    const long solved = std::stol(metrics.substr(at + sample.size()));
+    EXPECT_GT(solved, 0) << "replica " << r;
+    total += solved;
+  }
+  EXPECT_EQ(total, 6000);
+}
+
 TEST(SplitAddresses, CommasBlanksAndSchemes) {
   EXPECT_EQ(client::SplitAddresses("127.0.0.1:1"), std::vector<std::string>({"127.0.0.1:1"}));
   EXPECT_EQ(client::SplitAddresses(" a:1, b:2 ,,dns:///grasp:50051 "),
             std::vector<std::string>({"a:1", "b:2", "dns:///grasp:50051"}));
   EXPECT_TRUE(client::SplitAddresses(" , ").empty());
+  EXPECT_EQ(client::SplitAddresses("ipv4:127.0.0.1:1,127.0.0.1:2"),
+            std::vector<std::string>({"ipv4:127.0.0.1:1,127.0.0.1:2"}));
   client::ClientOptions none;
   none.address = ",";
   EXPECT_THROW(client::GraspClient{none}, std::runtime_error);

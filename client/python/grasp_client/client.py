@@ -64,7 +64,10 @@ def _retryable(error: grpc.RpcError) -> bool:
 
 
 def split_addresses(address: Union[str, Sequence[str]]) -> List[str]:
-    """The targets in `address`: a string with commas between targets, or a sequence of them."""
+    """The targets in `address`: a string with commas between targets, or a sequence of them. A
+    gRPC address list ("ipv4:a:1,b:2", also ipv6:) is one target, balanced with round_robin."""
+    if isinstance(address, str) and address.startswith(("ipv4:", "ipv6:")):
+        return [address]
     parts = address.split(",") if isinstance(address, str) else list(address)
     return [p.strip() for p in parts if p and p.strip()]
 

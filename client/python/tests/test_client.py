@@ -125,6 +125,7 @@ def test_batch_spread_over_replicas_survives_losing_one():
 def test_split_addresses():
     assert grasp_client.split_addresses(" a:1, b:2 ,,") == ["a:1", "b:2"]
     assert grasp_client.split_addresses(["dns:///grasp:50051"]) == ["dns:///grasp:50051"]
+    assert grasp_client.split_addresses("ipv4:127.0.0.1:1,127.0.0.1:2") == ["ipv4:127.0.0.1:1,127.0.0.1:2"]
     with pytest.raises(ValueError):
         GraspClient(" , ")
 
