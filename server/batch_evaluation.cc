@@ -41,6 +41,7 @@ ConditionDefaults DefaultsOf(const v1::BatchOptions& options) {
     defaults.w_ext = GravityWrench(weight);
   }
   if (options.has_grip_force_n()) defaults.grip_force_n = options.grip_force_n();
+  defaults.model = ToCore(options.model(), GraspModel::kMinimumTorque);
   return defaults;
 }
 

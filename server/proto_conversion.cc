@@ -101,6 +101,17 @@ std::optional<Wrench> LoadOf(const v1::GraspCondition& condition) {
   return std::nullopt;
 }
 
+GraspModel ToCore(v1::Model model, GraspModel unspecified) {
+  switch (model) {
+    case v1::MODEL_MIN_TORQUE:
+      return GraspModel::kMinimumTorque;
+    case v1::MODEL_VIRTUAL_FINGER:
+      return GraspModel::kVirtualFinger;
+    default:  // unspecified (validation refuses unknown values)
+      return unspecified;
+  }
+}
+
 GraspCondition ToCore(const v1::GraspCondition& condition, const ConditionDefaults& defaults) {
   GraspCondition c;
   for (int i = 0; i < kNumFingers; ++i) c.contacts[i] = ToCore(condition.contacts(i));
@@ -126,6 +137,7 @@ GraspCondition ToCore(const v1::GraspCondition& condition, const ConditionDefaul
   c.w_ext = LoadOf(condition).value_or(defaults.w_ext);
   c.grip_force_n = condition.has_grip_force_n() ? std::optional<double>(condition.grip_force_n())
                                                 : defaults.grip_force_n;
+  c.model = ToCore(condition.model(), defaults.model);
   return c;
 }
 
@@ -143,6 +155,7 @@ v1::SolverStatus ToProto(SolverStatus status) {
 
 void ToProto(const Prediction& prediction, bool include_hand_jacobian, v1::Prediction* out) {
   const GraspSolution& s = prediction.solution;
+  out->set_model(prediction.model == GraspModel::kVirtualFinger ? v1::MODEL_VIRTUAL_FINGER : v1::MODEL_MIN_TORQUE);
   for (Finger f : kAllFingers) {
     const int i = FingerIndex(f);
     v1::FingerPrediction* finger = out->add_fingers();

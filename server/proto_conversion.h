@@ -37,7 +37,11 @@ struct ConditionDefaults {
   JointWeights weights{PresetWeights(WeightPreset::kBiomechanical)};
   Wrench w_ext{Wrench::Zero()};
   std::optional<double> grip_force_n;
+  GraspModel model{GraspModel::kMinimumTorque};
 };
+
+/// The core model; MODEL_UNSPECIFIED is `unspecified`.
+GraspModel ToCore(v1::Model model, GraspModel unspecified);
 
 /// The core condition. A full hand sets `joint_angles` (no inverse kinematics).
 GraspCondition ToCore(const v1::GraspCondition& condition, const ConditionDefaults& defaults);

@@ -262,6 +262,7 @@ FieldViolations ValidateBatchRequest(const v1::EvaluateConditionsRequest& reques
   if (!v1::PostureMode_IsValid(o.posture_mode())) {
     c.Add("options.posture_mode", Describe("unknown posture mode ", o.posture_mode()));
   }
+  if (!v1::Model_IsValid(o.model())) c.Add("options.model", Describe("unknown model ", o.model()));
   if (!v1::AngleMode_IsValid(o.angle_mode())) {
     c.Add("options.angle_mode", Describe("unknown angle mode ", o.angle_mode()));
   }

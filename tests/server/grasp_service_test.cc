@@ -50,6 +50,37 @@ TEST(GraspService, PredictGraspReturnsTheCoresPrediction) {
   EXPECT_EQ(response.prediction().fingers_size(), 3);
 }
 
+TEST(GraspService, TheVirtualFingerModelIsOfferedPerConditionAndPerBatch) {
+  test::InProcessServer server;
+  v1::PredictGraspRequest request;
+  *request.mutable_condition() = test::ExampleConditionMessage();
+  request.mutable_condition()->set_model(v1::MODEL_VIRTUAL_FINGER);
+  v1::PredictGraspResponse response;
+  // It needs a grip force.
+  grpc::Status status = Predict(server, request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(status.error_message().find("grip force"), std::string::npos) << status.error_message();
+  request.mutable_condition()->set_grip_force_n(5.0);
+  ASSERT_TRUE(Predict(server, request, &response).ok());
+  EXPECT_EQ(response.prediction().model(), v1::MODEL_VIRTUAL_FINGER);
+  GraspCondition core = server::ToCore(request.condition(), {});
+  ASSERT_EQ(core.model, GraspModel::kVirtualFinger);
+  v1::Prediction expected;
+  server::ToProto(grasp::PredictGrasp(core), true, &expected);
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(response.prediction(), expected));
+
+  // A batch's model applies to conditions that name none; a condition's own wins.
+  v1::EvaluateConditionsRequest batch = test::ExampleBatch(2);
+  batch.mutable_options()->set_model(v1::MODEL_VIRTUAL_FINGER);
+  batch.mutable_conditions(1)->mutable_condition()->set_model(v1::MODEL_MIN_TORQUE);
+  v1::EvaluateConditionsResponse results;
+  ASSERT_TRUE(Evaluate(server, batch, &results).ok());
+  EXPECT_EQ(results.results(0).prediction().model(), v1::MODEL_VIRTUAL_FINGER);
+  EXPECT_EQ(results.results(1).prediction().model(), v1::MODEL_MIN_TORQUE);
+  batch.mutable_options()->set_model(static_cast<v1::Model>(77));
+  EXPECT_EQ(Evaluate(server, batch, &results).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+}
+
 TEST(GraspService, InvalidRequestGetsInvalidArgumentWithEveryViolation) {
   test::InProcessServer server;
   v1::PredictGraspRequest request;

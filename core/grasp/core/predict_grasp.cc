@@ -4,6 +4,7 @@
 
 #include "grasp/core/external_wrench.h"
 #include "grasp/core/grasp_matrix.h"
+#include "grasp/core/virtual_finger.h"
 
 namespace grasp {
 
@@ -26,6 +27,9 @@ void ValidateGraspCondition(const GraspCondition& condition) {
       (!std::isfinite(*condition.grip_force_n) || *condition.grip_force_n <= 0.0)) {
     throw GraspError("grip_force", Describe("must be finite and > 0 N, got ", *condition.grip_force_n));
   }
+  if (condition.model == GraspModel::kVirtualFinger && !condition.grip_force_n) {
+    throw GraspError("grip_force", "the virtual-finger model needs a grip force");
+  }
 }
 
 Prediction PredictGraspAtPosture(const GraspCondition& condition, const HandPosture& posture) {
@@ -36,11 +40,21 @@ Prediction PredictGraspAtPosture(const GraspCondition& condition, const HandPost
 Prediction PredictGraspWithJacobian(const GraspCondition& condition, const HandPosture& posture,
                                     const HandJacobian& J) {
   Prediction prediction;
+  prediction.model = condition.model;
   prediction.posture = posture;
   prediction.J = J;
   const MinTorqueProblem problem =
       MakeMinTorqueProblem(condition.contacts, prediction.J, condition.weights, condition.w_ext);
-  if (condition.grip_force_n) {
+  if (condition.model == GraspModel::kVirtualFinger) {
+    if (!condition.grip_force_n) throw GraspError("grip_force", "the virtual-finger model needs a grip force");
+    const VirtualFingerSolution solved =
+        SolveVirtualFinger(condition.contacts, problem, *condition.grip_force_n, condition.virtual_finger);
+    prediction.solution = DescribeSolution(condition.contacts, problem, solved.y);
+    prediction.solution.evaluations = solved.evaluations;
+    prediction.solution.solver_message =
+        Describe("virtual finger: focus at s = ", solved.s, " of the way from the thumb to the virtual finger, "
+                 "smallest friction angle margin ", solved.min_margin_rad, " rad");
+  } else if (condition.grip_force_n) {
     const GripForceSolution solved =
         SolveMinTorqueAtGripForce(problem, *condition.grip_force_n, condition.search);
     prediction.solution = DescribeSolution(condition.contacts, problem, solved.y);

@@ -1,6 +1,7 @@
 #pragma once
 /// @file
-/// One grasp condition in, one minimum-torque prediction out: the pipeline the service runs.
+/// One grasp condition in, one prediction out (minimum torque or the virtual finger): the pipeline
+/// the service runs.
 
 #include <optional>
 
@@ -11,11 +12,20 @@
 #include "grasp/core/inverse_kinematics.h"
 #include "grasp/core/joint_weights.h"
 #include "grasp/core/min_torque.h"
+#include "grasp/core/virtual_finger.h"
 
 namespace grasp {
 
 /// A grasp to predict. Defaults: the default hand at its default palm pose, Kb, no external wrench,
 /// grip force free.
+/// Which model predicts the forces.
+enum class GraspModel {
+  /// Minimum ||K J^T t|| (paper 2.6), free or at a given grip force.
+  kMinimumTorque,
+  /// The virtual-finger stability scheme (paper 3; virtual_finger.h); needs a grip force.
+  kVirtualFinger,
+};
+
 struct GraspCondition {
   TripodContacts contacts{ExampleContacts()};
   HandModel hand{DefaultHandModel()};
@@ -32,10 +42,14 @@ struct GraspCondition {
   /// When set, the grip force (N) held constant; otherwise the unconstrained minimum.
   std::optional<double> grip_force_n;
   GripForceSearchOptions search;
+  GraspModel model{GraspModel::kMinimumTorque};
+  VirtualFingerOptions virtual_finger;
   InverseKinematicsOptions inverse_kinematics;
 };
 
 struct Prediction {
+  /// The model that made it.
+  GraspModel model{GraspModel::kMinimumTorque};
   /// The posture used (given, or solved).
   HandPosture posture;
   /// The hand Jacobian at that posture (9x12).
