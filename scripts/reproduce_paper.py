@@ -1,0 +1,213 @@
+"""Reproduces sections 3 and 4 of the paper (min-torque-tripod-grasp) through the Python client and
+a running grasp-server: the figures (PNG) and the claims, with the numbers behind each.
+
+    /usr/bin/python3 scripts/reproduce_paper.py --address 127.0.0.1:50051 --out docs/reproduction
+
+The batch is data/paper-experiment.json, a RECONSTRUCTION of the 47 configurations (see
+scripts/make-paper-batch). The measured forces are not public: where the paper compares with
+observations, this script compares with the virtual-finger stability model's predictions, a
+STAND-IN for the observations, and says so on every figure and in claims.json.
+"""
+import argparse
+import copy
+import json
+import math
+import pathlib
+import sys
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "client" / "python"))
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from grasp_client import GraspClient, plots  # noqa: E402
+from grasp_client.batch import load_batch  # noqa: E402
+
+STAND_IN = "stand-in for the observations: the virtual-finger model, not measurements"
+GRIP_N = 5.0
+WEIGHT_N = 2.0
+
+
+def variant(base, *, weights="KH", gravity=True, grip=GRIP_N, posture="AVERAGE", model=None, observed=None):
+    b = copy.deepcopy(base)
+    options = {"weights": {"preset": f"WEIGHT_PRESET_{weights}"}, "gravity": gravity,
+               "objectWeightN": WEIGHT_N, "postureMode": f"POSTURE_MODE_{posture}"}
+    if grip is not None:
+        options["gripForceN"] = grip
+    if model:
+        options["model"] = model
+    b["options"] = options
+    if observed is not None:
+        for c, f in zip(b["conditions"], observed):
+            c["observed"] = {"forcesN": [{"x": float(v[0]), "y": float(v[1]), "z": float(v[2])} for v in f]}
+    return b
+
+
+def contacts_of(batch_dict, k):
+    return load_batch(batch_dict).conditions[k].condition.contacts
+
+
+def in_plane_angle(a, b):
+    """Angle between the horizontal parts of two forces, rad (nan if either vanishes)."""
+    a, b = np.asarray(a)[:2], np.asarray(b)[:2]
+    na, nb = np.linalg.norm(a), np.linalg.norm(b)
+    if na < 1e-12 or nb < 1e-12:
+        return math.nan
+    return math.atan2(abs(a[0] * b[1] - a[1] * b[0]), float(a @ b))
+
+
+def panel_grid(client_result, batch_dict, ids, title, path, observed=None):
+    index = {c["id"]: k for k, c in enumerate(batch_dict["conditions"])}
+    fig, axes = plt.subplots(1, len(ids), figsize=(3.2 * len(ids), 3.4), squeeze=False)
+    for ax, cid in zip(axes[0], ids):
+        k = index[cid]
+        r = client_result.results[k]
+        obs = None if observed is None else observed[k]
+        plots.plot_prediction(ax, contacts_of(batch_dict, k), r.prediction, obs,
+                              title=f"{cid}\n{'stable' if r.prediction.stable else 'UNSTABLE'}")
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    plots.save(fig, str(path))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--address", default="127.0.0.1:50051")
+    parser.add_argument("--out", default=str(ROOT / "docs" / "reproduction"))
+    args = parser.parse_args()
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    base = json.loads((ROOT / "data" / "paper-experiment.json").read_text())
+    ids = [c["id"] for c in base["conditions"]]
+    n = len(ids)
+    claims = {"batch": "data/paper-experiment.json (a reconstruction, see scripts/make-paper-batch)",
+              "observations": STAND_IN, "grip_force_n": GRIP_N, "object_weight_n": WEIGHT_N}
+
+    with GraspClient(args.address) as client:
+        evaluate = lambda **kw: client.evaluate(variant(base, **kw))  # noqa: E731
+
+        # The stand-in: the virtual finger with the object's weight, at the same grip force.
+        stand_in = evaluate(model="MODEL_VIRTUAL_FINGER", posture="PER_CONDITION")
+        assert all(r.ok for r in stand_in.results)
+        observed = stand_in.forces
+
+        # Fig. 3: where the focus may lie, for three layouts.
+        fig, axes = plt.subplots(1, 3, figsize=(10, 3.6))
+        for ax, cid in zip(axes, ["thumb+0deg-AA", "thumb+0deg-CC", "near-thumb+15mm-AC"]):
+            k = ids.index(cid)
+            contacts = contacts_of(base, k)
+            plots.plot_valid_focus_map(ax, client.valid_focus_map(contacts), contacts, title=cid)
+        fig.suptitle("Fig. 3 analogue: valid force-focus regions (dark: both constraints; mid: friction "
+                     "only; light: unilateral only)", fontsize=9)
+        fig.tight_layout()
+        plots.save(fig, str(out / "fig3-valid-focus.png"))
+
+        four = ["thumb+0deg-AA", "thumb+0deg-AC", "thumb+0deg-CA", "thumb+0deg-CC"]
+        # Fig. 8: with gravity, free (A) and constrained (B) grip force.
+        free = evaluate(weights="KH", gravity=True, grip=None)
+        constrained = evaluate(weights="KH", gravity=True, grip=GRIP_N)
+        panel_grid(free, base, four, "Fig. 8A analogue: Kh, gravity (2 N), grip force free", out / "fig8a-gravity-free.png")
+        panel_grid(constrained, base, four, f"Fig. 8B analogue: Kh, gravity (2 N), grip force {GRIP_N} N",
+                   out / "fig8b-gravity-constrained.png")
+        # Fig. 9: without gravity, Kb (A) and Kh (B).
+        kb = evaluate(weights="KB", gravity=False)
+        kh = evaluate(weights="KH", gravity=False)
+        panel_grid(kb, base, four, f"Fig. 9A analogue: Kb, no gravity, grip {GRIP_N} N", out / "fig9a-kb.png")
+        panel_grid(kh, base, four, f"Fig. 9B analogue: Kh, no gravity, grip {GRIP_N} N", out / "fig9b-kh.png")
+        # Fig. 10: per-condition postures.
+        per_condition = evaluate(weights="KH", gravity=False, posture="PER_CONDITION")
+        lateral = ["near-thumb-15mm-CC", "near-thumb+15mm-CC", "far-thumb-15mm-CC", "far-thumb+15mm-CC"]
+        panel_grid(per_condition, base, lateral, "Fig. 10 analogue: Kh, no gravity, per-condition postures",
+                   out / "fig10-per-condition.png")
+        panel_grid(stand_in, base, four, f"The stand-in: virtual-finger model, gravity, grip {GRIP_N} N "
+                   "(NOT measurements)", out / "stand-in-virtual-finger.png")
+
+        # Fig. 11: angular error to the stand-in, 8 settings.
+        settings = {}
+        for gravity in (True, False):
+            for weights in ("KB", "KH"):
+                for posture in ("AVERAGE", "PER_CONDITION"):
+                    label = f"{'gravity' if gravity else 'no gravity'}, {weights[0]}{weights[1].lower()}, " \
+                            f"{'average' if posture == 'AVERAGE' else 'per-condition'}"
+                    settings[label] = client.evaluate(variant(base, weights=weights, gravity=gravity,
+                                                              posture=posture, observed=observed))
+        fig, ax = plt.subplots(figsize=(8, 4))
+        plots.plot_error_bars(ax, settings, per_finger=True)
+        ax.set_title("Fig. 11 analogue: angular error (mean, SD) to the " + STAND_IN, fontsize=8)
+        fig.tight_layout()
+        plots.save(fig, str(out / "fig11-angular-error.png"))
+
+        # Fig. 8's convergence: constrained predictions with gravity against those without.
+        convergence = {}
+        for grip in (2.0, 5.0, 10.0, 20.0, 40.0):
+            with_g = evaluate(weights="KH", gravity=True, grip=grip)
+            without = evaluate(weights="KH", gravity=False, grip=grip)
+            angles = [in_plane_angle(with_g.forces[k, i], without.forces[k, i]) for k in range(n) for i in range(3)]
+            convergence[grip] = float(np.degrees(np.nanmax(angles)))
+
+    # The claims.
+    def unstable_count(result):
+        return int(sum(1 for r in result.results if r.ok and not r.prediction.stable))
+
+    positions = {}
+    for k, c in enumerate(base["conditions"]):
+        key = json.dumps([[p["positionM"][a] for a in "xyz"] for p in c["condition"]["contacts"]])
+        positions.setdefault(key, []).append(k)
+    spread_same_positions = max(float(np.max(np.abs(kh.forces[g] - kh.forces[g[0]]))) for g in positions.values())
+    thumb_between = 0
+    for k in range(n):
+        c = base["conditions"][k]["condition"]["contacts"]
+        p = [np.array([q["positionM"]["x"], q["positionM"]["y"]]) for q in c]
+        f = kh.forces[k, 0, :2]
+        a_i, a_m = p[1] - p[0], p[2] - p[0]
+        cross = lambda u, v: u[0] * v[1] - u[1] * v[0]  # noqa: E731
+        if cross(a_i, f) * cross(a_i, a_m) > 0 and cross(f, a_m) * cross(a_i, a_m) > 0:
+            thumb_between += 1
+    moves = []
+    for k in range(n):
+        fa, fp = kh.focus[k, :2], per_condition.focus[k, :2]
+        d = fp - fa
+        if np.all(np.isfinite(d)) and np.linalg.norm(d) > 5e-4:
+            thumb = per_condition.forces[k, 0, :2]
+            moves.append(abs(float(d @ thumb)) / (np.linalg.norm(d) * np.linalg.norm(thumb)))
+    errors = {label: math.degrees(r.summary.overall.mean_rad) for label, r in settings.items()}
+    best = min(errors, key=errors.get)
+    claims["claims"] = [
+        {"claim": "1. with gravity the predicted forces break the friction and unilateral constraints",
+         "numbers": {"unstable_of_47_free_grip": unstable_count(free),
+                     "unstable_of_47_grip_5n": unstable_count(constrained)},
+         "holds": unstable_count(free) > n / 2},
+        {"claim": "2. with the average posture the predictions do not depend on the surface orientations, only on "
+                  "the thumb position",
+         "numbers": {"largest_force_difference_n_among_conditions_with_the_same_positions": spread_same_positions,
+                     "groups_of_same_positions": len(positions)},
+         "holds": spread_same_positions < 1e-9},
+        {"claim": "3. as the constrained grip force grows, predictions with gravity converge to those without",
+         "numbers": {"largest_in_plane_angle_deg_by_grip_n": convergence},
+         "holds": all(a >= b for a, b in zip(list(convergence.values()), list(convergence.values())[1:]))
+                  and convergence[10.0] < 5.0},
+        {"claim": "4. without gravity Kh satisfies both constraints for every thumb position, the thumb force "
+                  "pointing between index and middle",
+         "numbers": {"stable_of_47": int(kh.stable.sum()), "thumb_between_of_47": thumb_between},
+         "holds": bool(kh.stable.all()) and thumb_between == n},
+        {"claim": "5. per-condition postures move the force focus along the thumb force direction",
+         "numbers": {"conditions_whose_focus_moved_over_0.5_mm": len(moves),
+                     "mean_abs_cos_between_move_and_thumb_force": float(np.mean(moves)) if moves else None},
+         "holds": bool(moves) and float(np.mean(moves)) > 0.9},
+        {"claim": "6. the lowest angular error is Kh without gravity (against the stand-in)",
+         "numbers": {"mean_error_deg": errors, "lowest": best},
+         "holds": best.startswith("no gravity, Kh")},
+    ]
+    (out / "claims.json").write_text(json.dumps(claims, indent=1) + "\n")
+    for c in claims["claims"]:
+        print(("HOLDS       " if c["holds"] else "DOES NOT    ") + c["claim"])
+        print("            " + json.dumps(c["numbers"]))
+
+
+if __name__ == "__main__":
+    main()
