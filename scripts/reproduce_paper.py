@@ -109,10 +109,12 @@ def main():
 
         four = ["thumb+0deg-AA", "thumb+0deg-AC", "thumb+0deg-CA", "thumb+0deg-CC"]
         # Fig. 8: with gravity, free (A) and constrained (B) grip force.
-        free = evaluate(weights="KH", gravity=True, grip=None)
-        constrained = evaluate(weights="KH", gravity=True, grip=GRIP_N)
-        panel_grid(free, base, four, "Fig. 8A analogue: Kh, gravity (2 N), grip force free", out / "fig8a-gravity-free.png")
-        panel_grid(constrained, base, four, f"Fig. 8B analogue: Kh, gravity (2 N), grip force {GRIP_N} N",
+        # (the paper's Fig. 8 uses Kb and the average posture)
+        free = evaluate(weights="KB", gravity=True, grip=None)
+        constrained = evaluate(weights="KB", gravity=True, grip=GRIP_N)
+        free_kh = evaluate(weights="KH", gravity=True, grip=None)
+        panel_grid(free, base, four, "Fig. 8A analogue: Kb, gravity (2 N), grip force free", out / "fig8a-gravity-free.png")
+        panel_grid(constrained, base, four, f"Fig. 8B analogue: Kb, gravity (2 N), grip force {GRIP_N} N",
                    out / "fig8b-gravity-constrained.png")
         # Fig. 9: without gravity, Kb (A) and Kh (B).
         kb = evaluate(weights="KB", gravity=False)
@@ -179,9 +181,14 @@ def main():
     best = min(errors, key=errors.get)
     claims["claims"] = [
         {"claim": "1. with gravity the predicted forces break the friction and unilateral constraints",
-         "numbers": {"unstable_of_47_free_grip": unstable_count(free),
-                     "unstable_of_47_grip_5n": unstable_count(constrained)},
-         "holds": unstable_count(free) > n / 2},
+         "numbers": {"unstable_of_47_kb_free_grip": unstable_count(free),
+                     "unstable_of_47_kh_free_grip": unstable_count(free_kh),
+                     "unstable_of_47_kb_grip_5n": unstable_count(constrained),
+                     "unilateral_broken_of_47_kb_free_grip": int(sum(
+                         1 for r in free.results if not all(c["unilateral_holds"] for c in r.prediction.constraints))),
+                     "friction_broken_of_47_kb_free_grip": int(sum(
+                         1 for r in free.results if not all(c["friction_holds"] for c in r.prediction.constraints)))},
+         "holds": unstable_count(free) == n},
         {"claim": "2. with the average posture the predictions do not depend on the surface orientations, only on "
                   "the thumb position",
          "numbers": {"largest_force_difference_n_among_conditions_with_the_same_positions": spread_same_positions,
@@ -193,7 +200,9 @@ def main():
                   and convergence[10.0] < 5.0},
         {"claim": "4. without gravity Kh satisfies both constraints for every thumb position, the thumb force "
                   "pointing between index and middle",
-         "numbers": {"stable_of_47": int(kh.stable.sum()), "thumb_between_of_47": thumb_between},
+         "numbers": {"stable_of_47": int(kh.stable.sum()), "thumb_between_of_47": thumb_between,
+                     "unstable_ids": [r.id for r in kh.results if not r.prediction.stable],
+                     "kb_stable_of_47_for_comparison (Fig. 9A)": int(kb.stable.sum())},
          "holds": bool(kh.stable.all()) and thumb_between == n},
         {"claim": "5. per-condition postures move the force focus along the thumb force direction",
          "numbers": {"conditions_whose_focus_moved_over_0.5_mm": len(moves),
