@@ -36,7 +36,8 @@ const char* kUsage =
     "commands:\n"
     "  predict [FILE]     one condition: FILE is a PredictGraspRequest in proto3 JSON (- for stdin),\n"
     "                     or give it by flags: --contact px,py,pz,nx,ny,nz,mu three times (thumb,\n"
-    "                     index, middle; m), --weights kb|kh, --weight-n W (gravity), --grip-force N\n"
+    "                     index, middle; m), --weights kb|kh, --weight-n W (gravity), --grip-force N,\n"
+    "                     --model min-torque|virtual-finger (the latter needs --grip-force)\n"
     "  evaluate FILE      a batch: an EvaluateConditionsRequest in proto3 JSON; prints a summary,\n"
     "                     --per-condition adds a row per condition, --json prints the response,\n"
     "                     --timing prints the call's time (file reading excluded) on stderr\n"
@@ -150,6 +151,12 @@ int Predict(GraspClient& client, const Args& args) {
     const auto g = Number(it->second);
     if (!g) return Fail(kExitUsage, "--grip-force: a number of newtons");
     condition->set_grip_force_n(*g);
+  }
+  if (auto it = args.flags.find("model"); it != args.flags.end()) {
+    if (it->second != "min-torque" && it->second != "virtual-finger") {
+      return Fail(kExitUsage, "--model: min-torque or virtual-finger");
+    }
+    condition->set_model(it->second == "virtual-finger" ? grasp::v1::MODEL_VIRTUAL_FINGER : grasp::v1::MODEL_MIN_TORQUE);
   }
   grasp::v1::PredictGraspResponse response;
   const grpc::Status status = client.PredictGrasp(request, &response);
@@ -267,7 +274,7 @@ int main(int argc, char** argv) {
   Args args;
   std::string command;
   static const char* kValued[] = {"address", "deadline", "retries", "chunk-size", "in-flight", "ca",
-                                  "cert", "key", "weights", "weight-n", "grip-force", "service",
+                                  "cert", "key", "weights", "weight-n", "grip-force", "model", "service",
                                   "rpc", "concurrency", "duration", "count", "batch", "token-file"};
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];

@@ -1,0 +1,38 @@
+"""scripts/reproduce_paper.py against a real server: it writes every figure and the six claims,
+and the numbers it reports agree with the claims' verdicts."""
+import json
+import pathlib
+import subprocess
+
+from conftest import ROOT
+
+
+def test_reproduction_writes_the_figures_and_the_claims(shared_server, tmp_path):
+    subprocess.run(["/usr/bin/python3", str(ROOT / "scripts" / "reproduce_paper.py"), "--address",
+                    shared_server.address, "--out", str(tmp_path)], check=True, capture_output=True, text=True)
+    for name in ("fig3-valid-focus", "fig8a-gravity-free", "fig8b-gravity-constrained", "fig9a-kb", "fig9b-kh",
+                 "fig10-per-condition", "fig11-angular-error", "stand-in-virtual-finger"):
+        png = tmp_path / f"{name}.png"
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
+    claims = json.loads((tmp_path / "claims.json").read_text())
+    assert "not measurements" in claims["observations"]
+    assert [c["claim"][0] for c in claims["claims"]] == list("123456")
+    by_number = {c["claim"][0]: c for c in claims["claims"]}
+    assert by_number["1"]["numbers"]["unstable_of_47_kb_free_grip"] == 47
+    convergence = list(by_number["3"]["numbers"]["largest_in_plane_angle_deg_by_grip_n"].values())
+    assert convergence == sorted(convergence, reverse=True)
+    four = by_number["4"]["numbers"]
+    assert by_number["4"]["holds"] == (four["stable_of_47"] == 47 and four["thumb_between_of_47"] == 47)
+
+
+def test_the_virtual_finger_model_through_the_client(shared_server):
+    from grasp_client import GraspClient
+    from grasp_client._stubs import types_pb2
+    batch = json.loads((ROOT / "data" / "paper-experiment.json").read_text())
+    condition = batch["conditions"][0]["condition"]
+    condition["gripForceN"] = 5.0
+    condition["model"] = "MODEL_VIRTUAL_FINGER"
+    with GraspClient(shared_server.address) as client:
+        p = client.predict(condition)
+    assert p.message.model == types_pb2.MODEL_VIRTUAL_FINGER
+    assert abs(p.grip_force - 5.0) < 1e-9
