@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "grasp/core/grasp_error.h"
+#include "grasp/core/grip_force_sweep.h"
 #include "grasp/core/predict_grasp.h"
 #include "server/batch_evaluation.h"
 #include "server/bearer_token.h"
@@ -133,6 +134,42 @@ grpc::ServerUnaryReactor* GraspServiceImpl::EvaluateConditions(
       status = grpc::Status(grpc::StatusCode::INTERNAL, std::string("internal error: ") + e.what());
     }
     Finish(reactor, "EvaluateConditions", n, solved, started, status);
+  });
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* GraspServiceImpl::SweepGripForce(grpc::CallbackServerContext* context,
+                                                           const v1::SweepGripForceRequest* request,
+                                                           v1::SweepGripForceResponse* response) {
+  const double started = NowSeconds();
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  if (RejectUnauthenticated(context, reactor, "SweepGripForce", started)) return reactor;
+  const int n = request->grip_forces_n_size();
+  std::optional<AdmissionControl::Ticket> ticket = Admit(context, reactor, "SweepGripForce", n, started);
+  if (!ticket) return reactor;
+  if (const FieldViolations violations = ValidateSweepRequest(*request); !violations.empty()) {
+    Finish(reactor, "SweepGripForce", n, 0, started, InvalidArgumentStatus(violations));
+    return reactor;
+  }
+  // Up to 1,000 constrained solves (tens of ms): on the pool, not the gRPC thread.
+  auto held = std::make_shared<AdmissionControl::Ticket>(std::move(*ticket));
+  pool_.Submit([this, context, request, response, reactor, started, n, held] {
+    grpc::Status status;
+    try {
+      if (context->IsCancelled() || std::chrono::system_clock::now() >= context->deadline()) {
+        status = grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline expired before the sweep was solved");
+      } else {
+        const std::vector<double> grips(request->grip_forces_n().begin(), request->grip_forces_n().end());
+        for (const Prediction& p : grasp::SweepGripForce(ToCore(request->condition(), {}), grips)) {
+          ToProto(p, true, response->add_predictions());
+        }
+      }
+    } catch (const GraspError& e) {
+      status = InvalidArgumentStatus({{JoinFieldPath("condition", e.field()), e.rule()}});
+    } catch (const std::exception& e) {
+      status = grpc::Status(grpc::StatusCode::INTERNAL, std::string("internal error: ") + e.what());
+    }
+    Finish(reactor, "SweepGripForce", n, status.ok() ? n : 0, started, status);
   });
   return reactor;
 }

@@ -43,6 +43,10 @@ class GraspServiceImpl final : public v1::GraspService::CallbackService {
                                                const v1::EvaluateConditionsRequest* request,
                                                v1::EvaluateConditionsResponse* response) override;
 
+  grpc::ServerUnaryReactor* SweepGripForce(grpc::CallbackServerContext* context,
+                                           const v1::SweepGripForceRequest* request,
+                                           v1::SweepGripForceResponse* response) override;
+
   grpc::ServerUnaryReactor* ComputeValidFocusMap(grpc::CallbackServerContext* context,
                                                  const v1::ComputeValidFocusMapRequest* request,
                                                  v1::ComputeValidFocusMapResponse* response) override;

@@ -269,6 +269,20 @@ FieldViolations ValidateBatchRequest(const v1::EvaluateConditionsRequest& reques
   return violations;
 }
 
+FieldViolations ValidateSweepRequest(const v1::SweepGripForceRequest& request) {
+  if (!request.has_condition()) return {{"condition", "must be set"}};
+  FieldViolations violations = ValidateCondition(request.condition(), "condition");
+  Collector c(&violations);
+  const int n = request.grip_forces_n_size();
+  if (n < 1 || n > kMaxSweepLength) {
+    c.Add("grip_forces_n", Describe("must hold 1 to ", kMaxSweepLength, " grip forces, got ", n));
+  }
+  for (int i = 0; i < n && n <= kMaxSweepLength; ++i) {
+    CheckGripForce(c, Describe("grip_forces_n[", i, "]"), request.grip_forces_n(i));
+  }
+  return violations;
+}
+
 FieldViolations ValidateFocusMapRequest(const v1::ComputeValidFocusMapRequest& request) {
   FieldViolations violations;
   Collector c(&violations);

@@ -36,6 +36,11 @@ FieldViolations ValidateBatchCondition(const v1::BatchCondition& condition, int 
 
 /// The rules of a ComputeValidFocusMap request: three valid contacts in a non-degenerate layout,
 /// a grid with finite ranges, min < max, counts in 1..4096 and at most 1,000,000 cells.
+/// Largest grip-force list of a SweepGripForce request.
+inline constexpr int kMaxSweepLength = 1000;
+
+FieldViolations ValidateSweepRequest(const v1::SweepGripForceRequest& request);
+
 FieldViolations ValidateFocusMapRequest(const v1::ComputeValidFocusMapRequest& request);
 
 }  // namespace grasp::server

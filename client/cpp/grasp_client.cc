@@ -141,6 +141,14 @@ grpc::Status GraspClient::PredictGrasp(const v1::PredictGraspRequest& request,
   });
 }
 
+grpc::Status GraspClient::SweepGripForce(const v1::SweepGripForceRequest& request,
+                                         v1::SweepGripForceResponse* response) {
+  return WithRetries(NextReplica(), [&](grpc::ClientContext* context, int replica) {
+    response->Clear();
+    return stubs_[replica]->SweepGripForce(context, request, response);
+  });
+}
+
 grpc::Status GraspClient::EvaluateConditions(const v1::EvaluateConditionsRequest& request,
                                              v1::EvaluateConditionsResponse* response,
                                              const ProgressCallback& progress, BatchSpread* spread) {

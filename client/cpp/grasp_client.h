@@ -73,6 +73,9 @@ class GraspClient {
 
   grpc::Status PredictGrasp(const v1::PredictGraspRequest& request, v1::PredictGraspResponse* response);
 
+  /// One condition at several grip forces (SweepGripForce), with the same retries as PredictGrasp.
+  grpc::Status SweepGripForce(const v1::SweepGripForceRequest& request, v1::SweepGripForceResponse* response);
+
   /// Sends the batch in chunks (ClientOptions::chunk_size, up to max_in_flight at once) and merges
   /// the results in input order with the summary recomputed over the whole batch. With several
   /// replicas chunk k goes first to replica k mod n and, when that answers UNAVAILABLE, to the

@@ -37,7 +37,8 @@ const char* kUsage =
     "  predict [FILE]     one condition: FILE is a PredictGraspRequest in proto3 JSON (- for stdin),\n"
     "                     or give it by flags: --contact px,py,pz,nx,ny,nz,mu three times (thumb,\n"
     "                     index, middle; m), --weights kb|kh, --weight-n W (gravity), --grip-force N,\n"
-    "                     --model min-torque|virtual-finger (the latter needs --grip-force)\n"
+    "                     --model min-torque|virtual-finger (the latter needs --grip-force);\n"
+    "                     --grip-forces G1,G2,... predicts at each grip force (SweepGripForce)\n"
     "  evaluate FILE      a batch: an EvaluateConditionsRequest in proto3 JSON; prints a summary,\n"
     "                     --per-condition adds a row per condition, --json prints the response,\n"
     "                     --timing prints the call's time (file reading excluded) on stderr\n"
@@ -158,6 +159,35 @@ int Predict(GraspClient& client, const Args& args) {
     }
     condition->set_model(it->second == "virtual-finger" ? grasp::v1::MODEL_VIRTUAL_FINGER : grasp::v1::MODEL_MIN_TORQUE);
   }
+  if (auto it = args.flags.find("grip-forces"); it != args.flags.end()) {
+    grasp::v1::SweepGripForceRequest sweep;
+    *sweep.mutable_condition() = request.condition();
+    std::stringstream list(it->second);
+    for (std::string item; std::getline(list, item, ',');) {
+      const auto g = Number(item);
+      if (!g) return Fail(kExitUsage, "--grip-forces: newtons separated by commas, got \"" + item + "\"");
+      sweep.add_grip_forces_n(*g);
+    }
+    grasp::v1::SweepGripForceResponse swept;
+    const grpc::Status status = client.SweepGripForce(sweep, &swept);
+    if (!status.ok()) return FailStatus(status);
+    if (args.json) {
+      std::fputs((grasp::client::ToJson(swept) + "\n").c_str(), stdout);
+      return 0;
+    }
+    std::printf("%10s %10s %7s %10s %10s   thumb / index / middle force (N, x y z)\n", "grip (N)", "cost (Nm)",
+                "stable", "focus x mm", "focus y mm");
+    for (int i = 0; i < swept.predictions_size(); ++i) {
+      const auto& p = swept.predictions(i);
+      std::printf("%10.3f %10.5f %7s %10.2f %10.2f  ", sweep.grip_forces_n(i), p.cost_nm(), p.stable() ? "yes" : "no",
+                  1e3 * p.focus().position_m().x(), 1e3 * p.focus().position_m().y());
+      for (const auto& f : p.fingers()) {
+        std::printf(" (%.3f %.3f %.3f)", f.force_n().x(), f.force_n().y(), f.force_n().z());
+      }
+      std::printf("\n");
+    }
+    return 0;
+  }
   grasp::v1::PredictGraspResponse response;
   const grpc::Status status = client.PredictGrasp(request, &response);
   if (!status.ok()) return FailStatus(status);
@@ -274,7 +304,7 @@ int main(int argc, char** argv) {
   Args args;
   std::string command;
   static const char* kValued[] = {"address", "deadline", "retries", "chunk-size", "in-flight", "ca",
-                                  "cert", "key", "weights", "weight-n", "grip-force", "model", "service",
+                                  "cert", "key", "weights", "weight-n", "grip-force", "grip-forces", "model", "service",
                                   "rpc", "concurrency", "duration", "count", "batch", "token-file"};
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];

@@ -81,6 +81,34 @@ TEST(GraspService, TheVirtualFingerModelIsOfferedPerConditionAndPerBatch) {
   EXPECT_EQ(Evaluate(server, batch, &results).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
 }
 
+TEST(GraspService, SweepGripForceReturnsTheCoresPredictionAtEachGripForce) {
+  test::InProcessServer server;
+  v1::SweepGripForceRequest request;
+  *request.mutable_condition() = test::ExampleConditionMessage();
+  request.mutable_condition()->mutable_object_weight()->set_weight_n(2.0);
+  for (double g : {1.0, 10.0, 40.0}) request.add_grip_forces_n(g);
+  v1::SweepGripForceResponse response;
+  grpc::ClientContext context;
+  ASSERT_TRUE(server.stub().SweepGripForce(&context, request, &response).ok());
+  ASSERT_EQ(response.predictions_size(), 3);
+  for (int i = 0; i < 3; ++i) {
+    GraspCondition core = server::ToCore(request.condition(), {});
+    core.grip_force_n = request.grip_forces_n(i);
+    v1::Prediction expected;
+    server::ToProto(grasp::PredictGrasp(core), true, &expected);
+    EXPECT_TRUE(MessageDifferencer::Equals(response.predictions(i), expected)) << i;
+  }
+  // Bad lists name the offending entry.
+  request.set_grip_forces_n(1, -2.0);
+  grpc::ClientContext bad;
+  const grpc::Status status = server.stub().SweepGripForce(&bad, request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(status.error_message().find("grip_forces_n[1]"), std::string::npos) << status.error_message();
+  request.clear_grip_forces_n();
+  grpc::ClientContext empty;
+  EXPECT_EQ(server.stub().SweepGripForce(&empty, request, &response).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+}
+
 TEST(GraspService, InvalidRequestGetsInvalidArgumentWithEveryViolation) {
   test::InProcessServer server;
   v1::PredictGraspRequest request;

@@ -178,6 +178,14 @@ class GraspClient:
             request = pb.PredictGraspRequest(condition=condition)
         return Prediction.from_message(self.predict_message(request).prediction)
 
+    def sweep_grip_force(self, condition: Union[types_pb2.GraspCondition, dict], grip_forces_n) -> List[Prediction]:
+        """The condition (a GraspCondition or its proto3-JSON dict) predicted at each grip force in
+        `grip_forces_n` (N), the posture solved once (SweepGripForce): the convergence of Fig. 8."""
+        if isinstance(condition, dict):
+            condition = batch_io.load_condition({"condition": condition}).condition
+        request = pb.SweepGripForceRequest(condition=condition, grip_forces_n=[float(g) for g in grip_forces_n])
+        return [Prediction.from_message(p) for p in self._call("SweepGripForce", request).predictions]
+
     # Batches -----------------------------------------------------------------------------------
     def evaluate_message(self, request: pb.EvaluateConditionsRequest,
                          progress: Optional[Callable[[int, int], None]] = None

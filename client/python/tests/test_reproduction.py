@@ -36,3 +36,24 @@ def test_the_virtual_finger_model_through_the_client(shared_server):
         p = client.predict(condition)
     assert p.message.model == types_pb2.MODEL_VIRTUAL_FINGER
     assert abs(p.grip_force - 5.0) < 1e-9
+
+
+def test_sweep_grip_force_converges_to_the_no_gravity_directions(shared_server):
+    import numpy as np
+    from grasp_client import GraspClient
+    batch = json.loads((ROOT / "data" / "paper-experiment.json").read_text())
+    condition = batch["conditions"][0]["condition"]
+    condition["weights"] = {"preset": "WEIGHT_PRESET_KH"}
+    with GraspClient(shared_server.address) as client:
+        no_gravity = client.sweep_grip_force(condition, [5.0])[0]
+        condition["objectWeight"] = {"weightN": 2.0}
+        sweep = client.sweep_grip_force(condition, [1.0, 5.0, 20.0, 80.0])
+    assert [round(p.grip_force, 9) for p in sweep] == [1.0, 5.0, 20.0, 80.0]
+
+    def worst_angle(p):
+        a, b = p.forces[:, :2], no_gravity.forces[:, :2]
+        cos = np.sum(a * b, axis=1) / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1))
+        return float(np.max(np.arccos(np.clip(cos, -1, 1))))
+    angles = [worst_angle(p) for p in sweep]
+    assert angles == sorted(angles, reverse=True)
+    assert angles[-1] < np.radians(0.5)
