@@ -181,7 +181,7 @@ BatchOutcome EvaluateBatch(const v1::EvaluateConditionsRequest& request, ThreadP
         const int i = todo[k];
         v1::ConditionResult* result = results->Mutable(i);
         const GraspCondition& condition = conditions[i];
-        const std::string prefix = Describe("conditions[", i, "].condition");
+        const std::string prefix = "conditions[" + std::to_string(i) + "].condition";
         try {
           Prediction prediction;
           if (uses_average[i]) {

@@ -161,7 +161,7 @@ void CheckContacts(Collector& c, const std::string& prefix,
     TripodContacts core;
     for (int i = 0; i < kNumFingers; ++i) {
       const v1::Contact& contact = list[i];
-      const std::string path = Describe(contacts, "[", i, "]");
+      const std::string path = contacts + "[" + std::to_string(i) + "]";  // no stream: hot path
       const size_t before = c.size();
       CheckPosition(c, path + ".position_m", contact.position_m());
       if (c.size() == before) {
@@ -278,7 +278,7 @@ FieldViolations ValidateSweepRequest(const v1::SweepGripForceRequest& request) {
     c.Add("grip_forces_n", Describe("must hold 1 to ", kMaxSweepLength, " grip forces, got ", n));
   }
   for (int i = 0; i < n && n <= kMaxSweepLength; ++i) {
-    CheckGripForce(c, Describe("grip_forces_n[", i, "]"), request.grip_forces_n(i));
+    CheckGripForce(c, "grip_forces_n[" + std::to_string(i) + "]", request.grip_forces_n(i));
   }
   return violations;
 }
@@ -311,7 +311,7 @@ FieldViolations ValidateFocusMapRequest(const v1::ComputeValidFocusMapRequest& r
 }
 
 FieldViolations ValidateBatchCondition(const v1::BatchCondition& condition, int index) {
-  const std::string prefix = Describe("conditions[", index, "]");
+  const std::string prefix = "conditions[" + std::to_string(index) + "]";  // no stream: per condition
   if (!condition.has_condition()) return {{prefix + ".condition", "must be set"}};
   FieldViolations violations = ValidateCondition(condition.condition(), prefix + ".condition");
   if (condition.has_observed()) {

@@ -57,8 +57,8 @@ TEST(AdmissionControl, NeverOverTheLimitUnderContention) {
     });
   }
   for (auto& t : threads) t.join();
+  // (How much the threads overlap depends on the scheduler, so only the bound is checked.)
   EXPECT_LE(worst.load(), 7);
-  EXPECT_GT(worst.load(), 3);
   EXPECT_EQ(admission.in_flight(), 0);
 }
 

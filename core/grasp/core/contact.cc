@@ -41,7 +41,7 @@ void ValidateContact(const Contact& contact, const std::string& field_prefix) {
 
 void ValidateContacts(const TripodContacts& contacts) {
   for (int i = 0; i < kNumFingers; ++i) {
-    ValidateContact(contacts[i], Describe("contacts[", i, "]"));
+    ValidateContact(contacts[i], "contacts[" + std::to_string(i) + "]");  // no stream: every call
   }
 }
 

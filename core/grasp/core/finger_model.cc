@@ -7,9 +7,12 @@
 namespace grasp {
 namespace {
 
-void ValidateRow(const DhRow& row, const std::string& field) {
+// Field names are built only on failure: validation runs on every call, and formatting a name
+// through a stream for each of 15 rows cost a fifth of a whole prediction (callgrind).
+void ValidateRow(const DhRow& row, const std::string& prefix, const char* name, int index = -1) {
   if (!std::isfinite(row.a_m) || !std::isfinite(row.alpha_rad) || !std::isfinite(row.d_m) ||
       !std::isfinite(row.theta_rad)) {
+    const std::string field = prefix + name + (index >= 0 ? "[" + std::to_string(index) + "]" : "");
     throw GraspError(field, Describe("DH parameters must be finite, got a = ", row.a_m,
                                      " m, alpha = ", row.alpha_rad, " rad, d = ", row.d_m,
                                      " m, theta = ", row.theta_rad, " rad"));
@@ -26,9 +29,9 @@ void ValidateFingerModel(const FingerModel& finger, const std::string& field_pre
   if (!(R.transpose() * R).isApprox(Matrix3::Identity(), 1e-9) || R.determinant() < 0.0) {
     throw GraspError(field_prefix + ".base_pose", "rotation must be orthonormal and proper");
   }
-  ValidateRow(finger.fixed_row, field_prefix + ".fixed_row");
+  ValidateRow(finger.fixed_row, field_prefix, ".fixed_row");
   for (int j = 0; j < kJointsPerFinger; ++j) {
-    ValidateRow(finger.joint_rows[j], Describe(field_prefix, ".joint_rows[", j, "]"));
+    ValidateRow(finger.joint_rows[j], field_prefix, ".joint_rows", j);
     const JointLimit& limit = finger.limits[j];
     if (!std::isfinite(limit.lower_rad) || !std::isfinite(limit.upper_rad) ||
         limit.lower_rad > limit.upper_rad) {

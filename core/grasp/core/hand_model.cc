@@ -8,7 +8,7 @@ namespace grasp {
 
 void ValidateHandModel(const HandModel& hand) {
   for (Finger f : kAllFingers) {
-    ValidateFingerModel(hand.finger(f), Describe("hand.fingers[", FingerIndex(f), "]"));
+    ValidateFingerModel(hand.finger(f), "hand.fingers[" + std::to_string(FingerIndex(f)) + "]");
   }
   if (!std::isfinite(hand.dip_pip_ratio) || hand.dip_pip_ratio < 0.0) {
     throw GraspError("hand.dip_pip_ratio",
