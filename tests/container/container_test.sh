@@ -20,7 +20,13 @@ cleanup() {
   rm -rf "$work"
 }
 trap cleanup EXIT
-fail() { echo "container test: FAILED: $*" >&2; [[ -n ${engine:-} ]] && "$engine" logs "$name" 2>&1 | tail -n 20 >&2; exit 1; }
+fail() {
+  echo "container test: FAILED: $*" >&2
+  if [[ -n ${engine:-} ]] && "$engine" container exists "$name" 2>/dev/null; then
+    "$engine" logs "$name" 2>&1 | tail -n 20 >&2
+  fi
+  exit 1
+}
 
 free_port() { /usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
 
