@@ -122,6 +122,11 @@ TEST(Overload, TwiceTheCapacityIsRefusedFastWhileAdmittedWorkIsServed) {
               1e3 * Percentile(over.ok_latency, 0.5), 1e3 * Percentile(over.ok_latency, 0.99),
               1e3 * Percentile(over.ok_latency, 1.0), static_cast<double>(rss_before) / 1e6, static_cast<double>(rss_peak) / 1e6);
 
+  // Under the sanitizers (GRASP_SANITIZED, set by the sanitize preset) the server is about 13x
+  // slower, the 64 instrumented client threads starve it, and ASan's quarantine holds freed
+  // memory: throughput, queueing latency and memory say nothing there, so only the behaviour is
+  // checked (every call served or refused as busy, refusals fast, the server up and back to normal).
+  const bool sanitized = std::getenv("GRASP_SANITIZED") != nullptr;
   EXPECT_GE(offered_qps, 2.0 * capacity_qps) << "the load was not twice the capacity";
   EXPECT_TRUE(over.other_codes.empty()) << over.other_codes.size() << " calls failed otherwise, first code "
                                         << over.other_codes.front();
@@ -130,10 +135,13 @@ TEST(Overload, TwiceTheCapacityIsRefusedFastWhileAdmittedWorkIsServed) {
   // clients and the server share two cores) quicker than a typical admitted call, which waits.
   EXPECT_LT(Percentile(over.busy_latency, 0.5), 0.5 * baseline_s);
   EXPECT_LT(Percentile(over.busy_latency, 0.99), Percentile(over.ok_latency, 0.5));
-  // Admitted calls wait behind at most the limit's worth of work (10 calls on 2 workers).
-  EXPECT_LT(Percentile(over.ok_latency, 0.99), 20 * baseline_s + 0.5);
-  EXPECT_GE(served_qps, 0.5 * capacity_qps) << "the server stopped doing useful work under overload";
-  EXPECT_LT(rss_peak, rss_before + 200'000'000L) << "memory grew under overload";
+  if (!sanitized) {
+    // Admitted calls wait behind at most the limit's worth of work (10 calls on 2 workers).
+    EXPECT_LT(Percentile(over.ok_latency, 0.99), 20 * baseline_s + 0.5);
+    EXPECT_GE(served_qps, 0.5 * capacity_qps) << "the server stopped doing useful work under overload";
+    EXPECT_LT(rss_peak, rss_before + 200'000'000L) << "memory grew under overload";
+  }
+  EXPECT_FALSE(over.ok_latency.empty()) << "nothing was served under overload";
 
   // Back to normal within seconds.
   std::this_thread::sleep_for(std::chrono::seconds(1));
