@@ -4,7 +4,6 @@
 
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/hand_model.h"
-#include "grasp/core/inverse_kinematics.h"
 
 namespace grasp {
 
@@ -19,13 +18,7 @@ std::vector<Prediction> SweepGripForce(const GraspCondition& condition, const st
   GraspCondition at = condition;
   at.grip_force_n = grip_forces_n.front();
   ValidateGraspCondition(at);
-  HandPosture posture;
-  if (at.joint_angles) {
-    posture.X_OP = at.X_OP;
-    posture.q = *at.joint_angles;
-  } else {
-    posture = SolveHandInverseKinematics(at.hand, at.X_OP, at.contacts, at.thumb_ip_rad, at.inverse_kinematics);
-  }
+  const HandPosture posture = PostureOf(at);
   const HandJacobian J = ComputeHandJacobian(at.hand, posture, at.contacts);
   std::vector<Prediction> predictions;
   predictions.reserve(grip_forces_n.size());

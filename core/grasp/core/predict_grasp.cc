@@ -69,17 +69,20 @@ Prediction PredictGraspWithJacobian(const GraspCondition& condition, const HandP
   return prediction;
 }
 
+HandPosture PostureOf(const GraspCondition& condition) {
+  if (!condition.joint_angles) {
+    return SolveHandInverseKinematics(condition.hand, condition.X_OP, condition.contacts,
+                                      condition.thumb_ip_rad, condition.inverse_kinematics);
+  }
+  HandPosture posture;
+  posture.X_OP = condition.X_OP;
+  posture.q = *condition.joint_angles;
+  return posture;
+}
+
 Prediction PredictGrasp(const GraspCondition& condition) {
   ValidateGraspCondition(condition);
-  HandPosture posture;
-  if (condition.joint_angles) {
-    posture.X_OP = condition.X_OP;
-    posture.q = *condition.joint_angles;
-  } else {
-    posture = SolveHandInverseKinematics(condition.hand, condition.X_OP, condition.contacts,
-                                         condition.thumb_ip_rad, condition.inverse_kinematics);
-  }
-  return PredictGraspAtPosture(condition, posture);
+  return PredictGraspAtPosture(condition, PostureOf(condition));
 }
 
 }  // namespace grasp

@@ -61,6 +61,10 @@ struct Prediction {
 /// @throws GraspError (or UnreachableContactError) for input it cannot accept, naming the field.
 Prediction PredictGrasp(const GraspCondition& condition);
 
+/// The posture of a condition: its given joint angles, or inverse kinematics at its palm pose.
+/// @throws UnreachableContactError when a contact cannot be reached.
+HandPosture PostureOf(const GraspCondition& condition);
+
 /// The same with the posture already known (skips validation of the hand and inverse kinematics).
 Prediction PredictGraspAtPosture(const GraspCondition& condition, const HandPosture& posture);
 
