@@ -51,21 +51,42 @@ Contact ToCore(const v1::Contact& contact) {
 
 DhRow ToCore(const v1::DhRow& row) { return {row.a_m(), row.alpha_rad(), row.d_m(), row.theta_rad()}; }
 
-JointWeights ToCoreWeights(const v1::Weights& weights, const JointWeights& fallback) {
+namespace {
+
+JointWeights ToCoreWeights(const google::protobuf::RepeatedField<double>& values) {
+  JointWeights k;
+  for (int j = 0; j < kNumJoints; ++j) k[j] = values.Get(j);
+  return k;
+}
+
+}  // namespace
+
+TorqueWeights ToCoreWeights(const v1::Weights& weights, const TorqueWeights& fallback) {
   switch (weights.weights_case()) {
     case v1::Weights::kPreset:
-      if (weights.preset() == v1::WEIGHT_PRESET_KH) return PresetWeights(WeightPreset::kHeuristic);
-      if (weights.preset() == v1::WEIGHT_PRESET_KB) return PresetWeights(WeightPreset::kBiomechanical);
+      if (weights.preset() == v1::WEIGHT_PRESET_KH) return {PresetWeights(WeightPreset::kHeuristic), {}};
+      if (weights.preset() == v1::WEIGHT_PRESET_KB) return {PresetWeights(WeightPreset::kBiomechanical), {}};
       return fallback;
-    case v1::Weights::kCustom: {
-      JointWeights k;
-      for (int j = 0; j < kNumJoints; ++j) k[j] = weights.custom().values(j);
-      return k;
-    }
+    case v1::Weights::kCustom:
+      return {ToCoreWeights(weights.custom().values()), {}};
+    case v1::Weights::kSignDependent:
+      return {ToCoreWeights(weights.sign_dependent().positive_torque()),
+              ToCoreWeights(weights.sign_dependent().negative_torque())};
     case v1::Weights::WEIGHTS_NOT_SET:
       break;
   }
   return fallback;
+}
+
+void ToProto(const TorqueWeights& weights, v1::Weights* out) {
+  if (!weights.negative) {
+    auto* values = out->mutable_custom()->mutable_values();
+    values->Assign(weights.positive.data(), weights.positive.data() + kNumJoints);
+    return;
+  }
+  auto* signed_k = out->mutable_sign_dependent();
+  signed_k->mutable_positive_torque()->Assign(weights.positive.data(), weights.positive.data() + kNumJoints);
+  signed_k->mutable_negative_torque()->Assign(weights.negative->data(), weights.negative->data() + kNumJoints);
 }
 
 FullHandPosture ToCore(const v1::FullHand& hand) {
@@ -132,8 +153,11 @@ GraspCondition ToCore(const v1::GraspCondition& condition, const ConditionDefaul
     case v1::GraspCondition::HAND_NOT_SET:
       break;
   }
-  c.weights = condition.has_weights() ? ToCoreWeights(condition.weights(), defaults.weights)
-                                      : defaults.weights;
+  const TorqueWeights weights = condition.has_weights()
+                                    ? ToCoreWeights(condition.weights(), defaults.weights)
+                                    : defaults.weights;
+  c.weights = weights.positive;
+  c.weights_negative = weights.negative;
   c.w_ext = LoadOf(condition).value_or(defaults.w_ext);
   c.grip_force_n = condition.has_grip_force_n() ? std::optional<double>(condition.grip_force_n())
                                                 : defaults.grip_force_n;

@@ -21,8 +21,17 @@ void ToProto(const RigidTransform& X, v1::Pose* out);
 Contact ToCore(const v1::Contact& contact);
 DhRow ToCore(const v1::DhRow& row);
 
+/// The diagonal of K, and a separate one for negative torques when K is sign-dependent.
+struct TorqueWeights {
+  JointWeights positive{PresetWeights(WeightPreset::kBiomechanical)};
+  std::optional<JointWeights> negative;
+};
+
 /// K from the message; an unset message or WEIGHT_PRESET_UNSPECIFIED gives `fallback`.
-JointWeights ToCoreWeights(const v1::Weights& weights, const JointWeights& fallback);
+TorqueWeights ToCoreWeights(const v1::Weights& weights, const TorqueWeights& fallback);
+
+/// Fills a Weights message: custom values, or sign-dependent ones when `weights.negative` is set.
+void ToProto(const TorqueWeights& weights, v1::Weights* out);
 
 /// The hand model and posture of a full hand: each finger's chain based at its own X_OB (the palm
 /// frame is O itself), limits wide open (no inverse kinematics is run), the angles as given.
@@ -34,7 +43,7 @@ FullHandPosture ToCore(const v1::FullHand& hand);
 
 /// What a condition inherits when it does not say: the batch options, or the defaults.
 struct ConditionDefaults {
-  JointWeights weights{PresetWeights(WeightPreset::kBiomechanical)};
+  TorqueWeights weights;
   Wrench w_ext{Wrench::Zero()};
   std::optional<double> grip_force_n;
   GraspModel model{GraspModel::kMinimumTorque};

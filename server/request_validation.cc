@@ -95,6 +95,19 @@ void CheckWeights(Collector& c, const std::string& field, const v1::Weights& wei
     JointWeights k;
     for (int j = 0; j < kNumJoints; ++j) k[j] = values[j];
     c.Check("", [&] { ValidateWeights(k, field + ".custom.values"); });
+  } else if (weights.weights_case() == v1::Weights::kSignDependent) {
+    const auto check = [&](const std::string& name, const google::protobuf::RepeatedField<double>& values) {
+      const std::string path = field + ".sign_dependent." + name;
+      if (values.size() != kNumJoints) {
+        CheckCount(c, path, values.size(), kNumJoints, "weights (thumb 1..4, index 1..4, middle 1..4)");
+        return;
+      }
+      JointWeights k;
+      for (int j = 0; j < kNumJoints; ++j) k[j] = values[j];
+      c.Check("", [&] { ValidateWeights(k, path); });
+    };
+    check("positive_torque", weights.sign_dependent().positive_torque());
+    check("negative_torque", weights.sign_dependent().negative_torque());
   }
 }
 

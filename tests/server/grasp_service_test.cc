@@ -109,6 +109,45 @@ TEST(GraspService, SweepGripForceReturnsTheCoresPredictionAtEachGripForce) {
   EXPECT_EQ(server.stub().SweepGripForce(&empty, request, &response).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
 }
 
+TEST(GraspService, SignDependentWeightsReachTheCoreFromConditionsAndBatchOptions) {
+  test::InProcessServer server;
+  v1::PredictGraspRequest request;
+  *request.mutable_condition() = test::ExampleConditionMessage();
+  request.mutable_condition()->mutable_object_weight()->set_weight_n(2.0);
+  JointWeights positive = PresetWeights(WeightPreset::kBiomechanical);
+  JointWeights negative = 3.0 * positive;
+  ToProto(TorqueWeights{positive, negative}, request.mutable_condition()->mutable_weights());
+  v1::PredictGraspResponse response;
+  ASSERT_TRUE(Predict(server, request, &response).ok());
+  GraspCondition core;
+  core.w_ext = GravityWrench(2.0);
+  core.weights = positive;
+  core.weights_negative = negative;
+  v1::Prediction expected;
+  ToProto(grasp::PredictGrasp(core), true, &expected);
+  EXPECT_TRUE(MessageDifferencer::Equals(response.prediction(), expected));
+  // Not the symmetric answer.
+  core.weights_negative.reset();
+  v1::Prediction symmetric;
+  ToProto(grasp::PredictGrasp(core), true, &symmetric);
+  EXPECT_GT(std::abs(symmetric.cost_nm() - response.prediction().cost_nm()), 1e-6);
+
+  // As a batch option, for conditions without weights of their own.
+  v1::EvaluateConditionsRequest batch = test::ExampleBatch(1);
+  batch.mutable_conditions(0)->mutable_condition()->clear_weights();
+  batch.mutable_options()->set_gravity(true);
+  ToProto(TorqueWeights{positive, negative}, batch.mutable_options()->mutable_weights());
+  v1::EvaluateConditionsResponse results;
+  ASSERT_TRUE(Evaluate(server, batch, &results).ok());
+  ASSERT_EQ(results.results(0).status().code(), 0);
+  GraspCondition from_batch = ToCore(batch.conditions(0).condition(), {});
+  from_batch.w_ext = GravityWrench(DefaultObjectWeight());
+  from_batch.weights = positive;
+  from_batch.weights_negative = negative;
+  from_batch.grip_force_n = 5.0;
+  EXPECT_NEAR(results.results(0).prediction().cost_nm(), grasp::PredictGrasp(from_batch).solution.cost, 1e-12);
+}
+
 TEST(GraspService, InvalidRequestGetsInvalidArgumentWithEveryViolation) {
   test::InProcessServer server;
   v1::PredictGraspRequest request;

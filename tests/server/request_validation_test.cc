@@ -81,6 +81,18 @@ TEST(RequestValidation, WrongCounts) {
   EXPECT_EQ(Fields(c), std::vector<std::string>{"condition.full_hand.fingers"});
 }
 
+TEST(RequestValidation, SignDependentWeightsNeedTwelvePositiveValuesEach) {
+  v1::GraspCondition c = test::ExampleConditionMessage();
+  auto* w = c.mutable_weights()->mutable_sign_dependent();
+  for (int j = 0; j < 12; ++j) w->add_positive_torque(j == 4 ? 0.0 : 1.0);
+  for (int j = 0; j < 11; ++j) w->add_negative_torque(1.0);
+  EXPECT_EQ(Fields(c), (std::vector<std::string>{"condition.weights.sign_dependent.positive_torque[4]",
+                                                 "condition.weights.sign_dependent.negative_torque"}));
+  w->set_positive_torque(4, 2.0);
+  w->add_negative_torque(3.0);
+  EXPECT_TRUE(Fields(c).empty());
+}
+
 TEST(RequestValidation, UnknownEnumValues) {
   v1::GraspCondition c = test::ExampleConditionMessage();
   c.mutable_weights()->set_preset(static_cast<v1::WeightPreset>(7));

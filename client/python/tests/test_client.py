@@ -217,3 +217,23 @@ def test_bearer_token(tmp_path):
             assert client.predict(condition).forces.shape == (3, 3)
     finally:
         server.stop()
+
+
+KB = [0.3, 0.7, 0.7, 3.1, 7.3, 0.5, 1.0, 5.2, 7.3, 0.5, 1.0, 5.2]  # Table 2
+
+
+def test_sign_dependent_weights_weigh_each_torque_by_its_sign(shared_server):
+    condition = dict(example_batch_dict()["conditions"][0]["condition"],
+                     objectWeight={"weightN": 2.0})
+    negative = [3.0 * k for k in KB]
+    with GraspClient(shared_server.address) as client:
+        same = client.predict(dict(condition, weights=grasp_client.sign_dependent_weights(KB, KB)))
+        custom = client.predict(dict(condition, weights=grasp_client.custom_weights(KB)))
+        signed = client.predict(dict(condition, weights=grasp_client.sign_dependent_weights(KB, negative)))
+    assert np.array_equal(same.forces, custom.forces)
+    tau = signed.joint_torques
+    k = np.where(tau >= 0, KB, negative)
+    assert math.isclose(signed.cost, float(np.linalg.norm(k * tau)), rel_tol=1e-12)
+    assert not np.allclose(signed.forces, custom.forces, atol=1e-6)
+    with pytest.raises(ValueError):
+        grasp_client.sign_dependent_weights(KB, negative[:11])

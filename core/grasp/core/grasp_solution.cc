@@ -12,7 +12,7 @@ GraspSolution DescribeSolution(const TripodContacts& contacts, const MinTorquePr
   s.internal_forces = InternalForces(problem.E, y);
   s.forces = s.manipulating_forces + s.internal_forces;
   s.joint_torques = problem.J.transpose() * s.forces;
-  s.cost = (problem.k.asDiagonal() * s.joint_torques).norm();
+  s.cost = WeightedTorques(problem, s.joint_torques).norm();
   s.grip_force_n = GripForce(problem.E, y);
   s.focus = ComputeForceFocus(contacts, s.forces);
   s.stable = true;

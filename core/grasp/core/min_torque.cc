@@ -18,11 +18,17 @@ namespace {
 
 using Matrix12x3 = Eigen::Matrix<double, kNumJoints, 3>;
 
-// C(y)^2 = |A y + b|^2 = y^T Q y + 2 p^T y + r, and the grip force through M_i = E_i^T E_i.
+// C(y)^2 = |A y + b|^2 = y^T Q y + 2 p^T y + r (symmetric weights), or with sign-dependent weights
+// sum_j (k_j(tau_j) tau_j)^2, tau = a + B y; and the grip force through M_i = E_i^T E_i.
 struct ReducedProblem {
   Matrix3 Q;
   Vector3 p;
   double r;
+  bool piecewise = false;
+  Matrix12x3 B;
+  JointTorques a;
+  JointWeights k_positive;
+  JointWeights k_negative;
   std::array<Matrix3, kNumFingers> M;
   double c;
   long evaluations = 0;
@@ -34,7 +40,21 @@ struct ReducedProblem {
   }
   // The point on the constraint surface in direction d.
   Vector3 OnSurface(const Vector3& d) const { return (c / Grip(d)) * d; }
-  double CostSquared(const Vector3& y) const { return y.dot(Q * y) + 2.0 * p.dot(y) + r; }
+  // C(y)^2 and, when asked, its gradient with respect to y.
+  double CostSquared(const Vector3& y, Vector3* grad_y) const {
+    if (!piecewise) {
+      if (grad_y != nullptr) *grad_y = 2.0 * (Q * y + p);
+      return y.dot(Q * y) + 2.0 * p.dot(y) + r;
+    }
+    const JointTorques tau = a + B * y;
+    JointTorques w2tau;
+    for (int j = 0; j < kNumJoints; ++j) {
+      const double k = tau[j] >= 0.0 ? k_positive[j] : k_negative[j];
+      w2tau[j] = k * k * tau[j];
+    }
+    if (grad_y != nullptr) *grad_y = 2.0 * (B.transpose() * w2tau);
+    return tau.dot(w2tau);
+  }
   // Cost squared at the surface point in direction d, and its gradient with respect to d.
   double Evaluate(const Vector3& d, Vector3* gradient) {
     ++evaluations;
@@ -47,11 +67,11 @@ struct ReducedProblem {
       if (ni > 1e-300) grad_g += Mid / ni;
     }
     const Vector3 y = (c / g) * d;
-    if (gradient != nullptr) {
-      const Vector3 grad_y = 2.0 * (Q * y + p);
-      *gradient = (c / g) * (grad_y - grad_g * (d.dot(grad_y) / g));
-    }
-    return CostSquared(y);
+    if (gradient == nullptr) return CostSquared(y, nullptr);
+    Vector3 grad_y;
+    const double value = CostSquared(y, &grad_y);
+    *gradient = (c / g) * (grad_y - grad_g * (d.dot(grad_y) / g));
+    return value;
   }
 };
 
@@ -131,6 +151,50 @@ JointTorques WeightedTorqueOffset(const MinTorqueProblem& problem) {
   return problem.k.asDiagonal() * (problem.J.transpose() * problem.t_v);
 }
 
+Matrix12x3 UnweightedTorqueMap(const MinTorqueProblem& problem) {
+  return problem.J.transpose() * problem.E;
+}
+
+// Newton's method with backtracking on the convex piecewise quadratic f(y) = sum_j (k_j(tau_j)
+// tau_j)^2, tau = a + B y, from y0. On a piece (a fixed sign pattern) f is quadratic with Hessian
+// 2 B^T W B; a full Newton step that keeps the pattern lands on that piece's minimiser, where the
+// (continuous) gradient vanishes: the global minimum.
+InternalForceCoordinates SolvePiecewiseUnconstrained(const MinTorqueProblem& problem, Vector3 y) {
+  const Matrix12x3 B = UnweightedTorqueMap(problem);
+  const JointTorques a = problem.J.transpose() * problem.t_v;
+  const auto weights_squared = [&](const JointTorques& tau) {
+    JointWeights w2;
+    for (int j = 0; j < kNumJoints; ++j) {
+      const double k = tau[j] >= 0.0 ? problem.k[j] : problem.k_negative[j];
+      w2[j] = k * k;
+    }
+    return w2;
+  };
+  const auto f = [&](const Vector3& v) {
+    const JointTorques tau = a + B * v;
+    return tau.dot(weights_squared(tau).asDiagonal() * tau);
+  };
+  for (int iteration = 0; iteration < 200; ++iteration) {
+    const JointTorques tau = a + B * y;
+    const JointWeights w2 = weights_squared(tau);
+    const Matrix3 H = B.transpose() * w2.asDiagonal() * B;
+    const Vector3 g = B.transpose() * (w2.asDiagonal() * tau);
+    const Vector3 step = -H.ldlt().solve(g);
+    const Vector3 y_full = y + step;
+    if (weights_squared(a + B * y_full) == w2) return y_full;  // the piece's own minimiser
+    const double f0 = f(y);
+    double s = 1.0;
+    Vector3 y_next = y_full;
+    while (s > 1e-20 && !(f(y_next) <= f0 + 1e-4 * s * 2.0 * g.dot(step))) {
+      s *= 0.5;
+      y_next = y + s * step;
+    }
+    if (s <= 1e-20 || (y_next - y).norm() <= 1e-15 * (1.0 + y.norm())) return y;
+    y = y_next;
+  }
+  return y;
+}
+
 }  // namespace
 
 std::string_view SolverStatusName(SolverStatus status) {
@@ -152,12 +216,31 @@ MinTorqueProblem MakeMinTorqueProblem(const TripodContacts& contacts, const Hand
   problem.t_v = ComputeManipulatingForces(ComputeGraspMatrix(contacts), w_ext);
   problem.J = J;
   problem.k = k;
+  problem.k_negative = k;
   for (int i = 0; i < kNumFingers; ++i) problem.p_OC[i] = contacts[i].p_OC;
   return problem;
 }
 
+MinTorqueProblem MakeMinTorqueProblem(const TripodContacts& contacts, const HandJacobian& J,
+                                      const JointWeights& k, const JointWeights& k_negative,
+                                      const Wrench& w_ext) {
+  MinTorqueProblem problem = MakeMinTorqueProblem(contacts, J, k, w_ext);
+  problem.k_negative = k_negative;
+  problem.sign_dependent = k_negative != k;
+  return problem;
+}
+
+JointTorques WeightedTorques(const MinTorqueProblem& problem, const JointTorques& tau) {
+  if (!problem.sign_dependent) return problem.k.asDiagonal() * tau;
+  JointTorques weighted;
+  for (int j = 0; j < kNumJoints; ++j) {
+    weighted[j] = (tau[j] >= 0.0 ? problem.k[j] : problem.k_negative[j]) * tau[j];
+  }
+  return weighted;
+}
+
 double MinTorqueCost(const MinTorqueProblem& problem, const InternalForceCoordinates& y) {
-  return (problem.k.asDiagonal() * (problem.J.transpose() * (problem.t_v + problem.E * y))).norm();
+  return WeightedTorques(problem, problem.J.transpose() * (problem.t_v + problem.E * y)).norm();
 }
 
 InternalForceCoordinates SolveMinTorqueUnconstrained(const MinTorqueProblem& problem) {
@@ -170,7 +253,17 @@ InternalForceCoordinates SolveMinTorqueUnconstrained(const MinTorqueProblem& pro
                                   "): an internal force costs no torque in this posture, so the "
                                   "minimum-torque forces are not unique"));
   }
-  return svd.solve(-b);
+  const Vector3 y = svd.solve(-b);
+  if (!problem.sign_dependent) return y;
+  const JointWeights lighter = problem.k.cwiseMin(problem.k_negative);
+  const Matrix12x3 B = UnweightedTorqueMap(problem);
+  const Eigen::JacobiSVD<Matrix12x3> lighter_svd(lighter.asDiagonal() * B);
+  const Vector3 sl = lighter_svd.singularValues();
+  if (!(sl[2] > 1e-12 * sl[0])) {
+    throw GraspError("", Describe("K J^T E has rank below 3 for the smaller of the sign-dependent "
+                                  "weights (singular values ", sl.transpose(), ")"));
+  }
+  return SolvePiecewiseUnconstrained(problem, y);
 }
 
 GripForceSolution SolveMinTorqueAtGripForce(const MinTorqueProblem& problem, double grip_force_n,
@@ -189,6 +282,13 @@ GripForceSolution SolveMinTorqueAtGripForce(const MinTorqueProblem& problem, dou
     reduced.M[i] = Ei.transpose() * Ei;
   }
   reduced.c = grip_force_n;
+  if (problem.sign_dependent) {
+    reduced.piecewise = true;
+    reduced.B = UnweightedTorqueMap(problem);
+    reduced.a = problem.J.transpose() * problem.t_v;
+    reduced.k_positive = problem.k;
+    reduced.k_negative = problem.k_negative;
+  }
 
   // Coarse search: a Fibonacci lattice of directions, plus the unconstrained optimum's direction.
   const int n = std::max(options.coarse_directions, 8);
@@ -203,7 +303,8 @@ GripForceSolution SolveMinTorqueAtGripForce(const MinTorqueProblem& problem, dou
   }
   if (b.squaredNorm() > 0.0) {
     const Eigen::JacobiSVD<Matrix12x3> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    const Vector3 y_free = svd.solve(-b);
+    Vector3 y_free = svd.solve(-b);
+    if (problem.sign_dependent) y_free = SolvePiecewiseUnconstrained(problem, y_free);
     if (y_free.norm() > 0.0) directions.push_back(y_free.normalized());
   }
   std::vector<double> values(directions.size());
@@ -235,7 +336,7 @@ GripForceSolution SolveMinTorqueAtGripForce(const MinTorqueProblem& problem, dou
   GripForceSolution solution;
   Vector3 y = reduced.OnSurface(best.d);
   // Squeezing convention when the problem is symmetric (w_ext = 0: b = 0, so C(y) = C(-y)).
-  if (b.squaredNorm() == 0.0) {
+  if (b.squaredNorm() == 0.0 && !problem.sign_dependent) {
     const ContactForces t = problem.t_v + problem.E * y;
     const Vector3 centroid = (problem.p_OC[0] + problem.p_OC[1] + problem.p_OC[2]) / 3.0;
     double squeeze = 0.0;

@@ -2,7 +2,10 @@
 /// @file
 /// The minimum-torque model (paper 2.6): choose the internal-force coordinates y of
 /// t = t_v + E y that minimise C(y) = ||K J^T t(y)||, either freely (eq. 11) or with the grip force
-/// held at a given value (eq. 13).
+/// held at a given value (eq. 13). K may depend on the sign of each joint torque (the paper's
+/// section 5: flexion and extension are produced by different muscles): C(y) = ||K(tau) tau||,
+/// K(tau)_jj = k_j for tau_j >= 0 and k_negative_j for tau_j < 0. C^2 is then a convex, continuously
+/// differentiable, piecewise quadratic function of y.
 
 #include <array>
 #include <string>
@@ -20,8 +23,12 @@ struct MinTorqueProblem {
   InternalForceBasis E{InternalForceBasis::Zero()};
   /// Hand Jacobian (9x12), m/rad.
   HandJacobian J{HandJacobian::Zero()};
-  /// Diagonal of K (12).
+  /// Diagonal of K (12): for every torque when `sign_dependent` is false, else for tau_j >= 0.
   JointWeights k{JointWeights::Ones()};
+  /// Diagonal of K for tau_j < 0 (12); used only when `sign_dependent` is true.
+  JointWeights k_negative{JointWeights::Ones()};
+  /// Whether K depends on the sign of the torque.
+  bool sign_dependent{false};
   /// Contact points (m, in O), for the squeezing convention.
   std::array<Vector3, kNumFingers> p_OC;
 };
@@ -31,11 +38,23 @@ struct MinTorqueProblem {
 MinTorqueProblem MakeMinTorqueProblem(const TripodContacts& contacts, const HandJacobian& J,
                                       const JointWeights& k, const Wrench& w_ext);
 
-/// The cost C(y) = ||K J^T (t_v + E y)||, N m.
+/// The same with sign-dependent weights: `k` for positive torques, `k_negative` for negative ones.
+MinTorqueProblem MakeMinTorqueProblem(const TripodContacts& contacts, const HandJacobian& J,
+                                      const JointWeights& k, const JointWeights& k_negative,
+                                      const Wrench& w_ext);
+
+/// K(tau) tau (12): each torque times the weight for its sign, N m.
+JointTorques WeightedTorques(const MinTorqueProblem& problem, const JointTorques& tau);
+
+/// The cost C(y) = ||K(tau) J^T (t_v + E y)||, N m.
 double MinTorqueCost(const MinTorqueProblem& problem, const InternalForceCoordinates& y);
 
 /// The unconstrained minimiser y* = argmin ||A y + b||, A = K J^T E (12x3), b = K J^T t_v, by a
-/// singular value decomposition. With w_ext = 0 it is y* = 0.
+/// singular value decomposition. With w_ext = 0 it is y* = 0. With sign-dependent weights, Newton's
+/// method on the piecewise quadratic C^2 with a backtracking line search from the solution for the
+/// positive weights; it stops at the exact minimiser of a quadratic piece whose sign pattern it
+/// stays on (where the gradient, continuous across pieces, is zero: the global minimum, C^2 being
+/// convex).
 /// @throws GraspError when A has rank below 3 (relative singular value below 1e-12): some internal
 /// force then costs no torque and the minimum is not unique.
 InternalForceCoordinates SolveMinTorqueUnconstrained(const MinTorqueProblem& problem);
@@ -79,8 +98,9 @@ struct GripForceSolution {
 /// direction and g the grip force, satisfies the constraint exactly, so the search runs over
 /// directions: a coarse Fibonacci-sphere sample, then L-BFGS (NLopt) from the best separated
 /// samples, each on a local chart of the sphere. The returned y is checked against the constraint.
-/// Convention: with w_ext = 0, C(y) = C(-y); of the two the squeezing one is returned, the one with
-/// sum_i F_i . (centroid - p_OC_i) > 0 (fingers pushing towards the contacts' centroid).
+/// Convention: with w_ext = 0 and symmetric weights, C(y) = C(-y); of the two the squeezing one is
+/// returned, the one with sum_i F_i . (centroid - p_OC_i) > 0 (fingers pushing towards the
+/// contacts' centroid). With sign-dependent weights the two differ and the cheaper one is returned.
 /// @throws GraspError naming "grip_force" unless c is finite and > 0.
 GripForceSolution SolveMinTorqueAtGripForce(const MinTorqueProblem& problem, double grip_force_n,
                                             const GripForceSearchOptions& options = {});

@@ -22,6 +22,7 @@ void ValidateGraspCondition(const GraspCondition& condition) {
     throw GraspError("joint_angles", "must be finite");
   }
   ValidateWeights(condition.weights);
+  if (condition.weights_negative) ValidateWeights(*condition.weights_negative, "weights_negative");
   ValidateWrench(condition.w_ext);
   if (condition.grip_force_n &&
       (!std::isfinite(*condition.grip_force_n) || *condition.grip_force_n <= 0.0)) {
@@ -44,7 +45,8 @@ Prediction PredictGraspWithJacobian(const GraspCondition& condition, const HandP
   prediction.posture = posture;
   prediction.J = J;
   const MinTorqueProblem problem =
-      MakeMinTorqueProblem(condition.contacts, prediction.J, condition.weights, condition.w_ext);
+      MakeMinTorqueProblem(condition.contacts, prediction.J, condition.weights,
+                           condition.weights_negative.value_or(condition.weights), condition.w_ext);
   if (condition.model == GraspModel::kVirtualFinger) {
     if (!condition.grip_force_n) throw GraspError("grip_force", "the virtual-finger model needs a grip force");
     const VirtualFingerSolution solved =

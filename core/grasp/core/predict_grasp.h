@@ -35,8 +35,12 @@ struct GraspCondition {
   double thumb_ip_rad{DefaultThumbIpAngle()};
   /// A given posture (12, rad): used as is, no inverse kinematics.
   std::optional<JointAngles> joint_angles;
-  /// Diagonal of K.
+  /// Diagonal of K; with `weights_negative` set, K for positive joint torques (flexion at the
+  /// flexion joints of the default hand).
   JointWeights weights{PresetWeights(WeightPreset::kBiomechanical)};
+  /// When set, the diagonal of K for negative joint torques (extension): the cost is then
+  /// sign-dependent (min_torque.h). Unset: `weights` for both signs.
+  std::optional<JointWeights> weights_negative;
   /// External wrench on the object (force N; torque about O, N m), in O.
   Wrench w_ext{Wrench::Zero()};
   /// When set, the grip force (N) held constant; otherwise the unconstrained minimum.
