@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Writes the seed corpus of the request fuzzer: the example requests, each prefixed by the byte
-that selects its message (0 PredictGrasp, 1 EvaluateConditions, 2 ComputeValidFocusMap)."""
+that selects its message (0 PredictGrasp, 1 EvaluateConditions, 2 ComputeValidFocusMap, 3 FitWeights)."""
 import pathlib
 import sys
 
@@ -29,6 +29,15 @@ focus.contacts.extend(batch.conditions[8].condition.contacts)
 focus.grid.u_min_m, focus.grid.u_max_m, focus.grid.v_min_m, focus.grid.v_max_m = -0.05, 0.05, -0.05, 0.05
 focus.grid.u_count = focus.grid.v_count = 20
 seeds["focus-map"] = b"\2" + focus.SerializeToString()
+fit = pb.FitWeightsRequest(options=batch.options, max_evaluations_per_start=10)
+for c in batch.conditions[:3]:
+    fc = fit.conditions.add()
+    fc.CopyFrom(c)
+    for x in (0.1, -0.5, 0.5):
+        f = fc.observed.forces_n.add()
+        f.x, f.y, f.z = x, 1.0 - x, 0.0
+fit.free_joints.extend([4, 5])
+seeds["fit-weights"] = b"\3" + fit.SerializeToString()
 for name, data in seeds.items():
     (out / name).write_bytes(data)
 print(f"wrote {len(seeds)} seeds to {out}")

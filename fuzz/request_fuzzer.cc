@@ -14,6 +14,7 @@
 #include "server/proto_conversion.h"
 #include "server/request_validation.h"
 #include "server/thread_pool.h"
+#include "server/weight_fitting.h"
 
 namespace {
 
@@ -57,15 +58,32 @@ void FocusMap(const std::string& bytes) {
       contacts, grasp::server::ToCore(request.grid(), request.has_grid())), &out);
 }
 
+// A fit, kept small: at most 8 conditions and 20 evaluations per start.
+void Fit(const std::string& bytes) {
+  grasp::v1::FitWeightsRequest request;
+  if (!request.ParseFromString(bytes)) return;
+  if (!grasp::server::ValidateFitWeightsRequest(request, 8).empty()) return;
+  if (request.max_evaluations_per_start() == 0 || request.max_evaluations_per_start() > 20) {
+    request.set_max_evaluations_per_start(20);
+  }
+  static grasp::server::ThreadPool pool(1);
+  try {
+    grasp::server::FitWeightsFromRequest(request, pool, [] { return false; });
+  } catch (const grasp::GraspError&) {
+    // an unreachable contact or no defined error: INVALID_ARGUMENT
+  }
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   const std::string bytes(reinterpret_cast<const char*>(data) + 1, size - 1);
-  switch (data[0] % 3) {
+  switch (data[0] % 4) {
     case 0: Predict(bytes); break;
     case 1: Evaluate(bytes); break;
-    default: FocusMap(bytes); break;
+    case 2: FocusMap(bytes); break;
+    default: Fit(bytes); break;
   }
   return 0;
 }

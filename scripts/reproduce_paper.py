@@ -14,6 +14,7 @@ import json
 import math
 import pathlib
 import sys
+import time
 
 import numpy as np
 
@@ -88,7 +89,7 @@ def main():
     claims = {"batch": "data/paper-experiment.json (a reconstruction, see scripts/make-paper-batch)",
               "observations": STAND_IN, "grip_force_n": GRIP_N, "object_weight_n": WEIGHT_N}
 
-    with GraspClient(args.address) as client:
+    with GraspClient(args.address, deadline_s=600) as client:
         evaluate = lambda **kw: client.evaluate(variant(base, **kw))  # noqa: E731
 
         # The stand-in: the virtual finger with the object's weight, at the same grip force.
@@ -143,6 +144,21 @@ def main():
         ax.set_title("Fig. 11 analogue: angular error (mean, SD) to the " + STAND_IN, fontsize=8)
         fig.tight_layout()
         plots.save(fig, str(out / "fig11-angular-error.png"))
+
+        # Beyond the paper: K fitted to the stand-in (FitWeights, all 12 free, from Kb, Kh and
+        # uniform) in the setting where the paper's Kh did best, no gravity and the average posture.
+        fit_batch = variant(base, weights="KH", gravity=False, posture="AVERAGE", observed=observed)
+        started = time.monotonic()
+        fit = client.fit_weights(fit_batch)
+        fit_seconds = time.monotonic() - started
+        fit_batch["options"]["weights"] = {"custom": {"values": [float(k) for k in fit.weights]}}
+        fitted = client.evaluate(fit_batch)
+        fit_errors = {"Kb": math.degrees(settings["no gravity, Kb, average"].summary.overall.mean_rad),
+                      "Kh": math.degrees(settings["no gravity, Kh, average"].summary.overall.mean_rad),
+                      "fitted": math.degrees(fitted.summary.overall.mean_rad)}
+        fit_per_finger = {name: [math.degrees(f.mean_rad) for f in r.summary.per_finger] for name, r in
+                          (("Kb", settings["no gravity, Kb, average"]), ("Kh", settings["no gravity, Kh, average"]),
+                           ("fitted", fitted))}
 
         # Fig. 8's convergence: constrained predictions with gravity against those without.
         convergence = {}
@@ -212,10 +228,22 @@ def main():
          "numbers": {"mean_error_deg": errors, "lowest": best},
          "holds": best.startswith("no gravity, Kh")},
     ]
+    claims["fit"] = {
+        "what": "K fitted to the stand-in (FitWeights, all 12 weights free, starts Kb, Kh, uniform), no gravity, "
+                "average posture, grip force 5 N; the stand-in is a model, not measurements",
+        "fitted_weights": [round(float(k), 6) for k in fit.weights],
+        "mean_error_deg": fit_errors, "per_finger_mean_error_deg": fit_per_finger,
+        "evaluations": fit.evaluations, "best_start": fit.runs[fit.best_run]["name"],
+        "runs": [{"name": r["name"], "initial_deg": math.degrees(r["initial_error"]),
+                  "final_deg": math.degrees(r["final_error"]), "evaluations": r["evaluations"],
+                  "status": r["status"]} for r in fit.runs],
+        "seconds": round(fit_seconds, 1)}
     (out / "claims.json").write_text(json.dumps(claims, indent=1) + "\n")
     for c in claims["claims"]:
         print(("HOLDS       " if c["holds"] else "DOES NOT    ") + c["claim"])
         print("            " + json.dumps(c["numbers"]))
+    print("fit to the stand-in: mean error (deg) " + json.dumps(claims["fit"]["mean_error_deg"]) +
+          f", {fit.evaluations} evaluations in {fit_seconds:.1f} s")
 
 
 if __name__ == "__main__":

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "grasp/core/angular_error.h"
+#include "grasp/core/average_posture.h"
 #include "grasp/core/contact_plane.h"
 #include "grasp/core/external_wrench.h"
 #include "grasp/core/grasp_error.h"
@@ -32,65 +33,6 @@ void SetStatus(v1::ConditionStatus* status, int code, const std::string& message
   }
 }
 
-ConditionDefaults DefaultsOf(const v1::BatchOptions& options) {
-  ConditionDefaults defaults;
-  if (options.has_weights()) defaults.weights = ToCoreWeights(options.weights(), defaults.weights);
-  if (options.gravity()) {
-    const double weight = options.object_weight_n() > 0.0 ? options.object_weight_n()
-                                                          : DefaultObjectWeight();
-    defaults.w_ext = GravityWrench(weight);
-  }
-  if (options.has_grip_force_n()) defaults.grip_force_n = options.grip_force_n();
-  defaults.model = ToCore(options.model(), GraspModel::kMinimumTorque);
-  return defaults;
-}
-
-// The paper's average posture (4.1): inverse kinematics at the mean palm pose and thumb IP angle
-// for the mean contact positions, and the hand Jacobian there.
-struct AveragePosture {
-  std::optional<HandPosture> posture;
-  HandJacobian J{HandJacobian::Zero()};
-  std::string error;  // why there is none
-};
-
-AveragePosture ComputeAveragePosture(const std::vector<GraspCondition>& conditions,
-                                     const std::vector<bool>& uses_average) {
-  AveragePosture average;
-  int count = 0;
-  Vector3 position = Vector3::Zero();
-  Eigen::Vector4d quaternion = Eigen::Vector4d::Zero();
-  double thumb_ip = 0.0;
-  TripodContacts contacts;
-  for (auto& c : contacts) c.p_OC.setZero();
-  std::optional<Eigen::Quaterniond> reference;
-  for (size_t i = 0; i < conditions.size(); ++i) {
-    if (!uses_average[i]) continue;
-    const GraspCondition& c = conditions[i];
-    ++count;
-    position += c.X_OP.translation();
-    Eigen::Quaterniond q(c.X_OP.linear());
-    if (!reference) reference = q;
-    if (q.dot(*reference) < 0.0) q.coeffs() = -q.coeffs();  // same hemisphere before averaging
-    quaternion += q.coeffs();
-    thumb_ip += c.thumb_ip_rad;
-    for (int f = 0; f < kNumFingers; ++f) contacts[f].p_OC += c.contacts[f].p_OC;
-  }
-  if (count == 0) return average;
-  RigidTransform X_OP = RigidTransform::Identity();
-  X_OP.translation() = position / count;
-  Eigen::Quaterniond mean;
-  mean.coeffs() = quaternion.normalized();
-  X_OP.linear() = mean.toRotationMatrix();
-  for (auto& c : contacts) c.p_OC /= count;
-  const HandModel hand = DefaultHandModel();
-  try {
-    average.posture = SolveHandInverseKinematics(hand, X_OP, contacts, thumb_ip / count);
-    average.J = ComputeHandJacobian(hand, *average.posture, contacts);
-  } catch (const GraspError& e) {
-    average.error = std::string("average posture: ") + e.what();
-  }
-  return average;
-}
 
 void FillAngularErrors(const v1::ObservedForces& observed, const GraspCondition& condition,
                        const Prediction& prediction, AngularErrorMode mode,

@@ -13,6 +13,7 @@
 #include "server/error_status.h"
 #include "server/proto_conversion.h"
 #include "server/request_validation.h"
+#include "server/weight_fitting.h"
 
 namespace grasp::server {
 namespace {
@@ -170,6 +171,49 @@ grpc::ServerUnaryReactor* GraspServiceImpl::SweepGripForce(grpc::CallbackServerC
       status = grpc::Status(grpc::StatusCode::INTERNAL, std::string("internal error: ") + e.what());
     }
     Finish(reactor, "SweepGripForce", n, status.ok() ? n : 0, started, status);
+  });
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* GraspServiceImpl::FitWeights(grpc::CallbackServerContext* context,
+                                                       const v1::FitWeightsRequest* request,
+                                                       v1::FitWeightsResponse* response) {
+  const double started = NowSeconds();
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  if (RejectUnauthenticated(context, reactor, "FitWeights", started)) return reactor;
+  const int n = request->conditions_size();
+  std::optional<AdmissionControl::Ticket> ticket = Admit(context, reactor, "FitWeights", n, started);
+  if (!ticket) return reactor;
+  if (const FieldViolations violations = ValidateFitWeightsRequest(*request, options_.max_batch);
+      !violations.empty()) {
+    Finish(reactor, "FitWeights", n, 0, started, InvalidArgumentStatus(violations));
+    return reactor;
+  }
+  // Seconds of work: on the pool, which also spreads each evaluation's predictions.
+  auto held = std::make_shared<AdmissionControl::Ticket>(std::move(*ticket));
+  pool_.Submit([this, context, request, response, reactor, started, n, held] {
+    const auto deadline = context->deadline();
+    bool expired = false;
+    auto stop = [&] {
+      if (context->IsCancelled()) return true;
+      expired = std::chrono::system_clock::now() >= deadline;
+      return expired;
+    };
+    grpc::Status status;
+    try {
+      FitOutcome outcome = FitWeightsFromRequest(*request, pool_, stop);
+      if (outcome.stopped) {
+        status = expired ? grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline expired before the fit finished")
+                         : grpc::Status(grpc::StatusCode::CANCELLED, "the call was cancelled");
+      } else {
+        response->Swap(&outcome.response);
+      }
+    } catch (const GraspError& e) {
+      status = InvalidArgumentStatus({{e.field(), e.rule()}});
+    } catch (const std::exception& e) {
+      status = grpc::Status(grpc::StatusCode::INTERNAL, std::string("internal error: ") + e.what());
+    }
+    Finish(reactor, "FitWeights", n, status.ok() ? n : 0, started, status);
   });
   return reactor;
 }

@@ -47,6 +47,10 @@ class GraspServiceImpl final : public v1::GraspService::CallbackService {
                                            const v1::SweepGripForceRequest* request,
                                            v1::SweepGripForceResponse* response) override;
 
+  grpc::ServerUnaryReactor* FitWeights(grpc::CallbackServerContext* context,
+                                       const v1::FitWeightsRequest* request,
+                                       v1::FitWeightsResponse* response) override;
+
   grpc::ServerUnaryReactor* ComputeValidFocusMap(grpc::CallbackServerContext* context,
                                                  const v1::ComputeValidFocusMapRequest* request,
                                                  v1::ComputeValidFocusMapResponse* response) override;

@@ -267,4 +267,17 @@ void ToProto(const ValidFocusMap& map, v1::ComputeValidFocusMapResponse* out) {
   }
 }
 
+ConditionDefaults DefaultsOf(const v1::BatchOptions& options) {
+  ConditionDefaults defaults;
+  if (options.has_weights()) defaults.weights = ToCoreWeights(options.weights(), defaults.weights);
+  if (options.gravity()) {
+    const double weight = options.object_weight_n() > 0.0 ? options.object_weight_n()
+                                                          : DefaultObjectWeight();
+    defaults.w_ext = GravityWrench(weight);
+  }
+  if (options.has_grip_force_n()) defaults.grip_force_n = options.grip_force_n();
+  defaults.model = ToCore(options.model(), GraspModel::kMinimumTorque);
+  return defaults;
+}
+
 }  // namespace grasp::server

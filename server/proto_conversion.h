@@ -49,6 +49,9 @@ struct ConditionDefaults {
   GraspModel model{GraspModel::kMinimumTorque};
 };
 
+/// What the conditions of a batch inherit from its options.
+ConditionDefaults DefaultsOf(const v1::BatchOptions& options);
+
 /// The core model; MODEL_UNSPECIFIED is `unspecified`.
 GraspModel ToCore(v1::Model model, GraspModel unspecified);
 

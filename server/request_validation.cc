@@ -246,11 +246,12 @@ FieldViolations ValidatePredictGraspRequest(const v1::PredictGraspRequest& reque
   return ValidateCondition(request.condition(), "condition");
 }
 
-FieldViolations ValidateBatchRequest(const v1::EvaluateConditionsRequest& request,
-                                     int max_conditions) {
-  FieldViolations violations;
-  Collector c(&violations);
-  const int n = request.conditions_size();
+namespace {
+
+// The rules shared by EvaluateConditions and FitWeights: size, unique ids, valid options.
+void CheckBatch(Collector& c, const google::protobuf::RepeatedPtrField<v1::BatchCondition>& conditions,
+                const v1::BatchOptions& o, int max_conditions) {
+  const int n = conditions.size();
   if (n == 0) c.Add("conditions", "must hold at least 1 condition, got 0");
   if (n > max_conditions) {
     c.Add("conditions", Describe("must hold at most ", max_conditions,
@@ -259,12 +260,11 @@ FieldViolations ValidateBatchRequest(const v1::EvaluateConditionsRequest& reques
   }
   std::unordered_set<std::string> ids;
   for (int i = 0; i < n && n <= max_conditions; ++i) {
-    const std::string& id = request.conditions(i).id();
+    const std::string& id = conditions.Get(i).id();
     if (!ids.insert(id).second) {
       c.Add(Describe("conditions[", i, "].id"), Describe("duplicate id \"", id, "\""));
     }
   }
-  const v1::BatchOptions& o = request.options();
   if (o.has_weights()) CheckWeights(c, "options.weights", o.weights());
   if (!std::isfinite(o.object_weight_n()) || o.object_weight_n() < 0.0 ||
       o.object_weight_n() > kMaxForceN) {
@@ -278,6 +278,69 @@ FieldViolations ValidateBatchRequest(const v1::EvaluateConditionsRequest& reques
   if (!v1::Model_IsValid(o.model())) c.Add("options.model", Describe("unknown model ", o.model()));
   if (!v1::AngleMode_IsValid(o.angle_mode())) {
     c.Add("options.angle_mode", Describe("unknown angle mode ", o.angle_mode()));
+  }
+}
+
+bool IsMinTorque(v1::Model model) { return model == v1::MODEL_UNSPECIFIED || model == v1::MODEL_MIN_TORQUE; }
+
+}  // namespace
+
+FieldViolations ValidateBatchRequest(const v1::EvaluateConditionsRequest& request,
+                                     int max_conditions) {
+  FieldViolations violations;
+  Collector c(&violations);
+  CheckBatch(c, request.conditions(), request.options(), max_conditions);
+  return violations;
+}
+
+FieldViolations ValidateFitWeightsRequest(const v1::FitWeightsRequest& request, int max_conditions) {
+  FieldViolations violations;
+  Collector c(&violations);
+  CheckBatch(c, request.conditions(), request.options(), max_conditions);
+  const v1::BatchOptions& o = request.options();
+  if (o.has_weights() && o.weights().has_sign_dependent()) {
+    c.Add("options.weights", "the fit is of one weight per joint: presets or custom values, not sign-dependent");
+  }
+  if (v1::Model_IsValid(o.model()) && !IsMinTorque(o.model())) {
+    c.Add("options.model", "weights are fitted to minimum-torque predictions: unset or MODEL_MIN_TORQUE");
+  }
+  const int n = request.conditions_size();
+  for (int i = 0; i < n && n <= max_conditions; ++i) {
+    const v1::BatchCondition& bc = request.conditions(i);
+    for (FieldViolation& v : ValidateBatchCondition(bc, i)) violations.push_back(std::move(v));
+    const std::string prefix = "conditions[" + std::to_string(i) + "]";
+    if (!bc.has_observed()) c.Add(prefix + ".observed", "a fit needs the observed forces of every condition");
+    if (bc.has_condition() && v1::Model_IsValid(bc.condition().model()) && !IsMinTorque(bc.condition().model())) {
+      c.Add(prefix + ".condition.model", "weights are fitted to minimum-torque predictions: unset or MODEL_MIN_TORQUE");
+    }
+  }
+  std::unordered_set<int> free;
+  for (int i = 0; i < request.free_joints_size(); ++i) {
+    const int j = request.free_joints(i);
+    const std::string path = Describe("free_joints[", i, "]");
+    if (j < 0 || j >= kNumJoints) {
+      c.Add(path, Describe("must be a joint index 0..11, got ", j));
+    } else if (!free.insert(j).second) {
+      c.Add(path, Describe("joint ", j, " is listed twice"));
+    }
+  }
+  if (request.extra_starts_size() > kMaxExtraFitStarts) {
+    c.Add("extra_starts", Describe("at most ", kMaxExtraFitStarts, " starts, got ", request.extra_starts_size()));
+  }
+  for (int s = 0; s < request.extra_starts_size() && s < kMaxExtraFitStarts; ++s) {
+    const auto& values = request.extra_starts(s).values();
+    const std::string path = Describe("extra_starts[", s, "].values");
+    if (values.size() != kNumJoints) {
+      CheckCount(c, path, values.size(), kNumJoints, "weights (thumb 1..4, index 1..4, middle 1..4)");
+      continue;
+    }
+    JointWeights k;
+    for (int j = 0; j < kNumJoints; ++j) k[j] = values[j];
+    c.Check("", [&] { ValidateWeights(k, path); });
+  }
+  if (request.max_evaluations_per_start() < 0 || request.max_evaluations_per_start() > kMaxFitEvaluations) {
+    c.Add("max_evaluations_per_start", Describe("must lie in 0..", kMaxFitEvaluations, " (0: the default), got ",
+                                                request.max_evaluations_per_start()));
   }
   return violations;
 }

@@ -43,4 +43,15 @@ FieldViolations ValidateSweepRequest(const v1::SweepGripForceRequest& request);
 
 FieldViolations ValidateFocusMapRequest(const v1::ComputeValidFocusMapRequest& request);
 
+/// Most extra starts of a FitWeights request.
+inline constexpr int kMaxExtraFitStarts = 16;
+/// Largest evaluation budget per start of a FitWeights request.
+inline constexpr int kMaxFitEvaluations = 100000;
+
+/// The rules of a FitWeights request: those of a batch, every condition's own (a fit cannot leave
+/// one out), observed forces everywhere, the minimum-torque model, symmetric weights in the
+/// options, free joints in 0..11 listed once, extra starts of 12 positive values (at most 16), a
+/// budget in 0..100,000.
+FieldViolations ValidateFitWeightsRequest(const v1::FitWeightsRequest& request, int max_conditions);
+
 }  // namespace grasp::server

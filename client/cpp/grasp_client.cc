@@ -149,6 +149,13 @@ grpc::Status GraspClient::SweepGripForce(const v1::SweepGripForceRequest& reques
   });
 }
 
+grpc::Status GraspClient::FitWeights(const v1::FitWeightsRequest& request, v1::FitWeightsResponse* response) {
+  return WithRetries(NextReplica(), [&](grpc::ClientContext* context, int replica) {
+    response->Clear();
+    return stubs_[replica]->FitWeights(context, request, response);
+  });
+}
+
 grpc::Status GraspClient::EvaluateConditions(const v1::EvaluateConditionsRequest& request,
                                              v1::EvaluateConditionsResponse* response,
                                              const ProgressCallback& progress, BatchSpread* spread) {

@@ -76,6 +76,10 @@ class GraspClient {
   /// One condition at several grip forces (SweepGripForce), with the same retries as PredictGrasp.
   grpc::Status SweepGripForce(const v1::SweepGripForceRequest& request, v1::SweepGripForceResponse* response);
 
+  /// Fits K to an experiment (FitWeights) in one call (a fit needs all its conditions at once:
+  /// no chunks), with the same retries as PredictGrasp. Give it a deadline for seconds of work.
+  grpc::Status FitWeights(const v1::FitWeightsRequest& request, v1::FitWeightsResponse* response);
+
   /// Sends the batch in chunks (ClientOptions::chunk_size, up to max_in_flight at once) and merges
   /// the results in input order with the summary recomputed over the whole batch. With several
   /// replicas chunk k goes first to replica k mod n and, when that answers UNAVAILABLE, to the

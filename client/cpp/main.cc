@@ -1,6 +1,7 @@
 // grasp-client: predict one condition, evaluate a batch file, or check a server's health.
 //   grasp-client [common flags] predict [FILE.json] [--contact px,py,pz,nx,ny,nz,mu]x3 ...
 //   grasp-client [common flags] evaluate BATCH.json [--json] [--per-condition]
+//   grasp-client [common flags] fit BATCH.json [--free 4,5,6,7] [--evaluations N]
 //   grasp-client [common flags] health [--service NAME]
 #include <unistd.h>
 
@@ -42,6 +43,9 @@ const char* kUsage =
     "  evaluate FILE      a batch: an EvaluateConditionsRequest in proto3 JSON; prints a summary,\n"
     "                     --per-condition adds a row per condition, --json prints the response,\n"
     "                     --timing prints the call's time (file reading excluded) on stderr\n"
+    "  fit FILE           fits K to a batch's observed forces (FitWeights): FILE as for evaluate;\n"
+    "                     --free J1,J2,... the joints (0..11) to fit (default all), --evaluations N\n"
+    "                     per start; prints the fitted K, its errors and each start's\n"
     "  health             grpc.health.v1 Check; exit 0 when SERVING (--service NAME to ask for one)\n"
     "  load               load test: --rpc predict|check|evaluate, --concurrency N, --duration S or\n"
     "                     --count N, --batch FILE (predict uses its first condition as given,\n"
@@ -232,6 +236,54 @@ int Evaluate(GraspClient& client, const Args& args) {
   return 0;
 }
 
+int Fit(GraspClient& client, const Args& args) {
+  if (args.positional.size() != 1) return Fail(kExitUsage, "fit needs one batch FILE");
+  grasp::v1::EvaluateConditionsRequest batch;
+  if (const std::string error = grasp::client::ReadJsonFile(args.positional[0], &batch); !error.empty()) {
+    return Fail(kExitInput, error);
+  }
+  grasp::v1::FitWeightsRequest request;
+  *request.mutable_conditions() = batch.conditions();
+  *request.mutable_options() = batch.options();
+  if (auto it = args.flags.find("free"); it != args.flags.end()) {
+    std::stringstream list(it->second);
+    for (std::string item; std::getline(list, item, ',');) {
+      const auto j = Number(item);
+      if (!j || *j != static_cast<int>(*j)) return Fail(kExitUsage, "--free: joint indices 0..11 separated by commas");
+      request.add_free_joints(static_cast<int>(*j));
+    }
+  }
+  if (auto it = args.flags.find("evaluations"); it != args.flags.end()) {
+    const auto n = Number(it->second);
+    if (!n || *n < 1) return Fail(kExitUsage, "--evaluations: a positive number");
+    request.set_max_evaluations_per_start(static_cast<int>(*n));
+  }
+  grasp::v1::FitWeightsResponse response;
+  const grpc::Status status = client.FitWeights(request, &response);
+  if (!status.ok()) return FailStatus(status);
+  if (args.json) {
+    std::fputs((grasp::client::ToJson(response) + "\n").c_str(), stdout);
+    return 0;
+  }
+  constexpr double kDeg = 180.0 / 3.14159265358979323846;
+  std::printf("fitted K (thumb 1..4 | index 1..4 | middle 1..4):");
+  for (int j = 0; j < response.weights().values_size(); ++j) {
+    std::printf("%s %.4g", j % 4 == 0 && j > 0 ? " |" : "", response.weights().values(j));
+  }
+  std::printf("\nmean angular error %.3f deg over %d finger forces (thumb %.3f, index %.3f, middle %.3f deg)\n",
+              kDeg * response.mean_error_rad(), response.overall().count(),
+              kDeg * response.per_finger(0).mean_rad(), kDeg * response.per_finger(1).mean_rad(),
+              kDeg * response.per_finger(2).mean_rad());
+  std::printf("%-10s %14s %14s %11s  %s\n", "start", "start (deg)", "fitted (deg)", "evaluations", "status");
+  for (int r = 0; r < response.runs_size(); ++r) {
+    const auto& run = response.runs(r);
+    std::printf("%-10s %14.3f %14.3f %11d  %s%s\n", run.name().c_str(), kDeg * run.initial_mean_error_rad(),
+                kDeg * run.final_mean_error_rad(), run.evaluations(),
+                grasp::v1::SolverStatus_Name(run.status()).c_str(), r == response.best_run() ? "  (best)" : "");
+  }
+  return 0;
+}
+
 int Health(GraspClient& client, const Args& args) {
   bool serving = false;
   const auto it = args.flags.find("service");
@@ -305,7 +357,7 @@ int main(int argc, char** argv) {
   std::string command;
   static const char* kValued[] = {"address", "deadline", "retries", "chunk-size", "in-flight", "ca",
                                   "cert", "key", "weights", "weight-n", "grip-force", "grip-forces", "model", "service",
-                                  "rpc", "concurrency", "duration", "count", "batch", "token-file"};
+                                  "rpc", "concurrency", "duration", "count", "batch", "token-file", "free", "evaluations"};
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--help" || a == "-h") {
@@ -373,15 +425,16 @@ int main(int argc, char** argv) {
       options.bearer_token.pop_back();
     }
   }
-  if (command.empty()) return Fail(kExitUsage, "no command (predict, evaluate or health; see --help)");
+  if (command.empty()) return Fail(kExitUsage, "no command (predict, evaluate, fit or health; see --help)");
   try {
     GraspClient client(options);
     if (command == "predict") return Predict(client, args);
     if (command == "evaluate") return Evaluate(client, args);
     if (command == "health") return Health(client, args);
+    if (command == "fit") return Fit(client, args);
     if (command == "load") return Load(client, args);
   } catch (const std::exception& e) {
     return Fail(kExitInput, e.what());
   }
-  return Fail(kExitUsage, "unknown command \"" + command + "\" (predict, evaluate or health)");
+  return Fail(kExitUsage, "unknown command \"" + command + "\" (predict, evaluate, fit or health)");
 }

@@ -128,5 +128,46 @@ TEST(GraspClientCli, EvaluatesTheBundledBatchAndReportsMalformedFiles) {
   std::filesystem::remove(bad);
 }
 
+TEST(GraspClientCli, FitsWeightsToABatchFile) {
+  test::ServerProcess server;
+  client::GraspClient client(server.ClientOptionsFor());
+  ASSERT_TRUE(test::WaitHealthy(client));
+  // Observed forces made by the model with Kh: the fit (Kh among its starts) must find zero error.
+  v1::EvaluateConditionsRequest batch = test::ExampleBatch(6);
+  batch.mutable_options()->set_gravity(true);
+  v1::EvaluateConditionsResponse generated;
+  ASSERT_TRUE(client.EvaluateConditions(batch, &generated).ok());
+  for (int i = 0; i < batch.conditions_size(); ++i) {
+    v1::ObservedForces* observed = batch.mutable_conditions(i)->mutable_observed();
+    observed->clear_forces_n();
+    for (const auto& f : generated.results(i).prediction().fingers()) *observed->add_forces_n() = f.force_n();
+  }
+  v1::FitWeightsRequest request;
+  *request.mutable_conditions() = batch.conditions();
+  *request.mutable_options() = batch.options();
+  request.set_max_evaluations_per_start(50);
+  v1::FitWeightsResponse response;
+  ASSERT_TRUE(client.FitWeights(request, &response).ok());
+  EXPECT_LT(response.mean_error_rad(), 1e-9);
+  EXPECT_EQ(response.runs(response.best_run()).name(), "Kh");
+
+  const std::string file = std::filesystem::temp_directory_path() / "grasp-fit-batch.json";
+  std::ofstream(file) << client::ToJson(batch);
+  const std::string cli = std::string(GRASP_CLIENT_PATH) + " --address " + server.address();
+  int code = -1;
+  std::string out = RunCommand(cli + " fit " + file + " --free 4,5,6,7 --evaluations 40", &code);
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("fitted K (thumb 1..4 | index 1..4 | middle 1..4): 0.1 0.1 0.5 1 | "), std::string::npos) << out;
+  EXPECT_NE(out.find("mean angular error 0.000 deg over 18 finger forces"), std::string::npos) << out;
+  EXPECT_NE(out.find("(best)"), std::string::npos) << out;
+  out = RunCommand(cli + " fit " + file + " --free 4,x", &code);
+  EXPECT_EQ(code, 2) << out;
+  out = RunCommand(cli + " fit " + file + " --free 12", &code);
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_NE(out.find("INVALID_ARGUMENT"), std::string::npos) << out;
+  EXPECT_NE(out.find("free_joints[0]"), std::string::npos) << out;
+  std::filesystem::remove(file);
+}
+
 }  // namespace
 }  // namespace grasp

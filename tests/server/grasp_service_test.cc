@@ -1,5 +1,7 @@
 // The service in process, through a real channel: each RPC and each error path.
 #include <chrono>
+#include <cmath>
+#include <numbers>
 #include <thread>
 
 #include <google/protobuf/util/message_differencer.h>
@@ -146,6 +148,98 @@ TEST(GraspService, SignDependentWeightsReachTheCoreFromConditionsAndBatchOptions
   from_batch.weights_negative = negative;
   from_batch.grip_force_n = 5.0;
   EXPECT_NEAR(results.results(0).prediction().cost_nm(), grasp::PredictGrasp(from_batch).solution.cost, 1e-12);
+}
+
+// A fit request whose observed forces the model made with `truth` (gravity on, grip force free
+// except on every third condition).
+v1::FitWeightsRequest FitRequestGeneratedWith(const JointWeights& truth, int n) {
+  v1::FitWeightsRequest request;
+  const v1::EvaluateConditionsRequest batch = test::ExampleBatch(n);
+  for (int i = 0; i < n; ++i) {
+    v1::BatchCondition* c = request.add_conditions();
+    *c = batch.conditions(i);
+    c->mutable_condition()->mutable_contacts(2)->mutable_position_m()->set_y(
+        c->condition().contacts(2).position_m().y() + 0.002 * std::sin(i));
+    if (i % 3 == 0) c->mutable_condition()->set_grip_force_n(4.0 + i);
+    GraspCondition core = ToCore(c->condition(), {});
+    core.w_ext = GravityWrench(DefaultObjectWeight());
+    core.weights = truth;
+    const Prediction p = grasp::PredictGrasp(core);
+    c->clear_observed();
+    for (int f = 0; f < 3; ++f) ToProto(FingerForce(p.solution.forces, kAllFingers[f]), c->mutable_observed()->add_forces_n());
+  }
+  request.mutable_options()->set_gravity(true);
+  return request;
+}
+
+TEST(GraspService, FitWeightsRecoversTheWeightsThatMadeTheForces) {
+  test::InProcessServer server;
+  JointWeights truth = PresetWeights(WeightPreset::kHeuristic);
+  truth.segment<4>(4) = Eigen::Vector4d(2.5, 0.4, 3.0, 1.0);
+  v1::FitWeightsRequest request = FitRequestGeneratedWith(truth, 8);
+  request.mutable_options()->mutable_weights()->set_preset(v1::WEIGHT_PRESET_KH);
+  for (int j : {4, 5, 6, 7}) request.add_free_joints(j);
+  v1::FitWeightsResponse response;
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+  const grpc::Status status = server.stub().FitWeights(&context, request, &response);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_LT(response.mean_error_rad(), 0.1 * std::numbers::pi / 180.0);
+  ASSERT_EQ(response.weights().values_size(), 12);
+  for (int j = 0; j < 12; ++j) {
+    if (j < 4 || j > 7) {
+      EXPECT_EQ(response.weights().values(j), truth[j]) << j;  // fixed at Kh
+    }
+  }
+  ASSERT_EQ(response.runs_size(), 3);
+  EXPECT_EQ(response.runs(0).name(), "Kb");
+  for (const v1::WeightFitRun& run : response.runs()) {
+    EXPECT_LE(run.final_mean_error_rad(), run.initial_mean_error_rad()) << run.name();
+  }
+  ASSERT_EQ(response.per_finger_size(), 3);
+  EXPECT_EQ(response.overall().count(), 24);
+  EXPECT_DOUBLE_EQ(response.overall().mean_rad(), response.mean_error_rad());
+  // The fitted weights, sent back through EvaluateConditions, give the same error.
+  v1::EvaluateConditionsRequest check;
+  *check.mutable_conditions() = request.conditions();
+  *check.mutable_options() = request.options();
+  *check.mutable_options()->mutable_weights()->mutable_custom() = response.weights();
+  for (auto& c : *check.mutable_conditions()) c.mutable_condition()->clear_weights();
+  v1::EvaluateConditionsResponse evaluated;
+  ASSERT_TRUE(Evaluate(server, check, &evaluated).ok());
+  EXPECT_NEAR(evaluated.summary().overall().mean_rad(), response.mean_error_rad(), 1e-9);
+}
+
+TEST(GraspService, FitWeightsRefusesWhatItCannotFitNamingTheField) {
+  test::InProcessServer server;
+  v1::FitWeightsRequest request = FitRequestGeneratedWith(PresetWeights(WeightPreset::kHeuristic), 3);
+  request.mutable_conditions(1)->clear_observed();
+  request.add_free_joints(12);
+  request.add_extra_starts()->add_values(1.0);
+  request.mutable_conditions(2)->mutable_condition()->set_model(v1::MODEL_VIRTUAL_FINGER);
+  v1::FitWeightsResponse response;
+  grpc::ClientContext context;
+  grpc::Status status = server.stub().FitWeights(&context, request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  for (const char* field : {"conditions[1].observed", "free_joints[0]", "extra_starts[0].values",
+                            "conditions[2].condition.model"}) {
+    EXPECT_NE(status.error_message().find(field), std::string::npos) << field << ": " << status.error_message();
+  }
+  // A contact the hand cannot reach fails the whole fit, named.
+  request = FitRequestGeneratedWith(PresetWeights(WeightPreset::kHeuristic), 3);
+  request.mutable_conditions(2)->mutable_condition()->mutable_contacts(0)->mutable_position_m()->set_x(0.5);
+  grpc::ClientContext unreachable;
+  status = server.stub().FitWeights(&unreachable, request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(status.error_message().find("conditions[2].condition.contacts[0]"), std::string::npos)
+      << status.error_message();
+  // A deadline too short for the fit ends it.
+  request = FitRequestGeneratedWith(PresetWeights(WeightPreset::kHeuristic), 6);
+  request.set_max_evaluations_per_start(100000);
+  grpc::ClientContext hurried;
+  hurried.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(300));
+  EXPECT_EQ(server.stub().FitWeights(&hurried, request, &response).error_code(),
+            grpc::StatusCode::DEADLINE_EXCEEDED);
 }
 
 TEST(GraspService, InvalidRequestGetsInvalidArgumentWithEveryViolation) {

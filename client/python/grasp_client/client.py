@@ -12,7 +12,7 @@ import grpc
 from . import batch as batch_io
 from ._stubs import errors_pb2, grasp_service_pb2 as pb, grasp_service_pb2_grpc, health_pb2, health_pb2_grpc
 from ._stubs import types_pb2
-from .results import BatchResult, FocusMap, Prediction, summarise_results
+from .results import BatchResult, FocusMap, Prediction, WeightFit, summarise_results
 
 
 @dataclass
@@ -246,6 +246,23 @@ class GraspClient:
         """A batch (request message, proto3-JSON dict, or path of a JSON file) evaluated."""
         request = batch if isinstance(batch, pb.EvaluateConditionsRequest) else batch_io.load_batch(batch)
         return BatchResult(self.evaluate_message(request, progress))
+
+    # Fitting K --------------------------------------------------------------------------------
+    def fit_weights(self, batch: Union[pb.EvaluateConditionsRequest, dict, str],
+                    free_joints: Optional[Sequence[int]] = None, extra_starts: Sequence[Sequence[float]] = (),
+                    max_evaluations_per_start: int = 0) -> WeightFit:
+        """The diagonal K whose minimum-torque predictions best match the batch's observed forces
+        (FitWeights; one call, no chunks). `batch` as for evaluate, every condition with observed
+        forces; its options.weights give the weights that stay fixed. `free_joints`: indices 0..11
+        of the weights to fit (default all); `extra_starts`: more starting K's (12 values each)."""
+        source = batch if isinstance(batch, pb.EvaluateConditionsRequest) else batch_io.load_batch(batch)
+        request = pb.FitWeightsRequest(max_evaluations_per_start=int(max_evaluations_per_start))
+        request.conditions.extend(source.conditions)
+        request.options.CopyFrom(source.options)
+        request.free_joints.extend(int(j) for j in (free_joints or []))
+        for start in extra_starts:
+            request.extra_starts.add().values.extend(float(v) for v in start)
+        return WeightFit.from_message(self._call("FitWeights", request))
 
     # The valid-focus map -----------------------------------------------------------------------
     def valid_focus_map(self, contacts, grid: Optional[dict] = None) -> FocusMap:

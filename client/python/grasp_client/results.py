@@ -58,6 +58,28 @@ class Prediction:
 
 
 @dataclass
+class WeightFit:
+    """A FitWeights response: the fitted K, its errors, and each start's run."""
+    weights: np.ndarray                # (12,) thumb 1..4, index 1..4, middle 1..4
+    mean_error: float                  # rad, over every defined finger error
+    per_finger_mean_error: np.ndarray  # (3,) rad, thumb, index, middle
+    evaluations: int
+    best_run: int
+    runs: List[dict]                   # name, initial, fitted (12,), initial_error, final_error (rad), evaluations, status
+    message: pb.FitWeightsResponse = field(repr=False)
+
+    @classmethod
+    def from_message(cls, r: pb.FitWeightsResponse) -> "WeightFit":
+        runs = [{"name": run.name, "initial": np.array(run.initial.values), "fitted": np.array(run.fitted.values),
+                 "initial_error": run.initial_mean_error_rad, "final_error": run.final_mean_error_rad,
+                 "evaluations": run.evaluations, "status": types_pb2.SolverStatus.Name(run.status)}
+                for run in r.runs]
+        return cls(weights=np.array(r.weights.values), mean_error=r.mean_error_rad,
+                   per_finger_mean_error=np.array([f.mean_rad for f in r.per_finger]),
+                   evaluations=r.evaluations, best_run=r.best_run, runs=runs, message=r)
+
+
+@dataclass
 class ConditionResult:
     id: str
     ok: bool

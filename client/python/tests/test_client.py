@@ -237,3 +237,29 @@ def test_sign_dependent_weights_weigh_each_torque_by_its_sign(shared_server):
     assert not np.allclose(signed.forces, custom.forces, atol=1e-6)
     with pytest.raises(ValueError):
         grasp_client.sign_dependent_weights(KB, negative[:11])
+
+
+KH = [0.1, 0.1, 0.5, 1.0, 4.0, 1.0, 2.0, 3.0, 4.0, 1.0, 2.0, 3.0]  # Table 2
+
+
+def test_fit_weights_recovers_the_predictions_of_a_known_k(shared_server):
+    truth = list(KH)
+    truth[4:8] = [2.5, 0.4, 3.0, 1.0]
+    batch = example_batch_dict()
+    batch["options"] = {"weights": grasp_client.custom_weights(truth), "gravity": True, "gripForceN": 5.0}
+    with GraspClient(shared_server.address, deadline_s=120) as client:
+        generated = client.evaluate(batch)
+        for c, forces in zip(batch["conditions"], generated.forces):
+            c["observed"] = {"forcesN": [dict(zip("xyz", map(float, f))) for f in forces]}
+        batch["options"]["weights"] = {"preset": "WEIGHT_PRESET_KH"}
+        before = client.evaluate(batch).summary.overall.mean_rad
+        fit = client.fit_weights(batch, free_joints=[4, 5, 6, 7], extra_starts=[[1.0] * 12])
+        batch["options"]["weights"] = grasp_client.custom_weights(fit.weights)
+        after = client.evaluate(batch).summary.overall.mean_rad
+    assert before > math.radians(1.0)
+    assert fit.mean_error < math.radians(0.1)
+    assert math.isclose(after, fit.mean_error, rel_tol=1e-9, abs_tol=1e-12)
+    assert np.array_equal(fit.weights[[0, 1, 2, 3, 8, 9, 10, 11]], np.array(KH)[[0, 1, 2, 3, 8, 9, 10, 11]])
+    assert [r["name"] for r in fit.runs] == ["Kb", "Kh", "uniform", "extra[0]"]
+    assert all(r["final_error"] <= r["initial_error"] for r in fit.runs)
+    assert fit.per_finger_mean_error.shape == (3,)
