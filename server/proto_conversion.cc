@@ -122,12 +122,37 @@ std::optional<Wrench> LoadOf(const v1::GraspCondition& condition) {
   return std::nullopt;
 }
 
+v1::Model ToProto(GraspModel model) {
+  switch (model) {
+    case GraspModel::kMinimumTorque:
+      return v1::MODEL_MIN_TORQUE;
+    case GraspModel::kVirtualFinger:
+      return v1::MODEL_VIRTUAL_FINGER;
+    case GraspModel::kStableMinTorque:
+      return v1::MODEL_STABLE_MIN_TORQUE;
+    case GraspModel::kTorqueStabilityTradeoff:
+      return v1::MODEL_TORQUE_STABILITY_TRADEOFF;
+  }
+  return v1::MODEL_UNSPECIFIED;
+}
+
+StabilityOptions ToCore(const v1::StabilityOptions& stability) {
+  StabilityOptions out;
+  out.margin_rad = stability.margin_rad();
+  out.weight_nm_per_rad = stability.weight_nm_per_rad();
+  return out;
+}
+
 GraspModel ToCore(v1::Model model, GraspModel unspecified) {
   switch (model) {
     case v1::MODEL_MIN_TORQUE:
       return GraspModel::kMinimumTorque;
     case v1::MODEL_VIRTUAL_FINGER:
       return GraspModel::kVirtualFinger;
+    case v1::MODEL_STABLE_MIN_TORQUE:
+      return GraspModel::kStableMinTorque;
+    case v1::MODEL_TORQUE_STABILITY_TRADEOFF:
+      return GraspModel::kTorqueStabilityTradeoff;
     default:  // unspecified (validation refuses unknown values)
       return unspecified;
   }
@@ -162,6 +187,7 @@ GraspCondition ToCore(const v1::GraspCondition& condition, const ConditionDefaul
   c.grip_force_n = condition.has_grip_force_n() ? std::optional<double>(condition.grip_force_n())
                                                 : defaults.grip_force_n;
   c.model = ToCore(condition.model(), defaults.model);
+  c.stability = condition.has_stability() ? ToCore(condition.stability()) : defaults.stability;
   return c;
 }
 
@@ -171,6 +197,8 @@ v1::SolverStatus ToProto(SolverStatus status) {
       return v1::SOLVER_STATUS_CONVERGED;
     case SolverStatus::kIterationLimit:
       return v1::SOLVER_STATUS_ITERATION_LIMIT;
+    case SolverStatus::kInfeasible:
+      return v1::SOLVER_STATUS_INFEASIBLE;
     case SolverStatus::kFailure:
       return v1::SOLVER_STATUS_FAILURE;
   }
@@ -179,7 +207,7 @@ v1::SolverStatus ToProto(SolverStatus status) {
 
 void ToProto(const Prediction& prediction, bool include_hand_jacobian, v1::Prediction* out) {
   const GraspSolution& s = prediction.solution;
-  out->set_model(prediction.model == GraspModel::kVirtualFinger ? v1::MODEL_VIRTUAL_FINGER : v1::MODEL_MIN_TORQUE);
+  out->set_model(ToProto(prediction.model));
   for (Finger f : kAllFingers) {
     const int i = FingerIndex(f);
     v1::FingerPrediction* finger = out->add_fingers();
@@ -277,6 +305,7 @@ ConditionDefaults DefaultsOf(const v1::BatchOptions& options) {
   }
   if (options.has_grip_force_n()) defaults.grip_force_n = options.grip_force_n();
   defaults.model = ToCore(options.model(), GraspModel::kMinimumTorque);
+  if (options.has_stability()) defaults.stability = ToCore(options.stability());
   return defaults;
 }
 

@@ -47,10 +47,17 @@ struct ConditionDefaults {
   Wrench w_ext{Wrench::Zero()};
   std::optional<double> grip_force_n;
   GraspModel model{GraspModel::kMinimumTorque};
+  StabilityOptions stability;
 };
 
 /// What the conditions of a batch inherit from its options.
 ConditionDefaults DefaultsOf(const v1::BatchOptions& options);
+
+/// The proto model (never MODEL_UNSPECIFIED).
+v1::Model ToProto(GraspModel model);
+
+/// The margin and weight; the search settings keep the core's defaults.
+StabilityOptions ToCore(const v1::StabilityOptions& stability);
 
 /// The core model; MODEL_UNSPECIFIED is `unspecified`.
 GraspModel ToCore(v1::Model model, GraspModel unspecified);

@@ -1,6 +1,7 @@
 #include "server/request_validation.h"
 
 #include <cmath>
+#include <numbers>
 #include <unordered_set>
 
 #include "grasp/core/contact.h"
@@ -77,6 +78,16 @@ void CheckCount(Collector& c, const std::string& field, int count, int expected,
                 const char* what) {
   if (count != expected) {
     c.Add(field, Describe("must hold exactly ", expected, " ", what, ", got ", count));
+  }
+}
+
+void CheckStability(Collector& c, const std::string& field, const v1::StabilityOptions& stability) {
+  const double m = stability.margin_rad(), w = stability.weight_nm_per_rad();
+  if (!std::isfinite(m) || m < 0.0 || m >= std::numbers::pi / 2) {
+    c.Add(field + ".margin_rad", Describe("must lie in [0, pi/2) rad, got ", m));
+  }
+  if (!std::isfinite(w) || w < 0.0 || w > 1e6) {
+    c.Add(field + ".weight_nm_per_rad", Describe("must be finite, >= 0 and at most 1e6 N m/rad, got ", w));
   }
 }
 
@@ -238,6 +249,7 @@ FieldViolations ValidateCondition(const v1::GraspCondition& condition, const std
   if (!v1::Model_IsValid(condition.model())) {
     c.Add(JoinFieldPath(prefix, "model"), Describe("unknown model ", condition.model()));
   }
+  if (condition.has_stability()) CheckStability(c, JoinFieldPath(prefix, "stability"), condition.stability());
   return violations;
 }
 
@@ -276,6 +288,7 @@ void CheckBatch(Collector& c, const google::protobuf::RepeatedPtrField<v1::Batch
     c.Add("options.posture_mode", Describe("unknown posture mode ", o.posture_mode()));
   }
   if (!v1::Model_IsValid(o.model())) c.Add("options.model", Describe("unknown model ", o.model()));
+  if (o.has_stability()) CheckStability(c, "options.stability", o.stability());
   if (!v1::AngleMode_IsValid(o.angle_mode())) {
     c.Add("options.angle_mode", Describe("unknown angle mode ", o.angle_mode()));
   }

@@ -38,7 +38,9 @@ const char* kUsage =
     "  predict [FILE]     one condition: FILE is a PredictGraspRequest in proto3 JSON (- for stdin),\n"
     "                     or give it by flags: --contact px,py,pz,nx,ny,nz,mu three times (thumb,\n"
     "                     index, middle; m), --weights kb|kh, --weight-n W (gravity), --grip-force N,\n"
-    "                     --model min-torque|virtual-finger (the latter needs --grip-force);\n"
+    "                     --model min-torque|virtual-finger|stable-min-torque|tradeoff (all but the\n"
+    "                     first need --grip-force), --margin-rad M (stable-min-torque: each force at\n"
+    "                     least M inside its friction cone), --stability-weight W (tradeoff, N m/rad);\n"
     "                     --grip-forces G1,G2,... predicts at each grip force (SweepGripForce)\n"
     "  evaluate FILE      a batch: an EvaluateConditionsRequest in proto3 JSON; prints a summary,\n"
     "                     --per-condition adds a row per condition, --json prints the response,\n"
@@ -158,10 +160,26 @@ int Predict(GraspClient& client, const Args& args) {
     condition->set_grip_force_n(*g);
   }
   if (auto it = args.flags.find("model"); it != args.flags.end()) {
-    if (it->second != "min-torque" && it->second != "virtual-finger") {
-      return Fail(kExitUsage, "--model: min-torque or virtual-finger");
+    static const std::map<std::string, grasp::v1::Model> kModels = {
+        {"min-torque", grasp::v1::MODEL_MIN_TORQUE},
+        {"virtual-finger", grasp::v1::MODEL_VIRTUAL_FINGER},
+        {"stable-min-torque", grasp::v1::MODEL_STABLE_MIN_TORQUE},
+        {"tradeoff", grasp::v1::MODEL_TORQUE_STABILITY_TRADEOFF}};
+    const auto model = kModels.find(it->second);
+    if (model == kModels.end()) {
+      return Fail(kExitUsage, "--model: min-torque, virtual-finger, stable-min-torque or tradeoff");
     }
-    condition->set_model(it->second == "virtual-finger" ? grasp::v1::MODEL_VIRTUAL_FINGER : grasp::v1::MODEL_MIN_TORQUE);
+    condition->set_model(model->second);
+  }
+  if (auto it = args.flags.find("margin-rad"); it != args.flags.end()) {
+    const auto m = Number(it->second);
+    if (!m) return Fail(kExitUsage, "--margin-rad: a number of radians");
+    condition->mutable_stability()->set_margin_rad(*m);
+  }
+  if (auto it = args.flags.find("stability-weight"); it != args.flags.end()) {
+    const auto w = Number(it->second);
+    if (!w) return Fail(kExitUsage, "--stability-weight: a number of N m per rad");
+    condition->mutable_stability()->set_weight_nm_per_rad(*w);
   }
   if (auto it = args.flags.find("grip-forces"); it != args.flags.end()) {
     grasp::v1::SweepGripForceRequest sweep;
@@ -357,7 +375,8 @@ int main(int argc, char** argv) {
   std::string command;
   static const char* kValued[] = {"address", "deadline", "retries", "chunk-size", "in-flight", "ca",
                                   "cert", "key", "weights", "weight-n", "grip-force", "grip-forces", "model", "service",
-                                  "rpc", "concurrency", "duration", "count", "batch", "token-file", "free", "evaluations"};
+                                  "rpc", "concurrency", "duration", "count", "batch", "token-file", "free", "evaluations", "margin-rad",
+                                  "stability-weight"};
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--help" || a == "-h") {

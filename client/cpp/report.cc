@@ -22,6 +22,7 @@ const char* SolverName(v1::SolverStatus s) {
     case v1::SOLVER_STATUS_CONVERGED: return "converged";
     case v1::SOLVER_STATUS_ITERATION_LIMIT: return "iteration limit";
     case v1::SOLVER_STATUS_FAILURE: return "FAILURE";
+    case v1::SOLVER_STATUS_INFEASIBLE: return "INFEASIBLE (no solution meets the constraints; the closest shown)";
     default: return "unspecified";
   }
 }
@@ -50,6 +51,7 @@ std::string FormatPrediction(const v1::Prediction& p) {
   out += Format("grip force %.4f N   cost %.6f N m   stable %s   solver %s (%d evaluations)\n",
                 p.grip_force_n(), p.cost_nm(), p.stable() ? "yes" : "no", SolverName(p.solver_status()),
                 p.evaluations());
+  if (p.solver_status() == v1::SOLVER_STATUS_INFEASIBLE) out += "solver: " + p.solver_message() + "\n";
   out += "joint torques (N m) / angles (deg), joints 1..4\n";
   for (int i = 0; i < p.fingers_size() && i < 3; ++i) {
     out += Format("  %-7s", kFingers[i]);

@@ -128,6 +128,27 @@ TEST(GraspClientCli, EvaluatesTheBundledBatchAndReportsMalformedFiles) {
   std::filesystem::remove(bad);
 }
 
+TEST(GraspClientCli, PredictsWithTheStabilityModels) {
+  test::ServerProcess server;
+  client::GraspClient client(server.ClientOptionsFor());
+  ASSERT_TRUE(test::WaitHealthy(client));
+  const std::string predict = std::string(GRASP_CLIENT_PATH) + " --address " + server.address() +
+                              " predict --contact 0,-0.035,0,0,1,0,1 --contact -0.021,0.02,0,0.6,-0.8,0,1"
+                              " --contact 0.021,0.02,0,0,-1,0,1 --weight-n 2 --grip-force 5";
+  int code = -1;
+  std::string out = RunCommand(predict + " --model stable-min-torque --margin-rad 0.1", &code);
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("stable yes   solver converged"), std::string::npos) << out;
+  out = RunCommand(predict + " --model stable-min-torque --margin-rad 0.7", &code);
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("solver INFEASIBLE"), std::string::npos) << out;
+  EXPECT_NE(out.find("no stable solution at 5 N"), std::string::npos) << out;
+  out = RunCommand(predict + " --model tradeoff --stability-weight 0.05", &code);
+  EXPECT_EQ(code, 0) << out;
+  out = RunCommand(predict + " --model stable", &code);
+  EXPECT_EQ(code, 2) << out;
+}
+
 TEST(GraspClientCli, FitsWeightsToABatchFile) {
   test::ServerProcess server;
   client::GraspClient client(server.ClientOptionsFor());

@@ -242,6 +242,53 @@ TEST(GraspService, FitWeightsRefusesWhatItCannotFitNamingTheField) {
             grpc::StatusCode::DEADLINE_EXCEEDED);
 }
 
+TEST(GraspService, TheStabilityModelsAreOfferedAndReportInfeasibility) {
+  test::InProcessServer server;
+  v1::PredictGraspRequest request;
+  *request.mutable_condition() = test::ExampleConditionMessage();
+  request.mutable_condition()->mutable_object_weight()->set_weight_n(2.0);
+  request.mutable_condition()->set_grip_force_n(5.0);
+  request.mutable_condition()->set_model(v1::MODEL_STABLE_MIN_TORQUE);
+  request.mutable_condition()->mutable_stability()->set_margin_rad(0.15);
+  v1::PredictGraspResponse response;
+  ASSERT_TRUE(Predict(server, request, &response).ok());
+  EXPECT_EQ(response.prediction().model(), v1::MODEL_STABLE_MIN_TORQUE);
+  GraspCondition core = ToCore(request.condition(), {});
+  ASSERT_EQ(core.stability.margin_rad, 0.15);
+  v1::Prediction expected;
+  ToProto(grasp::PredictGrasp(core), true, &expected);
+  EXPECT_TRUE(MessageDifferencer::Equals(response.prediction(), expected));
+  for (const auto& f : response.prediction().fingers()) EXPECT_GE(f.constraints().friction_angle_margin_rad(), 0.15 - 1e-12);
+
+  // A margin no internal force can keep (mu = 1: atan(mu) = 0.785 rad) is reported, not an error.
+  request.mutable_condition()->mutable_stability()->set_margin_rad(0.78);
+  request.mutable_condition()->mutable_contacts(1)->mutable_normal()->set_x(0.6);
+  request.mutable_condition()->mutable_contacts(1)->mutable_normal()->set_y(-0.8);
+  request.mutable_condition()->mutable_contacts(1)->mutable_normal()->set_z(0.0);
+  ASSERT_TRUE(Predict(server, request, &response).ok());
+  EXPECT_EQ(response.prediction().solver_status(), v1::SOLVER_STATUS_INFEASIBLE);
+  EXPECT_NE(response.prediction().solver_message().find("no stable solution"), std::string::npos);
+
+  // The trade-off, from the batch options; a bad margin is named.
+  v1::EvaluateConditionsRequest batch = test::ExampleBatch(2);
+  batch.mutable_options()->set_model(v1::MODEL_TORQUE_STABILITY_TRADEOFF);
+  batch.mutable_options()->mutable_stability()->set_weight_nm_per_rad(0.05);
+  v1::EvaluateConditionsResponse results;
+  ASSERT_TRUE(Evaluate(server, batch, &results).ok());
+  EXPECT_EQ(results.results(0).prediction().model(), v1::MODEL_TORQUE_STABILITY_TRADEOFF);
+  ConditionDefaults defaults = DefaultsOf(batch.options());
+  EXPECT_EQ(defaults.stability.weight_nm_per_rad, 0.05);
+  EXPECT_NEAR(results.results(1).prediction().cost_nm(),
+              grasp::PredictGrasp(ToCore(batch.conditions(1).condition(), defaults)).solution.cost, 1e-15);
+  batch.mutable_options()->mutable_stability()->set_margin_rad(2.0);
+  const grpc::Status status = Evaluate(server, batch, &results);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(status.error_message().find("options.stability.margin_rad"), std::string::npos) << status.error_message();
+  // Without a grip force these models are refused like the virtual finger.
+  request.mutable_condition()->clear_grip_force_n();
+  EXPECT_EQ(Predict(server, request, &response).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+}
+
 TEST(GraspService, InvalidRequestGetsInvalidArgumentWithEveryViolation) {
   test::InProcessServer server;
   v1::PredictGraspRequest request;

@@ -263,3 +263,22 @@ def test_fit_weights_recovers_the_predictions_of_a_known_k(shared_server):
     assert [r["name"] for r in fit.runs] == ["Kb", "Kh", "uniform", "extra[0]"]
     assert all(r["final_error"] <= r["initial_error"] for r in fit.runs)
     assert fit.per_finger_mean_error.shape == (3,)
+
+
+def test_stability_models_keep_the_margin_or_say_they_cannot(shared_server):
+    condition = dict(example_batch_dict()["conditions"][0]["condition"], objectWeight={"weightN": 2.0},
+                     gripForceN=5.0, model="MODEL_STABLE_MIN_TORQUE", stability={"marginRad": 0.2})
+    with GraspClient(shared_server.address) as client:
+        free = client.predict(dict(condition, model="MODEL_MIN_TORQUE"))
+        stable = client.predict(condition)
+        tradeoff = client.predict(dict(condition, model="MODEL_TORQUE_STABILITY_TRADEOFF",
+                                       stability={"weightNmPerRad": 0.05}))
+        impossible = client.predict(dict(condition, stability={"marginRad": 0.785}))
+    margins = [c["friction_angle_margin_rad"] for c in stable.constraints]
+    assert min(margins) >= 0.2 - 1e-12
+    assert stable.cost >= free.cost
+    assert stable.solver_status in ("SOLVER_STATUS_CONVERGED", "SOLVER_STATUS_ITERATION_LIMIT")
+    assert min(c["friction_angle_margin_rad"] for c in tradeoff.constraints) >= \
+        min(c["friction_angle_margin_rad"] for c in free.constraints)
+    assert impossible.solver_status == "SOLVER_STATUS_INFEASIBLE"
+    assert "no stable solution" in impossible.message.solver_message

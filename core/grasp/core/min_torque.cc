@@ -205,6 +205,8 @@ std::string_view SolverStatusName(SolverStatus status) {
       return "iteration limit";
     case SolverStatus::kFailure:
       return "failure";
+    case SolverStatus::kInfeasible:
+      return "infeasible";
   }
   return "unknown";
 }

@@ -64,6 +64,7 @@ enum class SolverStatus {
   kConverged,       ///< the local refinement met its tolerance
   kIterationLimit,  ///< the evaluation budget ran out first; the best point found is returned
   kFailure,         ///< the refinement failed or the result broke the grip-force constraint
+  kInfeasible,      ///< no solution meets the model's constraints (stable_grasp.h); the closest is returned
 };
 
 std::string_view SolverStatusName(SolverStatus status);

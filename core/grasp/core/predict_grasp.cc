@@ -8,6 +8,26 @@
 
 namespace grasp {
 
+bool NeedsGripForce(GraspModel model) { return model != GraspModel::kMinimumTorque; }
+
+namespace {
+
+const char* ModelName(GraspModel model) {
+  switch (model) {
+    case GraspModel::kMinimumTorque:
+      return "minimum-torque";
+    case GraspModel::kVirtualFinger:
+      return "virtual-finger";
+    case GraspModel::kStableMinTorque:
+      return "stable minimum-torque";
+    case GraspModel::kTorqueStabilityTradeoff:
+      return "torque-stability trade-off";
+  }
+  return "unknown";
+}
+
+}  // namespace
+
 void ValidateGraspCondition(const GraspCondition& condition) {
   ValidateContacts(condition.contacts);
   CheckContactLayout(condition.contacts);
@@ -28,8 +48,11 @@ void ValidateGraspCondition(const GraspCondition& condition) {
       (!std::isfinite(*condition.grip_force_n) || *condition.grip_force_n <= 0.0)) {
     throw GraspError("grip_force", Describe("must be finite and > 0 N, got ", *condition.grip_force_n));
   }
-  if (condition.model == GraspModel::kVirtualFinger && !condition.grip_force_n) {
-    throw GraspError("grip_force", "the virtual-finger model needs a grip force");
+  if (NeedsGripForce(condition.model) && !condition.grip_force_n) {
+    throw GraspError("grip_force", Describe("the ", ModelName(condition.model), " model needs a grip force"));
+  }
+  if (condition.model == GraspModel::kStableMinTorque || condition.model == GraspModel::kTorqueStabilityTradeoff) {
+    ValidateStabilityOptions(condition.stability);
   }
 }
 
@@ -47,8 +70,19 @@ Prediction PredictGraspWithJacobian(const GraspCondition& condition, const HandP
   const MinTorqueProblem problem =
       MakeMinTorqueProblem(condition.contacts, prediction.J, condition.weights,
                            condition.weights_negative.value_or(condition.weights), condition.w_ext);
-  if (condition.model == GraspModel::kVirtualFinger) {
-    if (!condition.grip_force_n) throw GraspError("grip_force", "the virtual-finger model needs a grip force");
+  if (NeedsGripForce(condition.model) && !condition.grip_force_n) {
+    throw GraspError("grip_force", Describe("the ", ModelName(condition.model), " model needs a grip force"));
+  }
+  if (condition.model == GraspModel::kStableMinTorque || condition.model == GraspModel::kTorqueStabilityTradeoff) {
+    const StableSolution solved =
+        condition.model == GraspModel::kStableMinTorque
+            ? SolveStableMinTorque(condition.contacts, problem, *condition.grip_force_n, condition.stability)
+            : SolveTorqueStabilityTradeoff(condition.contacts, problem, *condition.grip_force_n, condition.stability);
+    prediction.solution = DescribeSolution(condition.contacts, problem, solved.y);
+    prediction.solution.status = solved.status;
+    prediction.solution.evaluations = solved.evaluations;
+    prediction.solution.solver_message = solved.message;
+  } else if (condition.model == GraspModel::kVirtualFinger) {
     const VirtualFingerSolution solved =
         SolveVirtualFinger(condition.contacts, problem, *condition.grip_force_n, condition.virtual_finger);
     prediction.solution = DescribeSolution(condition.contacts, problem, solved.y);

@@ -12,6 +12,7 @@
 #include "grasp/core/inverse_kinematics.h"
 #include "grasp/core/joint_weights.h"
 #include "grasp/core/min_torque.h"
+#include "grasp/core/stable_grasp.h"
 #include "grasp/core/virtual_finger.h"
 
 namespace grasp {
@@ -24,7 +25,16 @@ enum class GraspModel {
   kMinimumTorque,
   /// The virtual-finger stability scheme (paper 3; virtual_finger.h); needs a grip force.
   kVirtualFinger,
+  /// Minimum torque subject to every friction angle margin >= stability.margin_rad
+  /// (stable_grasp.h); needs a grip force.
+  kStableMinTorque,
+  /// Minimum of ||K tau|| - stability.weight_nm_per_rad x smallest margin (stable_grasp.h); needs a
+  /// grip force.
+  kTorqueStabilityTradeoff,
 };
+
+/// Whether the model needs a grip force.
+bool NeedsGripForce(GraspModel model);
 
 struct GraspCondition {
   TripodContacts contacts{ExampleContacts()};
@@ -48,6 +58,8 @@ struct GraspCondition {
   GripForceSearchOptions search;
   GraspModel model{GraspModel::kMinimumTorque};
   VirtualFingerOptions virtual_finger;
+  /// The margin and weight of the two stability-aware models.
+  StabilityOptions stability;
   InverseKinematicsOptions inverse_kinematics;
 };
 
