@@ -46,6 +46,8 @@ Contact ToCore(const v1::Contact& contact) {
   c.p_OC = ToCore(contact.position_m());
   c.n_O = ToCore(contact.normal());
   c.friction_coefficient = contact.friction_coefficient();
+  c.model = contact.model() == v1::CONTACT_MODEL_SOFT_FINGER ? ContactModel::kSoftFinger : ContactModel::kHardFinger;
+  c.torsional_friction_m = contact.torsional_friction_m();
   return c;
 }
 
@@ -222,6 +224,9 @@ void ToProto(const Prediction& prediction, bool include_hand_jacobian, v1::Predi
     c->set_friction_margin_n(Canonical(r.friction_margin_n));
     c->set_friction_angle_margin_rad(Canonical(r.friction_angle_margin_rad));
     c->set_unilateral_holds(r.unilateral_holds);
+    c->set_torsional_margin_nm(Canonical(r.torsional_margin_nm));
+    c->set_torsional_holds(r.torsional_holds);
+    finger->set_normal_torque_nm(Canonical(s.normal_torques_nm[i]));
     c->set_friction_holds(r.friction_holds);
     for (int j = 0; j < kJointsPerFinger; ++j) {
       finger->add_joint_torques_nm(s.joint_torques[4 * i + j]);

@@ -188,6 +188,9 @@ void CheckContacts(Collector& c, const std::string& prefix,
       const std::string path = contacts + "[" + std::to_string(i) + "]";  // no stream: hot path
       const size_t before = c.size();
       CheckPosition(c, path + ".position_m", contact.position_m());
+      if (!v1::ContactModel_IsValid(contact.model())) {
+        c.Add(path + ".model", Describe("unknown contact model ", contact.model()));
+      }
       if (c.size() == before) {
         core[i] = ToCore(contact);
         c.Check("", [&] { ValidateContact(core[i], path); });

@@ -37,7 +37,8 @@ const char* kUsage =
     "commands:\n"
     "  predict [FILE]     one condition: FILE is a PredictGraspRequest in proto3 JSON (- for stdin),\n"
     "                     or give it by flags: --contact px,py,pz,nx,ny,nz,mu three times (thumb,\n"
-    "                     index, middle; m), --weights kb|kh, --weight-n W (gravity), --grip-force N,\n"
+    "                     index, middle; m; an 8th value gamma (m) makes it a soft finger with that\n"
+    "                     torsional friction), --weights kb|kh, --weight-n W (gravity), --grip-force N,\n"
     "                     --model min-torque|virtual-finger|stable-min-torque|tradeoff (all but the\n"
     "                     first need --grip-force), --margin-rad M (stable-min-torque: each force at\n"
     "                     least M inside its friction cone), --stability-weight W (tradeoff, N m/rad);\n"
@@ -105,7 +106,14 @@ std::string ParseContact(const std::string& text, grasp::v1::Contact* contact) {
     if (!n) return "--contact: not a number: \"" + part + "\"";
     v.push_back(*n);
   }
-  if (v.size() != 7) return "--contact needs px,py,pz,nx,ny,nz,mu (7 numbers), got " + std::to_string(v.size());
+  if (v.size() != 7 && v.size() != 8) {
+    return "--contact needs px,py,pz,nx,ny,nz,mu[,gamma] (7 numbers, or 8 for a soft finger), got " +
+           std::to_string(v.size());
+  }
+  if (v.size() == 8) {  // a soft finger with torsional friction coefficient gamma (m)
+    contact->set_model(grasp::v1::CONTACT_MODEL_SOFT_FINGER);
+    contact->set_torsional_friction_m(v[7]);
+  }
   contact->mutable_position_m()->set_x(v[0]);
   contact->mutable_position_m()->set_y(v[1]);
   contact->mutable_position_m()->set_z(v[2]);

@@ -52,6 +52,15 @@ std::string FormatPrediction(const v1::Prediction& p) {
                 p.grip_force_n(), p.cost_nm(), p.stable() ? "yes" : "no", SolverName(p.solver_status()),
                 p.evaluations());
   if (p.solver_status() == v1::SOLVER_STATUS_INFEASIBLE) out += "solver: " + p.solver_message() + "\n";
+  bool soft = false;
+  for (const auto& f : p.fingers()) soft = soft || f.normal_torque_nm() != 0.0;
+  if (soft && p.fingers_size() == 3) {
+    out += Format("normal torques (N m): thumb %.5f, index %.5f, middle %.5f; within torsional friction: %s %s %s\n",
+                  p.fingers(0).normal_torque_nm(), p.fingers(1).normal_torque_nm(), p.fingers(2).normal_torque_nm(),
+                  p.fingers(0).constraints().torsional_holds() ? "yes" : "NO",
+                  p.fingers(1).constraints().torsional_holds() ? "yes" : "NO",
+                  p.fingers(2).constraints().torsional_holds() ? "yes" : "NO");
+  }
   out += "joint torques (N m) / angles (deg), joints 1..4\n";
   for (int i = 0; i < p.fingers_size() && i < 3; ++i) {
     out += Format("  %-7s", kFingers[i]);

@@ -149,6 +149,22 @@ TEST(GraspClientCli, PredictsWithTheStabilityModels) {
   EXPECT_EQ(code, 2) << out;
 }
 
+TEST(GraspClientCli, PredictsWithSoftFingers) {
+  test::ServerProcess server;
+  client::GraspClient client(server.ClientOptionsFor());
+  ASSERT_TRUE(test::WaitHealthy(client));
+  const std::string predict = std::string(GRASP_CLIENT_PATH) + " --address " + server.address() +
+                              " predict --contact 0,-0.035,0,0,1,0,1,0.004 --contact -0.021,0.02,0,0,-1,0,1"
+                              " --contact 0.021,0.02,0,0,-1,0,1,0.004 --weight-n 2 --grip-force 5";
+  int code = -1;
+  std::string out = RunCommand(predict, &code);
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("normal torques (N m): thumb "), std::string::npos) << out;
+  EXPECT_NE(out.find(", index 0.00000, middle "), std::string::npos) << out;
+  out = RunCommand(predict + " --contact 1,2,3", &code);
+  EXPECT_EQ(code, 2) << out;
+}
+
 TEST(GraspClientCli, FitsWeightsToABatchFile) {
   test::ServerProcess server;
   client::GraspClient client(server.ClientOptionsFor());

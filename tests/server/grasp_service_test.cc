@@ -289,6 +289,46 @@ TEST(GraspService, TheStabilityModelsAreOfferedAndReportInfeasibility) {
   EXPECT_EQ(Predict(server, request, &response).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
 }
 
+TEST(GraspService, SoftFingerContactsCarryNormalTorquesWithinTheirTorsionalLimit) {
+  test::InProcessServer server;
+  v1::PredictGraspRequest request;
+  *request.mutable_condition() = test::ExampleConditionMessage();
+  request.mutable_condition()->mutable_object_weight()->set_weight_n(2.0);
+  request.mutable_condition()->set_grip_force_n(5.0);
+  for (int i : {0, 2}) {
+    request.mutable_condition()->mutable_contacts(i)->set_model(v1::CONTACT_MODEL_SOFT_FINGER);
+    request.mutable_condition()->mutable_contacts(i)->set_torsional_friction_m(0.004);
+  }
+  v1::PredictGraspResponse response;
+  ASSERT_TRUE(Predict(server, request, &response).ok());
+  GraspCondition core = ToCore(request.condition(), {});
+  ASSERT_EQ(core.contacts[0].model, ContactModel::kSoftFinger);
+  ASSERT_EQ(core.contacts[1].model, ContactModel::kHardFinger);
+  v1::Prediction expected;
+  ToProto(grasp::PredictGrasp(core), true, &expected);
+  EXPECT_TRUE(MessageDifferencer::Equals(response.prediction(), expected));
+  const auto& fingers = response.prediction().fingers();
+  EXPECT_EQ(fingers[1].normal_torque_nm(), 0.0);
+  EXPECT_TRUE(fingers[1].constraints().torsional_holds());
+  EXPECT_GT(std::abs(fingers[0].normal_torque_nm()) + std::abs(fingers[2].normal_torque_nm()), 1e-6);
+  for (int i : {0, 2}) {
+    EXPECT_NEAR(fingers[i].constraints().torsional_margin_nm(),
+                0.004 * fingers[i].constraints().normal_force_n() - std::abs(fingers[i].normal_torque_nm()), 1e-15);
+  }
+  // Only minimum torque models them; an unknown contact model is named.
+  request.mutable_condition()->set_model(v1::MODEL_VIRTUAL_FINGER);
+  grpc::Status status = Predict(server, request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(status.error_message().find("condition.model"), std::string::npos) << status.error_message();
+  request.mutable_condition()->set_model(v1::MODEL_MIN_TORQUE);
+  request.mutable_condition()->mutable_contacts(1)->set_model(static_cast<v1::ContactModel>(9));
+  request.mutable_condition()->mutable_contacts(2)->set_torsional_friction_m(0.5);
+  status = Predict(server, request, &response);
+  EXPECT_NE(status.error_message().find("condition.contacts[1].model"), std::string::npos) << status.error_message();
+  EXPECT_NE(status.error_message().find("condition.contacts[2].torsional_friction_m"), std::string::npos)
+      << status.error_message();
+}
+
 TEST(GraspService, InvalidRequestGetsInvalidArgumentWithEveryViolation) {
   test::InProcessServer server;
   v1::PredictGraspRequest request;

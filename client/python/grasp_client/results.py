@@ -22,6 +22,7 @@ class Prediction:
     forces: np.ndarray                 # (3, 3) N
     manipulating_forces: np.ndarray    # (3, 3) N, from -G^+ w_ext
     internal_forces: np.ndarray        # (3, 3) N, from E y
+    normal_torques: np.ndarray         # (3,) N m about each surface normal (0 at hard fingers)
     joint_torques: np.ndarray          # (12,) N m, thumb 1..4, index 1..4, middle 1..4
     joint_angles: np.ndarray           # (12,) rad
     cost: float                        # ||K tau||, N m
@@ -41,12 +42,15 @@ class Prediction:
               "friction_margin_n": f.constraints.friction_margin_n,
               "friction_angle_margin_rad": f.constraints.friction_angle_margin_rad,
               "unilateral_holds": f.constraints.unilateral_holds,
-              "friction_holds": f.constraints.friction_holds} for f in p.fingers]
+              "friction_holds": f.constraints.friction_holds,
+              "torsional_margin_nm": f.constraints.torsional_margin_nm,
+              "torsional_holds": f.constraints.torsional_holds} for f in p.fingers]
         jac = p.posture.hand_jacobian
         return cls(
             forces=np.array([_vec(f.force_n) for f in p.fingers]),
             manipulating_forces=np.array([_vec(f.manipulating_force_n) for f in p.fingers]),
             internal_forces=np.array([_vec(f.internal_force_n) for f in p.fingers]),
+            normal_torques=np.array([f.normal_torque_nm for f in p.fingers]),
             joint_torques=np.array([t for f in p.fingers for t in f.joint_torques_nm]),
             joint_angles=np.array(list(p.posture.joint_angles_rad)),
             cost=p.cost_nm, grip_force=p.grip_force_n,

@@ -1,4 +1,5 @@
 """The Python client against a real grasp-server."""
+import copy
 import math
 import threading
 import time
@@ -282,3 +283,25 @@ def test_stability_models_keep_the_margin_or_say_they_cannot(shared_server):
         min(c["friction_angle_margin_rad"] for c in free.constraints)
     assert impossible.solver_status == "SOLVER_STATUS_INFEASIBLE"
     assert "no stable solution" in impossible.message.solver_message
+
+
+def test_soft_finger_contacts_transmit_normal_torques(shared_server):
+    condition = copy.deepcopy(example_batch_dict()["conditions"][0]["condition"])
+    condition.update(objectWeight={"weightN": 2.0}, gripForceN=5.0)
+    with GraspClient(shared_server.address) as client:
+        hard = client.predict(condition)
+        for c in condition["contacts"]:
+            c.update(model="CONTACT_MODEL_SOFT_FINGER", torsionalFrictionM=0.004)
+        soft = client.predict(condition)
+    assert np.all(hard.normal_torques == 0.0)
+    assert np.any(np.abs(soft.normal_torques) > 1e-6)
+    assert soft.cost <= hard.cost + 1e-12  # more freedom never costs more
+    for f, c in enumerate(soft.constraints):
+        assert math.isclose(c["torsional_margin_nm"], 0.004 * c["normal_force_n"] - abs(soft.normal_torques[f]),
+                            abs_tol=1e-15)
+    # Equilibrium with the normal torques: the net torque balances the weight's (about O's origin).
+    contacts = [np.array([c["positionM"].get(a, 0.0) for a in "xyz"]) for c in condition["contacts"]]
+    normals = [np.array([c["normal"].get(a, 0.0) for a in "xyz"]) for c in condition["contacts"]]
+    torque = sum(np.cross(p, f) + m * n for p, f, m, n in zip(contacts, soft.forces, soft.normal_torques, normals))
+    assert np.allclose(torque, 0.0, atol=1e-12)  # the weight acts at O's origin: no torque
+    assert np.allclose(soft.forces.sum(axis=0), [0.0, 0.0, 2.0], atol=1e-12)

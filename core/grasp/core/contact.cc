@@ -10,6 +10,8 @@ int WrenchDimension(ContactModel model) {
   switch (model) {
     case ContactModel::kHardFinger:
       return 3;
+    case ContactModel::kSoftFinger:
+      return 4;
   }
   throw GraspError("model", "unknown contact model");
 }
@@ -34,8 +36,10 @@ void ValidateContact(const Contact& contact, const std::string& field_prefix) {
     throw GraspError(field_prefix + ".friction_coefficient",
                      Describe("must be finite and > 0, got ", mu));
   }
-  if (contact.model != ContactModel::kHardFinger) {
-    throw GraspError(field_prefix + ".model", "only the hard-finger model is implemented");
+  const double gamma = contact.torsional_friction_m;
+  if (!std::isfinite(gamma) || gamma < 0.0 || gamma > kMaxTorsionalFrictionM) {
+    throw GraspError(field_prefix + ".torsional_friction_m",
+                     Describe("must lie in [0, ", kMaxTorsionalFrictionM, "] m, got ", gamma));
   }
 }
 

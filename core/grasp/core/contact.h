@@ -9,13 +9,15 @@
 
 namespace grasp {
 
-/// How a contact transmits load. Only the hard-finger model (a force, no torque) is implemented; a
-/// soft-finger contact (force plus a torque about the normal) is a new enumerator here and a
-/// different WrenchDimension, with no change to how callers build a Contact.
-enum class ContactModel { kHardFinger };
+/// How a contact transmits load (paper 2.1): a hard finger a force only; a soft finger a force and
+/// a torque about the surface normal (soft_finger.h), limited by torsional friction.
+enum class ContactModel { kHardFinger, kSoftFinger };
 
 /// Number of wrench components a contact of this model transmits (3 for a hard finger).
 int WrenchDimension(ContactModel model);
+
+/// Largest accepted torsional friction coefficient, m (a fingertip pad is about 1 cm across).
+inline constexpr double kMaxTorsionalFrictionM = 0.1;
 
 /// One contact between a fingertip and the object.
 struct Contact {
@@ -27,6 +29,10 @@ struct Contact {
   double friction_coefficient{1.0};
   /// Contact model; hard finger by default.
   ContactModel model{ContactModel::kHardFinger};
+  /// Soft finger only: the torsional friction coefficient gamma, m: the normal torque M may reach
+  /// |M| <= gamma f_n before the pad spins (>= 0; for a circular patch of radius a under uniform
+  /// pressure, gamma = 2/3 mu a).
+  double torsional_friction_m{0.0};
 };
 
 /// The three contacts, thumb, index, middle.
@@ -35,7 +41,8 @@ using TripodContacts = std::array<Contact, kNumFingers>;
 /// Largest accepted deviation of |n_O| from 1.
 inline constexpr double kUnitNormalTolerance = 1e-6;
 
-/// Checks one contact: finite position, finite unit normal, finite positive friction coefficient.
+/// Checks one contact: finite position, finite unit normal, finite positive friction coefficient,
+/// a torsional friction coefficient in [0, kMaxTorsionalFrictionM].
 /// @throws GraspError naming `field_prefix` + ".position_m" / ".normal" / ".friction_coefficient".
 void ValidateContact(const Contact& contact, const std::string& field_prefix);
 

@@ -4,7 +4,8 @@
 
 namespace grasp {
 
-ContactConstraintReport EvaluateContactConstraints(const Contact& contact, const Vector3& F_O) {
+ContactConstraintReport EvaluateContactConstraints(const Contact& contact, const Vector3& F_O,
+                                                   double normal_torque_nm) {
   ContactConstraintReport report;
   const double mu = contact.friction_coefficient;
   report.normal_force_n = contact.n_O.dot(F_O);
@@ -16,6 +17,11 @@ ContactConstraintReport EvaluateContactConstraints(const Contact& contact, const
   }
   report.unilateral_holds = report.normal_force_n > 0.0;
   report.friction_holds = report.unilateral_holds && report.friction_margin_n >= 0.0;
+  if (contact.model == ContactModel::kSoftFinger) {
+    report.normal_torque_nm = normal_torque_nm;
+    report.torsional_margin_nm = contact.torsional_friction_m * report.normal_force_n - std::abs(normal_torque_nm);
+    report.torsional_holds = report.unilateral_holds && report.torsional_margin_nm >= 0.0;
+  }
   return report;
 }
 

@@ -22,9 +22,17 @@ struct ContactConstraintReport {
   bool unilateral_holds{false};
   /// |f_t| <= mu f_n.
   bool friction_holds{false};
+  /// The torque about the normal M . n the finger applies, N m (0 for a hard finger).
+  double normal_torque_nm{0.0};
+  /// gamma f_n - |M|, N m (>= 0 within the torsional friction limit; 0 for a hard finger).
+  double torsional_margin_nm{0.0};
+  /// |M| <= gamma f_n (always true for a hard finger, which transmits no torque).
+  bool torsional_holds{true};
 };
 
-/// Evaluates the constraints of `contact` for the force F_O (N, in O) the finger applies.
-ContactConstraintReport EvaluateContactConstraints(const Contact& contact, const Vector3& F_O);
+/// Evaluates the constraints of `contact` for the force F_O (N, in O) and the torque about the
+/// normal (N m; must be 0 for a hard finger) the finger applies.
+ContactConstraintReport EvaluateContactConstraints(const Contact& contact, const Vector3& F_O,
+                                                   double normal_torque_nm = 0.0);
 
 }  // namespace grasp

@@ -18,7 +18,8 @@ GraspSolution DescribeSolution(const TripodContacts& contacts, const MinTorquePr
   s.stable = true;
   for (int i = 0; i < kNumFingers; ++i) {
     s.constraints[i] = EvaluateContactConstraints(contacts[i], s.forces.segment<3>(3 * i));
-    s.stable = s.stable && s.constraints[i].unilateral_holds && s.constraints[i].friction_holds;
+    s.stable = s.stable && s.constraints[i].unilateral_holds && s.constraints[i].friction_holds &&
+               s.constraints[i].torsional_holds;
   }
   return s;
 }

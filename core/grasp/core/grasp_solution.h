@@ -31,7 +31,9 @@ struct GraspSolution {
   double grip_force_n{0.0};
   ForceFocus focus;
   std::array<ContactConstraintReport, kNumFingers> constraints;
-  /// Every unilateral and friction constraint holds.
+  /// Torques about the surface normals, N m (0 at hard-finger contacts).
+  std::array<double, kNumFingers> normal_torques_nm{0.0, 0.0, 0.0};
+  /// Every unilateral and friction constraint holds (and the torsional limit at soft fingers).
   bool stable{false};
   /// Always kConverged for the closed-form unconstrained solve.
   SolverStatus status{SolverStatus::kConverged};

@@ -12,6 +12,7 @@
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/grasp_matrix.h"
 #include "grasp/core/grip_force.h"
+#include "grasp/core/piecewise_quadratic.h"
 
 namespace grasp {
 namespace {
@@ -155,44 +156,10 @@ Matrix12x3 UnweightedTorqueMap(const MinTorqueProblem& problem) {
   return problem.J.transpose() * problem.E;
 }
 
-// Newton's method with backtracking on the convex piecewise quadratic f(y) = sum_j (k_j(tau_j)
-// tau_j)^2, tau = a + B y, from y0. On a piece (a fixed sign pattern) f is quadratic with Hessian
-// 2 B^T W B; a full Newton step that keeps the pattern lands on that piece's minimiser, where the
-// (continuous) gradient vanishes: the global minimum.
-InternalForceCoordinates SolvePiecewiseUnconstrained(const MinTorqueProblem& problem, Vector3 y) {
-  const Matrix12x3 B = UnweightedTorqueMap(problem);
-  const JointTorques a = problem.J.transpose() * problem.t_v;
-  const auto weights_squared = [&](const JointTorques& tau) {
-    JointWeights w2;
-    for (int j = 0; j < kNumJoints; ++j) {
-      const double k = tau[j] >= 0.0 ? problem.k[j] : problem.k_negative[j];
-      w2[j] = k * k;
-    }
-    return w2;
-  };
-  const auto f = [&](const Vector3& v) {
-    const JointTorques tau = a + B * v;
-    return tau.dot(weights_squared(tau).asDiagonal() * tau);
-  };
-  for (int iteration = 0; iteration < 200; ++iteration) {
-    const JointTorques tau = a + B * y;
-    const JointWeights w2 = weights_squared(tau);
-    const Matrix3 H = B.transpose() * w2.asDiagonal() * B;
-    const Vector3 g = B.transpose() * (w2.asDiagonal() * tau);
-    const Vector3 step = -H.ldlt().solve(g);
-    const Vector3 y_full = y + step;
-    if (weights_squared(a + B * y_full) == w2) return y_full;  // the piece's own minimiser
-    const double f0 = f(y);
-    double s = 1.0;
-    Vector3 y_next = y_full;
-    while (s > 1e-20 && !(f(y_next) <= f0 + 1e-4 * s * 2.0 * g.dot(step))) {
-      s *= 0.5;
-      y_next = y + s * step;
-    }
-    if (s <= 1e-20 || (y_next - y).norm() <= 1e-15 * (1.0 + y.norm())) return y;
-    y = y_next;
-  }
-  return y;
+// The sign-dependent minimum from y (piecewise_quadratic.h).
+InternalForceCoordinates SolvePiecewiseUnconstrained(const MinTorqueProblem& problem, const Vector3& y) {
+  return MinimizePiecewiseQuadratic(UnweightedTorqueMap(problem), JointTorques(problem.J.transpose() * problem.t_v),
+                                    problem.k, problem.k_negative, y);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include "grasp/core/external_wrench.h"
 #include "grasp/core/grasp_matrix.h"
+#include "grasp/core/soft_finger.h"
 #include "grasp/core/virtual_finger.h"
 
 namespace grasp {
@@ -54,6 +55,10 @@ void ValidateGraspCondition(const GraspCondition& condition) {
   if (condition.model == GraspModel::kStableMinTorque || condition.model == GraspModel::kTorqueStabilityTradeoff) {
     ValidateStabilityOptions(condition.stability);
   }
+  if (HasSoftContacts(condition.contacts) && condition.model != GraspModel::kMinimumTorque) {
+    throw GraspError("model", Describe("soft-finger contacts are modelled for minimum torque only, not the ",
+                                       ModelName(condition.model), " model"));
+  }
 }
 
 Prediction PredictGraspAtPosture(const GraspCondition& condition, const HandPosture& posture) {
@@ -73,7 +78,19 @@ Prediction PredictGraspWithJacobian(const GraspCondition& condition, const HandP
   if (NeedsGripForce(condition.model) && !condition.grip_force_n) {
     throw GraspError("grip_force", Describe("the ", ModelName(condition.model), " model needs a grip force"));
   }
-  if (condition.model == GraspModel::kStableMinTorque || condition.model == GraspModel::kTorqueStabilityTradeoff) {
+  if (HasSoftContacts(condition.contacts)) {
+    if (condition.model != GraspModel::kMinimumTorque) {
+      throw GraspError("model", "soft-finger contacts are modelled for minimum torque only");
+    }
+    const SoftFingerProblem soft =
+        MakeSoftFingerProblem(condition.contacts, condition.hand, posture, J, condition.weights,
+                              condition.weights_negative.value_or(condition.weights), condition.w_ext);
+    const SoftFingerSolution solved = SolveSoftFingerMinTorque(soft, condition.grip_force_n, condition.search);
+    prediction.solution = DescribeSoftFingerSolution(soft, solved.z);
+    prediction.solution.status = solved.status;
+    prediction.solution.evaluations = solved.evaluations;
+    prediction.solution.solver_message = solved.message;
+  } else if (condition.model == GraspModel::kStableMinTorque || condition.model == GraspModel::kTorqueStabilityTradeoff) {
     const StableSolution solved =
         condition.model == GraspModel::kStableMinTorque
             ? SolveStableMinTorque(condition.contacts, problem, *condition.grip_force_n, condition.stability)

@@ -9,6 +9,7 @@
 
 #include "grasp/core/contact_plane.h"
 #include "grasp/core/grasp_error.h"
+#include "grasp/core/soft_finger.h"
 
 namespace grasp {
 namespace {
@@ -188,6 +189,9 @@ WeightFitResult FitWeights(const std::vector<WeightFitSample>& samples, const We
     const std::string field = Describe("samples[", i, "]");
     if (c.model != GraspModel::kMinimumTorque) {
       throw GraspError(field + ".model", "weights are fitted to minimum-torque predictions only");
+    }
+    if (HasSoftContacts(c.contacts)) {
+      throw GraspError(field + ".contacts", "the fit supports hard-finger contacts only");
     }
     if (!c.grip_force_n && c.w_ext.isZero(0.0)) {
       throw GraspError(field, "with neither a grip force nor a load the minimum-torque forces are zero "
