@@ -76,6 +76,34 @@ void BM_WholeCondition(benchmark::State& state) {
 }
 BENCHMARK(BM_WholeCondition)->ArgName("grip_constrained")->Arg(0)->Arg(1);
 
+void BM_SoftFingers(benchmark::State& state) {
+  // The whole condition (Kh, gravity, grip 5 N) with the first range(0) contacts soft fingers.
+  GraspCondition c;
+  c.weights = PresetWeights(WeightPreset::kHeuristic);
+  c.w_ext = GravityWrench(2.0);
+  c.grip_force_n = 5.0;
+  for (int i = 0; i < state.range(0); ++i) {
+    c.contacts[i].model = ContactModel::kSoftFinger;
+    c.contacts[i].torsional_friction_m = 0.004;
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(PredictGrasp(c));
+}
+BENCHMARK(BM_SoftFingers)->ArgName("soft_contacts")->Arg(0)->Arg(1)->Arg(2)->Arg(3);
+
+void BM_StabilityModels(benchmark::State& state) {
+  // The whole condition (Kh, gravity, grip 5 N): 0 stable minimum torque at a 0.2 rad margin (the
+  // constraint active), 1 the trade-off at 0.05 N m/rad.
+  GraspCondition c;
+  c.weights = PresetWeights(WeightPreset::kHeuristic);
+  c.w_ext = GravityWrench(2.0);
+  c.grip_force_n = 5.0;
+  c.model = state.range(0) == 0 ? GraspModel::kStableMinTorque : GraspModel::kTorqueStabilityTradeoff;
+  c.stability.margin_rad = 0.2;
+  c.stability.weight_nm_per_rad = 0.05;
+  for (auto _ : state) benchmark::DoNotOptimize(PredictGrasp(c));
+}
+BENCHMARK(BM_StabilityModels)->ArgName("tradeoff")->Arg(0)->Arg(1);
+
 void BM_ValidFocusMap100x100(benchmark::State& state) {
   const TripodContacts contacts = ExampleContacts();
   FocusGrid grid;  // 100 x 100

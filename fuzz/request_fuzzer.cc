@@ -18,8 +18,9 @@
 
 namespace {
 
-// Small enough that one input stays well under a second.
-constexpr int kMaxConditions = 64;
+// Small enough that one input stays well under a second under the sanitizers, even with every
+// condition on the costliest path (three soft fingers at a grip force, or a stability model).
+constexpr int kMaxConditions = 8;
 constexpr long kMaxFocusCells = 20000;
 
 void Predict(const std::string& bytes) {
@@ -58,14 +59,15 @@ void FocusMap(const std::string& bytes) {
       contacts, grasp::server::ToCore(request.grid(), request.has_grid())), &out);
 }
 
-// A fit, kept small: at most 8 conditions and 20 evaluations per start.
+// A fit, kept small: at most 8 conditions, 4 starts and 20 evaluations per start.
 void Fit(const std::string& bytes) {
   grasp::v1::FitWeightsRequest request;
   if (!request.ParseFromString(bytes)) return;
-  if (!grasp::server::ValidateFitWeightsRequest(request, 8).empty()) return;
+  if (!grasp::server::ValidateFitWeightsRequest(request, kMaxConditions).empty()) return;
   if (request.max_evaluations_per_start() == 0 || request.max_evaluations_per_start() > 20) {
     request.set_max_evaluations_per_start(20);
   }
+  if (request.extra_starts_size() > 1) request.mutable_extra_starts()->DeleteSubrange(1, request.extra_starts_size() - 1);
   static grasp::server::ThreadPool pool(1);
   try {
     grasp::server::FitWeightsFromRequest(request, pool, [] { return false; });

@@ -1,7 +1,9 @@
 #include "server/grasp_service.h"
 
+#include <atomic>
 #include <chrono>
 #include <exception>
+#include <functional>
 #include <memory>
 
 #include "grasp/core/grasp_error.h"
@@ -21,6 +23,28 @@ namespace {
 double NowSeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
+
+// What long work polls (from several pool threads at once): true once the call is cancelled or its
+// deadline has passed; and the status to answer then.
+class CallStop {
+ public:
+  explicit CallStop(grpc::CallbackServerContext* context) : context_(context), deadline_(context->deadline()) {}
+  bool operator()() {
+    if (context_->IsCancelled()) return true;
+    const bool expired = std::chrono::system_clock::now() >= deadline_;
+    if (expired) expired_.store(true);
+    return expired;
+  }
+  grpc::Status Status(const std::string& what) const {
+    return expired_.load() ? grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline expired before " + what)
+                    : grpc::Status(grpc::StatusCode::CANCELLED, "the call was cancelled");
+  }
+
+ private:
+  grpc::CallbackServerContext* context_;
+  std::chrono::system_clock::time_point deadline_;
+  std::atomic<bool> expired_{false};
+};
 
 }  // namespace
 
@@ -112,22 +136,14 @@ grpc::ServerUnaryReactor* GraspServiceImpl::EvaluateConditions(
   // The ticket is held until the batch is finished.
   auto held = std::make_shared<AdmissionControl::Ticket>(std::move(*ticket));
   pool_.Submit([this, context, request, response, reactor, started, n, held] {
-    const auto deadline = context->deadline();
-    bool expired = false;
-    auto stop = [&] {
-      if (context->IsCancelled()) return true;
-      expired = std::chrono::system_clock::now() >= deadline;
-      return expired;
-    };
+    CallStop stop(context);
     grpc::Status status;
     int solved = 0;
     try {
-      BatchOutcome outcome = EvaluateBatch(*request, pool_, stop);
+      BatchOutcome outcome = EvaluateBatch(*request, pool_, std::ref(stop));
       solved = outcome.solved;
       if (outcome.stopped) {
-        status = expired ? grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
-                                        "deadline expired before the batch was solved")
-                         : grpc::Status(grpc::StatusCode::CANCELLED, "the call was cancelled");
+        status = stop.Status("the batch was solved");
       } else {
         response->Swap(&outcome.response);
       }
@@ -192,19 +208,12 @@ grpc::ServerUnaryReactor* GraspServiceImpl::FitWeights(grpc::CallbackServerConte
   // Seconds of work: on the pool, which also spreads each evaluation's predictions.
   auto held = std::make_shared<AdmissionControl::Ticket>(std::move(*ticket));
   pool_.Submit([this, context, request, response, reactor, started, n, held] {
-    const auto deadline = context->deadline();
-    bool expired = false;
-    auto stop = [&] {
-      if (context->IsCancelled()) return true;
-      expired = std::chrono::system_clock::now() >= deadline;
-      return expired;
-    };
+    CallStop stop(context);
     grpc::Status status;
     try {
-      FitOutcome outcome = FitWeightsFromRequest(*request, pool_, stop);
+      FitOutcome outcome = FitWeightsFromRequest(*request, pool_, std::ref(stop));
       if (outcome.stopped) {
-        status = expired ? grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline expired before the fit finished")
-                         : grpc::Status(grpc::StatusCode::CANCELLED, "the call was cancelled");
+        status = stop.Status("the fit finished");
       } else {
         response->Swap(&outcome.response);
       }

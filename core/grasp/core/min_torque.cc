@@ -12,6 +12,8 @@
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/grasp_matrix.h"
 #include "grasp/core/grip_force.h"
+#include "grasp/core/nlopt_status.h"
+#include "grasp/core/sphere_sampling.h"
 #include "grasp/core/piecewise_quadratic.h"
 
 namespace grasp {
@@ -96,15 +98,6 @@ double ChartObjective(unsigned n, const double* u, double* grad, void* data) {
   return value;
 }
 
-Eigen::Matrix<double, 3, 2> TangentBasis(const Vector3& d) {
-  const Vector3 helper = std::abs(d.x()) < 0.9 ? Vector3::UnitX() : Vector3::UnitY();
-  const Vector3 t1 = d.cross(helper).normalized();
-  const Vector3 t2 = d.cross(t1);
-  Eigen::Matrix<double, 3, 2> U;
-  U << t1, t2;
-  return U;
-}
-
 struct Refinement {
   Vector3 d;
   double value;
@@ -126,22 +119,6 @@ Refinement Refine(ReducedProblem* problem, const Vector3& d0, const GripForceSea
   const Vector3 d = chart.d0 + chart.U * Vector2(u[0], u[1]);
   // A failed run may leave value unset: evaluate the returned point itself.
   return {d, problem->Evaluate(d, nullptr), result};
-}
-
-SolverStatus StatusOf(nlopt_result result) {
-  switch (result) {
-    case NLOPT_SUCCESS:
-    case NLOPT_STOPVAL_REACHED:
-    case NLOPT_FTOL_REACHED:
-    case NLOPT_XTOL_REACHED:
-    case NLOPT_ROUNDOFF_LIMITED:  // no further progress possible in floating point
-      return SolverStatus::kConverged;
-    case NLOPT_MAXEVAL_REACHED:
-    case NLOPT_MAXTIME_REACHED:
-      return SolverStatus::kIterationLimit;
-    default:
-      return SolverStatus::kFailure;
-  }
 }
 
 Matrix12x3 WeightedTorqueMap(const MinTorqueProblem& problem) {
@@ -260,16 +237,7 @@ GripForceSolution SolveMinTorqueAtGripForce(const MinTorqueProblem& problem, dou
   }
 
   // Coarse search: a Fibonacci lattice of directions, plus the unconstrained optimum's direction.
-  const int n = std::max(options.coarse_directions, 8);
-  std::vector<Vector3> directions;
-  directions.reserve(n + 1);
-  const double golden_angle = std::numbers::pi * (3.0 - std::sqrt(5.0));
-  for (int i = 0; i < n; ++i) {
-    const double z = 1.0 - (2.0 * i + 1.0) / n;
-    const double radius = std::sqrt(1.0 - z * z);
-    const double phi = golden_angle * i;
-    directions.emplace_back(radius * std::cos(phi), radius * std::sin(phi), z);
-  }
+  std::vector<Vector3> directions = FibonacciDirections(std::max(options.coarse_directions, 8));
   if (b.squaredNorm() > 0.0) {
     const Eigen::JacobiSVD<Matrix12x3> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
     Vector3 y_free = svd.solve(-b);
@@ -314,7 +282,7 @@ GripForceSolution SolveMinTorqueAtGripForce(const MinTorqueProblem& problem, dou
   }
   solution.y = y;
   solution.evaluations = static_cast<int>(reduced.evaluations);
-  solution.status = StatusOf(best.result);
+  solution.status = SolverStatusOf(best.result);
   solution.grip_force_error_n = std::abs(GripForce(problem.E, y) - grip_force_n);
   solution.message = Describe("NLopt L-BFGS result ", static_cast<int>(best.result), " after ",
                               starts.size(), " refinements of ", directions.size(),

@@ -12,6 +12,7 @@
 #include "grasp/core/force_focus.h"
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/grasp_matrix.h"
+#include "grasp/core/nlopt_status.h"
 #include "grasp/core/piecewise_quadratic.h"
 
 namespace grasp {
@@ -85,22 +86,6 @@ MatrixXd ComplementBasis(const VectorXd& d) {
   const Eigen::HouseholderQR<MatrixXd> qr(d);
   const MatrixXd Q = qr.householderQ() * MatrixXd::Identity(d.size(), d.size());
   return Q.rightCols(d.size() - 1);
-}
-
-SolverStatus StatusOf(nlopt_result result) {
-  switch (result) {
-    case NLOPT_SUCCESS:
-    case NLOPT_STOPVAL_REACHED:
-    case NLOPT_FTOL_REACHED:
-    case NLOPT_XTOL_REACHED:
-    case NLOPT_ROUNDOFF_LIMITED:
-      return SolverStatus::kConverged;
-    case NLOPT_MAXEVAL_REACHED:
-    case NLOPT_MAXTIME_REACHED:
-      return SolverStatus::kIterationLimit;
-    default:
-      return SolverStatus::kFailure;
-  }
 }
 
 Reduced MakeReduced(const SoftFingerProblem& p) {
@@ -205,7 +190,7 @@ SoftFingerSolution SolveSoftFingerMinTorque(const SoftFingerProblem& p, std::opt
   // Directions: a seeded sample of the sphere (more per extra dimension), the unconstrained
   // optimum's, and the hard-finger solution's (m = 0).
   std::vector<VectorXd> directions;
-  const int count = std::max(options.coarse_directions, 8) << (2 * (n - 3));
+  const int count = std::max(options.coarse_directions, 8) << (n - 3);
   std::mt19937 rng(20261214);
   std::normal_distribution<double> gauss(0.0, 1.0);
   for (int i = 0; i < count; ++i) {
@@ -266,7 +251,7 @@ SoftFingerSolution SolveSoftFingerMinTorque(const SoftFingerProblem& p, std::opt
   }
   solution.z = z;
   solution.evaluations = static_cast<int>(r.evaluations);
-  solution.status = StatusOf(best_result);
+  solution.status = SolverStatusOf(best_result);
   solution.message = Describe("soft fingers (", p.soft.size(), "): NLopt L-BFGS result ", static_cast<int>(best_result),
                               " after ", starts.size(), " refinements of ", directions.size(), " directions");
   const double error = std::abs(SoftFingerGripForce(p, z) - c);

@@ -12,6 +12,7 @@
 
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/grip_force.h"
+#include "grasp/core/sphere_sampling.h"
 
 namespace grasp {
 namespace {
@@ -42,26 +43,6 @@ struct Surface {
     return FrictionAngleMargin((*contacts)[i], F);
   }
 };
-
-std::vector<Vector3> FibonacciDirections(int n) {
-  std::vector<Vector3> directions;
-  directions.reserve(n);
-  const double golden_angle = std::numbers::pi * (3.0 - std::sqrt(5.0));
-  for (int i = 0; i < n; ++i) {
-    const double z = 1.0 - (2.0 * i + 1.0) / n;
-    const double radius = std::sqrt(1.0 - z * z);
-    directions.emplace_back(radius * std::cos(golden_angle * i), radius * std::sin(golden_angle * i), z);
-  }
-  return directions;
-}
-
-Eigen::Matrix<double, 3, 2> TangentBasis(const Vector3& d) {
-  const Vector3 helper = std::abs(d.x()) < 0.9 ? Vector3::UnitX() : Vector3::UnitY();
-  const Vector3 t1 = d.cross(helper).normalized();
-  Eigen::Matrix<double, 3, 2> U;
-  U << t1, d.cross(t1);
-  return U;
-}
 
 // The best `count` indices by `value` (ascending) that are pairwise at least 0.3 rad apart.
 std::vector<Vector3> SeparatedBest(const std::vector<Vector3>& directions, const std::vector<double>& value,

@@ -9,6 +9,7 @@
 
 #include "grasp/core/contact_plane.h"
 #include "grasp/core/grasp_error.h"
+#include "grasp/core/nlopt_status.h"
 #include "grasp/core/soft_finger.h"
 
 namespace grasp {
@@ -137,22 +138,6 @@ double RunObjective(unsigned n, const double* x, double* grad, void* data) {
     run->best = k;
   }
   return run->smooth_phase ? totals.mean_square : totals.mean;
-}
-
-SolverStatus StatusOf(nlopt_result result) {
-  switch (result) {
-    case NLOPT_SUCCESS:
-    case NLOPT_STOPVAL_REACHED:
-    case NLOPT_FTOL_REACHED:
-    case NLOPT_XTOL_REACHED:
-    case NLOPT_ROUNDOFF_LIMITED:
-      return SolverStatus::kConverged;
-    case NLOPT_MAXEVAL_REACHED:
-    case NLOPT_MAXTIME_REACHED:
-      return SolverStatus::kIterationLimit;
-    default:
-      return SolverStatus::kFailure;
-  }
 }
 
 double GeometricMean(const JointWeights& k) { return std::exp(k.array().log().mean()); }
@@ -296,7 +281,7 @@ WeightFitResult FitWeights(const std::vector<WeightFitSample>& samples, const We
     report.fitted = run.best;
     report.final_error_rad = run.best_value;
     report.evaluations = run.evaluations + 1;
-    report.status = run.stopped ? SolverStatus::kFailure : StatusOf(outcome);
+    report.status = run.stopped ? SolverStatus::kFailure : SolverStatusOf(outcome);
     result.evaluations += report.evaluations;
     result.runs.push_back(report);
     if (run.stopped) {

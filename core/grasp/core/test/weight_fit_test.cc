@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -92,7 +93,11 @@ TEST_P(FitWeightsRecovery, RecoversThePredictionsOfAKnownK) {
 
 INSTANTIATE_TEST_SUITE_P(AroundEitherPreset, FitWeightsRecovery,
                          ::testing::Values(std::pair{WeightPreset::kHeuristic, 7u},
-                                           std::pair{WeightPreset::kBiomechanical, 8u}));
+                                           std::pair{WeightPreset::kBiomechanical, 8u}),
+                         [](const auto& instance) {
+                           return std::string(instance.param.first == WeightPreset::kHeuristic ? "Kh" : "Kb") + "Seed" +
+                                  std::to_string(instance.param.second);
+                         });
 
 TEST(FitWeights, IsDeterministic) {
   const auto samples = SamplesGeneratedWith(KnownWeights(), 6);
