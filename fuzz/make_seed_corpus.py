@@ -30,7 +30,7 @@ focus.grid.u_min_m, focus.grid.u_max_m, focus.grid.v_min_m, focus.grid.v_max_m =
 focus.grid.u_count = focus.grid.v_count = 20
 seeds["focus-map"] = b"\2" + focus.SerializeToString()
 fit = pb.FitWeightsRequest(options=batch.options, max_evaluations_per_start=10)
-for c in batch.conditions[:3]:
+for c in batch.conditions[:2]:
     fc = fit.conditions.add()
     fc.CopyFrom(c)
     for x in (0.1, -0.5, 0.5):

@@ -19,8 +19,8 @@
 namespace {
 
 // Small enough that one input stays well under a second under the sanitizers, even with every
-// condition on the costliest path (three soft fingers at a grip force, or a stability model).
-constexpr int kMaxConditions = 8;
+// condition on the costliest path (three soft fingers at a grip force, a stability model, a fit).
+constexpr int kMaxConditions = 2;
 constexpr long kMaxFocusCells = 20000;
 
 void Predict(const std::string& bytes) {
@@ -59,15 +59,15 @@ void FocusMap(const std::string& bytes) {
       contacts, grasp::server::ToCore(request.grid(), request.has_grid())), &out);
 }
 
-// A fit, kept small: at most 8 conditions, 4 starts and 20 evaluations per start.
+// A fit, kept small: at most 2 conditions, the 3 standard starts and 5 evaluations per start.
 void Fit(const std::string& bytes) {
   grasp::v1::FitWeightsRequest request;
   if (!request.ParseFromString(bytes)) return;
   if (!grasp::server::ValidateFitWeightsRequest(request, kMaxConditions).empty()) return;
-  if (request.max_evaluations_per_start() == 0 || request.max_evaluations_per_start() > 20) {
-    request.set_max_evaluations_per_start(20);
+  if (request.max_evaluations_per_start() == 0 || request.max_evaluations_per_start() > 5) {
+    request.set_max_evaluations_per_start(5);
   }
-  if (request.extra_starts_size() > 1) request.mutable_extra_starts()->DeleteSubrange(1, request.extra_starts_size() - 1);
+  request.clear_extra_starts();
   static grasp::server::ThreadPool pool(1);
   try {
     grasp::server::FitWeightsFromRequest(request, pool, [] { return false; });

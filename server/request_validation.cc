@@ -1,5 +1,6 @@
 #include "server/request_validation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <unordered_set>
@@ -354,9 +355,19 @@ FieldViolations ValidateFitWeightsRequest(const v1::FitWeightsRequest& request, 
     for (int j = 0; j < kNumJoints; ++j) k[j] = values[j];
     c.Check("", [&] { ValidateWeights(k, path); });
   }
-  if (request.max_evaluations_per_start() < 0 || request.max_evaluations_per_start() > kMaxFitEvaluations) {
+  const int budget = request.max_evaluations_per_start();
+  if (budget < 0 || budget > kMaxFitEvaluations) {
     c.Add("max_evaluations_per_start", Describe("must lie in 0..", kMaxFitEvaluations, " (0: the default), got ",
-                                                request.max_evaluations_per_start()));
+                                                budget));
+  } else {
+    const long starts = 3 + std::min(request.extra_starts_size(), kMaxExtraFitStarts);
+    const long predictions = static_cast<long>(n) * starts * ((budget == 0 ? kDefaultFitEvaluations : budget) + 1);
+    if (predictions > kMaxFitPredictions) {
+      c.Add("max_evaluations_per_start",
+            Describe("the fit would need up to ", predictions, " predictions (", n, " conditions x ", starts,
+                     " starts x evaluations), more than the ", kMaxFitPredictions,
+                     " one call may take: fewer conditions, starts or evaluations"));
+    }
   }
   return violations;
 }

@@ -47,11 +47,17 @@ FieldViolations ValidateFocusMapRequest(const v1::ComputeValidFocusMapRequest& r
 inline constexpr int kMaxExtraFitStarts = 16;
 /// Largest evaluation budget per start of a FitWeights request.
 inline constexpr int kMaxFitEvaluations = 100000;
+/// Most predictions one FitWeights call may need (conditions x starts x evaluations): about 4
+/// minutes of both cores at 25 us a constrained prediction. Bounds the work of a call without a
+/// deadline.
+inline constexpr long kMaxFitPredictions = 20000000;
+/// The evaluation budget per start when a request leaves it 0.
+inline constexpr int kDefaultFitEvaluations = 3000;
 
 /// The rules of a FitWeights request: those of a batch, every condition's own (a fit cannot leave
 /// one out), observed forces everywhere, the minimum-torque model, symmetric weights in the
 /// options, free joints in 0..11 listed once, extra starts of 12 positive values (at most 16), a
-/// budget in 0..100,000.
+/// budget in 0..100,000, and at most kMaxFitPredictions predictions in all.
 FieldViolations ValidateFitWeightsRequest(const v1::FitWeightsRequest& request, int max_conditions);
 
 }  // namespace grasp::server

@@ -9,6 +9,7 @@
 #include "grasp/core/weight_fit.h"
 #include "server/field_violation.h"
 #include "server/proto_conversion.h"
+#include "server/request_validation.h"
 
 namespace grasp::server {
 namespace {
@@ -91,7 +92,8 @@ FitOutcome FitWeightsFromRequest(const v1::FitWeightsRequest& request, ThreadPoo
     fit.extra_starts.push_back(start);
   }
   fit.angle_mode = options.angle_mode() == v1::ANGLE_MODE_3D ? AngularErrorMode::k3d : AngularErrorMode::kInPlane;
-  if (request.max_evaluations_per_start() > 0) fit.max_evaluations_per_start = request.max_evaluations_per_start();
+  fit.max_evaluations_per_start =
+      request.max_evaluations_per_start() > 0 ? request.max_evaluations_per_start() : kDefaultFitEvaluations;
   fit.parallel_for = [&pool](int count, const std::function<void(int)>& body) { pool.ParallelFor(count, body, [] { return false; }); };
   fit.should_stop = stop;
 

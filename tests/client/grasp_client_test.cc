@@ -1,4 +1,5 @@
 // The C++ client against a real grasp-server: chunking, failures, and the CLI.
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <future>
@@ -147,6 +148,43 @@ TEST(GraspClientCli, PredictsWithTheStabilityModels) {
   EXPECT_EQ(code, 0) << out;
   out = RunCommand(predict + " --model stable", &code);
   EXPECT_EQ(code, 2) << out;
+}
+
+TEST(GraspClientCli, PredictsFromAFileWithSignDependentWeights) {
+  test::ServerProcess server;
+  client::GraspClient client(server.ClientOptionsFor());
+  ASSERT_TRUE(test::WaitHealthy(client));
+  v1::PredictGraspRequest request;
+  *request.mutable_condition() = test::ExampleConditionMessage();
+  request.mutable_condition()->mutable_object_weight()->set_weight_n(2.0);
+  auto* k = request.mutable_condition()->mutable_weights()->mutable_sign_dependent();
+  for (double v : {0.3, 0.7, 0.7, 3.1, 7.3, 0.5, 1.0, 5.2, 7.3, 0.5, 1.0, 5.2}) {
+    k->add_positive_torque(v);
+    k->add_negative_torque(3.0 * v);
+  }
+  const std::string file = std::filesystem::temp_directory_path() / "grasp-sign-dependent.json";
+  std::ofstream(file) << client::ToJson(request);
+  EXPECT_NE(client::ToJson(request).find("signDependent"), std::string::npos);
+  int code = -1;
+  const std::string cli = std::string(GRASP_CLIENT_PATH) + " --address " + server.address();
+  std::string out = RunCommand(cli + " --json predict " + file, &code);
+  ASSERT_EQ(code, 0) << out;
+  v1::PredictGraspResponse from_cli, direct;
+  ASSERT_EQ(client::ParseJson(out, &from_cli), "");
+  ASSERT_TRUE(client.PredictGrasp(request, &direct).ok());
+  EXPECT_TRUE(MessageDifferencer::Equals(from_cli, direct));
+  // The cost weighs each torque by its sign's weight.
+  double sum = 0.0;
+  int j = 0;
+  for (const auto& f : direct.prediction().fingers()) {
+    for (double tau : f.joint_torques_nm()) {
+      const double w = tau >= 0.0 ? k->positive_torque(j) : k->negative_torque(j);
+      sum += w * w * tau * tau;
+      ++j;
+    }
+  }
+  EXPECT_NEAR(direct.prediction().cost_nm(), std::sqrt(sum), 1e-12);
+  std::filesystem::remove(file);
 }
 
 TEST(GraspClientCli, PredictsWithSoftFingers) {

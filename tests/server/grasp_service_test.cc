@@ -233,6 +233,18 @@ TEST(GraspService, FitWeightsRefusesWhatItCannotFitNamingTheField) {
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_NE(status.error_message().find("conditions[2].condition.contacts[0]"), std::string::npos)
       << status.error_message();
+  // A fit that would need more than the per-call limit of predictions is refused up front:
+  // 12 conditions x 19 starts x 100,001 evaluations is 22.8 million.
+  request = FitRequestGeneratedWith(PresetWeights(WeightPreset::kHeuristic), 12);
+  request.set_max_evaluations_per_start(100000);
+  for (int s = 0; s < 16; ++s) {
+    auto* start = request.add_extra_starts();
+    for (int j = 0; j < 12; ++j) start->add_values(1.0);
+  }
+  grpc::ClientContext huge;
+  status = server.stub().FitWeights(&huge, request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(status.error_message().find("predictions"), std::string::npos) << status.error_message();
   // A deadline too short for the fit ends it.
   request = FitRequestGeneratedWith(PresetWeights(WeightPreset::kHeuristic), 6);
   request.set_max_evaluations_per_start(100000);
