@@ -1,7 +1,8 @@
 #pragma once
 /// @file
-/// The grasp.v1.GraspService handlers (callback API): validate, convert, solve, convert back. The
-/// one place where exceptions become status codes.
+/// The grasp.v1.GraspService handlers (callback API). Each RPC is a UnaryMethod (what it claims,
+/// validates and runs) served by one handler shape: the one place where authentication,
+/// admission, metrics and call logs happen and where exceptions become status codes.
 
 #include <string>
 
@@ -11,6 +12,7 @@
 #include "server/admission_control.h"
 #include "server/service_metrics.h"
 #include "server/thread_pool.h"
+#include "server/unary_method.h"
 
 namespace grasp::server {
 
@@ -56,20 +58,26 @@ class GraspServiceImpl final : public v1::GraspService::CallbackService {
                                                  v1::ComputeValidFocusMapResponse* response) override;
 
  private:
-  // Finishes the call with UNAUTHENTICATED and returns true when its token is wrong or missing.
-  bool RejectUnauthenticated(grpc::CallbackServerContext* context, grpc::ServerUnaryReactor* reactor,
-                             const char* method, double started_s);
-  void Finish(grpc::ServerUnaryReactor* reactor, const char* method, int conditions,
-              int solved, double started_s, const grpc::Status& status);
-  // A ticket for `units` conditions, or nullopt after finishing the call with RESOURCE_EXHAUSTED.
-  std::optional<AdmissionControl::Ticket> Admit(grpc::CallbackServerContext* context,
-                                                grpc::ServerUnaryReactor* reactor, const char* method,
-                                                int units, double started_s);
+  class Call;
+
+  // The one handler shape: authenticate, admit, validate, run `method` (on the pool or here),
+  // finish. Every RPC above is this with its own UnaryMethod.
+  template <typename Request, typename Response>
+  grpc::ServerUnaryReactor* Serve(const UnaryMethod<Request, Response>& method,
+                                  grpc::CallbackServerContext* context, const Request* request,
+                                  Response* response);
+  // Records the call's metrics and log line, then finishes it with `status`.
+  void Finish(Call* call, const grpc::Status& status, int solved);
 
   Options options_;
   ThreadPool& pool_;
   ServiceMetrics* metrics_;
   AdmissionControl admission_;
+  const UnaryMethod<v1::PredictGraspRequest, v1::PredictGraspResponse> predict_;
+  const UnaryMethod<v1::EvaluateConditionsRequest, v1::EvaluateConditionsResponse> evaluate_;
+  const UnaryMethod<v1::SweepGripForceRequest, v1::SweepGripForceResponse> sweep_;
+  const UnaryMethod<v1::FitWeightsRequest, v1::FitWeightsResponse> fit_;
+  const UnaryMethod<v1::ComputeValidFocusMapRequest, v1::ComputeValidFocusMapResponse> focus_map_;
 };
 
 }  // namespace grasp::server

@@ -373,6 +373,18 @@ TEST(GraspService, UnreachableContactIsInvalidArgumentNamingTheContact) {
   ASSERT_EQ(details.field_violations_size(), 1);
   EXPECT_EQ(details.field_violations(0).field(), "condition.contacts[1]");
   EXPECT_NE(details.field_violations(0).description().find("index cannot reach"), std::string::npos);
+
+  // Every RPC names what the core refuses by its path from the request's root, the same way.
+  v1::SweepGripForceRequest sweep;
+  *sweep.mutable_condition() = request.condition();
+  sweep.add_grip_forces_n(5.0);
+  v1::SweepGripForceResponse swept;
+  grpc::ClientContext context;
+  const grpc::Status sweep_status = server.stub().SweepGripForce(&context, sweep, &swept);
+  EXPECT_EQ(sweep_status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  const v1::BadRequest sweep_details = BadRequestOf(sweep_status);
+  ASSERT_EQ(sweep_details.field_violations_size(), 1);
+  EXPECT_EQ(sweep_details.field_violations(0).field(), "condition.contacts[1]");
 }
 
 TEST(GraspService, OneBadConditionDoesNotFailTheBatch) {
@@ -450,8 +462,16 @@ TEST(GraspService, WorkBeyondTheInFlightLimitIsRefusedAtOnceAsBusy) {
   const auto& trailers = context.GetServerTrailingMetadata();
   ASSERT_EQ(trailers.count(server::GraspServiceImpl::kRetryAfterKey), 1u);
   EXPECT_TRUE(Evaluate(server, test::ExampleBatch(10), &response).ok());
-  // The refused call took nothing: the limit is whole again.
-  EXPECT_TRUE(Evaluate(server, test::ExampleBatch(10), &response).ok());
+  // The refused call took nothing: the limit is whole again once the admitted call is done. A
+  // call's ticket is held until gRPC has sent its response (the reactor's OnDone), which may come
+  // a moment after the client has read it: allow that moment, not more.
+  grpc::Status again;
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    again = Evaluate(server, test::ExampleBatch(10), &response);
+    if (again.error_code() != grpc::StatusCode::RESOURCE_EXHAUSTED) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_TRUE(again.ok()) << again.error_message();
 }
 
 // On a one-thread server a batch that kept running would hold the only worker, so a small call
