@@ -172,7 +172,11 @@ grpc::ServerUnaryReactor* GraspServiceImpl::Serve(const UnaryMethod<Request, Res
       }
       if (outcome.stopped) status = call->stop.Status(method.done_what);
     } catch (const GraspError& e) {
-      status = InvalidArgumentStatus({{JoinFieldPath(method.core_field_prefix, e.field()), e.rule()}});
+      FieldViolations violations;
+      for (const RuleViolation& v : e.violations()) {
+        violations.push_back({JoinFieldPath(method.core_field_prefix, v.field), v.rule});
+      }
+      status = InvalidArgumentStatus(violations);
     } catch (const std::exception& e) {
       status = grpc::Status(grpc::StatusCode::INTERNAL, std::string("internal error: ") + e.what());
     }

@@ -9,6 +9,7 @@
 #include "grasp/core/external_wrench.h"
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/grasp_matrix.h"
+#include "grasp/core/input_rules.h"
 #include "grasp/core/joint_weights.h"
 #include "server/proto_conversion.h"
 
@@ -21,16 +22,24 @@ class Collector {
   void Add(const std::string& field, std::string description) {
     out_->push_back({field, std::move(description)});
   }
-  // Runs a core validator and records what it throws, its field below `prefix`.
+  // Records the core's violations, each field below `prefix`.
+  void AddAll(const std::string& prefix, const RuleViolations& violations) {
+    for (const RuleViolation& v : violations) Add(JoinFieldPath(prefix, v.field), v.rule);
+  }
+  // Runs a core rule (a callable appending to a RuleViolations) and records what it finds.
+  template <typename Rule>
+  void Apply(Rule&& rule) {
+    RuleViolations violations;
+    rule(&violations);
+    AddAll("", violations);
+  }
+  // Runs a core validator and records every violation it throws, each field below `prefix`.
   template <typename F>
   bool Check(const std::string& prefix, F&& validator) {
-    try {
-      validator();
-      return true;
-    } catch (const GraspError& e) {
-      Add(JoinFieldPath(prefix, e.field()), e.rule());
-      return false;
-    }
+    RuleViolations violations;
+    const bool passed = CollectViolations(&violations, "", std::forward<F>(validator));
+    AddAll(prefix, violations);
+    return passed;
   }
   size_t size() const { return out_->size(); }
 
@@ -83,13 +92,7 @@ void CheckCount(Collector& c, const std::string& field, int count, int expected,
 }
 
 void CheckStability(Collector& c, const std::string& field, const v1::StabilityOptions& stability) {
-  const double m = stability.margin_rad(), w = stability.weight_nm_per_rad();
-  if (!std::isfinite(m) || m < 0.0 || m >= std::numbers::pi / 2) {
-    c.Add(field + ".margin_rad", Describe("must lie in [0, pi/2) rad, got ", m));
-  }
-  if (!std::isfinite(w) || w < 0.0 || w > 1e6) {
-    c.Add(field + ".weight_nm_per_rad", Describe("must be finite, >= 0 and at most 1e6 N m/rad, got ", w));
-  }
+  c.Apply([&](RuleViolations* out) { CheckStabilityOptions(ToCore(stability), field, out); });
 }
 
 void CheckWeights(Collector& c, const std::string& field, const v1::Weights& weights) {
@@ -124,11 +127,7 @@ void CheckWeights(Collector& c, const std::string& field, const v1::Weights& wei
 }
 
 void CheckGripForce(Collector& c, const std::string& field, double grip_force_n) {
-  if (!std::isfinite(grip_force_n) || grip_force_n <= 0.0) {
-    c.Add(field, Describe("must be finite and > 0 N, got ", grip_force_n));
-  } else if (grip_force_n > kMaxForceN) {
-    c.Add(field, Describe("must be at most ", kMaxForceN, " N, got ", grip_force_n));
-  }
+  c.Apply([&](RuleViolations* out) { grasp::CheckGripForce(grip_force_n, field, out); });
 }
 
 void CheckFullHand(Collector& c, const std::string& field, const v1::FullHand& hand,
@@ -213,13 +212,10 @@ FieldViolations ValidateCondition(const v1::GraspCondition& condition, const std
       const std::string path = JoinFieldPath(prefix, "palm_pose");
       CheckPose(c, path + ".pose", condition.palm_pose().pose());
       if (condition.palm_pose().has_thumb_ip_angle_rad()) {
-        const double ip = condition.palm_pose().thumb_ip_angle_rad();
-        const JointLimit limit = DefaultHandModel().finger(Finger::kThumb).limits[3];
-        if (!std::isfinite(ip) || !limit.Contains(ip)) {
-          c.Add(path + ".thumb_ip_angle_rad",
-                Describe("must lie in the thumb IP limit [", limit.lower_rad, ", ",
-                         limit.upper_rad, "] rad, got ", ip));
-        }
+        c.Apply([&](RuleViolations* out) {
+          CheckThumbIpAngle(DefaultHandModel().finger(Finger::kThumb), condition.palm_pose().thumb_ip_angle_rad(),
+                            path + ".thumb_ip_angle_rad", out);
+        });
       }
       break;
     }

@@ -12,10 +12,7 @@
 
 namespace grasp::server {
 
-/// Largest accepted distance of a point from O's origin, m (absurd beyond: a unit mix-up).
-inline constexpr double kMaxPositionM = 10.0;
-/// Largest accepted force, grip force or weight, N.
-inline constexpr double kMaxForceN = 1e5;
+// The limits on positions and forces (kMaxPositionM, kMaxForceN) are the core's (input_rules.h).
 /// Largest accepted distance between a given full hand's fingertip and its contact, m.
 inline constexpr double kMaxFingertipOffsetM = 0.01;
 

@@ -1,32 +1,80 @@
 #pragma once
 /// @file
-/// The one exception type the core throws for input it cannot accept. It names the offending field
-/// with a path relative to the call (for example "contacts[1].normal"), so that a caller can prefix
-/// its own location and report a full path.
+/// The one exception type the core throws for input it cannot accept. It names each offending
+/// field with a path relative to the call (for example "contacts[1].normal"), so that a caller can
+/// prefix its own location and report a full path. A validator collects every rule the input
+/// breaks (RuleViolations) and throws them together, so that a caller can report all of them at
+/// once instead of one per attempt.
 
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace grasp {
+
+/// One broken input rule.
+struct RuleViolation {
+  /// Path of the offending input, relative to the call; may be empty.
+  std::string field;
+  /// What the input broke, with the offending values.
+  std::string rule;
+};
+
+/// Every rule an input breaks, in the order checked.
+using RuleViolations = std::vector<RuleViolation>;
 
 class GraspError : public std::invalid_argument {
  public:
   /// @param field path of the offending input, relative to the call; may be empty.
   /// @param rule what the input broke, with the offending values.
-  GraspError(std::string field, std::string rule)
-      : std::invalid_argument(field.empty() ? rule : field + ": " + rule),
-        field_(std::move(field)),
-        rule_(std::move(rule)) {}
+  GraspError(std::string field, std::string rule) : GraspError(RuleViolations{{std::move(field), std::move(rule)}}) {}
 
-  const std::string& field() const { return field_; }
-  const std::string& rule() const { return rule_; }
+  /// @param violations at least one.
+  explicit GraspError(RuleViolations violations)
+      : std::invalid_argument(Summary(violations)), violations_(std::move(violations)) {
+    if (violations_.empty()) violations_.push_back({"", "invalid input"});
+  }
+
+  /// The first violation's field and rule.
+  const std::string& field() const { return violations_.front().field; }
+  const std::string& rule() const { return violations_.front().rule; }
+  /// Every violation (at least one).
+  const RuleViolations& violations() const { return violations_; }
 
  private:
-  std::string field_;
-  std::string rule_;
+  static std::string Summary(const RuleViolations& violations) {
+    std::string out;
+    for (const RuleViolation& v : violations) {
+      if (!out.empty()) out += "; ";
+      out += v.field.empty() ? v.rule : v.field + ": " + v.rule;
+    }
+    return out.empty() ? "invalid input" : out;
+  }
+
+  RuleViolations violations_;
 };
+
+/// @throws GraspError holding every violation, when there is at least one.
+inline void ThrowIfAny(RuleViolations violations) {
+  if (!violations.empty()) throw GraspError(std::move(violations));
+}
+
+/// Runs `validator` (a callable that may throw GraspError) and appends every violation it throws
+/// to `out`, with `prefix` joined before each field. Returns whether it passed.
+template <typename Validator>
+bool CollectViolations(RuleViolations* out, const std::string& prefix, Validator&& validator) {
+  try {
+    validator();
+    return true;
+  } catch (const GraspError& e) {
+    for (const RuleViolation& v : e.violations()) {
+      out->push_back({prefix.empty() ? v.field : v.field.empty() ? prefix : prefix + "." + v.field, v.rule});
+    }
+    return false;
+  }
+}
 
 /// Concatenates its arguments with operator<< (the offending values in a message).
 template <typename... Args>

@@ -1,20 +1,20 @@
 #include "grasp/core/grip_force_sweep.h"
 
-#include <cmath>
+#include <string>
 
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/hand_model.h"
+#include "grasp/core/input_rules.h"
 
 namespace grasp {
 
 std::vector<Prediction> SweepGripForce(const GraspCondition& condition, const std::vector<double>& grip_forces_n) {
   if (grip_forces_n.empty()) throw GraspError("grip_forces_n", "must hold at least one grip force");
+  RuleViolations violations;
   for (size_t i = 0; i < grip_forces_n.size(); ++i) {
-    const double g = grip_forces_n[i];
-    if (!std::isfinite(g) || g <= 0.0) {
-      throw GraspError(Describe("grip_forces_n[", i, "]"), Describe("must be finite and > 0 N, got ", g));
-    }
+    CheckGripForce(grip_forces_n[i], "grip_forces_n[" + std::to_string(i) + "]", &violations);
   }
+  ThrowIfAny(std::move(violations));
   GraspCondition at = condition;
   at.grip_force_n = grip_forces_n.front();
   ValidateGraspCondition(at);

@@ -6,6 +6,9 @@
 
 #include <Eigen/LU>
 
+#include "grasp/core/grasp_error.h"
+#include "grasp/core/input_rules.h"
+
 namespace grasp {
 namespace {
 
@@ -28,11 +31,9 @@ PostureRule MakeRule(const HandModel& hand, Finger finger, double thumb_ip_rad) 
     rule.upper[k] = model.limits[k].upper_rad;
   }
   if (finger == Finger::kThumb) {
-    if (!std::isfinite(thumb_ip_rad) || !model.limits[3].Contains(thumb_ip_rad)) {
-      throw GraspError("thumb_ip_angle",
-                       Describe("must lie in the thumb IP limit [", model.limits[3].lower_rad, ", ",
-                                model.limits[3].upper_rad, "] rad, got ", thumb_ip_rad));
-    }
+    RuleViolations violations;
+    CheckThumbIpAngle(model, thumb_ip_rad, "thumb_ip_angle", &violations);
+    ThrowIfAny(std::move(violations));
     rule.o[3] = thumb_ip_rad;
   } else {
     const double r = hand.dip_pip_ratio;

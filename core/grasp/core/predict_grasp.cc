@@ -4,6 +4,7 @@
 
 #include "grasp/core/external_wrench.h"
 #include "grasp/core/grasp_matrix.h"
+#include "grasp/core/input_rules.h"
 #include "grasp/core/soft_finger.h"
 #include "grasp/core/virtual_finger.h"
 
@@ -30,35 +31,40 @@ const char* ModelName(GraspModel model) {
 }  // namespace
 
 void ValidateGraspCondition(const GraspCondition& condition) {
-  ValidateContacts(condition.contacts);
-  CheckContactLayout(condition.contacts);
-  ValidateHandModel(condition.hand);
+  RuleViolations violations;
+  if (CollectViolations(&violations, "", [&] { ValidateContacts(condition.contacts); })) {
+    CollectViolations(&violations, "", [&] { CheckContactLayout(condition.contacts); });
+  }
+  CollectViolations(&violations, "", [&] { ValidateHandModel(condition.hand); });
   const RigidTransform& X = condition.X_OP;
-  if (!X.matrix().allFinite()) throw GraspError("palm_pose", "must be finite");
-  const Matrix3 R = X.linear();
-  if (!(R.transpose() * R).isApprox(Matrix3::Identity(), 1e-9) || R.determinant() < 0.0) {
-    throw GraspError("palm_pose", "rotation must be orthonormal and proper");
+  if (!X.matrix().allFinite()) {
+    violations.push_back({"palm_pose", "must be finite"});
+  } else {
+    const Matrix3 R = X.linear();
+    if (!(R.transpose() * R).isApprox(Matrix3::Identity(), 1e-9) || R.determinant() < 0.0) {
+      violations.push_back({"palm_pose", "rotation must be orthonormal and proper"});
+    }
   }
   if (condition.joint_angles && !condition.joint_angles->allFinite()) {
-    throw GraspError("joint_angles", "must be finite");
+    violations.push_back({"joint_angles", "must be finite"});
   }
-  ValidateWeights(condition.weights);
-  if (condition.weights_negative) ValidateWeights(*condition.weights_negative, "weights_negative");
-  ValidateWrench(condition.w_ext);
-  if (condition.grip_force_n &&
-      (!std::isfinite(*condition.grip_force_n) || *condition.grip_force_n <= 0.0)) {
-    throw GraspError("grip_force", Describe("must be finite and > 0 N, got ", *condition.grip_force_n));
+  CollectViolations(&violations, "", [&] { ValidateWeights(condition.weights); });
+  if (condition.weights_negative) {
+    CollectViolations(&violations, "", [&] { ValidateWeights(*condition.weights_negative, "weights_negative"); });
   }
+  CollectViolations(&violations, "", [&] { ValidateWrench(condition.w_ext); });
+  if (condition.grip_force_n) CheckGripForce(*condition.grip_force_n, "grip_force", &violations);
   if (NeedsGripForce(condition.model) && !condition.grip_force_n) {
-    throw GraspError("grip_force", Describe("the ", ModelName(condition.model), " model needs a grip force"));
+    violations.push_back({"grip_force", Describe("the ", ModelName(condition.model), " model needs a grip force")});
   }
   if (condition.model == GraspModel::kStableMinTorque || condition.model == GraspModel::kTorqueStabilityTradeoff) {
-    ValidateStabilityOptions(condition.stability);
+    CheckStabilityOptions(condition.stability, "stability", &violations);
   }
   if (HasSoftContacts(condition.contacts) && condition.model != GraspModel::kMinimumTorque) {
-    throw GraspError("model", Describe("soft-finger contacts are modelled for minimum torque only, not the ",
-                                       ModelName(condition.model), " model"));
+    violations.push_back({"model", Describe("soft-finger contacts are modelled for minimum torque only, not the ",
+                                            ModelName(condition.model), " model")});
   }
+  ThrowIfAny(std::move(violations));
 }
 
 Prediction PredictGraspAtPosture(const GraspCondition& condition, const HandPosture& posture) {

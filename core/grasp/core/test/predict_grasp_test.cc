@@ -1,6 +1,9 @@
 #include "grasp/core/predict_grasp.h"
 
+#include <limits>
 #include <random>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -83,6 +86,27 @@ TEST(PredictGrasp, InvalidInputNamesTheField) {
   condition = GraspCondition{};
   condition.w_ext[2] = std::numeric_limits<double>::infinity();
   EXPECT_THROW(PredictGrasp(condition), GraspError);
+}
+
+TEST(PredictGrasp, InvalidInputReportsEveryViolationAtOnce) {
+  GraspCondition condition;
+  condition.contacts[2].friction_coefficient = -1.0;
+  condition.weights[4] = 0.0;
+  condition.w_ext[0] = std::numeric_limits<double>::quiet_NaN();
+  condition.grip_force_n = 2e5;  // beyond kMaxForceN: the one grip-force rule, also the service's
+  condition.model = GraspModel::kStableMinTorque;
+  condition.stability.margin_rad = 2.0;
+  try {
+    PredictGrasp(condition);
+    FAIL() << "accepted an invalid condition";
+  } catch (const GraspError& e) {
+    std::vector<std::string> fields;
+    for (const RuleViolation& v : e.violations()) fields.push_back(v.field);
+    EXPECT_EQ(fields, (std::vector<std::string>{"contacts[2].friction_coefficient", "weights[4]", "external_wrench",
+                                                "grip_force", "stability.margin_rad"}))
+        << e.what();
+    EXPECT_EQ(e.field(), "contacts[2].friction_coefficient");  // the first, for callers that want one
+  }
 }
 
 }  // namespace

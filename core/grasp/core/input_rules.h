@@ -1,0 +1,42 @@
+#pragma once
+/// @file
+/// Input rules that more than one part of the core (and the service's request validation) applies:
+/// each is written here once. A Check* function appends every violation to `out`; a Validate*
+/// function throws them (GraspError).
+
+#include <string>
+
+#include "grasp/core/finger_model.h"
+#include "grasp/core/grasp_error.h"
+#include "grasp/core/stable_grasp.h"
+
+namespace grasp {
+
+/// Largest accepted force, grip force or object weight, N (absurd beyond: a unit mix-up).
+inline constexpr double kMaxForceN = 1e5;
+/// Largest accepted distance of a point from O's origin, m (absurd beyond: a unit mix-up).
+inline constexpr double kMaxPositionM = 10.0;
+/// Largest accepted weight of the torque-stability trade-off, N m per rad.
+inline constexpr double kMaxStabilityWeightNmPerRad = 1e6;
+
+/// The grip-force rule: finite, > 0 and at most kMaxForceN.
+/// @param grip_force_n the grip force, N.
+/// @param field its path, for the violation.
+void CheckGripForce(double grip_force_n, const std::string& field, RuleViolations* out);
+
+/// @throws GraspError naming `field` when CheckGripForce finds a violation.
+void ValidateGripForce(double grip_force_n, const std::string& field = "grip_force");
+
+/// The thumb IP angle that inverse kinematics holds fixed must be finite and within the thumb's IP
+/// limit (its joint 4).
+/// @param thumb the thumb's model (its limits[3]).
+/// @param thumb_ip_rad the angle, rad.
+void CheckThumbIpAngle(const FingerModel& thumb, double thumb_ip_rad, const std::string& field,
+                       RuleViolations* out);
+
+/// The options of the stability-aware models: margin_rad in [0, pi/2), weight_nm_per_rad finite,
+/// >= 0 and at most kMaxStabilityWeightNmPerRad, search settings positive (at least 8 coarse
+/// directions). Fields are named below `prefix` ("stability").
+void CheckStabilityOptions(const StabilityOptions& options, const std::string& prefix, RuleViolations* out);
+
+}  // namespace grasp
