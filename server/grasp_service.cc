@@ -139,6 +139,16 @@ grpc::ServerUnaryReactor* GraspServiceImpl::Serve(const UnaryMethod<Request, Res
     Finish(call, *rejected, 0);
     return call;
   }
+  // A large request can take longer to arrive and parse than its deadline: nothing more to do.
+  if (call->stop()) {
+    Finish(call, call->stop.Status(method.done_what), 0);
+    return call;
+  }
+  // Before admission: a request over a limit is INVALID_ARGUMENT (never worth retrying), not busy.
+  if (const FieldViolations violations = method.validate(*request); !violations.empty()) {
+    Finish(call, InvalidArgumentStatus(violations), 0);
+    return call;
+  }
   std::optional<AdmissionControl::Ticket> admitted = admission_.TryAdmit(call->units);
   if (admitted) {
     call->ticket.emplace(std::move(*admitted));
@@ -150,15 +160,6 @@ grpc::ServerUnaryReactor* GraspServiceImpl::Serve(const UnaryMethod<Request, Res
                                   std::to_string(admission_.limit()) +
                                   "; retry after a backoff or on another replica"),
            0);
-    return call;
-  }
-  // A large request can take longer to arrive and parse than its deadline: nothing more to do.
-  if (call->stop()) {
-    Finish(call, call->stop.Status(method.done_what), 0);
-    return call;
-  }
-  if (const FieldViolations violations = method.validate(*request); !violations.empty()) {
-    Finish(call, InvalidArgumentStatus(violations), 0);
     return call;
   }
   auto work = [this, &method, call, request, response] {

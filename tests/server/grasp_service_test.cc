@@ -387,6 +387,19 @@ TEST(GraspService, UnreachableContactIsInvalidArgumentNamingTheContact) {
   EXPECT_EQ(sweep_details.field_violations(0).field(), "condition.contacts[1]");
 }
 
+TEST(GraspService, ManyLongViolationsStillArriveAsInvalidArgument) {
+  // Ten conditions sharing one 10 kB id: nine duplicates whose rule quotes the id. Listed in full
+  // they would pass gRPC's metadata limit and reach the client as RESOURCE_EXHAUSTED.
+  test::InProcessServer server;
+  v1::EvaluateConditionsRequest request = test::ExampleBatch(10);
+  for (v1::BatchCondition& c : *request.mutable_conditions()) c.set_id(std::string(10000, 'a'));
+  v1::EvaluateConditionsResponse response;
+  const grpc::Status status = Evaluate(server, request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << status.error_message();
+  EXPECT_LE(status.error_message().size() + status.error_details().size(), server::kMaxStatusBytes);
+  EXPECT_EQ(BadRequestOf(status).field_violations(0).field(), "conditions[1].id");
+}
+
 TEST(GraspService, OneBadConditionDoesNotFailTheBatch) {
   test::InProcessServer server;
   v1::EvaluateConditionsRequest request = test::ExampleBatch(4);
@@ -448,6 +461,11 @@ TEST(GraspService, BatchOverTheLimitIsRefusedWithAStatusThatSaysSo) {
   EXPECT_NE(status.error_message().find("at most 10 conditions"), std::string::npos);
   EXPECT_EQ(Evaluate(server, v1::EvaluateConditionsRequest(), &response).error_code(),
             grpc::StatusCode::INVALID_ARGUMENT);
+  // Limits are checked before admission: over the batch limit is never "busy" (which clients
+  // retry), even where the batch would not fit the in-flight bound either.
+  test::InProcessServer tight(2, 10, 10);
+  const grpc::Status over = Evaluate(tight, test::ExampleBatch(11), &response);
+  EXPECT_EQ(over.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << over.error_message();
 }
 
 TEST(GraspService, WorkBeyondTheInFlightLimitIsRefusedAtOnceAsBusy) {
