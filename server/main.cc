@@ -1,4 +1,6 @@
 // grasp-server: serves grasp.v1.GraspService with health, reflection and Prometheus metrics.
+#include <sys/resource.h>
+
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -102,6 +104,16 @@ int EvaluateFile(const grasp::server::ServerConfig& config, int threads) {
 
 }  // namespace
 
+// gRPC 1.51 stops accepting for good once accept() fails with EMFILE (grpc#20418): take every
+// descriptor the hard limit allows, so that it takes far more connections to get there.
+void RaiseDescriptorLimit() {
+  rlimit limit{};
+  if (getrlimit(RLIMIT_NOFILE, &limit) == 0 && limit.rlim_cur < limit.rlim_max) {
+    limit.rlim_cur = limit.rlim_max;
+    setrlimit(RLIMIT_NOFILE, &limit);
+  }
+}
+
 int main(int argc, char** argv) {
   const std::vector<std::string> args(argv + 1, argv + argc);
   const grasp::server::ParsedConfig parsed =
@@ -132,6 +144,7 @@ int main(int argc, char** argv) {
   sigaddset(&signals, SIGINT);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
+  RaiseDescriptorLimit();
   grasp::server::ThreadPool pool(threads);
 
   auto registry = std::make_shared<prometheus::Registry>();
@@ -170,13 +183,19 @@ int main(int argc, char** argv) {
     grasp::server::LogError("tls_failed", {{"error", e.what()}});
     return 1;
   }
+  // gRPC sets SO_REUSEPORT by default: a second server on the same port would then start and the
+  // kernel would split the connections between the two. Without it the second fails to listen.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.AddListeningPort(config.address, credentials, &port);
   builder.SetMaxReceiveMessageSize(grasp::server::MaxMessageBytes(config.max_batch));
   builder.SetMaxSendMessageSize(grasp::server::MaxMessageBytes(config.max_batch));
   builder.RegisterService(&service);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
-    grasp::server::LogError("listen_failed", {{"address", config.address}});
+    grasp::server::LogError("listen_failed",
+                            {{"address", config.address},
+                             {"error", "cannot listen on " + config.address + " (in use by another process, or not "
+                                       "an address of this host)"}});
     return 1;
   }
   grpc::HealthCheckServiceInterface* health = server->GetHealthCheckService();

@@ -1,6 +1,17 @@
 // The grasp-server binary: started on a free loopback port, health, both RPCs, SIGTERM drain.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
 #include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <future>
+#include <iterator>
+#include <string>
+#include <thread>
+#include <vector>
 
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
@@ -15,6 +26,43 @@ namespace grasp {
 namespace {
 
 using google::protobuf::util::MessageDifferencer;
+
+TEST(ServerProcess, ASecondServerOnAPortInUseFailsToStartNamingIt) {
+  test::ServerProcess first;
+  const std::string address = first.address();
+  const std::string log = (std::filesystem::temp_directory_path() /
+                           ("grasp-second-" + std::to_string(::getpid()) + ".log")).string();
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 2, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  std::vector<std::string> args = {GRASP_SERVER_PATH, "--address", address, "--metrics-address", ""};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&actions);
+  int status = 0;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  bool exited = false;
+  while (!exited && std::chrono::steady_clock::now() < until) {
+    exited = ::waitpid(pid, &status, WNOHANG) == pid;
+    if (!exited) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (!exited) {
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &status, 0);
+  }
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::filesystem::remove(log);
+  ASSERT_TRUE(exited) << "the second server kept running on a port in use";
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) != 0);
+  EXPECT_NE(text.find("cannot listen on " + address), std::string::npos) << text;
+  // The first one still serves.
+  client::GraspClient client(first.ClientOptionsFor());
+  EXPECT_TRUE(test::WaitHealthy(client));
+}
 
 TEST(ServerProcess, ServesBothRpcsAndFinishesABatchInFlightOnSigterm) {
   test::ServerProcess server({"--threads", "1", "--grace-period", "60"});
