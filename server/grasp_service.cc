@@ -154,6 +154,7 @@ grpc::ServerUnaryReactor* GraspServiceImpl::Serve(const UnaryMethod<Request, Res
     call->ticket.emplace(std::move(*admitted));
   } else {
     context->AddTrailingMetadata(kRetryAfterKey, "100");
+    context->AddTrailingMetadata(kRetryPushbackKey, "100");
     Finish(call, grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
                               "server busy: " + std::to_string(admission_.in_flight()) + " conditions in flight, " +
                                   std::to_string(call->units) + " more would pass the limit of " +

@@ -32,6 +32,8 @@ class GraspServiceImpl final : public v1::GraspService::CallbackService {
   /// how long to wait before retrying. Clients retry only refusals that carry it (gRPC's own
   /// RESOURCE_EXHAUSTED, for a message too large, is not worth retrying).
   static constexpr const char* kRetryAfterKey = "grasp-retry-after-ms";
+  /// The same hint under gRPC's own name (gRFC A6), which gRPC's built-in retries honour.
+  static constexpr const char* kRetryPushbackKey = "grpc-retry-pushback-ms";
 
   /// @param pool solves batches; must outlive the server.
   /// @param metrics may be null.

@@ -479,6 +479,8 @@ TEST(GraspService, WorkBeyondTheInFlightLimitIsRefusedAtOnceAsBusy) {
   EXPECT_NE(busy.error_message().find("limit of 10"), std::string::npos) << busy.error_message();
   const auto& trailers = context.GetServerTrailingMetadata();
   ASSERT_EQ(trailers.count(server::GraspServiceImpl::kRetryAfterKey), 1u);
+  ASSERT_EQ(trailers.count(server::GraspServiceImpl::kRetryPushbackKey), 1u);
+  EXPECT_EQ(trailers.find(server::GraspServiceImpl::kRetryPushbackKey)->second, "100");
   EXPECT_TRUE(Evaluate(server, test::ExampleBatch(10), &response).ok());
   // The refused call took nothing: the limit is whole again once the admitted call is done. A
   // call's ticket is held until gRPC has sent its response (the reactor's OnDone), which may come
