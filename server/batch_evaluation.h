@@ -1,8 +1,9 @@
 #pragma once
 /// @file
-/// Evaluates an experiment batch: per-condition validation, the optional average posture, the
-/// predictions in parallel, angular errors and summaries. No gRPC here: a request message in, a
-/// response message out, so that the results are testable without a server.
+/// Evaluates an experiment batch: each condition validated and converted here, then the core's
+/// EvaluateExperiment (grasp/core/experiment.h: the average posture, the predictions on the pool,
+/// angular errors and summaries), and its outcomes converted back. No gRPC here: a request
+/// message in, a response message out, so that the results are testable without a server.
 
 #include <functional>
 

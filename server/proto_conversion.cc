@@ -314,4 +314,37 @@ ConditionDefaults DefaultsOf(const v1::BatchOptions& options) {
   return defaults;
 }
 
+ExperimentCondition ToCore(const v1::BatchCondition& condition, const ConditionDefaults& defaults) {
+  ExperimentCondition out;
+  out.condition = ToCore(condition.condition(), defaults);
+  out.own_hand = condition.condition().has_full_hand();
+  if (condition.has_observed()) {
+    ContactForces t;
+    for (int f = 0; f < kNumFingers; ++f) t.segment<3>(3 * f) = ToCore(condition.observed().forces_n(f));
+    out.observed = t;
+  }
+  return out;
+}
+
+ExperimentOptions ExperimentOptionsOf(const v1::BatchOptions& options) {
+  ExperimentOptions out;
+  out.posture_mode = options.posture_mode() == v1::POSTURE_MODE_AVERAGE ? PostureMode::kAverage
+                                                                        : PostureMode::kPerCondition;
+  out.angle_mode = options.angle_mode() == v1::ANGLE_MODE_3D ? AngularErrorMode::k3d : AngularErrorMode::kInPlane;
+  return out;
+}
+
+void ToProto(const AngleStatistics& statistics, v1::AngleStatistics* out) {
+  out->set_count(statistics.count());
+  out->set_mean_rad(statistics.mean_rad().value_or(0.0));
+  out->set_sd_rad(statistics.sd_rad().value_or(0.0));
+  out->set_sum_squared_deviations_rad2(statistics.sum_squared_deviations_rad2());
+}
+
+void ToProto(const AngularErrorSummary& summary, google::protobuf::RepeatedPtrField<v1::AngleStatistics>* per_finger,
+             v1::AngleStatistics* overall) {
+  for (const AngleStatistics& a : summary.per_finger) ToProto(a, per_finger->Add());
+  ToProto(summary.overall, overall);
+}
+
 }  // namespace grasp::server

@@ -5,6 +5,7 @@
 
 #include <optional>
 
+#include "grasp/core/experiment.h"
 #include "grasp/core/predict_grasp.h"
 #include "grasp/core/valid_focus_map.h"
 #include "grasp/v1/grasp_service.pb.h"
@@ -52,6 +53,20 @@ struct ConditionDefaults {
 
 /// What the conditions of a batch inherit from its options.
 ConditionDefaults DefaultsOf(const v1::BatchOptions& options);
+
+/// A batch condition as an experiment's: its condition with the batch's defaults, whether it
+/// brings its own hand (a full hand), its observed forces when it has them.
+ExperimentCondition ToCore(const v1::BatchCondition& condition, const ConditionDefaults& defaults);
+
+/// The posture and angle modes of a batch (the parallel loop and the stop are the caller's).
+ExperimentOptions ExperimentOptionsOf(const v1::BatchOptions& options);
+
+/// Fills an AngleStatistics message: count, mean and sd (0 where undefined), and M2.
+void ToProto(const AngleStatistics& statistics, v1::AngleStatistics* out);
+
+/// Fills the per-finger (3, thumb, index, middle) and pooled statistics of a summary.
+void ToProto(const AngularErrorSummary& summary, google::protobuf::RepeatedPtrField<v1::AngleStatistics>* per_finger,
+             v1::AngleStatistics* overall);
 
 /// The proto model (never MODEL_UNSPECIFIED).
 v1::Model ToProto(GraspModel model);

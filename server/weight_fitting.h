@@ -1,8 +1,9 @@
 #pragma once
 /// @file
-/// A FitWeights request in, its response out: conditions and observed forces converted, postures
-/// solved once (per condition in parallel, or the batch's average posture), the core's FitWeights
-/// run with its evaluations spread over the pool. No gRPC here.
+/// A FitWeights request in, its response out: conditions and observed forces converted, the
+/// core's MakeWeightFitSamples (grasp/core/experiment.h: postures solved once, per condition on
+/// the pool or the batch's average posture) and FitWeights (its evaluations on the pool) called,
+/// the core's indexed errors mapped to request field paths. No gRPC here.
 
 #include <functional>
 

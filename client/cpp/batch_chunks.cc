@@ -7,23 +7,43 @@
 namespace grasp::client {
 namespace {
 
-// The same running mean and variance as the server's summary, so merged summaries are identical.
-struct Accumulator {
-  int n = 0;
-  double mean = 0.0;
-  double m2 = 0.0;
-  void Add(double x) {
-    ++n;
-    const double delta = x - mean;
-    mean += delta / n;
-    m2 += delta * (x - mean);
-  }
-  void Fill(v1::AngleStatistics* out) const {
-    out->set_count(n);
-    out->set_mean_rad(n > 0 ? mean : 0.0);
-    out->set_sd_rad(n > 1 ? std::sqrt(m2 / (n - 1)) : 0.0);
-  }
+// The parts of an AngleStatistics message that merge.
+struct Moments {
+  double count = 0.0;
+  double mean_rad = 0.0;
+  double m2_rad2 = 0.0;  // sum of squared deviations from the mean
 };
+
+Moments MomentsOf(const v1::AngleStatistics& a) {
+  Moments m{static_cast<double>(a.count()), a.mean_rad(), 0.0};
+  if (a.has_sum_squared_deviations_rad2()) {
+    m.m2_rad2 = a.sum_squared_deviations_rad2();
+  } else if (a.count() > 1) {
+    m.m2_rad2 = a.sd_rad() * a.sd_rad() * (a.count() - 1);
+  }
+  return m;
+}
+
+// Chan, Golub and LeVeque's parallel update; an empty side changes nothing.
+void Merge(const Moments& other, Moments* into) {
+  if (other.count == 0.0) return;
+  if (into->count == 0.0) {
+    *into = other;
+    return;
+  }
+  const double n = into->count + other.count;
+  const double delta = other.mean_rad - into->mean_rad;
+  into->mean_rad += delta * other.count / n;
+  into->m2_rad2 += other.m2_rad2 + delta * delta * into->count * other.count / n;
+  into->count = n;
+}
+
+void Fill(const Moments& m, v1::AngleStatistics* out) {
+  out->set_count(static_cast<int>(m.count));
+  out->set_mean_rad(m.count > 0.0 ? m.mean_rad : 0.0);
+  out->set_sd_rad(m.count > 1.0 ? std::sqrt(m.m2_rad2 / (m.count - 1.0)) : 0.0);
+  out->set_sum_squared_deviations_rad2(m.m2_rad2);
+}
 
 }  // namespace
 
@@ -43,34 +63,20 @@ std::vector<v1::EvaluateConditionsRequest> SplitBatch(const v1::EvaluateConditio
   return chunks;
 }
 
-v1::BatchSummary SummariseResults(const google::protobuf::RepeatedPtrField<v1::ConditionResult>& results) {
-  std::array<Accumulator, 3> per_finger;
-  Accumulator overall;
-  int solved = 0, stable = 0, failed = 0;
-  for (const v1::ConditionResult& r : results) {
-    if (r.status().code() != 0) {
-      ++failed;
-      continue;
-    }
-    ++solved;
-    if (r.prediction().stable()) ++stable;
-    if (!r.has_angular_errors()) continue;
-    const v1::AngularErrors& e = r.angular_errors();
-    const bool has[3] = {e.has_thumb_rad(), e.has_index_rad(), e.has_middle_rad()};
-    const double value[3] = {e.thumb_rad(), e.index_rad(), e.middle_rad()};
-    for (int i = 0; i < 3; ++i) {
-      if (!has[i]) continue;
-      per_finger[i].Add(value[i]);
-      overall.Add(value[i]);
-    }
+v1::BatchSummary MergeSummaries(const std::vector<const v1::BatchSummary*>& summaries) {
+  std::array<Moments, 3> per_finger;
+  Moments overall;
+  v1::BatchSummary merged;
+  for (const v1::BatchSummary* s : summaries) {
+    for (int i = 0; i < std::min(s->per_finger_size(), 3); ++i) Merge(MomentsOf(s->per_finger(i)), &per_finger[i]);
+    Merge(MomentsOf(s->overall()), &overall);
+    merged.set_solved_count(merged.solved_count() + s->solved_count());
+    merged.set_stable_count(merged.stable_count() + s->stable_count());
+    merged.set_failed_count(merged.failed_count() + s->failed_count());
   }
-  v1::BatchSummary summary;
-  for (const Accumulator& a : per_finger) a.Fill(summary.add_per_finger());
-  overall.Fill(summary.mutable_overall());
-  summary.set_solved_count(solved);
-  summary.set_stable_count(stable);
-  summary.set_failed_count(failed);
-  return summary;
+  for (const Moments& m : per_finger) Fill(m, merged.add_per_finger());
+  Fill(overall, merged.mutable_overall());
+  return merged;
 }
 
 v1::EvaluateConditionsResponse MergeResponses(const std::vector<v1::EvaluateConditionsResponse>& chunks) {
@@ -78,10 +84,12 @@ v1::EvaluateConditionsResponse MergeResponses(const std::vector<v1::EvaluateCond
   int total = 0;
   for (const auto& c : chunks) total += c.results_size();
   merged.mutable_results()->Reserve(total);
+  std::vector<const v1::BatchSummary*> summaries;
   for (const auto& c : chunks) {
     for (const auto& r : c.results()) *merged.add_results() = r;
+    summaries.push_back(&c.summary());
   }
-  *merged.mutable_summary() = SummariseResults(merged.results());
+  *merged.mutable_summary() = MergeSummaries(summaries);
   return merged;
 }
 

@@ -3,12 +3,14 @@
 #include <cstdio>
 #include <fstream>
 #include <future>
+#include <vector>
 
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
 #include "client/cpp/batch_chunks.h"
 #include "client/cpp/json_files.h"
+#include "tests/support/batch_comparison.h"
 #include "tests/support/example_requests.h"
 #include "tests/support/server_process.h"
 
@@ -24,6 +26,47 @@ TEST(BatchChunks, SplitAndMergeRoundTrip) {
   EXPECT_EQ(chunks[2].conditions_size(), 2);
   EXPECT_EQ(chunks[1].conditions(0).id(), "c4");
   EXPECT_TRUE(MessageDifferencer::Equals(chunks[2].options(), batch.options()));
+}
+
+// Count, mean, sample sd and sum of squared deviations of `values`, two-pass.
+v1::AngleStatistics StatisticsOf(const std::vector<double>& values, bool with_m2 = true) {
+  v1::AngleStatistics a;
+  const double n = static_cast<double>(values.size());
+  double mean = 0.0, m2 = 0.0;
+  for (double v : values) mean += v / n;
+  for (double v : values) m2 += (v - mean) * (v - mean);
+  a.set_count(static_cast<int>(values.size()));
+  a.set_mean_rad(values.empty() ? 0.0 : mean);
+  a.set_sd_rad(values.size() > 1 ? std::sqrt(m2 / (n - 1.0)) : 0.0);
+  if (with_m2) a.set_sum_squared_deviations_rad2(m2);
+  return a;
+}
+
+TEST(BatchChunks, MergedSummariesAreTheSummaryOfTheUnion) {
+  const std::vector<std::vector<double>> parts = {{0.1, 0.25}, {}, {0.3}, {0.45, 0.5, 0.72}};
+  std::vector<v1::BatchSummary> summaries(parts.size());
+  std::vector<double> all;
+  for (size_t p = 0; p < parts.size(); ++p) {
+    for (int f = 0; f < 3; ++f) *summaries[p].add_per_finger() = StatisticsOf(parts[p], /*with_m2=*/p != 3);
+    *summaries[p].mutable_overall() = StatisticsOf(parts[p]);
+    summaries[p].set_solved_count(static_cast<int>(parts[p].size()));
+    summaries[p].set_stable_count(1);
+    summaries[p].set_failed_count(2);
+    all.insert(all.end(), parts[p].begin(), parts[p].end());
+  }
+  const v1::BatchSummary merged = client::MergeSummaries({&summaries[0], &summaries[1], &summaries[2], &summaries[3]});
+  const v1::AngleStatistics expected = StatisticsOf(all);
+  EXPECT_TRUE(test::SameStatistics(merged.overall(), expected, 1e-14, "overall"));
+  // The last part's per-finger statistics lack M2 (an older server): sd^2 (n - 1) stands in.
+  for (int f = 0; f < 3; ++f) EXPECT_TRUE(test::SameStatistics(merged.per_finger(f), expected, 1e-14, "finger"));
+  EXPECT_EQ(merged.solved_count(), 6);
+  EXPECT_EQ(merged.stable_count(), 4);
+  EXPECT_EQ(merged.failed_count(), 8);
+  // No part with an error: count 0, mean and sd 0.
+  const v1::BatchSummary empty = client::MergeSummaries({&summaries[1], &summaries[1]});
+  EXPECT_EQ(empty.overall().count(), 0);
+  EXPECT_EQ(empty.overall().mean_rad(), 0.0);
+  EXPECT_EQ(empty.overall().sd_rad(), 0.0);
 }
 
 TEST(GraspClient, ChunkedBatchGivesExactlyTheUnsplitResult) {
@@ -48,8 +91,10 @@ TEST(GraspClient, ChunkedBatchGivesExactlyTheUnsplitResult) {
   }).ok());
   EXPECT_EQ(total, 8);
   EXPECT_EQ(last_done, 8);
-  EXPECT_TRUE(MessageDifferencer::Equals(expected, chunked));  // summaries included, bit for bit
-  EXPECT_EQ(chunked.summary().overall().count(), 15000);
+  EXPECT_TRUE(test::SameBatchResponse(chunked, expected));  // results bit for bit, summary to 1e-12
+  const v1::BatchSummary& merged = chunked.summary();
+  EXPECT_EQ(merged.overall().count(), 15000);
+  EXPECT_GT(merged.overall().sd_rad(), 0.0);
 }
 
 TEST(GraspClient, ServerStoppedMidBatchGivesAClearErrorNotAHang) {

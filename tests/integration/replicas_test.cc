@@ -4,6 +4,7 @@
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
+#include "tests/support/batch_comparison.h"
 #include "tests/support/example_requests.h"
 #include "tests/support/free_port.h"
 #include "tests/support/server_process.h"
@@ -70,7 +71,7 @@ TEST_F(Replicas, EveryReplicaServesChunksAndTheMergedResultEqualsOneServers) {
   }
   EXPECT_EQ(total, kConditions / kChunk);
   ExpectEveryIdOnceInOrder(response);
-  EXPECT_TRUE(MessageDifferencer::Equals(response, single_server_));
+  EXPECT_TRUE(test::SameBatchResponse(response, single_server_));
 }
 
 TEST_F(Replicas, AReplicaKilledMidBatchLosesNothingAndDuplicatesNothing) {
@@ -97,7 +98,7 @@ TEST_F(Replicas, AReplicaKilledMidBatchLosesNothingAndDuplicatesNothing) {
   EXPECT_GT(spread.chunks_retried[1], 0);
   EXPECT_EQ(spread.chunks_served[0] + spread.chunks_served[1] + spread.chunks_served[2], kConditions / kChunk);
   ExpectEveryIdOnceInOrder(response);
-  EXPECT_TRUE(MessageDifferencer::Equals(response, single_server_));
+  EXPECT_TRUE(test::SameBatchResponse(response, single_server_));
 }
 
 // One channel over a list of addresses the resolver returns (as dns:/// returns a headless

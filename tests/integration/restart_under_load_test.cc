@@ -11,6 +11,7 @@
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
+#include "tests/support/batch_comparison.h"
 #include "tests/support/example_requests.h"
 #include "tests/support/server_process.h"
 
@@ -84,7 +85,7 @@ TEST(RestartUnderLoad, EveryCallIsRightOrCleanlyRetryableAndBatchesLoseNothing) 
       std::set<std::string> ids;
       for (const auto& r : response.results()) ids.insert(r.id());
       EXPECT_EQ(ids.size(), static_cast<size_t>(batch.conditions_size()));
-      EXPECT_TRUE(MessageDifferencer::Equals(response, expected_batch));
+      EXPECT_TRUE(test::SameBatchResponse(response, expected_batch));
     }
   });
 

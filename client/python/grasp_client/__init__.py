@@ -9,10 +9,10 @@
 """
 from .batch import batch_from_csv, load_batch, load_condition, to_json
 from .client import BatchSpread, GraspClient, GraspError, TlsOptions, split_addresses
-from .results import BatchResult, ConditionResult, FocusMap, Prediction, WeightFit, summarise_results
+from .results import BatchResult, ConditionResult, FocusMap, Prediction, WeightFit, merge_summaries
 from .weights import custom_weights, sign_dependent_weights
 
 __all__ = ["GraspClient", "GraspError", "TlsOptions", "load_batch", "load_condition",
            "batch_from_csv", "to_json", "BatchResult", "ConditionResult", "Prediction",
-           "FocusMap", "summarise_results", "BatchSpread", "split_addresses", "custom_weights",
+           "FocusMap", "merge_summaries", "BatchSpread", "split_addresses", "custom_weights",
            "sign_dependent_weights", "WeightFit"]

@@ -12,7 +12,7 @@ import grpc
 from . import batch as batch_io
 from ._stubs import errors_pb2, grasp_service_pb2 as pb, grasp_service_pb2_grpc, health_pb2, health_pb2_grpc
 from ._stubs import types_pb2
-from .results import BatchResult, FocusMap, Prediction, WeightFit, summarise_results
+from .results import BatchResult, FocusMap, Prediction, WeightFit, merge_summaries
 
 
 @dataclass
@@ -238,7 +238,7 @@ class GraspClient:
         merged = pb.EvaluateConditionsResponse()
         for r in responses:
             merged.results.extend(r.results)
-        merged.summary.CopyFrom(summarise_results(merged.results))
+        merged.summary.CopyFrom(merge_summaries(r.summary for r in responses))
         return merged
 
     def evaluate(self, batch: Union[pb.EvaluateConditionsRequest, dict, str],

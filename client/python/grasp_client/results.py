@@ -121,49 +121,57 @@ class FocusMap:
                    y_axis=_vec(r.plane.y_axis))
 
 
-class _Accumulator:
-    """Welford's running mean and variance, in the same order and arithmetic as the server."""
+class _Moments:
+    """Count, mean and sum of squared deviations (M2) of an AngleStatistics message: the parts that
+    merge (the parallel formula of Chan et al., as documented on the message)."""
 
-    def __init__(self):
+    def __init__(self, message=None):
         self.n, self.mean, self.m2 = 0, 0.0, 0.0
+        if message is not None and message.count > 0:
+            self.n, self.mean = message.count, message.mean_rad
+            if message.HasField("sum_squared_deviations_rad2"):
+                self.m2 = message.sum_squared_deviations_rad2
+            elif message.count > 1:  # a server older than the field: M2 = sd^2 (n - 1)
+                self.m2 = message.sd_rad * message.sd_rad * (message.count - 1)
 
-    def add(self, x: float):
-        self.n += 1
-        delta = x - self.mean
-        self.mean += delta / self.n
-        self.m2 += delta * (x - self.mean)
+    def merge(self, other: "_Moments"):
+        if other.n == 0:
+            return
+        if self.n == 0:
+            self.n, self.mean, self.m2 = other.n, other.mean, other.m2
+            return
+        na, nb = float(self.n), float(other.n)
+        n = na + nb
+        delta = other.mean - self.mean
+        self.mean += delta * nb / n
+        self.m2 += other.m2 + delta * delta * na * nb / n
+        self.n += other.n
 
     def fill(self, out):
         out.count = self.n
         out.mean_rad = self.mean if self.n > 0 else 0.0
         out.sd_rad = math.sqrt(self.m2 / (self.n - 1)) if self.n > 1 else 0.0
+        out.sum_squared_deviations_rad2 = self.m2
 
 
-def summarise_results(results) -> pb.BatchSummary:
-    """The summary of a sequence of ConditionResult messages, exactly as the server computes it."""
-    per_finger = [_Accumulator() for _ in FINGERS]
-    overall = _Accumulator()
-    solved = stable = failed = 0
-    for r in results:
-        if r.status.code != 0:
-            failed += 1
-            continue
-        solved += 1
-        stable += bool(r.prediction.stable)
-        if not r.HasField("angular_errors"):
-            continue
-        e = r.angular_errors
-        for i, name in enumerate(FINGERS):
-            if e.HasField(name + "_rad"):
-                value = getattr(e, name + "_rad")
-                per_finger[i].add(value)
-                overall.add(value)
-    summary = pb.BatchSummary()
-    for acc in per_finger:
-        acc.fill(summary.per_finger.add())
-    overall.fill(summary.overall)
-    summary.solved_count, summary.stable_count, summary.failed_count = solved, stable, failed
-    return summary
+def merge_summaries(summaries) -> pb.BatchSummary:
+    """The summary of the union of disjoint sets of results from their BatchSummary messages, in
+    order: counts added, the angle statistics merged with the parallel formula. Equal to the
+    server's single pass over all results to rounding (1e-12 relative is tested), not bit for bit."""
+    per_finger = [_Moments() for _ in FINGERS]
+    overall = _Moments()
+    merged = pb.BatchSummary()
+    for s in summaries:
+        for i, a in enumerate(list(s.per_finger)[:len(FINGERS)]):
+            per_finger[i].merge(_Moments(a))
+        overall.merge(_Moments(s.overall))
+        merged.solved_count += s.solved_count
+        merged.stable_count += s.stable_count
+        merged.failed_count += s.failed_count
+    for m in per_finger:
+        m.fill(merged.per_finger.add())
+    overall.fill(merged.overall)
+    return merged
 
 
 class BatchResult:

@@ -62,6 +62,20 @@ def shared_server():
     s.stop()
 
 
+def assert_same_batch(actual, expected, rel=1e-12):
+    """A chunked batch's response against one call's: every result bit for bit, the summary's counts
+    exactly and its angle statistics to `rel` (merged summaries equal a single pass to rounding,
+    not bit for bit)."""
+    assert list(actual.results) == list(expected.results)
+    a, e = actual.summary, expected.summary
+    assert (a.solved_count, a.stable_count, a.failed_count) == (e.solved_count, e.stable_count, e.failed_count)
+    assert len(a.per_finger) == len(e.per_finger)
+    for x, y in zip(list(a.per_finger) + [a.overall], list(e.per_finger) + [e.overall]):
+        assert x.count == y.count
+        for field in ("mean_rad", "sd_rad", "sum_squared_deviations_rad2"):
+            assert getattr(x, field) == pytest.approx(getattr(y, field), rel=rel, abs=0.0), field
+
+
 def in_process(batch_dict):
     """The server binary's --evaluate mode: the batch solved in process, without the network."""
     with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from google.protobuf import json_format
 
-from conftest import EXAMPLE_BATCH, Server, example_batch_dict, in_process, large_batch_dict
+from conftest import EXAMPLE_BATCH, Server, assert_same_batch, example_batch_dict, in_process, large_batch_dict
 
 import grasp_client
 from grasp_client import GraspClient, GraspError, batch_from_csv, load_batch
@@ -48,9 +48,50 @@ def test_chunked_batch_gives_exactly_the_unsplit_result(shared_server):
     progress = []
     with GraspClient(shared_server.address, chunk_size=650, max_in_flight=3) as split:
         chunked = split.evaluate(batch, progress=lambda done, total: progress.append((done, total)))
-    assert chunked.response == expected.response  # summaries included, bit for bit
+    assert_same_batch(chunked.response, expected.response)  # results bit for bit, summary to 1e-12
+    merged = chunked.summary
+    assert merged.overall.count == 15000 and merged.overall.sd_rad > 0.0
     assert progress[-1] == (8, 8)
     assert chunked.ids == [f"c{i}" for i in range(5000)]
+
+
+def _statistics(values, with_m2=True):
+    """A two-pass AngleStatistics message of `values`."""
+    a = pb.AngleStatistics(count=len(values))
+    if values:
+        mean = sum(values) / len(values)
+        m2 = sum((v - mean) ** 2 for v in values)
+        a.mean_rad = mean
+        a.sd_rad = math.sqrt(m2 / (len(values) - 1)) if len(values) > 1 else 0.0
+        if with_m2:
+            a.sum_squared_deviations_rad2 = m2
+    return a
+
+
+def test_merged_summaries_are_the_summary_of_the_union():
+    import random
+    rng = random.Random(4)
+    values = [abs(rng.gauss(0.4, 0.05)) for _ in range(200)]
+    for trial in range(50):
+        cuts = sorted([0, len(values)] + [rng.randrange(len(values) + 1) for _ in range(rng.randrange(1, 10))])
+        parts = [values[a:b] for a, b in zip(cuts, cuts[1:])]
+        summaries = []
+        for k, part in enumerate(parts):
+            s = pb.BatchSummary(solved_count=len(part), stable_count=1, failed_count=2)
+            # Every other part as an older server sends it, without M2.
+            s.per_finger.extend([_statistics(part, with_m2=k % 2 == 0) for _ in range(3)])
+            s.overall.CopyFrom(_statistics(part))
+            summaries.append(s)
+        merged = grasp_client.merge_summaries(summaries)
+        whole = _statistics(values)
+        for a in list(merged.per_finger) + [merged.overall]:
+            assert a.count == 200
+            assert a.mean_rad == pytest.approx(whole.mean_rad, rel=1e-12, abs=0.0)
+            assert a.sd_rad == pytest.approx(whole.sd_rad, rel=1e-12, abs=0.0)
+        assert merged.solved_count == 200
+        assert (merged.stable_count, merged.failed_count) == (len(parts), 2 * len(parts))
+    empty = grasp_client.merge_summaries([pb.BatchSummary(), pb.BatchSummary()])
+    assert (empty.overall.count, empty.overall.mean_rad, empty.overall.sd_rad) == (0, 0.0, 0.0)
 
 
 def test_invalid_condition_error_names_the_field(shared_server):
@@ -106,7 +147,7 @@ def test_batch_spread_over_replicas_survives_losing_one():
             spread_result = client.evaluate(batch)
             assert all(n > 0 for n in client.last_spread.chunks_served), client.last_spread
             assert sum(client.last_spread.chunks_served) == 24
-            assert spread_result.response == expected.response
+            assert_same_batch(spread_result.response, expected.response)
 
             def kill_second(done, _total):
                 if done == 6:
@@ -117,7 +158,7 @@ def test_batch_spread_over_replicas_survives_losing_one():
             assert client.last_spread.chunks_retried[1] > 0
             assert sum(client.last_spread.chunks_served) == 24
             assert after_kill.ids == [f"c{i}" for i in range(6000)]
-            assert after_kill.response == expected.response
+            assert_same_batch(after_kill.response, expected.response)
     finally:
         for s in servers:
             s.stop()

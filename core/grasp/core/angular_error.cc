@@ -3,25 +3,6 @@
 #include <cmath>
 
 namespace grasp {
-namespace {
-
-// Welford's running mean and variance.
-struct Accumulator {
-  int n = 0;
-  double mean = 0.0;
-  double m2 = 0.0;
-  void Add(double x) {
-    ++n;
-    const double delta = x - mean;
-    mean += delta / n;
-    m2 += delta * (x - mean);
-  }
-  AngleStatistics Statistics() const {
-    return {n, n > 0 ? mean : 0.0, n > 1 ? std::sqrt(m2 / (n - 1)) : 0.0};
-  }
-};
-
-}  // namespace
 
 std::optional<double> AngleBetween(const Vector3& a, const Vector3& b) {
   if (!(a.norm() > 0.0) || !(b.norm() > 0.0)) return std::nullopt;
@@ -43,19 +24,22 @@ FingerAngularErrors ComputeAngularErrors(const ContactPlane& plane, const Contac
   return errors;
 }
 
-AngularErrorSummary SummariseAngularErrors(const std::vector<FingerAngularErrors>& errors) {
-  std::array<Accumulator, kNumFingers> per_finger;
-  Accumulator overall;
-  for (const FingerAngularErrors& e : errors) {
-    for (int i = 0; i < kNumFingers; ++i) {
-      if (!e[i]) continue;
-      per_finger[i].Add(*e[i]);
-      overall.Add(*e[i]);
-    }
+void AngularErrorSummary::Add(const FingerAngularErrors& errors) {
+  for (int i = 0; i < kNumFingers; ++i) {
+    if (!errors[i]) continue;
+    per_finger[i].Add(*errors[i]);
+    overall.Add(*errors[i]);
   }
+}
+
+void AngularErrorSummary::Merge(const AngularErrorSummary& other) {
+  for (int i = 0; i < kNumFingers; ++i) per_finger[i].Merge(other.per_finger[i]);
+  overall.Merge(other.overall);
+}
+
+AngularErrorSummary SummariseAngularErrors(const std::vector<FingerAngularErrors>& errors) {
   AngularErrorSummary summary;
-  for (int i = 0; i < kNumFingers; ++i) summary.per_finger[i] = per_finger[i].Statistics();
-  summary.overall = overall.Statistics();
+  for (const FingerAngularErrors& e : errors) summary.Add(e);
   return summary;
 }
 

@@ -6,6 +6,7 @@
 #include <optional>
 #include <vector>
 
+#include "grasp/core/angle_statistics.h"
 #include "grasp/core/contact_plane.h"
 #include "grasp/core/types.h"
 
@@ -28,20 +29,19 @@ FingerAngularErrors ComputeAngularErrors(const ContactPlane& plane, const Contac
                                          const ContactForces& predicted,
                                          AngularErrorMode mode = AngularErrorMode::kInPlane);
 
-/// Mean and sample standard deviation (n - 1 in the denominator; 0 for n = 1) of a set of angles.
-struct AngleStatistics {
-  int count{0};
-  double mean_rad{0.0};
-  double sd_rad{0.0};
-};
-
+/// The statistics of the angular errors of a set of conditions, per finger and pooled.
 struct AngularErrorSummary {
   std::array<AngleStatistics, kNumFingers> per_finger;
   /// Over all fingers' errors pooled.
   AngleStatistics overall;
+
+  /// Adds one condition's defined errors (in finger order).
+  void Add(const FingerAngularErrors& errors);
+  /// Adds a summary of other conditions (AngleStatistics::Merge per finger and pooled).
+  void Merge(const AngularErrorSummary& other);
 };
 
-/// Summarises the defined errors over a set of conditions.
+/// Summarises the defined errors over a set of conditions, in order (Welford's method).
 AngularErrorSummary SummariseAngularErrors(const std::vector<FingerAngularErrors>& errors);
 
 }  // namespace grasp

@@ -6,8 +6,7 @@
 
 namespace grasp {
 
-AveragePosture ComputeAveragePosture(const std::vector<GraspCondition>& conditions,
-                                     const std::vector<bool>& uses_average) {
+AveragePosture ComputeAveragePosture(const std::vector<const GraspCondition*>& conditions) {
   AveragePosture average;
   int count = 0;
   Vector3 position = Vector3::Zero();
@@ -16,9 +15,8 @@ AveragePosture ComputeAveragePosture(const std::vector<GraspCondition>& conditio
   TripodContacts contacts;
   for (auto& c : contacts) c.p_OC.setZero();
   std::optional<Eigen::Quaterniond> reference;
-  for (size_t i = 0; i < conditions.size(); ++i) {
-    if (!uses_average[i]) continue;
-    const GraspCondition& c = conditions[i];
+  for (const GraspCondition* condition : conditions) {
+    const GraspCondition& c = *condition;
     ++count;
     position += c.X_OP.translation();
     Eigen::Quaterniond q(c.X_OP.linear());

@@ -21,9 +21,8 @@ struct AveragePosture {
   std::string error;
 };
 
-/// The average over the conditions with `uses_average[i]` true (the default hand; quaternions
-/// averaged in one hemisphere). Never throws for an unreachable mean: `error` says why.
-AveragePosture ComputeAveragePosture(const std::vector<GraspCondition>& conditions,
-                                     const std::vector<bool>& uses_average);
+/// The average over `conditions` (those that take part; the default hand; quaternions averaged in
+/// one hemisphere). None: no posture. Never throws for an unreachable mean: `error` says why.
+AveragePosture ComputeAveragePosture(const std::vector<const GraspCondition*>& conditions);
 
 }  // namespace grasp

@@ -171,23 +171,26 @@ WeightFitResult FitWeights(const std::vector<WeightFitSample>& samples, const We
   prepared.reserve(samples.size());
   for (size_t i = 0; i < samples.size(); ++i) {
     const GraspCondition& c = samples[i].condition;
-    const std::string field = Describe("samples[", i, "]");
+    const int index = static_cast<int>(i);
     if (c.model != GraspModel::kMinimumTorque) {
-      throw GraspError(field + ".model", "weights are fitted to minimum-torque predictions only");
+      throw IndexedGraspError("samples", index, "condition.model",
+                              "weights are fitted to minimum-torque predictions only");
     }
     if (HasSoftContacts(c.contacts)) {
-      throw GraspError(field + ".contacts", "the fit supports hard-finger contacts only");
+      throw IndexedGraspError("samples", index, "condition.contacts", "the fit supports hard-finger contacts only");
     }
     if (!c.grip_force_n && c.w_ext.isZero(0.0)) {
-      throw GraspError(field, "with neither a grip force nor a load the minimum-torque forces are zero "
+      throw IndexedGraspError("samples", index, "",
+                              "with neither a grip force nor a load the minimum-torque forces are zero "
                               "and have no direction to compare");
     }
-    if (!samples[i].observed.allFinite()) throw GraspError(field + ".observed", "must be finite");
+    if (!samples[i].observed.allFinite()) throw IndexedGraspError("samples", index, "observed", "must be finite");
     prepared.push_back(Prepare(samples[i]));
     const Eigen::JacobiSVD<Matrix12x3> svd(prepared.back().B);
     const Vector3 s = svd.singularValues();
     if (!(s[2] > 1e-12 * s[0])) {
-      throw GraspError(field, "J^T E has rank below 3: an internal force costs no torque in this posture");
+      throw IndexedGraspError("samples", index, "",
+                              "J^T E has rank below 3: an internal force costs no torque in this posture");
     }
   }
   std::vector<int> free_joints;

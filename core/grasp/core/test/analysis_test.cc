@@ -105,13 +105,13 @@ TEST(AngularError, SummaryIsMeanAndSampleStandardDeviation) {
   std::vector<FingerAngularErrors> errors = {
       {0.1, 0.2, std::nullopt}, {0.3, 0.4, 0.5}, {0.5, std::nullopt, 0.7}};
   const AngularErrorSummary s = SummariseAngularErrors(errors);
-  EXPECT_EQ(s.per_finger[0].count, 3);
-  EXPECT_NEAR(s.per_finger[0].mean_rad, 0.3, 1e-15);
-  EXPECT_NEAR(s.per_finger[0].sd_rad, 0.2, 1e-15);
-  EXPECT_EQ(s.per_finger[1].count, 2);
-  EXPECT_NEAR(s.per_finger[2].mean_rad, 0.6, 1e-15);
-  EXPECT_EQ(s.overall.count, 7);
-  EXPECT_NEAR(s.overall.mean_rad, (0.1 + 0.2 + 0.3 + 0.4 + 0.5 + 0.5 + 0.7) / 7, 1e-15);
+  EXPECT_EQ(s.per_finger[0].count(), 3);
+  EXPECT_NEAR(*s.per_finger[0].mean_rad(), 0.3, 1e-15);
+  EXPECT_NEAR(*s.per_finger[0].sd_rad(), 0.2, 1e-15);
+  EXPECT_EQ(s.per_finger[1].count(), 2);
+  EXPECT_NEAR(*s.per_finger[2].mean_rad(), 0.6, 1e-15);
+  EXPECT_EQ(s.overall.count(), 7);
+  EXPECT_NEAR(*s.overall.mean_rad(), (0.1 + 0.2 + 0.3 + 0.4 + 0.5 + 0.5 + 0.7) / 7, 1e-15);
 }
 
 // Internal forces with focus p: F_i = s lambda_i (p - r_i), closing the triangle.

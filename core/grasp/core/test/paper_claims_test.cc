@@ -197,7 +197,7 @@ TEST(PaperClaims, SixKhWithoutGravityIsClosestToTheStandIn) {
         const ContactForces t = PredictGrasp(ConditionFor(configurations[i], k, gravity, kGripN)).solution.forces;
         errors.push_back(ComputeAngularErrors(ComputeContactPlane(configurations[i].contacts), stand_in[i], t));
       }
-      const double mean = SummariseAngularErrors(errors).overall.mean_rad;
+      const double mean = *SummariseAngularErrors(errors).overall.mean_rad();
       best = std::min(best, mean);
       if (!gravity && k == WeightPreset::kHeuristic) kh_no_gravity = mean;
     }

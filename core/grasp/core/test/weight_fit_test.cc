@@ -87,8 +87,8 @@ TEST_P(FitWeightsRecovery, RecoversThePredictionsOfAKnownK) {
   const auto fresh = SamplesGeneratedWith(truth, 7);
   EXPECT_LT(MeanAngularError(fresh, fit.weights, AngularErrorMode::kInPlane), 0.2 * kDeg);
   // The report per finger is the summary of those errors.
-  EXPECT_EQ(fit.summary.overall.count, 3 * 15);
-  EXPECT_NEAR(fit.summary.overall.mean_rad, fit.mean_error_rad, 1e-15);
+  EXPECT_EQ(fit.summary.overall.count(), 3 * 15);
+  EXPECT_NEAR(*fit.summary.overall.mean_rad(), fit.mean_error_rad, 1e-15);
 }
 
 INSTANTIATE_TEST_SUITE_P(AroundEitherPreset, FitWeightsRecovery,
@@ -176,8 +176,10 @@ TEST(FitWeights, RejectsWhatItCannotFit) {
   try {
     FitWeights(samples);
     FAIL();
-  } catch (const GraspError& e) {
-    EXPECT_EQ(e.field(), "samples[1].model");
+  } catch (const IndexedGraspError& e) {
+    EXPECT_EQ(e.field(), "samples[1].condition.model");
+    EXPECT_EQ(e.index(), 1);
+    EXPECT_EQ(e.item_field(), "condition.model");
   }
   samples[1].condition.model = GraspModel::kMinimumTorque;
   samples[2].condition.w_ext.setZero();
@@ -185,8 +187,10 @@ TEST(FitWeights, RejectsWhatItCannotFit) {
   try {
     FitWeights(samples);
     FAIL();
-  } catch (const GraspError& e) {
+  } catch (const IndexedGraspError& e) {
     EXPECT_EQ(e.field(), "samples[2]");
+    EXPECT_EQ(e.index(), 2);
+    EXPECT_EQ(e.item_field(), "");
   }
 }
 
