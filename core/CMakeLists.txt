@@ -2,12 +2,9 @@
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)
 
-set(GRASP_CORE_SOURCES
-  angular_error average_posture contact contact_constraints contact_plane default_hand dh_row external_wrench
-  finger_model force_focus grasp_matrix input_rules grasp_solution grip_force grip_force_sweep hand_model inverse_kinematics
-  joint_weights min_torque predict_grasp soft_finger sphere_sampling stable_grasp types valid_focus_map virtual_finger weight_fit)
-list(TRANSFORM GRASP_CORE_SOURCES PREPEND grasp/core/)
-list(TRANSFORM GRASP_CORE_SOURCES APPEND .cc)
+# Every .cc of grasp/core is part of the library: a new model or rule is its own file, with no list
+# to edit here.
+file(GLOB GRASP_CORE_SOURCES CONFIGURE_DEPENDS grasp/core/*.cc)
 
 add_library(grasp_core ${GRASP_CORE_SOURCES})
 add_library(grasp::core ALIAS grasp_core)
