@@ -222,7 +222,7 @@ void ToProto(const Prediction& prediction, bool include_hand_jacobian, v1::Predi
     c->set_normal_force_n(Canonical(r.normal_force_n));
     c->set_tangential_force_n(Canonical(r.tangential_force_n));
     c->set_friction_margin_n(Canonical(r.friction_margin_n));
-    c->set_friction_angle_margin_rad(Canonical(r.friction_angle_margin_rad));
+    if (r.friction_angle_margin_rad) c->set_friction_angle_margin_rad(Canonical(*r.friction_angle_margin_rad));
     c->set_unilateral_holds(r.unilateral_holds);
     c->set_torsional_margin_nm(Canonical(r.torsional_margin_nm));
     c->set_torsional_holds(r.torsional_holds);

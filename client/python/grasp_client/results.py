@@ -40,7 +40,8 @@ class Prediction:
         c = [{"normal_force_n": f.constraints.normal_force_n,
               "tangential_force_n": f.constraints.tangential_force_n,
               "friction_margin_n": f.constraints.friction_margin_n,
-              "friction_angle_margin_rad": f.constraints.friction_angle_margin_rad,
+              "friction_angle_margin_rad": (f.constraints.friction_angle_margin_rad  # None: zero force
+                                            if f.constraints.HasField("friction_angle_margin_rad") else None),
               "unilateral_holds": f.constraints.unilateral_holds,
               "friction_holds": f.constraints.friction_holds,
               "torsional_margin_nm": f.constraints.torsional_margin_nm,

@@ -131,6 +131,18 @@ def test_split_addresses():
         GraspClient(" , ")
 
 
+def test_a_zero_force_has_no_friction_angle_margin():
+    from grasp_client._stubs import types_pb2
+    from grasp_client.results import Prediction
+    message = types_pb2.Prediction()
+    for i in range(3):
+        f = message.fingers.add()
+        if i != 1:  # the index finger carries no force: the server leaves its margin unset
+            f.constraints.friction_angle_margin_rad = 0.0 if i == 0 else 0.25
+    margins = [c["friction_angle_margin_rad"] for c in Prediction.from_message(message).constraints]
+    assert margins == [0.0, None, 0.25]
+
+
 def test_malformed_batch_files_name_the_line_or_field(tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text('{\n "conditions": [\n  {"id": "a" "x"}\n ]\n}\n')

@@ -8,14 +8,15 @@ ContactConstraintReport EvaluateContactConstraints(const Contact& contact, const
                                                    double normal_torque_nm) {
   ContactConstraintReport report;
   const double mu = contact.friction_coefficient;
-  report.normal_force_n = contact.n_O.dot(F_O);
-  report.tangential_force_n = (F_O - report.normal_force_n * contact.n_O).norm();
-  report.friction_margin_n = mu * report.normal_force_n - report.tangential_force_n;
-  if (F_O.norm() > 0.0) {
+  const bool zero_force = !(F_O.norm() > kNegligibleForceN);
+  if (!zero_force) {
+    report.normal_force_n = contact.n_O.dot(F_O);
+    report.tangential_force_n = (F_O - report.normal_force_n * contact.n_O).norm();
+    report.friction_margin_n = mu * report.normal_force_n - report.tangential_force_n;
     const double angle = std::atan2(report.tangential_force_n, report.normal_force_n);
     report.friction_angle_margin_rad = std::atan(mu) - angle;
   }
-  report.unilateral_holds = report.normal_force_n > 0.0;
+  report.unilateral_holds = !zero_force && report.normal_force_n > 0.0;
   report.friction_holds = report.unilateral_holds && report.friction_margin_n >= 0.0;
   if (contact.model == ContactModel::kSoftFinger) {
     report.normal_torque_nm = normal_torque_nm;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "grasp/core/contact_constraints.h"
 #include "grasp/core/contact_plane.h"
@@ -64,7 +65,9 @@ VirtualFingerSolution SolveVirtualFinger(const TripodContacts& contacts, const M
     const ContactForces t = problem.t_v + c.internal;
     double margin = std::numeric_limits<double>::infinity();
     for (int i = 0; i < kNumFingers; ++i) {
-      margin = std::min(margin, EvaluateContactConstraints(contacts[i], t.segment<3>(3 * i)).friction_angle_margin_rad);
+      const std::optional<double> m = EvaluateContactConstraints(contacts[i], t.segment<3>(3 * i)).friction_angle_margin_rad;
+      if (!m) return c;  // a finger without force has no margin: not a candidate
+      margin = std::min(margin, *m);
     }
     c.margin = margin;
     return c;

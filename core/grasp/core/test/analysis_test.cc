@@ -12,6 +12,8 @@
 #include "grasp/core/force_focus.h"
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/grasp_matrix.h"
+#include "grasp/core/grasp_solution.h"
+#include "grasp/core/min_torque.h"
 #include "grasp/core/valid_focus_map.h"
 
 namespace grasp {
@@ -27,7 +29,7 @@ TEST(ContactConstraints, PushInsideTheConeHoldsBoth) {
   EXPECT_DOUBLE_EQ(r.normal_force_n, 1.0);
   EXPECT_DOUBLE_EQ(r.tangential_force_n, 0.4);
   EXPECT_NEAR(r.friction_margin_n, 0.1, 1e-15);
-  EXPECT_NEAR(r.friction_angle_margin_rad, std::atan(0.5) - std::atan(0.4), 1e-15);
+  EXPECT_NEAR(r.friction_angle_margin_rad.value(), std::atan(0.5) - std::atan(0.4), 1e-15);
   EXPECT_TRUE(r.unilateral_holds);
   EXPECT_TRUE(r.friction_holds);
 }
@@ -39,11 +41,42 @@ TEST(ContactConstraints, OutsideTheConeOrPullingFails) {
   auto r = EvaluateContactConstraints(c, Vector3(0.6, 1.0, 0.0));
   EXPECT_TRUE(r.unilateral_holds);
   EXPECT_FALSE(r.friction_holds);
-  EXPECT_LT(r.friction_angle_margin_rad, 0.0);
+  EXPECT_LT(r.friction_angle_margin_rad.value(), 0.0);
   r = EvaluateContactConstraints(c, Vector3(0.0, -1.0, 0.0));
   EXPECT_FALSE(r.unilateral_holds);
   EXPECT_FALSE(r.friction_holds);
-  EXPECT_NEAR(r.friction_angle_margin_rad, std::atan(0.5) - kPi, 1e-15);
+  EXPECT_NEAR(r.friction_angle_margin_rad.value(), std::atan(0.5) - kPi, 1e-15);
+}
+
+TEST(ContactConstraints, AVanishingForceIsZeroWithoutPushConeOrMargin) {
+  Contact c;
+  c.n_O = Vector3::UnitY();
+  c.friction_coefficient = 0.5;
+  // 2e-10 N along the normal: inside the cone by its direction only.
+  for (const Vector3& F : {Vector3(0.0, 2e-10, 0.0), Vector3(0.0, 0.0, 0.0), Vector3(1e-9, -5e-9, 0.0)}) {
+    const auto r = EvaluateContactConstraints(c, F);
+    EXPECT_FALSE(r.unilateral_holds) << F.transpose();
+    EXPECT_FALSE(r.friction_holds) << F.transpose();
+    EXPECT_FALSE(r.friction_angle_margin_rad.has_value()) << F.transpose();
+    EXPECT_EQ(r.normal_force_n, 0.0);
+    EXPECT_EQ(r.tangential_force_n, 0.0);
+    EXPECT_EQ(r.friction_margin_n, 0.0);
+  }
+  // Just above the threshold the force counts, with its direction.
+  const auto r = EvaluateContactConstraints(c, Vector3(0.0, 2.0 * kNegligibleForceN, 0.0));
+  EXPECT_TRUE(r.unilateral_holds);
+  EXPECT_TRUE(r.friction_holds);
+  EXPECT_NEAR(r.friction_angle_margin_rad.value(), std::atan(0.5), 1e-15);
+}
+
+TEST(ContactConstraints, AGraspWithAFingerCarryingNoForceIsNotStable) {
+  // No load, no internal force: every force is zero, so no finger pushes.
+  const TripodContacts contacts = ExampleContacts();
+  const MinTorqueProblem problem =
+      MakeMinTorqueProblem(contacts, HandJacobian::Identity(), JointWeights::Ones(), Wrench::Zero());
+  const GraspSolution s = DescribeSolution(contacts, problem, Vector3(1e-12, -1e-12, 1e-12));
+  EXPECT_FALSE(s.stable);
+  for (const ContactConstraintReport& r : s.constraints) EXPECT_FALSE(r.friction_angle_margin_rad.has_value());
 }
 
 TEST(ForceFocus, ConcurrentLinesMeetAtTheirCommonPoint) {

@@ -139,7 +139,7 @@ TEST(StabilityModels, ArePredictGraspModelsThatNeedAGripForceAndValidOptions) {
   const Prediction p = PredictGrasp(condition);
   EXPECT_EQ(p.model, GraspModel::kStableMinTorque);
   EXPECT_TRUE(p.solution.stable);
-  for (const auto& c : p.solution.constraints) EXPECT_GE(c.friction_angle_margin_rad, 0.1 - 1e-12);
+  for (const auto& c : p.solution.constraints) EXPECT_GE(c.friction_angle_margin_rad.value(), 0.1 - 1e-12);
   condition.stability.margin_rad = -0.1;
   try {
     PredictGrasp(condition);

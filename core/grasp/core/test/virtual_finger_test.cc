@@ -85,7 +85,7 @@ TEST(VirtualFinger, TheFocusIsTheMostStableOnTheLineByDenseSampling) {
       const ContactForces t = problem.t_v + h;
       double margin = 10.0;
       for (int i = 0; i < 3; ++i) {
-        margin = std::min(margin, EvaluateContactConstraints(contacts[i], t.segment<3>(3 * i)).friction_angle_margin_rad);
+        margin = std::min(margin, EvaluateContactConstraints(contacts[i], t.segment<3>(3 * i)).friction_angle_margin_rad.value_or(-10.0));
       }
       densest = std::max(densest, margin);
     }
@@ -94,7 +94,7 @@ TEST(VirtualFinger, TheFocusIsTheMostStableOnTheLineByDenseSampling) {
     const ContactForces t = problem.t_v + problem.E * s.y;
     double margin = 10.0;
     for (int i = 0; i < 3; ++i) {
-      margin = std::min(margin, EvaluateContactConstraints(contacts[i], t.segment<3>(3 * i)).friction_angle_margin_rad);
+      margin = std::min(margin, EvaluateContactConstraints(contacts[i], t.segment<3>(3 * i)).friction_angle_margin_rad.value_or(-10.0));
     }
     EXPECT_NEAR(margin, s.min_margin_rad, 1e-12);
   }
