@@ -51,7 +51,8 @@ struct WeightFitOptions {
   AngularErrorMode angle_mode{AngularErrorMode::kInPlane};
   /// Objective evaluations allowed per start (each evaluation predicts every sample).
   int max_evaluations_per_start{3000};
-  /// Each free log-weight may move at most this far from its start (ln 1000: a factor 1000).
+  /// Each free log-weight stays within this of its start (ln 1000: each weight within a factor
+  /// 1000 of its start), at every point the fit evaluates, the geometric mean held included.
   double max_log_change{6.907755278982137};
   /// Runs `body(i)` for i in [0, count); may run them in parallel (the default runs them in order).
   std::function<void(int count, const std::function<void(int)>& body)> parallel_for;
@@ -64,10 +65,15 @@ struct WeightFitRun {
   std::string name;
   JointWeights initial{JointWeights::Ones()};
   JointWeights fitted{JointWeights::Ones()};
-  /// Mean angular error at the start and at the end, rad.
+  /// Mean angular error at the start and at the end, rad: the errors of the predictions with
+  /// `initial` and `fitted` (the same solves as PredictGraspWithJacobian, equal to rounding).
   double initial_error_rad{0.0};
   double final_error_rad{0.0};
   int evaluations{0};
+  /// kConverged only where no coordinate step lowers the mean error by more than 1e-13 rad: no
+  /// free weight alone multiplied by e^h or e^-h, h = 1e-2, 1e-3, ..., 1e-6 (with every weight
+  /// free, all then rescaled to the start's geometric mean), as far as the step keeps the bounds;
+  /// kIterationLimit when the budget ran out first; kFailure when stopped.
   SolverStatus status{SolverStatus::kFailure};
 };
 
@@ -94,9 +100,12 @@ double MeanAngularError(const std::vector<WeightFitSample>& samples, const Joint
 
 /// Fits K: for each start a derivative-free local search on the free log-weights, bounded to
 /// `max_log_change` around the start: rounds of NLopt's PRAXIS on the mean squared error, then
-/// Sbplx on the mean error, each round from the best point so far, until a round gains nothing or
-/// the budget is spent. The best run wins. Every run's result is at least as good as its start
-/// (the search keeps its best point), and the fit is deterministic.
+/// Sbplx on the mean error, each round from the best point so far, until a round gains nothing;
+/// then a coordinate search (the steps of WeightFitRun::status) from the best point, and more
+/// rounds when it gained, until none does or the budget is spent. The best run wins. Every run's
+/// result is at least as good as its start (the search keeps its best point), every point it
+/// evaluates lies inside the bounds, and the fit is deterministic. Each run is a local search: the
+/// guarantee is its coordinate check, not a global optimum over the bounds.
 /// @throws GraspError for no samples, a sample that is not a minimum-torque condition, a sample
 /// without a defined angular error, no free weight, or a start with a non-positive weight.
 WeightFitResult FitWeights(const std::vector<WeightFitSample>& samples, const WeightFitOptions& options = {});

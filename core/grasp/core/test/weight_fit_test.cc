@@ -2,13 +2,16 @@
 // find weights whose predictions match them; no run may end worse than its start.
 #include "grasp/core/weight_fit.h"
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <numbers>
 #include <random>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "grasp/core/contact_plane.h"
 #include "grasp/core/external_wrench.h"
 #include "grasp/core/grasp_error.h"
 
@@ -52,6 +55,54 @@ JointWeights KnownWeights(WeightPreset around = WeightPreset::kHeuristic, unsign
   return k;
 }
 
+// The mean angular error of predicting the samples with weights k by the core's prediction path,
+// as EvaluateConditions does: PredictGraspWithJacobian at the sample's posture and J.
+double PredictionError(const std::vector<WeightFitSample>& samples, const JointWeights& k) {
+  double sum = 0.0;
+  int count = 0;
+  for (const WeightFitSample& sample : samples) {
+    GraspCondition c = sample.condition;
+    c.weights = k;
+    c.weights_negative.reset();
+    const Prediction p = PredictGraspWithJacobian(c, sample.posture, sample.J);
+    for (const std::optional<double>& e : ComputeAngularErrors(ComputeContactPlane(c.contacts), sample.observed,
+                                                               p.solution.forces, AngularErrorMode::kInPlane)) {
+      if (e) {
+        sum += *e;
+        ++count;
+      }
+    }
+  }
+  return sum / count;
+}
+
+// Every run: inside its bounds, its errors those of its predictions, and where it says converged
+// no single weight's change by e^+-h (h = 1e-2 .. 1e-6) lowers the error of the predictions.
+void ExpectHonestRuns(const std::vector<WeightFitSample>& samples, const WeightFitOptions& options,
+                      const WeightFitResult& fit) {
+  const bool all_free = std::all_of(options.free.begin(), options.free.end(), [](bool f) { return f; });
+  for (const WeightFitRun& run : fit.runs) {
+    const Eigen::ArrayXd z = (run.fitted.array() / run.initial.array()).log();
+    EXPECT_LE(z.abs().maxCoeff(), options.max_log_change + 1e-12) << run.name << ": " << z.transpose();
+    EXPECT_NEAR(run.initial_error_rad, PredictionError(samples, run.initial), 1e-12) << run.name;
+    EXPECT_NEAR(run.final_error_rad, PredictionError(samples, run.fitted), 1e-12) << run.name;
+    if (run.status != SolverStatus::kConverged) continue;
+    for (int j = 0; j < kNumJoints; ++j) {
+      if (!options.free[j]) continue;
+      for (double h : {1e-2, 1e-3, 1e-4, 1e-5, 1e-6}) {
+        for (double sign : {1.0, -1.0}) {
+          JointWeights k = run.fitted;
+          k[j] *= std::exp(sign * h);
+          if (all_free) k *= std::exp((run.initial.array().log().sum() - k.array().log().sum()) / kNumJoints);
+          if (((k.array() / run.initial.array()).log().abs() > options.max_log_change).any()) continue;
+          EXPECT_GE(PredictionError(samples, k), run.final_error_rad - 1e-12)
+              << run.name << " converged, but weight " << j << " times e^" << sign * h << " is better";
+        }
+      }
+    }
+  }
+}
+
 TEST(FitWeights, MeanAngularErrorIsZeroAtTheGeneratingWeightsAndAtAnyMultiple) {
   const JointWeights k = KnownWeights();
   const auto samples = SamplesGeneratedWith(k, 9);
@@ -69,6 +120,7 @@ TEST_P(FitWeightsRecovery, RecoversThePredictionsOfAKnownK) {
   const auto samples = SamplesGeneratedWith(truth, 15);
   const WeightFitResult fit = FitWeights(samples);
   EXPECT_LT(fit.mean_error_rad, 0.1 * kDeg) << fit.weights.transpose();
+  ExpectHonestRuns(samples, WeightFitOptions{}, fit);
   ASSERT_EQ(fit.runs.size(), 3u);
   EXPECT_EQ(fit.runs[0].name, "Kb");
   EXPECT_EQ(fit.runs[1].name, "Kh");
@@ -98,6 +150,40 @@ INSTANTIATE_TEST_SUITE_P(AroundEitherPreset, FitWeightsRecovery,
                            return std::string(instance.param.first == WeightPreset::kHeuristic ? "Kh" : "Kb") + "Seed" +
                                   std::to_string(instance.param.second);
                          });
+
+TEST(FitWeights, EveryRunStaysInItsBoundsAndReportsTheErrorOfItsPredictions) {
+  // Bounds of a factor 3 around each start, far tighter than the truth's distance: they bind.
+  const auto samples = SamplesGeneratedWith(KnownWeights(WeightPreset::kHeuristic, 3), 10);
+  WeightFitOptions options;
+  options.max_log_change = std::log(3.0);
+  options.max_evaluations_per_start = 2000;
+  const WeightFitResult fit = FitWeights(samples, options);
+  ExpectHonestRuns(samples, options, fit);
+  int at_a_bound = 0;
+  for (const WeightFitRun& run : fit.runs) {
+    at_a_bound += (run.fitted.array() / run.initial.array()).log().abs().maxCoeff() > options.max_log_change - 1e-9;
+    EXPECT_NEAR(run.fitted.array().log().sum(), run.initial.array().log().sum(), 1e-9) << run.name;
+  }
+  EXPECT_GT(at_a_bound, 0) << "the bounds never bound: the test tests nothing";
+}
+
+TEST(FitWeights, ConvergedRunsAreCoordinateWiseOptimal) {
+  // Six free weights, the truth within reach: the runs converge (on noisy forces they tend to
+  // spend the default budget first and say so); check each converged one independently.
+  JointWeights truth = PresetWeights(WeightPreset::kBiomechanical);
+  WeightFitOptions options;  // default bounds
+  options.free.fill(false);
+  for (int j : {0, 2, 5, 6, 9, 11}) {
+    options.free[j] = true;
+    truth[j] *= 1.0 + 0.15 * j;
+  }
+  const auto samples = SamplesGeneratedWith(truth, 9);
+  const WeightFitResult fit = FitWeights(samples, options);
+  ExpectHonestRuns(samples, options, fit);
+  int converged = 0;
+  for (const WeightFitRun& run : fit.runs) converged += run.status == SolverStatus::kConverged;
+  EXPECT_GT(converged, 0);
+}
 
 TEST(FitWeights, IsDeterministic) {
   const auto samples = SamplesGeneratedWith(KnownWeights(), 6);
