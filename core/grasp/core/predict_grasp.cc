@@ -105,8 +105,12 @@ Prediction PredictGraspWithJacobian(const GraspCondition& condition, const HandP
     prediction.solution = DescribeSolution(condition.contacts, problem, solved.y);
     prediction.solution.evaluations = solved.evaluations;
     prediction.solution.solver_message =
-        Describe("virtual finger: focus at s = ", solved.s, " of the way from the thumb to the virtual finger, "
-                 "smallest friction angle margin ", solved.min_margin_rad, " rad");
+        solved.s ? Describe("virtual finger: focus at s = ", *solved.s,
+                            " of the way from the thumb to the virtual finger (< 0: behind the thumb), "
+                            "smallest friction angle margin ", solved.min_margin_rad, " rad")
+                 : Describe("virtual finger: the internal forces are parallel to the line from the thumb to the "
+                            "virtual finger (focus at infinity), smallest friction angle margin ",
+                            solved.min_margin_rad, " rad");
   } else if (condition.grip_force_n) {
     const GripForceSolution solved =
         SolveMinTorqueAtGripForce(problem, *condition.grip_force_n, condition.search);

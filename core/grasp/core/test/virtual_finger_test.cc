@@ -1,6 +1,9 @@
 #include "grasp/core/virtual_finger.h"
 
 #include <cmath>
+#include <limits>
+#include <numbers>
+#include <optional>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -66,38 +69,131 @@ TEST(VirtualFinger, TheThumbForcePointsAtTheVirtualFinger) {
     const ContactForces t = problem.t_v + problem.E * s.y;
     const Vector3 V = 0.5 * (contacts[1].p_OC + contacts[2].p_OC);
     EXPECT_LT(AngleBetween(t.segment<3>(0), V - contacts[0].p_OC), 1e-9) << "turn " << turn;
-    EXPECT_GT(s.s, 0.0);
   }
 }
 
-TEST(VirtualFinger, TheFocusIsTheMostStableOnTheLineByDenseSampling) {
+// The smallest friction angle margin of t, or -10 when a force is zero (no margin).
+double SmallestMargin(const TripodContacts& contacts, const ContactForces& t) {
+  double margin = 10.0;
+  for (int i = 0; i < 3; ++i) {
+    const std::optional<double> m = EvaluateContactConstraints(contacts[i], t.segment<3>(3 * i)).friction_angle_margin_rad;
+    if (!m) return -10.0;
+    margin = std::min(margin, *m);
+  }
+  return margin;
+}
+
+// Independently of InternalForcesOnThumbLine: the internal forces with the focus at s on the line
+// (the general focus construction, turned so that the thumb presses towards V), or at infinity
+// (s infinite: thumb g/2 along the line, index and middle g/4 each against it, from the balance of
+// forces and moments of parallel forces with V midway between the fingers).
+ContactForces ThumbLineForcesByHand(const TripodContacts& contacts, double s, double grip_force_n) {
+  const Vector3 p_T = contacts[0].p_OC, V = 0.5 * (contacts[1].p_OC + contacts[2].p_OC);
+  if (std::isinf(s)) {
+    const Vector3 d = (V - p_T).normalized();
+    ContactForces h;
+    h << 0.5 * grip_force_n * d, -0.25 * grip_force_n * d, -0.25 * grip_force_n * d;
+    return h;
+  }
+  return (s < 0.0 ? -1.0 : 1.0) * InternalForcesWithFocus(contacts, p_T + s * (V - p_T), grip_force_n);
+}
+
+TEST(InternalForcesOnThumbLine, AgreeWithTheFocusConstructionOnTheWholeLineAndAtInfinity) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> angle(-1.5, 1.5);
+  for (int trial = 0; trial < 40; ++trial) {
+    const TripodContacts contacts = test::RandomContacts(rng);
+    const Vector3 p_T = contacts[0].p_OC, V = 0.5 * (contacts[1].p_OC + contacts[2].p_OC);
+    const double u = angle(rng);
+    const ContactForces h = InternalForcesOnThumbLine(contacts, u, 3.0);
+    EXPECT_LT((h - ThumbLineForcesByHand(contacts, std::tan(u), 3.0)).norm(), 1e-9) << "u " << u;
+    EXPECT_GT(h.segment<3>(0).dot(V - p_T), 0.0) << "the thumb presses towards V";
+    // At infinity (both ends of the line) and pi-periodic.
+    const ContactForces parallel = ThumbLineForcesByHand(contacts, std::numeric_limits<double>::infinity(), 3.0);
+    EXPECT_LT((InternalForcesOnThumbLine(contacts, std::numbers::pi / 2, 3.0) - parallel).norm(), 1e-9);
+    EXPECT_LT((InternalForcesOnThumbLine(contacts, -std::numbers::pi / 2, 3.0) - parallel).norm(), 1e-9);
+    EXPECT_LT((InternalForcesOnThumbLine(contacts, u + std::numbers::pi, 3.0) - h).norm(), 1e-9);
+    // At the thumb (s = 0) too: internal, of the grip force, continuous.
+    const ContactForces at_thumb = InternalForcesOnThumbLine(contacts, 0.0, 3.0);
+    EXPECT_LT((ComputeGraspMatrix(contacts) * at_thumb).norm(), 1e-12);
+    double grip = 0.0;
+    for (int i = 0; i < 3; ++i) grip += at_thumb.segment<3>(3 * i).norm();
+    EXPECT_NEAR(grip, 3.0, 1e-12);
+    EXPECT_LT((InternalForcesOnThumbLine(contacts, 1e-7, 3.0) - at_thumb).norm(), 1e-5);
+    EXPECT_LT((InternalForcesOnThumbLine(contacts, -1e-7, 3.0) - at_thumb).norm(), 1e-5);
+    // At V (s = 1) the thumb's force would vanish: none.
+    EXPECT_TRUE(InternalForcesOnThumbLine(contacts, std::numbers::pi / 4, 3.0).isZero(0.0));
+  }
+}
+
+TEST(VirtualFinger, TheFocusIsTheMostStableOnTheWholeLineByDenseSampling) {
   std::mt19937 rng(5);
-  for (int trial = 0; trial < 6; ++trial) {
-    const TripodContacts contacts = TurnedFingerSurfaces(-0.5 + 0.2 * trial);
+  int behind_the_thumb = 0, beyond_four = 0;
+  for (int trial = 0; trial < 8; ++trial) {
+    const TripodContacts contacts = trial < 6 ? TurnedFingerSurfaces(-0.5 + 0.2 * trial) : test::RandomContacts(rng);
     const MinTorqueProblem problem = ProblemFor(contacts, trial % 2 ? GravityWrench(2.0) : Wrench::Zero());
     const VirtualFingerSolution s = SolveVirtualFinger(contacts, problem, 6.0);
-    const Vector3 p_T = contacts[0].p_OC, V = 0.5 * (contacts[1].p_OC + contacts[2].p_OC);
-    double densest = -10.0;
-    for (int k = 1; k <= 40000; ++k) {
-      const double sk = 4.0 * k / 40000.0;
-      const ContactForces h = InternalForcesWithFocus(contacts, p_T + sk * (V - p_T), 6.0);
+    // The whole line by s = tan(u), u in (-pi/2, pi/2], off the solver's grid, and infinity.
+    double densest = SmallestMargin(contacts, problem.t_v + ThumbLineForcesByHand(contacts, INFINITY, 6.0));
+    constexpr int kSamples = 60000;
+    for (int k = 0; k < kSamples; ++k) {
+      const double u = -std::numbers::pi / 2 + std::numbers::pi * (k + 0.37) / kSamples;
+      const ContactForces h = ThumbLineForcesByHand(contacts, std::tan(u), 6.0);
       if (h.isZero(0.0)) continue;
-      const ContactForces t = problem.t_v + h;
-      double margin = 10.0;
-      for (int i = 0; i < 3; ++i) {
-        margin = std::min(margin, EvaluateContactConstraints(contacts[i], t.segment<3>(3 * i)).friction_angle_margin_rad.value_or(-10.0));
-      }
-      densest = std::max(densest, margin);
+      densest = std::max(densest, SmallestMargin(contacts, problem.t_v + h));
     }
-    EXPECT_GE(s.min_margin_rad, densest - 1e-6) << "trial " << trial;
-    // The reported margin is the margin of the forces it returns.
+    EXPECT_GE(s.min_margin_rad, densest - 1e-9) << "trial " << trial;
+    // The reported margin is the margin of the forces it returns, and s is where they meet.
     const ContactForces t = problem.t_v + problem.E * s.y;
-    double margin = 10.0;
-    for (int i = 0; i < 3; ++i) {
-      margin = std::min(margin, EvaluateContactConstraints(contacts[i], t.segment<3>(3 * i)).friction_angle_margin_rad.value_or(-10.0));
+    EXPECT_NEAR(SmallestMargin(contacts, t), s.min_margin_rad, 1e-12) << "trial " << trial << " u " << s.u_rad;
+    ASSERT_EQ(s.s.has_value(), s.p_OF.has_value());
+    if (s.s) {
+      // (The construction by hand loses accuracy as 1 / |1 - s| near V, where the thumb's force vanishes.)
+      EXPECT_LT((problem.E * s.y - ThumbLineForcesByHand(contacts, *s.s, 6.0)).norm(),
+                1e-9 * (1.0 + 1e-6 / std::abs(1.0 - *s.s)));
+      behind_the_thumb += *s.s < 0.0;
+      beyond_four += *s.s > 4.0 ? 1 : 0;
     }
-    EXPECT_NEAR(margin, s.min_margin_rad, 1e-12);
   }
+  EXPECT_GT(behind_the_thumb, 0) << "the old search domain (0, 4] would have sufficed (" << beyond_four << " beyond 4)";
+}
+
+// Index and middle surfaces tilted 10 deg towards each other from facing the thumb, mu 1, no
+// load (issue 22): their normals meet on the thumb's line behind the thumb, at s = -1.165, where
+// every force lies along its normal: margin atan(1).
+TEST(VirtualFinger, FindsTheFocusBehindTheThumbWhereEveryForceIsNormal) {
+  TripodContacts contacts = ExampleContacts();
+  const double tilt = 10.0 * std::numbers::pi / 180.0;
+  contacts[0].n_O = Vector3::UnitY();
+  contacts[1].n_O = Vector3(std::sin(tilt), -std::cos(tilt), 0.0);
+  contacts[2].n_O = Vector3(-std::sin(tilt), -std::cos(tilt), 0.0);
+  for (Contact& c : contacts) c.friction_coefficient = 1.0;
+  const VirtualFingerSolution s = SolveVirtualFinger(contacts, ProblemFor(contacts), 5.0);
+  // Where the index normal's line meets the thumb's line x = 0, in mm: y = 20 - 21 / tan(10 deg).
+  const double y_meet_mm = 20.0 - 21.0 / std::tan(tilt);
+  const double s_expected = (y_meet_mm + 35.0) / 55.0;
+  EXPECT_NEAR(s_expected, -1.165, 5e-4);
+  EXPECT_NEAR(s.min_margin_rad, std::numbers::pi / 4, 1e-9);
+  ASSERT_TRUE(s.s.has_value());
+  EXPECT_NEAR(*s.s, s_expected, 1e-6);
+}
+
+// Every surface facing along the thumb's line: only parallel forces lie along every normal.
+TEST(VirtualFinger, ReportsParallelForcesWhenTheFocusIsAtInfinity) {
+  TripodContacts contacts = ExampleContacts();
+  contacts[0].n_O = Vector3::UnitY();
+  contacts[1].n_O = -Vector3::UnitY();
+  contacts[2].n_O = -Vector3::UnitY();
+  const VirtualFingerSolution s = SolveVirtualFinger(contacts, ProblemFor(contacts), 5.0);
+  EXPECT_FALSE(s.s.has_value());
+  EXPECT_FALSE(s.p_OF.has_value());
+  EXPECT_NEAR(s.u_rad, std::numbers::pi / 2, 1e-15);
+  EXPECT_NEAR(s.min_margin_rad, std::atan(contacts[0].friction_coefficient), 1e-12);
+  GraspCondition condition;
+  condition.contacts = contacts;
+  condition.model = GraspModel::kVirtualFinger;
+  condition.grip_force_n = 5.0;
+  EXPECT_NE(PredictGrasp(condition).solution.solver_message.find("parallel"), std::string::npos);
 }
 
 TEST(VirtualFinger, SeesTheSurfaceOrientationsWhereMinimumTorqueDoesNot) {
@@ -108,7 +204,7 @@ TEST(VirtualFinger, SeesTheSurfaceOrientationsWhereMinimumTorqueDoesNot) {
   const ContactForces ta = ProblemFor(facing).E * a.y, tb = ProblemFor(parallel).E * b.y;
   EXPECT_LT(AngleBetween(ta.segment<3>(0), tb.segment<3>(0)), 1e-9);
   EXPECT_GT(AngleBetween(ta.segment<3>(3), tb.segment<3>(3)), 0.05);
-  EXPECT_NE(a.s, b.s);
+  EXPECT_NE(a.u_rad, b.u_rad);
   // Mirror-symmetric layout, mirror-symmetric forces.
   EXPECT_NEAR(tb[3], -tb[6], 1e-9);
   EXPECT_NEAR(tb[4], tb[7], 1e-9);
@@ -118,7 +214,7 @@ TEST(VirtualFinger, WithoutLoadTheForcesScaleWithTheGripForce) {
   const TripodContacts contacts = TurnedFingerSurfaces(0.2);
   const VirtualFingerSolution a = SolveVirtualFinger(contacts, ProblemFor(contacts), 2.0);
   const VirtualFingerSolution b = SolveVirtualFinger(contacts, ProblemFor(contacts), 8.0);
-  EXPECT_NEAR(a.s, b.s, 1e-9);
+  EXPECT_NEAR(a.u_rad, b.u_rad, 1e-9);
   EXPECT_LT((4.0 * a.y - b.y).norm(), 1e-9);
 }
 
