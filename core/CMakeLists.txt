@@ -5,7 +5,7 @@ find_package(NLopt REQUIRED)
 set(GRASP_CORE_SOURCES
   angular_error average_posture contact contact_constraints contact_plane default_hand dh_row external_wrench
   finger_model force_focus grasp_matrix grasp_solution grip_force grip_force_sweep hand_model inverse_kinematics
-  joint_weights min_torque predict_grasp soft_finger sphere_sampling stable_grasp types valid_focus_map virtual_finger weight_fit)
+  grip_force_search joint_weights min_torque predict_grasp soft_finger solver_report sphere_sampling stable_grasp types valid_focus_map virtual_finger weight_fit)
 list(TRANSFORM GRASP_CORE_SOURCES PREPEND grasp/core/)
 list(TRANSFORM GRASP_CORE_SOURCES APPEND .cc)
 

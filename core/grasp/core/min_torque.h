@@ -11,6 +11,8 @@
 #include <string>
 
 #include "grasp/core/contact.h"
+#include "grasp/core/grip_force_search.h"
+#include "grasp/core/solver_report.h"
 #include "grasp/core/types.h"
 
 namespace grasp {
@@ -59,49 +61,24 @@ double MinTorqueCost(const MinTorqueProblem& problem, const InternalForceCoordin
 /// force then costs no torque and the minimum is not unique.
 InternalForceCoordinates SolveMinTorqueUnconstrained(const MinTorqueProblem& problem);
 
-/// Outcome of an iterative solve, reported rather than thrown.
-enum class SolverStatus {
-  kConverged,       ///< the local refinement met its tolerance
-  kIterationLimit,  ///< the evaluation budget ran out first; the best point found is returned
-  kFailure,         ///< the refinement failed or the result broke the grip-force constraint
-  kInfeasible,      ///< no solution meets the model's constraints (stable_grasp.h); the closest is returned
-};
-
-std::string_view SolverStatusName(SolverStatus status);
-
-/// Settings of the deterministic global search for the grip-force-constrained minimum.
-struct GripForceSearchOptions {
-  /// Directions of y sampled on a Fibonacci sphere before refining.
-  int coarse_directions{256};
-  /// How many of the best, mutually separated samples are refined.
-  int refine_starts{4};
-  /// Minimum angle between two refined starts, rad.
-  double start_separation_rad{0.5};
-  /// Objective evaluations allowed per refinement.
-  int max_evaluations_per_start{400};
-  /// Relative tolerance on the direction parameters for the refinement to stop.
-  double xtol_rel{1e-12};
-};
+/// The problem on the grip-force surface (grip_force_search.h): z = y, B = J^T E, a = J^T t_v,
+/// Phi = E, the weights and the contact points.
+GripForceSurface MinTorqueSurface(const MinTorqueProblem& problem);
 
 /// The result of the constrained solve.
 struct GripForceSolution {
   InternalForceCoordinates y{InternalForceCoordinates::Zero()};
-  SolverStatus status{SolverStatus::kFailure};
-  /// Objective evaluations used (coarse search and refinements).
-  int evaluations{0};
+  SolverReport report;
   /// |GripForce(E, y) - c|, N, as checked on the returned y.
   double grip_force_error_n{0.0};
-  /// What happened, for humans.
-  std::string message;
 };
 
-/// Minimises C(y) subject to GripForce(E, y) = c (c > 0). Every y of the form c d / g(d), d a
-/// direction and g the grip force, satisfies the constraint exactly, so the search runs over
-/// directions: a coarse Fibonacci-sphere sample, then L-BFGS (NLopt) from the best separated
-/// samples, each on a local chart of the sphere. The returned y is checked against the constraint.
-/// Convention: with w_ext = 0 and symmetric weights, C(y) = C(-y); of the two the squeezing one is
-/// returned, the one with sum_i F_i . (centroid - p_OC_i) > 0 (fingers pushing towards the
-/// contacts' centroid). With sign-dependent weights the two differ and the cheaper one is returned.
+/// Minimises C(y) subject to GripForce(E, y) = c (c > 0) by the one search on the grip-force
+/// surface (grip_force_search.h: samples, kink directions, L-BFGS on charts of the sphere, the
+/// constraint checked on the returned y). Convention: with w_ext = 0 and symmetric weights,
+/// C(y) = C(-y); of the two the squeezing one is returned, the one with sum_i F_i . (centroid -
+/// p_OC_i) > 0 (fingers pushing towards the contacts' centroid). With sign-dependent weights the
+/// two differ and the cheaper one is returned. The overall scale of K does not change the answer.
 /// @throws GraspError naming "grip_force" unless c is finite and > 0.
 GripForceSolution SolveMinTorqueAtGripForce(const MinTorqueProblem& problem, double grip_force_n,
                                             const GripForceSearchOptions& options = {});

@@ -4,7 +4,7 @@
 
 #include <nlopt.h>
 
-#include "grasp/core/min_torque.h"
+#include "grasp/core/solver_report.h"
 
 namespace grasp {
 

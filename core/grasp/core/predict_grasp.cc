@@ -1,6 +1,7 @@
 #include "grasp/core/predict_grasp.h"
 
 #include <cmath>
+#include <utility>
 
 #include "grasp/core/external_wrench.h"
 #include "grasp/core/grasp_matrix.h"
@@ -45,10 +46,7 @@ void ValidateGraspCondition(const GraspCondition& condition) {
   ValidateWeights(condition.weights);
   if (condition.weights_negative) ValidateWeights(*condition.weights_negative, "weights_negative");
   ValidateWrench(condition.w_ext);
-  if (condition.grip_force_n &&
-      (!std::isfinite(*condition.grip_force_n) || *condition.grip_force_n <= 0.0)) {
-    throw GraspError("grip_force", Describe("must be finite and > 0 N, got ", *condition.grip_force_n));
-  }
+  if (condition.grip_force_n) CheckGripForce(*condition.grip_force_n);
   if (NeedsGripForce(condition.model) && !condition.grip_force_n) {
     throw GraspError("grip_force", Describe("the ", ModelName(condition.model), " model needs a grip force"));
   }
@@ -78,6 +76,7 @@ Prediction PredictGraspWithJacobian(const GraspCondition& condition, const HandP
   if (NeedsGripForce(condition.model) && !condition.grip_force_n) {
     throw GraspError("grip_force", Describe("the ", ModelName(condition.model), " model needs a grip force"));
   }
+  SolverReport report{SolverStatus::kConverged, 0, "closed form (least squares)"};
   if (HasSoftContacts(condition.contacts)) {
     if (condition.model != GraspModel::kMinimumTorque) {
       throw GraspError("model", "soft-finger contacts are modelled for minimum torque only");
@@ -87,38 +86,32 @@ Prediction PredictGraspWithJacobian(const GraspCondition& condition, const HandP
                               condition.weights_negative.value_or(condition.weights), condition.w_ext);
     const SoftFingerSolution solved = SolveSoftFingerMinTorque(soft, condition.grip_force_n, condition.search);
     prediction.solution = DescribeSoftFingerSolution(soft, solved.z);
-    prediction.solution.status = solved.status;
-    prediction.solution.evaluations = solved.evaluations;
-    prediction.solution.solver_message = solved.message;
+    report = solved.report;
   } else if (condition.model == GraspModel::kStableMinTorque || condition.model == GraspModel::kTorqueStabilityTradeoff) {
     const StableSolution solved =
         condition.model == GraspModel::kStableMinTorque
             ? SolveStableMinTorque(condition.contacts, problem, *condition.grip_force_n, condition.stability)
             : SolveTorqueStabilityTradeoff(condition.contacts, problem, *condition.grip_force_n, condition.stability);
     prediction.solution = DescribeSolution(condition.contacts, problem, solved.y);
-    prediction.solution.status = solved.status;
-    prediction.solution.evaluations = solved.evaluations;
-    prediction.solution.solver_message = solved.message;
+    report = solved.report;
   } else if (condition.model == GraspModel::kVirtualFinger) {
     const VirtualFingerSolution solved =
         SolveVirtualFinger(condition.contacts, problem, *condition.grip_force_n, condition.virtual_finger);
     prediction.solution = DescribeSolution(condition.contacts, problem, solved.y);
-    prediction.solution.evaluations = solved.evaluations;
-    prediction.solution.solver_message =
-        Describe("virtual finger: focus at s = ", solved.s, " of the way from the thumb to the virtual finger, "
-                 "smallest friction angle margin ", solved.min_margin_rad, " rad");
+    report = solved.report;
   } else if (condition.grip_force_n) {
     const GripForceSolution solved =
         SolveMinTorqueAtGripForce(problem, *condition.grip_force_n, condition.search);
     prediction.solution = DescribeSolution(condition.contacts, problem, solved.y);
-    prediction.solution.status = solved.status;
-    prediction.solution.evaluations = solved.evaluations;
-    prediction.solution.solver_message = solved.message;
+    report = solved.report;
   } else {
     prediction.solution =
         DescribeSolution(condition.contacts, problem, SolveMinTorqueUnconstrained(problem));
-    prediction.solution.solver_message = "closed form (least squares)";
   }
+  // The one place a model's solver report reaches the prediction.
+  prediction.solution.status = report.status;
+  prediction.solution.evaluations = report.evaluations;
+  prediction.solution.solver_message = std::move(report.message);
   return prediction;
 }
 

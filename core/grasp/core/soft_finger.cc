@@ -2,17 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
-#include <random>
 
 #include <Eigen/QR>
 #include <Eigen/SVD>
-#include <nlopt.h>
 
 #include "grasp/core/force_focus.h"
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/grasp_matrix.h"
-#include "grasp/core/nlopt_status.h"
+#include "grasp/core/grip_force_search.h"
 #include "grasp/core/piecewise_quadratic.h"
 
 namespace grasp {
@@ -21,91 +18,20 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-// The problem in z: tau = a + B z, internal forces Phi z, and the grip-force surface at c.
-struct Reduced {
-  MatrixXd B;       // 12 x n
-  JointTorques a;   // 12
-  MatrixXd Phi;     // 9 x n
-  JointWeights kp, kn;
-  bool piecewise{false};
-  double c{0.0};
-  long evaluations{0};
-
-  double Grip(const VectorXd& d) const {
-    const ContactForces f = Phi * d;
-    double g = 0.0;
-    for (int i = 0; i < kNumFingers; ++i) g += f.segment<3>(3 * i).norm();
-    return g;
-  }
-  double CostSquared(const VectorXd& z, VectorXd* grad_z) const {
-    const JointTorques tau = a + B * z;
-    JointTorques w2tau;
-    for (int j = 0; j < kNumJoints; ++j) {
-      const double k = (!piecewise || tau[j] >= 0.0) ? kp[j] : kn[j];
-      w2tau[j] = k * k * tau[j];
-    }
-    if (grad_z != nullptr) *grad_z = 2.0 * (B.transpose() * w2tau);
-    return tau.dot(w2tau);
-  }
-  // Cost squared at the surface point in direction d and its gradient with respect to d.
-  double Evaluate(const VectorXd& d, VectorXd* gradient) {
-    ++evaluations;
-    const ContactForces f = Phi * d;
-    double g = 0.0;
-    VectorXd grad_g = VectorXd::Zero(d.size());
-    for (int i = 0; i < kNumFingers; ++i) {
-      const double ni = f.segment<3>(3 * i).norm();
-      g += ni;
-      if (ni > 1e-300) grad_g += Phi.middleRows<3>(3 * i).transpose() * (f.segment<3>(3 * i) / ni);
-    }
-    const VectorXd z = (c / g) * d;
-    if (gradient == nullptr) return CostSquared(z, nullptr);
-    VectorXd grad_z;
-    const double value = CostSquared(z, &grad_z);
-    *gradient = (c / g) * (grad_z - grad_g * (d.dot(grad_z) / g));
-    return value;
-  }
-};
-
-struct Chart {
-  Reduced* problem;
-  VectorXd d0;
-  MatrixXd U;  // n x (n - 1), orthonormal, orthogonal to d0
-};
-
-double ChartObjective(unsigned n, const double* u, double* grad, void* data) {
-  auto* chart = static_cast<Chart*>(data);
-  const VectorXd d = chart->d0 + chart->U * Eigen::Map<const VectorXd>(u, n);
-  VectorXd grad_d;
-  const double value = chart->problem->Evaluate(d, grad != nullptr ? &grad_d : nullptr);
-  if (grad != nullptr) Eigen::Map<VectorXd>(grad, n) = chart->U.transpose() * grad_d;
-  return value;
-}
-
-MatrixXd ComplementBasis(const VectorXd& d) {
-  const Eigen::HouseholderQR<MatrixXd> qr(d);
-  const MatrixXd Q = qr.householderQ() * MatrixXd::Identity(d.size(), d.size());
-  return Q.rightCols(d.size() - 1);
-}
-
-Reduced MakeReduced(const SoftFingerProblem& p) {
+// The problem on the grip-force surface in z = (y, m): the hard-finger one with a column per
+// soft contact, B += [J^T T + W], Phi += [T].
+GripForceSurface SoftFingerSurface(const SoftFingerProblem& p) {
+  GripForceSurface surface = MinTorqueSurface(p.hard);
   const int n = p.dimension();
-  Reduced r;
-  r.B.resize(kNumJoints, n);
-  r.B.leftCols<3>() = p.hard.J.transpose() * p.hard.E;
-  r.B.rightCols(n - 3) = p.hard.J.transpose() * p.T + p.W;
-  r.a = p.hard.J.transpose() * p.hard.t_v;
-  r.Phi.resize(kNumForceComponents, n);
-  r.Phi.leftCols<3>() = p.hard.E;
-  r.Phi.rightCols(n - 3) = p.T;
-  r.kp = p.hard.k;
-  r.kn = p.hard.k_negative;
-  r.piecewise = p.hard.sign_dependent;
-  return r;
+  surface.B.conservativeResize(Eigen::NoChange, n);
+  surface.B.rightCols(n - 3) = p.hard.J.transpose() * p.T + p.W;
+  surface.Phi.conservativeResize(Eigen::NoChange, n);
+  surface.Phi.rightCols(n - 3) = p.T;
+  return surface;
 }
 
-VectorXd Unconstrained(const SoftFingerProblem& p, const Reduced& r) {
-  const MatrixXd A = r.kp.asDiagonal() * r.B;
+VectorXd Unconstrained(const SoftFingerProblem& p, const GripForceSurface& r) {
+  const MatrixXd A = r.k_positive.asDiagonal() * r.B;
   const Eigen::JacobiSVD<MatrixXd> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const VectorXd s = svd.singularValues();
   if (!(s[s.size() - 1] > 1e-12 * s[0])) {
@@ -113,8 +39,8 @@ VectorXd Unconstrained(const SoftFingerProblem& p, const Reduced& r) {
                                   s.transpose(), "): an internal force or normal torque costs no joint torque, so "
                                   "the minimum-torque solution is not unique"));
   }
-  VectorXd z = svd.solve(-(r.kp.asDiagonal() * r.a));
-  if (r.piecewise) z = MinimizePiecewiseQuadratic(r.B, r.a, r.kp, r.kn, z);
+  VectorXd z = svd.solve(-(r.k_positive.asDiagonal() * r.a));
+  if (r.sign_dependent) z = MinimizePiecewiseQuadratic(MatrixXd(r.B), r.a, r.k_positive, r.k_negative, z);
   return z;
 }
 
@@ -173,92 +99,25 @@ double SoftFingerGripForce(const SoftFingerProblem& p, const VectorXd& z) {
 
 SoftFingerSolution SolveSoftFingerMinTorque(const SoftFingerProblem& p, std::optional<double> grip_force_n,
                                             const GripForceSearchOptions& options) {
-  Reduced r = MakeReduced(p);
-  const int n = p.dimension();
+  const GripForceSurface surface = SoftFingerSurface(p);
   SoftFingerSolution solution;
-  const VectorXd z_free = Unconstrained(p, r);
+  const VectorXd z_free = Unconstrained(p, surface);  // also the rank check
   if (!grip_force_n) {
     solution.z = z_free;
-    solution.status = SolverStatus::kConverged;
-    solution.message = r.piecewise ? "closed form per sign pattern (Newton on the pieces)" : "closed form (least squares)";
+    solution.report.status = SolverStatus::kConverged;
+    solution.report.message = surface.sign_dependent ? "closed form per sign pattern (Newton on the pieces)"
+                                                     : "closed form (least squares)";
     return solution;
   }
-  const double c = *grip_force_n;
-  if (!std::isfinite(c) || c <= 0.0) throw GraspError("grip_force", Describe("must be finite and > 0 N, got ", c));
-  r.c = c;
-
-  // Directions: a seeded sample of the sphere (more per extra dimension), the unconstrained
-  // optimum's, and the hard-finger solution's (m = 0).
-  std::vector<VectorXd> directions;
-  const int count = std::max(options.coarse_directions, 8) << (n - 3);
-  std::mt19937 rng(20261214);
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  for (int i = 0; i < count; ++i) {
-    VectorXd d(n);
-    for (int k = 0; k < n; ++k) d[k] = gauss(rng);
-    directions.push_back(d.normalized());
-  }
-  if (z_free.norm() > 0.0) directions.push_back(z_free.normalized());
-  VectorXd hard(n);
-  hard.setZero();
-  hard.head<3>() = SolveMinTorqueAtGripForce(p.hard, c, options).y;
-  if (hard.norm() > 0.0) directions.push_back(hard.normalized());
-  std::vector<double> values(directions.size());
-  for (size_t i = 0; i < directions.size(); ++i) values[i] = r.Evaluate(directions[i], nullptr);
-  std::vector<size_t> order(directions.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) { return values[x] < values[y]; });
-  std::vector<VectorXd> starts;
-  const double min_cos = std::cos(options.start_separation_rad);
-  for (size_t i : order) {
-    if (static_cast<int>(starts.size()) >= std::max(options.refine_starts, 1)) break;
-    if (std::all_of(starts.begin(), starts.end(), [&](const VectorXd& s) { return s.dot(directions[i]) < min_cos; })) {
-      starts.push_back(directions[i]);
-    }
-  }
-  VectorXd best_d = starts.front();
-  double best_value = values[order.front()];
-  nlopt_result best_result = NLOPT_FAILURE;
-  bool have_refined = false;
-  for (const VectorXd& start : starts) {
-    Chart chart{&r, start, ComplementBasis(start)};
-    nlopt_opt opt = nlopt_create(NLOPT_LD_LBFGS, n - 1);
-    nlopt_set_min_objective(opt, ChartObjective, &chart);
-    nlopt_set_xtol_rel(opt, options.xtol_rel);
-    nlopt_set_xtol_abs1(opt, options.xtol_rel);
-    nlopt_set_ftol_rel(opt, 1e-15);
-    nlopt_set_maxeval(opt, options.max_evaluations_per_start);
-    std::vector<double> u(n - 1, 0.0);
-    double value = 0.0;
-    const nlopt_result result = nlopt_optimize(opt, u.data(), &value);
-    nlopt_destroy(opt);
-    const VectorXd d = chart.d0 + chart.U * Eigen::Map<const VectorXd>(u.data(), n - 1);
-    const double checked = r.Evaluate(d, nullptr);  // a failed run may leave value unset
-    if (!have_refined || checked < best_value) {
-      best_d = d;
-      best_value = checked;
-      best_result = result;
-      have_refined = true;
-    }
-  }
-  VectorXd z = (c / r.Grip(best_d)) * best_d;
-  if (p.hard.t_v.isZero(0.0) && !r.piecewise) {  // C(z) = C(-z): the squeezing one
-    const ContactForces t = SoftFingerForces(p, z);
-    const Vector3 centroid = (p.contacts[0].p_OC + p.contacts[1].p_OC + p.contacts[2].p_OC) / 3.0;
-    double squeeze = 0.0;
-    for (int i = 0; i < kNumFingers; ++i) squeeze += t.segment<3>(3 * i).dot(centroid - p.contacts[i].p_OC);
-    if (squeeze < 0.0) z = -z;
-  }
-  solution.z = z;
-  solution.evaluations = static_cast<int>(r.evaluations);
-  solution.status = SolverStatusOf(best_result);
-  solution.message = Describe("soft fingers (", p.soft.size(), "): NLopt L-BFGS result ", static_cast<int>(best_result),
-                              " after ", starts.size(), " refinements of ", directions.size(), " directions");
-  const double error = std::abs(SoftFingerGripForce(p, z) - c);
-  if (!(error <= 1e-9 * c)) {
-    solution.status = SolverStatus::kFailure;
-    solution.message = Describe("grip force constraint violated by ", error, " N (", solution.message, ")");
-  }
+  // The hard-finger solution (m = 0) as a hint: soft fingers can always do what hard ones do.
+  const GripForceSolution hard = SolveMinTorqueAtGripForce(p.hard, *grip_force_n, options);
+  SurfaceVector hint = SurfaceVector::Zero(p.dimension());
+  hint.head<3>() = hard.y;
+  const GripForceSearchResult found = SearchGripForceSurface(surface, *grip_force_n, options, {hint});
+  solution.z = found.z;
+  solution.report = found.report;
+  solution.report.evaluations += hard.report.evaluations;
+  solution.report.message = Describe("soft fingers (", p.soft.size(), "): ", found.report.message);
   return solution;
 }
 

@@ -22,6 +22,7 @@
 #include "grasp/core/grasp_solution.h"
 #include "grasp/core/hand_model.h"
 #include "grasp/core/min_torque.h"
+#include "grasp/core/solver_report.h"
 
 namespace grasp {
 
@@ -61,16 +62,15 @@ double SoftFingerGripForce(const SoftFingerProblem& problem, const Eigen::Vector
 struct SoftFingerSolution {
   /// (y, m): 3 + s values (N, then N m).
   Eigen::VectorXd z;
-  SolverStatus status{SolverStatus::kFailure};
-  int evaluations{0};
-  std::string message;
+  SolverReport report;
 };
 
 /// The minimum-torque z: least squares (Newton on the pieces for sign-dependent weights) when
-/// `grip_force_n` is unset; at the grip force, a deterministic search over directions of z (a
-/// seeded sample of the sphere, plus the unconstrained optimum's and the hard-finger solution's
-/// directions) refined by L-BFGS on charts of the sphere, checked against the constraint. With
-/// w_ext = 0 and symmetric weights the squeezing one of z and -z is returned.
+/// `grip_force_n` is unset; at the grip force, the one search on the grip-force surface
+/// (grip_force_search.h) in n = 3 + s unknowns, with the hard-finger solution (m = 0) as a hint:
+/// its coordinates w = R z (Phi = [E T] = Q R) weigh a normal torque by the internal forces it
+/// causes, so that the sample of directions covers forces and torques alike. With w_ext = 0 and
+/// symmetric weights the squeezing one of z and -z is returned.
 /// @throws GraspError when the weighted torque map has rank below 3 + s.
 SoftFingerSolution SolveSoftFingerMinTorque(const SoftFingerProblem& problem, std::optional<double> grip_force_n,
                                             const GripForceSearchOptions& options = {});

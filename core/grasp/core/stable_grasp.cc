@@ -5,10 +5,12 @@
 #include <functional>
 #include <limits>
 #include <numbers>
-#include <numeric>
 #include <vector>
 
 #include <nlopt.h>
+
+#include "grasp/core/grip_force_search.h"
+#include "grasp/core/nlopt_optimizer.h"
 
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/grip_force.h"
@@ -44,21 +46,19 @@ struct Surface {
   }
 };
 
-// The best `count` indices by `value` (ascending) that are pairwise at least 0.3 rad apart.
+// Starts of the stability refinements: at least 0.3 rad apart.
+constexpr double kStartSeparationRad = 0.3;
+
 std::vector<Vector3> SeparatedBest(const std::vector<Vector3>& directions, const std::vector<double>& value,
                                    int count) {
-  std::vector<size_t> order(directions.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return value[a] < value[b]; });
-  std::vector<Vector3> starts;
-  const double min_cos = std::cos(0.3);
-  for (size_t i : order) {
-    if (static_cast<int>(starts.size()) >= count || !std::isfinite(value[i])) break;
-    if (std::all_of(starts.begin(), starts.end(), [&](const Vector3& s) { return s.dot(directions[i]) < min_cos; })) {
-      starts.push_back(directions[i]);
-    }
-  }
-  return starts;
+  const std::vector<SurfaceVector> all(directions.begin(), directions.end());
+  const std::vector<SurfaceVector> best = surface_search::SeparatedBest(all, value, count, kStartSeparationRad);
+  return {best.begin(), best.end()};
+}
+
+std::vector<Vector3> SampleDirections(int count) {
+  const std::vector<SurfaceVector> sample = surface_search::SampleSphere(3, count);
+  return {sample.begin(), sample.end()};
 }
 
 // A refinement on a 2-D chart of the sphere around d0: minimises `objective(d)` subject to
@@ -88,7 +88,8 @@ double ChartConstraint(unsigned, const double* u, double*, void* data) {
 
 // Runs one refinement; returns the NLopt result. The caller's callbacks keep the best point.
 nlopt_result Refine(ChartRefinement* refinement, nlopt_algorithm algorithm, int constraint_count, int max_evaluations) {
-  nlopt_opt opt = nlopt_create(algorithm, 2);
+  const NloptOptimizer optimizer(algorithm, 2);
+  const nlopt_opt opt = optimizer.get();
   nlopt_set_min_objective(opt, ChartObjective, refinement);
   std::vector<ConstraintData> data(constraint_count);
   for (int k = 0; k < constraint_count; ++k) {
@@ -99,20 +100,12 @@ nlopt_result Refine(ChartRefinement* refinement, nlopt_algorithm algorithm, int 
   nlopt_set_initial_step(opt, step);
   nlopt_set_xtol_abs1(opt, 1e-10);
   nlopt_set_maxeval(opt, max_evaluations);
-  double u[2] = {0.0, 0.0};
+  std::vector<double> u(2, 0.0);
   double value = 0.0;
-  const nlopt_result result = nlopt_optimize(opt, u, &value);
-  nlopt_destroy(opt);
-  return result;
+  return optimizer.Minimize(u, &value);
 }
 
 bool RanOut(nlopt_result result) { return result == NLOPT_MAXEVAL_REACHED || result == NLOPT_MAXTIME_REACHED; }
-
-void CheckGripForce(double grip_force_n) {
-  if (!std::isfinite(grip_force_n) || grip_force_n <= 0.0) {
-    throw GraspError("grip_force", Describe("must be finite and > 0 N, got ", grip_force_n));
-  }
-}
 
 // The most stable point: the largest smallest margin, by the same sampling and Sbplx.
 struct MostStable {
@@ -173,18 +166,18 @@ StableSolution SolveStableMinTorque(const TripodContacts& contacts, const MinTor
 
   // The unconstrained minimum at this grip force: if it keeps the margin, it is the answer.
   const GripForceSolution free = SolveMinTorqueAtGripForce(problem, grip_force_n);
-  surface.evaluations += free.evaluations;
-  if (surface.Margin(free.y) >= options.margin_rad && free.status != SolverStatus::kFailure) {
+  surface.evaluations += free.report.evaluations;
+  if (surface.Margin(free.y) >= options.margin_rad && free.report.status != SolverStatus::kFailure) {
     solution.y = free.y;
-    solution.status = free.status;
+    solution.report.status = free.report.status;
     solution.min_margin_rad = surface.Margin(free.y);
-    solution.evaluations = static_cast<int>(surface.evaluations);
-    solution.message = Describe("the minimum-torque forces keep the margin (smallest ", solution.min_margin_rad,
+    solution.report.evaluations = static_cast<int>(surface.evaluations);
+    solution.report.message = Describe("the minimum-torque forces keep the margin (smallest ", solution.min_margin_rad,
                                 " rad >= ", options.margin_rad, " rad): the stability constraint is inactive");
     return solution;
   }
 
-  std::vector<Vector3> directions = FibonacciDirections(options.coarse_directions);
+  std::vector<Vector3> directions = SampleDirections(options.coarse_directions);
   directions.push_back(free.y.normalized());
   std::vector<double> cost(directions.size()), margin(directions.size());
   for (size_t i = 0; i < directions.size(); ++i) {
@@ -205,10 +198,10 @@ StableSolution SolveStableMinTorque(const TripodContacts& contacts, const MinTor
     const MostStable most = FindMostStable(surface, directions, margin, options);
     if (most.margin < options.margin_rad) {
       solution.y = most.y;
-      solution.status = SolverStatus::kInfeasible;
+      solution.report.status = SolverStatus::kInfeasible;
       solution.min_margin_rad = most.margin;
-      solution.evaluations = static_cast<int>(surface.evaluations);
-      solution.message = Describe("no stable solution at ", grip_force_n, " N: the largest smallest friction angle "
+      solution.report.evaluations = static_cast<int>(surface.evaluations);
+      solution.report.message = Describe("no stable solution at ", grip_force_n, " N: the largest smallest friction angle "
                                   "margin over every internal force is ", most.margin, " rad, below the required ",
                                   options.margin_rad, " rad; the forces returned are the most stable ones");
       return solution;
@@ -246,9 +239,9 @@ StableSolution SolveStableMinTorque(const TripodContacts& contacts, const MinTor
   }
   solution.y = best_y;
   solution.min_margin_rad = surface.Margin(best_y);
-  solution.status = ran_out ? SolverStatus::kIterationLimit : SolverStatus::kConverged;
-  solution.evaluations = static_cast<int>(surface.evaluations);
-  solution.message = Describe("stable minimum torque: margin ", options.margin_rad, " rad active (smallest ",
+  solution.report.status = ran_out ? SolverStatus::kIterationLimit : SolverStatus::kConverged;
+  solution.report.evaluations = static_cast<int>(surface.evaluations);
+  solution.report.message = Describe("stable minimum torque: margin ", options.margin_rad, " rad active (smallest ",
                               solution.min_margin_rad, " rad); COBYLA from the best feasible of ", directions.size(),
                               " directions");
   return solution;
@@ -262,16 +255,16 @@ StableSolution SolveTorqueStabilityTradeoff(const TripodContacts& contacts, cons
   StableSolution solution;
   const double lambda = options.weight_nm_per_rad;
   const GripForceSolution free = SolveMinTorqueAtGripForce(problem, grip_force_n);
-  surface.evaluations += free.evaluations;
+  surface.evaluations += free.report.evaluations;
   if (lambda == 0.0) {  // exactly minimum torque at the grip force
     solution.y = free.y;
-    solution.status = free.status;
+    solution.report.status = free.report.status;
     solution.min_margin_rad = surface.Margin(free.y);
-    solution.evaluations = static_cast<int>(surface.evaluations);
-    solution.message = "trade-off with weight 0: minimum torque at the grip force (" + free.message + ")";
+    solution.report.evaluations = static_cast<int>(surface.evaluations);
+    solution.report.message = "trade-off with weight 0: minimum torque at the grip force (" + free.report.message + ")";
     return solution;
   }
-  std::vector<Vector3> directions = FibonacciDirections(options.coarse_directions);
+  std::vector<Vector3> directions = SampleDirections(options.coarse_directions);
   directions.push_back(free.y.normalized());
   std::vector<double> value(directions.size());
   double best_value = kInfinity;
@@ -297,9 +290,9 @@ StableSolution SolveTorqueStabilityTradeoff(const TripodContacts& contacts, cons
   }
   solution.y = best_y;
   solution.min_margin_rad = surface.Margin(best_y);
-  solution.status = ran_out ? SolverStatus::kIterationLimit : SolverStatus::kConverged;
-  solution.evaluations = static_cast<int>(surface.evaluations);
-  solution.message = Describe("torque-stability trade-off: cost ", surface.Cost(best_y), " N m, smallest margin ",
+  solution.report.status = ran_out ? SolverStatus::kIterationLimit : SolverStatus::kConverged;
+  solution.report.evaluations = static_cast<int>(surface.evaluations);
+  solution.report.message = Describe("torque-stability trade-off: cost ", surface.Cost(best_y), " N m, smallest margin ",
                               solution.min_margin_rad, " rad, weight ", lambda, " N m/rad");
   return solution;
 }

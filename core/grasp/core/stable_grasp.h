@@ -17,6 +17,7 @@
 
 #include "grasp/core/contact.h"
 #include "grasp/core/min_torque.h"
+#include "grasp/core/solver_report.h"
 #include "grasp/core/types.h"
 
 namespace grasp {
@@ -44,14 +45,12 @@ double SmallestFrictionAngleMargin(const TripodContacts& contacts, const Contact
 
 struct StableSolution {
   InternalForceCoordinates y{InternalForceCoordinates::Zero()};
-  /// kConverged; kIterationLimit when a refinement ran out of evaluations; kInfeasible when no y
-  /// at this grip force keeps the margin (y is then the most stable one found).
-  SolverStatus status{SolverStatus::kFailure};
   /// s(y), rad.
   double min_margin_rad{0.0};
-  /// Cost and margin evaluations.
-  int evaluations{0};
-  std::string message;
+  /// Status kConverged; kIterationLimit when a refinement ran out of evaluations; kInfeasible when
+  /// no y at this grip force keeps the margin (y is then the most stable one found). Evaluations:
+  /// cost and margin evaluations.
+  SolverReport report;
 };
 
 /// Minimum torque at `grip_force_n` subject to every friction angle margin >= options.margin_rad.

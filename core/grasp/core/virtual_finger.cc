@@ -56,7 +56,7 @@ VirtualFingerSolution SolveVirtualFinger(const TripodContacts& contacts, const M
   const Vector3 V = 0.5 * (contacts[1].p_OC + contacts[2].p_OC);
   VirtualFingerSolution best;
   auto evaluate = [&](double s) {
-    ++best.evaluations;
+    ++best.report.evaluations;
     Candidate c;
     if (std::abs(s - 1.0) < 1e-6) return c;
     c.internal = InternalForcesWithFocus(contacts, p_T + s * (V - p_T), grip_force_n);
@@ -108,6 +108,9 @@ VirtualFingerSolution SolveVirtualFinger(const TripodContacts& contacts, const M
   best.p_OF = p_T + best_s * (V - p_T);
   best.min_margin_rad = chosen.margin;
   best.y = problem.E.transpose() * chosen.internal;
+  best.report.status = SolverStatus::kConverged;
+  best.report.message = Describe("virtual finger: focus at s = ", best.s, " of the way from the thumb to the virtual "
+                                 "finger, smallest friction angle margin ", best.min_margin_rad, " rad");
   return best;
 }
 

@@ -9,6 +9,7 @@
 
 #include "grasp/core/contact.h"
 #include "grasp/core/min_torque.h"
+#include "grasp/core/solver_report.h"
 #include "grasp/core/types.h"
 
 namespace grasp {
@@ -32,8 +33,8 @@ struct VirtualFingerSolution {
   /// The smallest friction angle margin of the three total forces t_v + E y at the optimum, rad
   /// (>= 0: every force inside its cone and pushing).
   double min_margin_rad{0.0};
-  /// Margin evaluations.
-  int evaluations{0};
+  /// Status kConverged (a dense sample of s and a golden-section refinement), margin evaluations.
+  SolverReport report;
 };
 
 /// The internal forces (9, N, in O) whose in-plane lines meet at p_OF (projected onto the contact

@@ -82,7 +82,7 @@ TEST(MinTorqueAtGripForce, NoWorseThanTenThousandSampledDirections) {
       for (double c : {1.0, 5.0, 20.0}) {
         const MinTorqueProblem p = ExampleProblem(preset, GravityWrench(weight));
         const GripForceSolution s = SolveMinTorqueAtGripForce(p, c);
-        EXPECT_EQ(s.status, SolverStatus::kConverged) << s.message;
+        EXPECT_EQ(s.report.status, SolverStatus::kConverged) << s.report.message;
         EXPECT_LE(s.grip_force_error_n, 1e-9 * c);
         EXPECT_NEAR(GripForce(p.E, s.y), c, 1e-9 * c);
         const double sampled = BestSampledCost(p, c, 10000, 99);

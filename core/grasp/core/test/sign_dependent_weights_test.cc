@@ -110,7 +110,7 @@ TEST(SignDependentWeights, AtGripForceBeatsDenseSamplingOfTheConstraintSurface) 
     const MinTorqueProblem p = MakeMinTorqueProblem(e.contacts, e.J, kp, kn, w);
     const double c = 10.0;
     const GripForceSolution s = SolveMinTorqueAtGripForce(p, c);
-    ASSERT_EQ(s.status, SolverStatus::kConverged) << s.message;
+    ASSERT_EQ(s.report.status, SolverStatus::kConverged) << s.report.message;
     EXPECT_NEAR(GripForce(p.E, s.y), c, 1e-9 * c);
     const double best = MinTorqueCost(p, s.y);
     // 200 x 400 directions on the sphere, each scaled onto the constraint surface.

@@ -113,7 +113,7 @@ TEST(SoftFinger, AtGripForceBeatsRandomDirectionsAndTheHardSolution) {
     const SoftFingerProblem p = e.Problem(w);
     const double c = 5.0;
     const SoftFingerSolution s = SolveSoftFingerMinTorque(p, c);
-    ASSERT_EQ(s.status, SolverStatus::kConverged) << s.message;
+    ASSERT_EQ(s.report.status, SolverStatus::kConverged) << s.report.message;
     EXPECT_NEAR(SoftFingerGripForce(p, s.z), c, 1e-9 * c);
     const double best = SoftFingerCost(p, s.z);
     EXPECT_LE(best, MinTorqueCost(p.hard, SolveMinTorqueAtGripForce(p.hard, c).y) + 1e-12);

@@ -55,7 +55,7 @@ TEST(StableMinTorque, KeepsTheMarginAndBeatsEverySampleThatDoes) {
     StabilityOptions options;
     options.margin_rad = margin;
     const StableSolution s = SolveStableMinTorque(e.contacts, e.problem, c, options);
-    ASSERT_NE(s.status, SolverStatus::kInfeasible) << s.message;
+    ASSERT_NE(s.report.status, SolverStatus::kInfeasible) << s.report.message;
     EXPECT_NEAR(GripForce(e.problem.E, s.y), c, 1e-9 * c);
     EXPECT_GE(e.Margin(s.y), margin - 1e-12);
     EXPECT_NEAR(s.min_margin_rad, e.Margin(s.y), 1e-15);
@@ -77,7 +77,7 @@ TEST(StableMinTorque, AStableMinimumTorqueSolutionIsReturnedAsItIs) {
   ASSERT_GT(e.Margin(free.y), 0.0);
   const StableSolution s = SolveStableMinTorque(e.contacts, e.problem, 5.0);
   EXPECT_EQ(s.y, free.y);
-  EXPECT_NE(s.message.find("inactive"), std::string::npos);
+  EXPECT_NE(s.report.message.find("inactive"), std::string::npos);
 }
 
 TEST(StableMinTorque, ReportsWhenNoStableSolutionExists) {
@@ -87,8 +87,8 @@ TEST(StableMinTorque, ReportsWhenNoStableSolutionExists) {
   StabilityOptions options;
   options.margin_rad = 25 * kDeg;
   const StableSolution s = SolveStableMinTorque(e.contacts, e.problem, 5.0, options);
-  EXPECT_EQ(s.status, SolverStatus::kInfeasible);
-  EXPECT_NE(s.message.find("no stable solution"), std::string::npos) << s.message;
+  EXPECT_EQ(s.report.status, SolverStatus::kInfeasible);
+  EXPECT_NE(s.report.message.find("no stable solution"), std::string::npos) << s.report.message;
   // Sampling confirms: nothing reaches the margin, and nothing is more stable than what it returned.
   double most = -INFINITY;
   SampleSurface(e.problem, 5.0, [&](const Vector3& y) { most = std::max(most, e.Margin(y)); });
@@ -97,7 +97,7 @@ TEST(StableMinTorque, ReportsWhenNoStableSolutionExists) {
   EXPECT_NEAR(GripForce(e.problem.E, s.y), 5.0, 1e-9);
   // The same layout with a margin it can keep is solved.
   options.margin_rad = std::max(0.0, most - 5 * kDeg);
-  EXPECT_NE(SolveStableMinTorque(e.contacts, e.problem, 5.0, options).status, SolverStatus::kInfeasible);
+  EXPECT_NE(SolveStableMinTorque(e.contacts, e.problem, 5.0, options).report.status, SolverStatus::kInfeasible);
 }
 
 TEST(TorqueStabilityTradeoff, ZeroWeightIsMinimumTorqueAndMoreWeightBuysStabilityWithTorque) {

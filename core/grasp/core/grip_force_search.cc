@@ -1,0 +1,485 @@
+#include "grasp/core/grip_force_search.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <numeric>
+#include <random>
+#include <string>
+
+#include <Eigen/QR>
+#include <Eigen/SVD>
+
+#include "grasp/core/grasp_error.h"
+#include "grasp/core/nlopt_optimizer.h"
+#include "grasp/core/nlopt_status.h"
+#include "grasp/core/piecewise_quadratic.h"
+#include "grasp/core/sphere_sampling.h"
+
+namespace grasp {
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// A finger whose internal-force map has a singular value below this (Q has orthonormal columns,
+// so its singular values lie in [0, 1]) has a kink direction.
+constexpr double kKinkSingularValue = 1e-9;
+// Seed of the Gaussian sample of the sphere for n > 3 (deterministic answers).
+constexpr unsigned kSphereSeed = 20261214;
+
+// Eigen types for n unknowns: fixed-size for the hard-finger case n = 3 (the hot path), else
+// dynamic with at most kMaxSurfaceDimension entries (no heap allocation either way).
+template <int N>
+struct Sizes {
+  static constexpr int kMax = N == Eigen::Dynamic ? kMaxSurfaceDimension : N;
+  static constexpr int kChart = N == Eigen::Dynamic ? Eigen::Dynamic : N - 1;
+  using Vector = Eigen::Matrix<double, N, 1, 0, kMax, 1>;
+  using ChartVector = Eigen::Matrix<double, kChart, 1, 0, kMax - 1, 1>;
+  using Square = Eigen::Matrix<double, N, N, 0, kMax, kMax>;
+  using Torques = Eigen::Matrix<double, kNumJoints, N, 0, kNumJoints, kMax>;
+  using Forces = Eigen::Matrix<double, kNumForceComponents, N, 0, kNumForceComponents, kMax>;
+  using Chart = Eigen::Matrix<double, N, kChart, 0, kMax, kMax - 1>;
+};
+
+// Unknowns that move no internal force (Phi v = 0: with three soft fingers, normal torques that
+// cancel each other when the normals are coplanar): free on the surface, each solved for at every
+// point (in closed form for symmetric weights), so that the search runs over the rest.
+using NullMap = Eigen::Matrix<double, kNumJoints, Eigen::Dynamic, 0, kNumJoints, kMaxSurfaceDimension>;
+using NullVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxSurfaceDimension, 1>;
+using NullSolve = Eigen::Matrix<double, Eigen::Dynamic, kNumJoints, 0, kMaxSurfaceDimension, kNumJoints>;
+
+// The problem after normalisation (grip_force_search.h, step 1): unknowns w = Sigma V_r' z and
+// t = V_0' z (Phi = U Sigma V'), internal forces Q w with orthonormal columns, weights divided by
+// the largest one, grip force 1.
+template <int N>
+struct Normalised {
+  using S = Sizes<N>;
+  using Vector = typename S::Vector;
+  int n{0};
+  typename S::Torques B;  // joint torques per unit w
+  JointTorques a;         // joint torques at w = 0, divided by c
+  typename S::Forces Q;   // internal forces per unit w, orthonormal columns
+  NullMap B0;             // joint torques per unit t (12 x n0), n0 >= 0
+  JointWeights kp, kn;
+  bool piecewise{false};
+  // t*(w) = -L kp (a + B w) for symmetric weights (L = (kp B0)^+), the start of Newton otherwise.
+  NullSolve L;
+  // C^2 = w' H w + 2 p' w + r for symmetric weights, t eliminated.
+  typename S::Square H;
+  Vector p;
+  double r{0.0};
+  mutable long evaluations{0};
+
+  int NullDimension() const { return static_cast<int>(B0.cols()); }
+
+  void Precompute() {
+    if (NullDimension() > 0) {
+      const NullMap A0 = kp.asDiagonal() * B0;
+      L = A0.completeOrthogonalDecomposition().pseudoInverse();
+    } else {
+      L.resize(0, kNumJoints);
+    }
+    if (piecewise) return;
+    Eigen::Matrix<double, kNumJoints, kNumJoints> project = Eigen::Matrix<double, kNumJoints, kNumJoints>::Identity();
+    if (NullDimension() > 0) project -= (kp.asDiagonal() * B0) * L;
+    const typename S::Torques A = project * (kp.asDiagonal() * B);
+    const JointTorques b = project * kp.cwiseProduct(a);
+    H = A.transpose() * A;
+    p = A.transpose() * b;
+    r = b.squaredNorm();
+  }
+
+  // The best t at w (n0 entries): closed form, or Newton on the pieces.
+  NullVector NullPart(const Vector& w) const {
+    const JointTorques tau0 = a + B * w;
+    NullVector t = -L * kp.cwiseProduct(tau0);
+    if (piecewise && NullDimension() > 0) t = MinimizePiecewiseQuadratic(B0, tau0, kp, kn, t);
+    return t;
+  }
+
+  // sum_i |Q_i d|, each finger's magnitude computed directly.
+  double Grip(const Vector& d) const {
+    double g = 0.0;
+    for (int i = 0; i < kNumFingers; ++i) g += (Q.template middleRows<3>(3 * i) * d).norm();
+    return g;
+  }
+
+  double CostSquared(const Vector& w, Vector* grad_w) const {
+    if (!piecewise) {
+      const Vector Hw = H * w;
+      if (grad_w != nullptr) *grad_w = 2.0 * (Hw + p);
+      return w.dot(Hw) + 2.0 * p.dot(w) + r;
+    }
+    JointTorques tau = a + B * w;
+    if (NullDimension() > 0) tau += B0 * NullPart(w);  // the gradient in w then ignores t (envelope)
+    JointTorques w2tau;
+    for (int j = 0; j < kNumJoints; ++j) {
+      const double k = tau[j] >= 0.0 ? kp[j] : kn[j];
+      w2tau[j] = k * k * tau[j];
+    }
+    if (grad_w != nullptr) *grad_w = 2.0 * (B.transpose() * w2tau);
+    return tau.dot(w2tau);
+  }
+
+  // C^2 at the surface point d / grip(d) and, when asked, its gradient with respect to d.
+  double Evaluate(const Vector& d, Vector* gradient) const {
+    ++evaluations;
+    double g = 0.0;
+    Vector grad_g = Vector::Zero(n);
+    for (int i = 0; i < kNumFingers; ++i) {
+      const Vector3 f = Q.template middleRows<3>(3 * i) * d;
+      const double ni = f.norm();
+      g += ni;
+      if (gradient != nullptr && ni > 0.0) grad_g += Q.template middleRows<3>(3 * i).transpose() * (f / ni);
+    }
+    const Vector w = d / g;
+    if (gradient == nullptr) return CostSquared(w, nullptr);
+    Vector grad_w;
+    const double value = CostSquared(w, &grad_w);
+    *gradient = (grad_w - grad_g * (d.dot(grad_w) / g)) / g;
+    return value;
+  }
+};
+
+template <typename Vector>
+std::vector<Vector> SeparatedBestOf(const std::vector<Vector>& directions, const std::vector<double>& value,
+                                    int count, double min_angle_rad) {
+  std::vector<size_t> order(directions.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) { return value[x] < value[y]; });
+  std::vector<Vector> starts;
+  const double min_cos = std::cos(min_angle_rad);
+  for (size_t i : order) {
+    if (static_cast<int>(starts.size()) >= count || !std::isfinite(value[i])) break;
+    const Vector d = directions[i].normalized();
+    if (std::all_of(starts.begin(), starts.end(), [&](const Vector& s) { return s.dot(d) < min_cos; })) {
+      starts.push_back(d);
+    }
+  }
+  return starts;
+}
+
+int SampleCount(int n, const GripForceSearchOptions& options) {
+  const int base = std::max(options.coarse_directions, 8);
+  return n >= 3 ? base << (n - 3) : std::max(base >> 1, 8);
+}
+
+template <int N>
+typename Sizes<N>::Chart ChartAt(const typename Sizes<N>::Vector& d) {
+  const Eigen::HouseholderQR<typename Sizes<N>::Vector> qr(d);
+  const typename Sizes<N>::Square full = qr.householderQ();
+  return full.rightCols(d.size() - 1);
+}
+
+template <int N>
+struct ChartData {
+  const Normalised<N>* problem;
+  typename Sizes<N>::Vector d0;
+  typename Sizes<N>::Chart U;
+  typename Sizes<N>::Vector At(const double* u, unsigned m) const {
+    return d0 + U * Eigen::Map<const typename Sizes<N>::ChartVector>(u, m);
+  }
+};
+
+template <int N>
+double ChartObjective(unsigned m, const double* u, double* grad, void* data) {
+  const auto* chart = static_cast<const ChartData<N>*>(data);
+  typename Sizes<N>::Vector grad_d;
+  const double value = chart->problem->Evaluate(chart->At(u, m), grad != nullptr ? &grad_d : nullptr);
+  if (grad != nullptr) Eigen::Map<typename Sizes<N>::ChartVector>(grad, m) = chart->U.transpose() * grad_d;
+  return value;
+}
+
+enum class Source { kSample, kKink, kRefined };
+
+template <int N>
+struct Outcome {
+  typename Sizes<N>::Vector d;
+  double value{kInfinity};
+  Source source{Source::kSample};
+  nlopt_result result{NLOPT_FAILURE};  // of the refinement that found d (source kRefined)
+  int kink_finger{-1};                 // whose force vanishes at d (source kKink)
+  double best_sample{kInfinity};       // the best sampled value
+  int samples{0};
+  int starts{0};
+  int kinks{0};
+};
+
+template <int N>
+Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& options,
+                  const std::vector<typename Sizes<N>::Vector>& hints, bool try_kinks);
+
+// The best point where finger i's internal force vanishes, or nothing when no such direction exists.
+template <int N>
+void TryKinks(const Normalised<N>& problem, const GripForceSearchOptions& options, Outcome<N>* best) {
+  using Vector = typename Sizes<N>::Vector;
+  const int n = problem.n;
+  for (int i = 0; i < kNumFingers; ++i) {
+    const Eigen::Matrix<double, 3, N, 0, 3, Sizes<N>::kMax> Qi = problem.Q.template middleRows<3>(3 * i);
+    const Eigen::JacobiSVD<Eigen::Matrix<double, 3, N, 0, 3, Sizes<N>::kMax>> svd(Qi, Eigen::ComputeFullV);
+    int rank = 0;
+    for (int k = 0; k < svd.singularValues().size(); ++k) rank += svd.singularValues()[k] > kKinkSingularValue;
+    const int null_dimension = n - rank;
+    if (null_dimension == 0 || null_dimension == n) continue;
+    std::vector<Vector> candidates;
+    const auto null_space = svd.matrixV().rightCols(null_dimension);
+    if (null_dimension == 1) {
+      candidates = {Vector(null_space), Vector(-null_space)};
+    } else {
+      // The same search restricted to the null space (orthonormal columns, so Q N stays orthonormal;
+      // no further kinks: with two fingers' internal forces zero the third's is zero too).
+      Normalised<Eigen::Dynamic> sub;
+      sub.n = null_dimension;
+      sub.B = problem.B * null_space;
+      sub.a = problem.a;
+      sub.Q = problem.Q * null_space;
+      sub.B0 = problem.B0;
+      sub.kp = problem.kp;
+      sub.kn = problem.kn;
+      sub.piecewise = problem.piecewise;
+      sub.Precompute();
+      const Outcome<Eigen::Dynamic> restricted = Search(sub, options, {}, false);
+      problem.evaluations += sub.evaluations;
+      candidates = {Vector(null_space * restricted.d)};
+    }
+    for (const Vector& d : candidates) {
+      ++best->kinks;
+      const double value = problem.Evaluate(d, nullptr);
+      if (value <= best->value) {
+        best->d = d;
+        best->value = value;
+        best->source = Source::kKink;
+        best->kink_finger = i;
+      }
+    }
+  }
+}
+
+template <int N>
+Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& options,
+                  const std::vector<typename Sizes<N>::Vector>& hints, bool try_kinks) {
+  using Vector = typename Sizes<N>::Vector;
+  const int n = problem.n;
+  std::vector<Vector> directions;
+  for (const SurfaceVector& d : surface_search::SampleSphere(n, SampleCount(n, options))) directions.emplace_back(d);
+  if (!problem.a.isZero(0.0)) {  // the unconstrained optimum's direction
+    Eigen::MatrixXd B_all(kNumJoints, n + problem.NullDimension());
+    B_all << problem.B, problem.B0;
+    const Eigen::MatrixXd A = problem.kp.asDiagonal() * B_all;
+    Eigen::VectorXd x = A.completeOrthogonalDecomposition().solve(Eigen::VectorXd(-problem.kp.cwiseProduct(problem.a)));
+    if (problem.piecewise) x = MinimizePiecewiseQuadratic(B_all, problem.a, problem.kp, problem.kn, x);
+    const Vector w = x.head(n);
+    if (w.norm() > 0.0 && w.allFinite()) directions.push_back(w);
+  }
+  for (const Vector& h : hints) directions.push_back(h);
+
+  Outcome<N> best;
+  std::vector<double> values(directions.size());
+  for (size_t k = 0; k < directions.size(); ++k) {
+    values[k] = problem.Evaluate(directions[k], nullptr);
+    if (values[k] < best.value) {
+      best.d = directions[k];
+      best.value = values[k];
+    }
+  }
+  best.best_sample = best.value;
+  best.samples = static_cast<int>(directions.size());
+
+  const int count = std::max(options.refine_starts, 1) + std::max(n - 3, 0);
+  for (const Vector& start : SeparatedBestOf(directions, values, count, options.start_separation_rad)) {
+    ++best.starts;
+    ChartData<N> chart{&problem, start, ChartAt<N>(start)};
+    const NloptOptimizer opt(NLOPT_LD_LBFGS, n - 1);
+    nlopt_set_min_objective(opt.get(), ChartObjective<N>, &chart);
+    nlopt_set_xtol_rel(opt.get(), options.xtol_rel);
+    nlopt_set_xtol_abs1(opt.get(), options.xtol_rel);
+    nlopt_set_ftol_rel(opt.get(), 1e-15);
+    nlopt_set_maxeval(opt.get(), options.max_evaluations_per_start);
+    std::vector<double> u(n - 1, 0.0);
+    double ignored = 0.0;
+    const nlopt_result result = opt.Minimize(u, &ignored);
+    const Vector d = chart.At(u.data(), static_cast<unsigned>(n - 1));
+    const double value = problem.Evaluate(d, nullptr);  // a failed run may leave its value unset
+    // A refined point wins ties against the samples it started from.
+    if (value <= best.value || (best.source == Source::kSample && value <= best.value * (1.0 + 1e-12))) {
+      best.d = d;
+      best.value = value;
+      best.source = Source::kRefined;
+      best.result = result;
+    }
+  }
+  if (try_kinks) TryKinks(problem, options, &best);
+  return best;
+}
+
+// sum_i |Phi_i z|, N.
+template <typename Phi>
+double GripOf(const Phi& phi, const SurfaceVector& z) {
+  double g = 0.0;
+  for (int i = 0; i < kNumFingers; ++i) g += (phi.template middleRows<3>(3 * i) * z).norm();
+  return g;
+}
+
+std::string_view SourceName(Source source) {
+  switch (source) {
+    case Source::kSample:
+      return "a sampled direction";
+    case Source::kKink:
+      return "a kink direction";
+    case Source::kRefined:
+      return "an L-BFGS refinement";
+  }
+  return "unknown";
+}
+
+// z = c (Z_w w + Z_t t), the caller's unknowns from the normalised ones.
+struct Coordinates {
+  Eigen::MatrixXd Z_w;  // n x r
+  Eigen::MatrixXd Z_t;  // n x n0
+  Eigen::MatrixXd W_z;  // r x n: w = W_z z
+};
+
+template <int N>
+GripForceSearchResult Finish(const GripForceSurface& surface, double c, const Normalised<N>& problem,
+                             const Outcome<N>& best, const Coordinates& coordinates) {
+  typename Sizes<N>::Vector w = best.d / problem.Grip(best.d);
+  const bool symmetric = !surface.sign_dependent && surface.a.isZero(0.0);
+  if (symmetric) {  // C(z) = C(-z): the squeezing one
+    const Vector3 centroid = (surface.p_OC[0] + surface.p_OC[1] + surface.p_OC[2]) / 3.0;
+    const ContactForces F = problem.Q * w;
+    double squeeze = 0.0;
+    for (int i = 0; i < kNumFingers; ++i) squeeze += F.segment<3>(3 * i).dot(centroid - surface.p_OC[i]);
+    if (squeeze < 0.0) w = -w;
+  }
+  GripForceSearchResult result;
+  SurfaceVector z = coordinates.Z_w * w;
+  if (problem.NullDimension() > 0) z += coordinates.Z_t * problem.NullPart(w);
+  result.z = (c / GripOf(surface.Phi, z)) * z;  // on the surface in the caller's coordinates
+  result.grip_force_error_n = std::abs(GripOf(surface.Phi, result.z) - c);
+  SolverReport& report = result.report;
+  report.evaluations = static_cast<int>(problem.evaluations);
+  report.message = Describe("best of ", best.samples, " directions, ", best.starts, " L-BFGS refinements and ",
+                            best.kinks, " kink directions: ", SourceName(best.source));
+  if (best.source == Source::kRefined) {
+    report.message += Describe(" (NLopt result ", static_cast<int>(best.result), ")");
+  } else if (best.source == Source::kKink) {
+    report.message += Describe(" (finger ", best.kink_finger, "'s internal force zero)");
+  }
+  if (problem.NullDimension() > 0) {
+    report.message += Describe("; ", problem.NullDimension(), " unknown(s) moving no internal force solved at each point");
+  }
+  if (!(result.grip_force_error_n <= 1e-9 * c)) {
+    report.status = SolverStatus::kFailure;
+    report.message = Describe("grip force constraint violated by ", result.grip_force_error_n, " N (",
+                              report.message, ")");
+  } else if (best.source == Source::kSample) {
+    report.status = SolverStatus::kFailure;
+    report.message = "no refinement reached the best sampled direction (" + report.message + ")";
+  } else if (best.source == Source::kRefined && SolverStatusOf(best.result) == SolverStatus::kIterationLimit) {
+    report.status = SolverStatus::kIterationLimit;
+  } else {
+    report.status = SolverStatus::kConverged;
+  }
+  return result;
+}
+
+template <int N>
+GripForceSearchResult Run(const GripForceSurface& surface, double c, const GripForceSearchOptions& options,
+                          const std::vector<SurfaceVector>& hints, const Eigen::MatrixXd& U_r,
+                          const Coordinates& coordinates) {
+  const double scale = surface.sign_dependent ? std::max(surface.k_positive.maxCoeff(), surface.k_negative.maxCoeff())
+                                              : surface.k_positive.maxCoeff();
+  Normalised<N> problem;
+  problem.n = static_cast<int>(U_r.cols());
+  problem.B = surface.B * coordinates.Z_w;
+  problem.B0 = surface.B * coordinates.Z_t;
+  problem.a = surface.a / c;
+  problem.Q = U_r;
+  problem.kp = surface.k_positive / scale;
+  problem.kn = (surface.sign_dependent ? surface.k_negative : surface.k_positive) / scale;
+  problem.piecewise = surface.sign_dependent;
+  problem.Precompute();
+  std::vector<typename Sizes<N>::Vector> w_hints;
+  for (const SurfaceVector& h : hints) {
+    const typename Sizes<N>::Vector w = coordinates.W_z * h;
+    if (w.norm() > 0.0 && w.allFinite()) w_hints.push_back(w);
+  }
+  return Finish(surface, c, problem, Search(problem, options, w_hints, true), coordinates);
+}
+
+}  // namespace
+
+void CheckGripForce(double grip_force_n) {
+  if (!std::isfinite(grip_force_n) || grip_force_n <= 0.0) {
+    throw GraspError("grip_force", Describe("must be finite and > 0 N, got ", grip_force_n));
+  }
+}
+
+GripForceSearchResult SearchGripForceSurface(const GripForceSurface& surface, double grip_force_n,
+                                             const GripForceSearchOptions& options,
+                                             const std::vector<SurfaceVector>& hints) {
+  CheckGripForce(grip_force_n);
+  const int n = static_cast<int>(surface.Phi.cols());
+  if (n < 2 || n > kMaxSurfaceDimension || surface.B.cols() != n) {
+    throw GraspError("", Describe("grip-force surface: B has ", surface.B.cols(), " and Phi ", n,
+                                  " columns; both need the same number, 2 to ", kMaxSurfaceDimension));
+  }
+  for (const SurfaceVector& h : hints) {
+    if (h.size() != n) throw GraspError("", Describe("grip-force surface hint of size ", h.size(), ", not ", n));
+  }
+  const JointWeights& kn = surface.sign_dependent ? surface.k_negative : surface.k_positive;
+  if (!(surface.k_positive.minCoeff() > 0.0) || !(kn.minCoeff() > 0.0) || !surface.k_positive.allFinite() ||
+      !kn.allFinite()) {
+    throw GraspError("weights", Describe("must be finite and > 0, got ", surface.k_positive.transpose()));
+  }
+  // Phi = U Sigma V': w = Sigma V_r' z moves the internal forces U_r w (orthonormal columns), t = V_0' z none.
+  const Eigen::MatrixXd phi = surface.Phi;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(phi, Eigen::ComputeThinU | Eigen::ComputeFullV);
+  const Eigen::VectorXd sigma = svd.singularValues();
+  int rank = 0;
+  for (int k = 0; k < sigma.size(); ++k) rank += sigma[k] > 1e-10 * sigma[0];
+  if (rank < 2) {
+    throw GraspError("", Describe("the internal-force map has rank ", rank, " (singular values ", sigma.transpose(),
+                                  "): no grip-force surface to search"));
+  }
+  Coordinates coordinates;
+  coordinates.Z_w = svd.matrixV().leftCols(rank) * sigma.head(rank).cwiseInverse().asDiagonal();
+  coordinates.Z_t = svd.matrixV().rightCols(n - rank);
+  coordinates.W_z = sigma.head(rank).asDiagonal() * svd.matrixV().leftCols(rank).transpose();
+  const Eigen::MatrixXd U_r = svd.matrixU().leftCols(rank);
+  if (rank == 3) return Run<3>(surface, grip_force_n, options, hints, U_r, coordinates);
+  return Run<Eigen::Dynamic>(surface, grip_force_n, options, hints, U_r, coordinates);
+}
+
+namespace surface_search {
+std::vector<SurfaceVector> SampleSphere(int n, int count) {
+  std::vector<SurfaceVector> directions;
+  directions.reserve(count);
+  if (n == 2) {
+    for (int i = 0; i < count; ++i) {
+      const double angle = 2.0 * std::numbers::pi * (i + 0.5) / count;
+      directions.emplace_back(Vector2(std::cos(angle), std::sin(angle)));
+    }
+  } else if (n == 3) {
+    for (const Vector3& d : FibonacciDirections(count)) directions.emplace_back(d);
+  } else {
+    std::mt19937 rng(kSphereSeed);
+    std::normal_distribution<double> gauss(0.0, 1.0);
+    for (int i = 0; i < count; ++i) {
+      SurfaceVector d(n);
+      for (int k = 0; k < n; ++k) d[k] = gauss(rng);
+      directions.emplace_back(d.normalized());
+    }
+  }
+  return directions;
+}
+
+std::vector<SurfaceVector> SeparatedBest(const std::vector<SurfaceVector>& directions,
+                                         const std::vector<double>& value, int count, double min_angle_rad) {
+  return SeparatedBestOf(directions, value, count, min_angle_rad);
+}
+
+Eigen::MatrixXd ChartBasis(const SurfaceVector& d) { return ChartAt<Eigen::Dynamic>(d); }
+
+}  // namespace surface_search
+}  // namespace grasp
