@@ -83,7 +83,7 @@ VirtualFingerSolution SolveVirtualFinger(const TripodContacts& contacts, const M
   constexpr double kHalfPi = std::numbers::pi / 2;
   VirtualFingerSolution best;
   auto evaluate = [&](double u) {
-    ++best.evaluations;
+    ++best.report.evaluations;
     Candidate c;
     const ContactForces h = InternalForcesOnThumbLine(contacts, u, grip_force_n);
     if (h.isZero(0.0)) return c;
@@ -150,6 +150,14 @@ VirtualFingerSolution SolveVirtualFinger(const TripodContacts& contacts, const M
   }
   best.min_margin_rad = chosen.margin;
   best.y = problem.E.transpose() * chosen.internal;
+  best.report.status = SolverStatus::kConverged;
+  best.report.message =
+      best.s ? Describe("virtual finger: focus at s = ", *best.s,
+                        " of the way from the thumb to the virtual finger (< 0: behind the thumb), "
+                        "smallest friction angle margin ", best.min_margin_rad, " rad")
+             : Describe("virtual finger: the internal forces are parallel to the line from the thumb to the "
+                        "virtual finger (focus at infinity), smallest friction angle margin ",
+                        best.min_margin_rad, " rad");
   return best;
 }
 
