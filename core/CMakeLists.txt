@@ -24,4 +24,17 @@ if(GRASP_BUILD_TESTS)
   add_executable(grasp_core_tests ${GRASP_CORE_TESTS})
   target_link_libraries(grasp_core_tests PRIVATE grasp::core grasp::compile_options GTest::gtest_main)
   gtest_discover_tests(grasp_core_tests DISCOVERY_TIMEOUT 60)
+
+  # The full check of the grip-force search (100,000 hard and 1,000 soft conditions), optimised
+  # whatever the build type: its own -O2 copy of the core, so that a Debug tree runs it in about a
+  # minute too. Run alone with `ctest -L long`; skip with `-LE long`.
+  add_library(grasp_core_optimised STATIC EXCLUDE_FROM_ALL ${GRASP_CORE_SOURCES})
+  target_include_directories(grasp_core_optimised PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(grasp_core_optimised PUBLIC Eigen3::Eigen PRIVATE NLopt::nlopt grasp::compile_options)
+  target_compile_options(grasp_core_optimised PRIVATE -O2)
+  add_executable(grasp_grip_force_search_check grasp/core/test/grip_force_search_check.cc)
+  target_link_libraries(grasp_grip_force_search_check PRIVATE grasp_core_optimised grasp::compile_options)
+  target_compile_options(grasp_grip_force_search_check PRIVATE -O2)
+  add_test(NAME grip_force_search_full_check COMMAND grasp_grip_force_search_check)
+  set_tests_properties(grip_force_search_full_check PROPERTIES LABELS long TIMEOUT 600)
 endif()

@@ -6,8 +6,13 @@
 #include <numbers>
 #include <numeric>
 #include <random>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <string>
+#include <utility>
 
+#include <Eigen/Cholesky>
 #include <Eigen/QR>
 #include <Eigen/SVD>
 
@@ -159,6 +164,37 @@ std::vector<Vector> SeparatedBestOf(const std::vector<Vector>& directions, const
   return starts;
 }
 
+// A sample of the sphere and, for each of its directions, its 2n nearest others: a direction no
+// neighbour beats is a discrete local minimum, and every basin wider than the sample's spacing
+// holds one. Built once per (n, count) and shared (the search is deterministic).
+struct Lattice {
+  std::vector<SurfaceVector> directions;
+  std::vector<std::vector<int>> neighbours;
+};
+
+const Lattice& LatticeOf(int n, int count) {
+  static std::mutex mutex;
+  static std::map<std::pair<int, int>, std::unique_ptr<const Lattice>> cache;
+  const std::lock_guard<std::mutex> lock(mutex);
+  std::unique_ptr<const Lattice>& entry = cache[{n, count}];
+  if (entry == nullptr) {
+    auto lattice = std::make_unique<Lattice>();
+    lattice->directions = surface_search::SampleSphere(n, count);
+    const int k = std::min(2 * n, count - 1);
+    lattice->neighbours.resize(count);
+    std::vector<std::pair<double, int>> by_angle(count);
+    for (int i = 0; i < count; ++i) {
+      for (int j = 0; j < count; ++j) by_angle[j] = {-lattice->directions[i].dot(lattice->directions[j]), j};
+      std::partial_sort(by_angle.begin(), by_angle.begin() + k + 1, by_angle.end());
+      for (int m = 0; m <= k; ++m) {
+        if (by_angle[m].second != i) lattice->neighbours[i].push_back(by_angle[m].second);
+      }
+    }
+    entry = std::move(lattice);
+  }
+  return *entry;
+}
+
 int SampleCount(int n, const GripForceSearchOptions& options) {
   const int base = std::max(options.coarse_directions, 8);
   return n >= 3 ? base << (n - 3) : std::max(base >> 1, 8);
@@ -176,6 +212,9 @@ struct ChartData {
   const Normalised<N>* problem;
   typename Sizes<N>::Vector d0;
   typename Sizes<N>::Chart U;
+  // 1 / C^2 at the start: L-BFGS stops on an absolute gradient tolerance, which on an O(1)
+  // objective leaves a relative cost error near 1e-16 rather than one that grows as C^2 shrinks.
+  double scale;
   typename Sizes<N>::Vector At(const double* u, unsigned m) const {
     return d0 + U * Eigen::Map<const typename Sizes<N>::ChartVector>(u, m);
   }
@@ -186,8 +225,49 @@ double ChartObjective(unsigned m, const double* u, double* grad, void* data) {
   const auto* chart = static_cast<const ChartData<N>*>(data);
   typename Sizes<N>::Vector grad_d;
   const double value = chart->problem->Evaluate(chart->At(u, m), grad != nullptr ? &grad_d : nullptr);
-  if (grad != nullptr) Eigen::Map<typename Sizes<N>::ChartVector>(grad, m) = chart->U.transpose() * grad_d;
-  return value;
+  if (grad != nullptr) Eigen::Map<typename Sizes<N>::ChartVector>(grad, m) = chart->scale * (chart->U.transpose() * grad_d);
+  return chart->scale * value;
+}
+
+// Newton steps on a chart at d, the Hessian from differences of the exact gradient, while the
+// gradient shrinks and the value does not grow: L-BFGS stops where the cost has stopped changing
+// in floating point, which leaves the point itself uncertain by about sqrt(1e-16); a smooth
+// minimum is then located to near round-off, so that results agree however K is scaled.
+template <int N>
+typename Sizes<N>::Vector Polish(const Normalised<N>& problem, typename Sizes<N>::Vector d) {
+  using ChartVector = typename Sizes<N>::ChartVector;
+  using ChartSquare = Eigen::Matrix<double, Sizes<N>::kChart, Sizes<N>::kChart, 0, Sizes<N>::kMax - 1,
+                                    Sizes<N>::kMax - 1>;
+  const int m = problem.n - 1;
+  constexpr double kStep = 1e-6;
+  for (int iteration = 0; iteration < 4; ++iteration) {
+    d.normalize();
+    const ChartData<N> chart{&problem, d, ChartAt<N>(d), 1.0};
+    const auto gradient = [&](const ChartVector& u, double* value) {
+      typename Sizes<N>::Vector g;
+      *value = problem.Evaluate(chart.At(u.data(), static_cast<unsigned>(m)), &g);
+      return ChartVector(chart.U.transpose() * g);
+    };
+    double f0 = 0.0;
+    const ChartVector zero = ChartVector::Zero(m);
+    const ChartVector g0 = gradient(zero, &f0);
+    if (!(g0.norm() > 0.0)) break;
+    ChartSquare H(m, m);
+    for (int j = 0; j < m; ++j) {
+      ChartVector u = zero;
+      u[j] = kStep;
+      double ignored = 0.0;
+      H.col(j) = (gradient(u, &ignored) - g0) / kStep;
+    }
+    const Eigen::LDLT<ChartSquare> ldlt(0.5 * (H + H.transpose()));
+    if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) break;
+    const ChartVector step = -ldlt.solve(g0);
+    double f1 = 0.0;
+    const ChartVector g1 = gradient(step, &f1);
+    if (!(g1.norm() < g0.norm()) || !(f1 <= f0 * (1.0 + 1e-14))) break;
+    d = chart.At(step.data(), static_cast<unsigned>(m));
+  }
+  return d;
 }
 
 enum class Source { kSample, kKink, kRefined };
@@ -261,7 +341,9 @@ Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& op
   using Vector = typename Sizes<N>::Vector;
   const int n = problem.n;
   std::vector<Vector> directions;
-  for (const SurfaceVector& d : surface_search::SampleSphere(n, SampleCount(n, options))) directions.emplace_back(d);
+  const Lattice& lattice = LatticeOf(n, SampleCount(n, options));
+  const int lattice_size = static_cast<int>(lattice.directions.size());
+  for (const SurfaceVector& d : lattice.directions) directions.emplace_back(d);
   if (!problem.a.isZero(0.0)) {  // the unconstrained optimum's direction
     Eigen::MatrixXd B_all(kNumJoints, n + problem.NullDimension());
     B_all << problem.B, problem.B0;
@@ -285,10 +367,29 @@ Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& op
   best.best_sample = best.value;
   best.samples = static_cast<int>(directions.size());
 
+  // Starts: the discrete local minima of the lattice (best first, at most twice the starts asked
+  // for), the hints, then the best separated samples up to the starts asked for.
   const int count = std::max(options.refine_starts, 1) + std::max(n - 3, 0);
-  for (const Vector& start : SeparatedBestOf(directions, values, count, options.start_separation_rad)) {
+  std::vector<int> minima;
+  for (int i = 0; i < lattice_size; ++i) {
+    const auto& around = lattice.neighbours[static_cast<size_t>(i)];
+    if (std::all_of(around.begin(), around.end(), [&](int j) { return values[i] <= values[j]; })) minima.push_back(i);
+  }
+  std::stable_sort(minima.begin(), minima.end(), [&](int x, int y) { return values[x] < values[y]; });
+  if (static_cast<int>(minima.size()) > 2 * count) minima.resize(2 * count);
+  std::vector<Vector> starts;
+  for (int i : minima) starts.push_back(directions[i]);
+  for (size_t k = lattice_size; k < directions.size(); ++k) starts.push_back(directions[k].normalized());
+  for (const Vector& d : SeparatedBestOf(directions, values, count, options.start_separation_rad)) {
+    if (static_cast<int>(starts.size()) >= count + static_cast<int>(directions.size()) - lattice_size) break;
+    if (std::none_of(starts.begin(), starts.end(), [&](const Vector& s0) { return (s0 - d).norm() < 1e-12; })) {
+      starts.push_back(d);
+    }
+  }
+  for (const Vector& start : starts) {
     ++best.starts;
-    ChartData<N> chart{&problem, start, ChartAt<N>(start)};
+    const double at_start = problem.Evaluate(start, nullptr);
+    ChartData<N> chart{&problem, start, ChartAt<N>(start), at_start > 0.0 ? 1.0 / at_start : 1.0};
     const NloptOptimizer opt(NLOPT_LD_LBFGS, n - 1);
     nlopt_set_min_objective(opt.get(), ChartObjective<N>, &chart);
     nlopt_set_xtol_rel(opt.get(), options.xtol_rel);
@@ -306,6 +407,14 @@ Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& op
       best.value = value;
       best.source = Source::kRefined;
       best.result = result;
+    }
+  }
+  if (best.source == Source::kRefined) {
+    const Vector polished = Polish(problem, best.d);
+    const double value = problem.Evaluate(polished, nullptr);
+    if (value <= best.value * (1.0 + 1e-14)) {
+      best.d = polished;
+      best.value = std::min(value, best.value);
     }
   }
   if (try_kinks) TryKinks(problem, options, &best);

@@ -1,0 +1,69 @@
+// The full check of the grip-force search (issue 14 item 3, issue 22 item 1), built optimised
+// whatever the build type and run by ctest with the label "long": seeded random conditions
+// (random_grip_conditions.h), each CONVERGED, never costlier than a dense direction sample plus a
+// compass-search refinement by more than 1e-9 relative, and, for hard fingers, the same forces to
+// 1e-9 relative with K x 1e-3 and K x 1e6.
+// Usage: grasp_grip_force_search_check [hard_conditions=100000] [soft_conditions=1000]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "grasp/core/grasp_error.h"
+#include "grasp/core/test/random_grip_conditions.h"
+
+namespace {
+
+using namespace grasp;
+
+int failures = 0;
+
+void Fail(const std::string& what) {
+  if (++failures <= 20) std::fprintf(stderr, "FAIL %s\n", what.c_str());
+}
+
+void CheckHard(unsigned seed) {
+  const test::RandomGripCondition c = test::MakeRandomGripCondition(seed);
+  const MinTorqueProblem p = test::HardProblem(c);
+  const GripForceSolution s = SolveMinTorqueAtGripForce(p, c.grip_force_n);
+  const std::string id = Describe("hard seed ", seed);
+  if (s.report.status != SolverStatus::kConverged) Fail(id + ": " + s.report.message);
+  const double cost = MinTorqueCost(p, s.y);
+  const double dense = test::DenseHardMinimum(p, c.grip_force_n, 1000, seed);
+  if (!(cost <= dense * (1.0 + 1e-9))) Fail(Describe(id, ": cost ", cost, " > dense ", dense));
+  const ContactForces t = p.t_v + p.E * s.y;
+  for (double scale : {1e-3, 1e6}) {
+    const GripForceSolution scaled = SolveMinTorqueAtGripForce(test::HardProblem(c, scale), c.grip_force_n);
+    if (scaled.report.status != SolverStatus::kConverged) Fail(Describe(id, " K x ", scale, ": ", scaled.report.message));
+    const double difference = (p.t_v + p.E * scaled.y - t).norm() / t.norm();
+    if (!(difference <= 1e-9)) Fail(Describe(id, " K x ", scale, ": forces differ by ", difference, " relative"));
+  }
+}
+
+void CheckSoft(unsigned seed) {
+  const int soft = 1 + static_cast<int>(seed % 3);
+  const test::RandomGripCondition c = test::MakeRandomGripCondition(1000000 + seed, soft);
+  const SoftFingerProblem p = test::SoftProblem(c);
+  const SoftFingerSolution s = SolveSoftFingerMinTorque(p, c.grip_force_n);
+  const std::string id = Describe("soft seed ", seed, " (", soft, " soft)");
+  if (s.report.status != SolverStatus::kConverged) Fail(id + ": " + s.report.message);
+  const double cost = SoftFingerCost(p, s.z);
+  const double dense = test::DenseSoftMinimum(p, c.grip_force_n, 2000 << soft, seed);
+  if (!(cost <= dense * (1.0 + 1e-9))) Fail(Describe(id, ": cost ", cost, " > dense ", dense, ": ", s.report.message));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int hard = argc > 1 ? std::atoi(argv[1]) : 100000;
+  const int soft = argc > 2 ? std::atoi(argv[2]) : 1000;
+  const auto start = std::chrono::steady_clock::now();
+  for (int i = 0; i < hard; ++i) CheckHard(static_cast<unsigned>(i));
+  const auto middle = std::chrono::steady_clock::now();
+  for (int i = 0; i < soft; ++i) CheckSoft(static_cast<unsigned>(i));
+  const auto end = std::chrono::steady_clock::now();
+  std::printf("%d hard conditions in %.1f s, %d soft conditions in %.1f s: %d failures\n", hard,
+              std::chrono::duration<double>(middle - start).count(), soft,
+              std::chrono::duration<double>(end - middle).count(), failures);
+  return failures == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+}

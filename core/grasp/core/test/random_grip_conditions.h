@@ -1,0 +1,184 @@
+#pragma once
+// Seeded random conditions at a grip force and an independent check of the grip-force search: a
+// dense sample of directions (Gaussian, in the caller's own unknowns, torques scaled by a contact
+// length) refined by a compass search on the sphere, using only the public cost and grip-force
+// functions. Shared by the fast gtest suite and the optimised full check
+// (grip_force_search_check.cc).
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/QR>
+
+#include "grasp/core/default_hand.h"
+#include "grasp/core/external_wrench.h"
+#include "grasp/core/grip_force.h"
+#include "grasp/core/hand_model.h"
+#include "grasp/core/joint_weights.h"
+#include "grasp/core/min_torque.h"
+#include "grasp/core/soft_finger.h"
+
+namespace grasp::test {
+
+/// One random condition: contacts at the fingertips of a random posture of the default hand
+/// (triangle sides 30 - 80 mm), normals in the contact plane or tilted out of it, weights Kb, Kh or
+/// random (a third of the random ones sign-dependent), no load or a random one, grip 1 - 20 N.
+struct RandomGripCondition {
+  TripodContacts contacts;
+  HandPosture posture;
+  HandJacobian J;
+  JointWeights k;
+  JointWeights k_negative;
+  Wrench w_ext{Wrench::Zero()};
+  double grip_force_n{1.0};
+};
+
+inline RandomGripCondition MakeRandomGripCondition(unsigned seed, int soft_fingers = 0) {
+  static const HandModel hand = DefaultHandModel();
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  RandomGripCondition c;
+  for (;;) {
+    c.posture.X_OP = DefaultPalmPose();
+    for (Finger f : kAllFingers) {
+      for (int j = 0; j < kJointsPerFinger; ++j) {
+        const JointLimit& l = hand.finger(f).limits[j];
+        c.posture.q[kJointsPerFinger * FingerIndex(f) + j] = l.lower_rad + unit(rng) * (l.upper_rad - l.lower_rad);
+      }
+    }
+    const auto tips = ComputeFingertipPositions(hand, c.posture);
+    bool sides_ok = true;
+    for (int i = 0; i < 3; ++i) {
+      const double side = (tips[(i + 1) % 3] - tips[i]).norm();
+      sides_ok = sides_ok && side >= 0.030 && side <= 0.080;
+    }
+    const Vector3 normal = (tips[1] - tips[0]).cross(tips[2] - tips[0]);
+    if (!sides_ok || normal.norm() < 0.3 * 0.030 * 0.030) continue;  // no sliver triangles
+    const Vector3 plane_normal = normal.normalized();
+    const Vector3 centroid = (tips[0] + tips[1] + tips[2]) / 3.0;
+    const bool tilted = unit(rng) < 0.5;
+    for (int i = 0; i < 3; ++i) {
+      Contact& contact = c.contacts[i];
+      contact.p_OC = tips[i];
+      // Facing the centroid, turned in the plane by up to 30 deg and, when tilted, out of it by up to 40 deg.
+      const Vector3 inward = (centroid - tips[i]).normalized();
+      const double in_plane = (unit(rng) - 0.5) * 1.05, out_of_plane = tilted ? (unit(rng) - 0.5) * 1.4 : 0.0;
+      const Vector3 turned = std::cos(in_plane) * inward + std::sin(in_plane) * plane_normal.cross(inward);
+      contact.n_O = (std::cos(out_of_plane) * turned + std::sin(out_of_plane) * plane_normal).normalized();
+      contact.friction_coefficient = 0.5 + unit(rng);
+      if (i < soft_fingers) {
+        contact.model = ContactModel::kSoftFinger;
+        contact.torsional_friction_m = 0.002 + 0.006 * unit(rng);
+      }
+    }
+    break;
+  }
+  c.J = ComputeHandJacobian(hand, c.posture, c.contacts);
+  const int weights = static_cast<int>(seed % 3);
+  c.k = weights == 0 ? PresetWeights(WeightPreset::kBiomechanical)
+                     : weights == 1 ? PresetWeights(WeightPreset::kHeuristic) : JointWeights::Zero();
+  c.k_negative = c.k;
+  if (weights == 2) {
+    for (int j = 0; j < kNumJoints; ++j) c.k[j] = std::exp(3.0 * (unit(rng) - 0.5));
+    c.k_negative = c.k;
+    if (unit(rng) < 1.0 / 3.0) {
+      for (int j = 0; j < kNumJoints; ++j) c.k_negative[j] = c.k[j] * std::exp(2.0 * (unit(rng) - 0.5));
+    }
+  }
+  if (unit(rng) < 0.5) {
+    const Vector3 offset(0.01 * gauss(rng), 0.01 * gauss(rng), 0.01 * gauss(rng));
+    c.w_ext = GravityWrench(0.5 + 4.5 * unit(rng), offset);
+    c.w_ext.tail<3>() += 0.02 * Vector3(gauss(rng), gauss(rng), gauss(rng));  // and a torque, N m
+  }
+  c.grip_force_n = 1.0 + 19.0 * unit(rng);
+  return c;
+}
+
+inline MinTorqueProblem HardProblem(const RandomGripCondition& c, double weight_scale = 1.0) {
+  return MakeMinTorqueProblem(c.contacts, c.J, weight_scale * c.k, weight_scale * c.k_negative, c.w_ext);
+}
+
+inline SoftFingerProblem SoftProblem(const RandomGripCondition& c) {
+  return MakeSoftFingerProblem(c.contacts, DefaultHandModel(), c.posture, c.J, c.k, c.k_negative, c.w_ext);
+}
+
+/// The lowest cost(d) over `samples` Gaussian directions d of R^n, then a compass search on the
+/// sphere from the best `starts` mutually distinct samples until the step is below 1e-11 rad.
+/// cost(d) must be the cost at the surface point in direction d.
+inline double DenseSurfaceMinimum(int n, const std::function<double(const Eigen::VectorXd&)>& cost, int samples,
+                                  int starts, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::vector<Eigen::VectorXd> directions(samples);
+  std::vector<double> values(samples);
+  for (int s = 0; s < samples; ++s) {
+    Eigen::VectorXd d(n);
+    for (int k = 0; k < n; ++k) d[k] = gauss(rng);
+    directions[s] = d.normalized();
+    values[s] = cost(directions[s]);
+  }
+  std::vector<int> order(samples);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return values[a] < values[b]; });
+  double best = values[order.front()];
+  for (int k = 0; k < std::min(starts, samples); ++k) {
+    Eigen::VectorXd d = directions[order[k]];
+    double value = values[order[k]];
+    for (double step = 0.05; step > 1e-11;) {
+      const Eigen::HouseholderQR<Eigen::MatrixXd> qr(d);
+      const Eigen::MatrixXd U = (qr.householderQ() * Eigen::MatrixXd::Identity(n, n)).rightCols(n - 1);
+      bool moved = false;
+      for (int j = 0; j < n - 1 && !moved; ++j) {
+        for (double sign : {1.0, -1.0}) {
+          const Eigen::VectorXd trial = (d + sign * step * U.col(j)).normalized();
+          const double v = cost(trial);
+          if (v < value) {
+            d = trial;
+            value = v;
+            moved = true;
+            break;
+          }
+        }
+      }
+      if (!moved) step *= 0.5;
+    }
+    best = std::min(best, value);
+  }
+  return best;
+}
+
+/// The dense check of a hard-finger problem at grip force c.
+inline double DenseHardMinimum(const MinTorqueProblem& p, double c, int samples, unsigned seed) {
+  return DenseSurfaceMinimum(
+      3,
+      [&](const Eigen::VectorXd& d) {
+        const double g = GripForce(p.E, Vector3(d));
+        return g > 0.0 ? MinTorqueCost(p, (c / g) * Vector3(d)) : std::numeric_limits<double>::infinity();
+      },
+      samples, 6, seed);
+}
+
+/// The dense check of a soft-finger problem: normal torques sampled in units of 20 mm x force.
+inline double DenseSoftMinimum(const SoftFingerProblem& p, double c, int samples, unsigned seed) {
+  const int n = p.dimension();
+  Eigen::VectorXd scale = Eigen::VectorXd::Ones(n);
+  scale.tail(n - 3).setConstant(0.02);
+  return DenseSurfaceMinimum(
+      n,
+      [&](const Eigen::VectorXd& d) {
+        const Eigen::VectorXd z = scale.cwiseProduct(d);
+        const double g = SoftFingerGripForce(p, z);
+        const double cost = g > 0.0 ? SoftFingerCost(p, (c / g) * z) : std::numeric_limits<double>::infinity();
+        return std::isfinite(cost) ? cost : std::numeric_limits<double>::infinity();
+      },
+      samples, 8, seed);
+}
+
+}  // namespace grasp::test
