@@ -35,8 +35,9 @@ struct StabilityOptions {
   int max_evaluations_per_start{800};
 };
 
-/// @throws GraspError naming "stability.margin_rad" or "stability.weight_nm_per_rad" (or a search
-/// setting) when out of range.
+/// The rule is CheckStabilityOptions (input_rules.h).
+/// @throws GraspError with every violation, named "stability.margin_rad",
+/// "stability.weight_nm_per_rad" or "stability" (a search setting), when out of range.
 void ValidateStabilityOptions(const StabilityOptions& options);
 
 /// The smallest friction angle margin of the forces t (9, N) at the contacts, rad; a zero force
