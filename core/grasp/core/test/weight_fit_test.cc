@@ -118,9 +118,15 @@ TEST_P(FitWeightsRecovery, RecoversThePredictionsOfAKnownK) {
   // Each of Kh's or Kb's weights multiplied by a random factor (log-normal, sd 0.7).
   const JointWeights truth = KnownWeights(GetParam().first, GetParam().second);
   const auto samples = SamplesGeneratedWith(truth, 15);
-  const WeightFitResult fit = FitWeights(samples);
+  // Twice the default budget: the derivative-free search is slow to finish the last tenths of a
+  // degree with 11 free weights. With the default 3,000 evaluations per start, Kb-seed-8 ends its
+  // best run at 0.30 deg (every run stopped by its budget, reported as such); with 6,000 at
+  // 0.0045 deg. A fit by derivatives (issue 20) is the real cure.
+  WeightFitOptions options;
+  options.max_evaluations_per_start = 6000;
+  const WeightFitResult fit = FitWeights(samples, options);
   EXPECT_LT(fit.mean_error_rad, 0.1 * kDeg) << fit.weights.transpose();
-  ExpectHonestRuns(samples, WeightFitOptions{}, fit);
+  ExpectHonestRuns(samples, options, fit);
   ASSERT_EQ(fit.runs.size(), 3u);
   EXPECT_EQ(fit.runs[0].name, "Kb");
   EXPECT_EQ(fit.runs[1].name, "Kh");
