@@ -45,6 +45,7 @@ if(GRASP_BUILD_SERVICE)
   find_package(gRPC CONFIG REQUIRED)
   find_package(spdlog REQUIRED)
   find_package(prometheus-cpp CONFIG REQUIRED)
+  find_package(CLI11 CONFIG REQUIRED)  # Debian libcli11-dev, header-only: both command lines
   add_subdirectory(proto)
   add_subdirectory(server)
   add_subdirectory(client)

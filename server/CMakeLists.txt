@@ -8,7 +8,7 @@ add_library(grasp::service ALIAS grasp_service)
 target_include_directories(grasp_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(grasp_service
   PUBLIC grasp::core grasp::proto gRPC::grpc++ prometheus-cpp::core spdlog::spdlog
-  PRIVATE grasp::compile_options)
+  PRIVATE CLI11::CLI11 grasp::compile_options)
 
 add_executable(grasp-server main.cc)
 target_link_libraries(grasp-server PRIVATE grasp::service gRPC::grpc++_reflection

@@ -1,128 +1,106 @@
 #include "server/server_config.h"
 
+#include <CLI/CLI.hpp>
+
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <limits>
 #include <map>
+#include <memory>
 
 namespace grasp::server {
 namespace {
 
-struct Option {
-  const char* flag;
-  const char* env;
-  const char* help;
+/// A flag's environment variable. Not CLI11's envname(): that reads the real environment with
+/// getenv, and ParseServerConfig takes its environment as a function (see ParseInto).
+struct EnvBinding {
+  CLI::Option* option;
+  std::string env;
 };
 
-const Option kOptions[] = {
-    {"address", "GRASP_ADDRESS", "host:port to listen on (default 127.0.0.1:50051)"},
-    {"threads", "GRASP_THREADS", "worker threads for batches, 0 = one per core (default 0)"},
-    {"max-batch", "GRASP_MAX_BATCH", "largest accepted batch in conditions (default 10000)"},
-    {"max-in-flight", "GRASP_MAX_IN_FLIGHT",
-     "conditions admitted at once over all calls; beyond: RESOURCE_EXHAUSTED (default 20000)"},
-    {"log-level", "GRASP_LOG_LEVEL", "trace|debug|info|warn|error|critical|off (default info)"},
-    {"log-format", "GRASP_LOG_FORMAT", "text|json (default text)"},
-    {"metrics-address", "GRASP_METRICS_ADDRESS",
-     "host:port of the Prometheus endpoint, empty to disable (default 127.0.0.1:9464)"},
-    {"grace-period", "GRASP_GRACE_PERIOD_S",
-     "seconds calls in flight get to finish after SIGTERM (default 10)"},
-    {"shutdown-delay", "GRASP_SHUTDOWN_DELAY_S",
-     "seconds to keep serving as NOT_SERVING before refusing calls (default 0)"},
-    {"reflection", "GRASP_REFLECTION", "true|false: serve gRPC reflection (default true)"},
-    {"port-file", "GRASP_PORT_FILE", "write the bound port to this file once listening"},
-    {"tls-cert", "GRASP_TLS_CERT", "PEM certificate chain of the server: serve TLS (with --tls-key)"},
-    {"tls-key", "GRASP_TLS_KEY", "PEM private key of the server's certificate"},
-    {"tls-client-ca", "GRASP_TLS_CLIENT_CA",
-     "mutual TLS: require client certificates signed by this PEM CA"},
-    {"auth-token-file", "GRASP_AUTH_TOKEN_FILE",
-     "require 'authorization: Bearer <token>' on every grasp.v1 call (the token in this file;\n"
-     "      or the token itself in GRASP_AUTH_TOKEN); health stays open, reflection is switched off"},
-    {"evaluate", "GRASP_EVALUATE",
-     "no server: evaluate this batch file (proto3 JSON) in process, print the JSON response, exit"},
+/// The server's flags bound to a config; one definition for parsing, the environment and --help.
+struct ServerFlags {
+  CLI::App app{"grasp-server"};
+  std::vector<EnvBinding> env;
 };
 
-std::optional<long> ParseInt(const std::string& s) {
-  long value = 0;
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
-  if (ec != std::errc() || end != s.data() + s.size()) return std::nullopt;
-  return value;
+/// host:port (or empty when `empty_disables`): the value must contain a ':'.
+CLI::Validator HostPort(bool empty_disables) {
+  return CLI::Validator(
+      [empty_disables](std::string& value) -> std::string {
+        if (empty_disables && value.empty()) return "";
+        if (value.find(':') == std::string::npos) {
+          return std::string("expected host:port") + (empty_disables ? " or empty" : "") + ", got \"" + value + "\"";
+        }
+        return "";
+      },
+      empty_disables ? "HOST:PORT or empty" : "HOST:PORT");
 }
 
-std::optional<double> ParseDouble(const std::string& s) {
-  try {
-    size_t used = 0;
-    const double v = std::stod(s, &used);
-    if (used != s.size() || !std::isfinite(v)) return std::nullopt;
-    return v;
-  } catch (...) {
-    return std::nullopt;
-  }
+/// Finite seconds in [0, max_s]; CLI::Range alone lets NaN through (no comparison fails for it).
+CLI::Validator Seconds(double max_s) {
+  return CLI::Validator(
+      [max_s](std::string& value) -> std::string {
+        double v = 0.0;
+        if (!CLI::detail::lexical_cast(value, v) || !std::isfinite(v) || v < 0.0 || v > max_s) {
+          return "expected seconds in 0.." + CLI::detail::to_string(max_s) + ", got \"" + value + "\"";
+        }
+        return "";
+      },
+      "SECONDS in [0 - " + CLI::detail::to_string(max_s) + "]");
 }
 
-std::optional<std::string> Apply(ServerConfig& c, const std::string& name, const std::string& value) {
-  auto bad = [&](const char* what) { return "--" + name + ": " + what + ", got \"" + value + "\""; };
-  if (name == "address") {
-    if (value.find(':') == std::string::npos) return bad("expected host:port");
-    c.address = value;
-  } else if (name == "threads") {
-    const auto v = ParseInt(value);
-    if (!v || *v < 0 || *v > 1024) return bad("expected an integer in 0..1024");
-    c.threads = static_cast<int>(*v);
-  } else if (name == "max-batch") {
-    const auto v = ParseInt(value);
-    if (!v || *v < 1 || *v > 500000) return bad("expected an integer in 1..500000");
-    c.max_batch = static_cast<int>(*v);
-  } else if (name == "max-in-flight") {
-    const auto v = ParseInt(value);
-    if (!v || *v < 1 || *v > 100000000) return bad("expected an integer in 1..100000000");
-    c.max_in_flight = *v;
-  } else if (name == "log-level") {
-    static const char* kLevels[] = {"trace", "debug", "info", "warn", "error", "critical", "off"};
-    if (std::find(std::begin(kLevels), std::end(kLevels), value) == std::end(kLevels)) {
-      return bad("expected trace|debug|info|warn|error|critical|off");
-    }
-    c.log_level = value;
-  } else if (name == "log-format") {
-    if (value == "text") {
-      c.log_format = LogFormat::kText;
-    } else if (value == "json") {
-      c.log_format = LogFormat::kJson;
-    } else {
-      return bad("expected text|json");
-    }
-  } else if (name == "metrics-address") {
-    if (!value.empty() && value.find(':') == std::string::npos) return bad("expected host:port or empty");
-    c.metrics_address = value;
-  } else if (name == "grace-period" || name == "shutdown-delay") {
-    const auto v = ParseDouble(value);
-    if (!v || *v < 0.0 || *v > 3600.0) return bad("expected seconds in 0..3600");
-    (name == "grace-period" ? c.grace_period_s : c.shutdown_delay_s) = *v;
-  } else if (name == "reflection") {
-    if (value == "true" || value == "1") {
-      c.reflection = true;
-    } else if (value == "false" || value == "0") {
-      c.reflection = false;
-    } else {
-      return bad("expected true|false");
-    }
-  } else if (name == "port-file") {
-    c.port_file = value;
-  } else if (name == "tls-cert") {
-    c.tls_cert_file = value;
-  } else if (name == "tls-key") {
-    c.tls_key_file = value;
-  } else if (name == "tls-client-ca") {
-    c.tls_client_ca_file = value;
-  } else if (name == "auth-token-file") {
-    c.auth_token_file = value;
-  } else if (name == "evaluate") {
-    c.evaluate_file = value;
-  } else {
-    return "unknown flag --" + name + " (see --help)";
-  }
-  return std::nullopt;
+std::unique_ptr<ServerFlags> DefineFlags(ServerConfig& c) {
+  auto flags = std::make_unique<ServerFlags>();
+  CLI::App& app = flags->app;
+  // As before CLI11: a flag given twice takes its last value.
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  auto add = [&](const std::string& name, const char* env, auto& variable, const std::string& help) {
+    CLI::Option* option = app.add_option("--" + name, variable, help);
+    flags->env.push_back({option, env});
+    return option;
+  };
+  add("address", "GRASP_ADDRESS", c.address, "host:port to listen on")
+      ->check(HostPort(false))->capture_default_str();
+  add("threads", "GRASP_THREADS", c.threads, "worker threads for batches, 0 = one per core")
+      ->check(CLI::Range(0, 1024))->capture_default_str();
+  add("max-batch", "GRASP_MAX_BATCH", c.max_batch, "largest accepted batch in conditions")
+      ->check(CLI::Range(1, 500000))->capture_default_str();
+  add("max-in-flight", "GRASP_MAX_IN_FLIGHT", c.max_in_flight,
+      "conditions admitted at once over all calls; beyond: RESOURCE_EXHAUSTED")
+      ->check(CLI::Range(1L, 100000000L))->capture_default_str();
+  add("log-level", "GRASP_LOG_LEVEL", c.log_level, "trace|debug|info|warn|error|critical|off")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}))->capture_default_str();
+  add("log-format", "GRASP_LOG_FORMAT", c.log_format, "text|json")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, LogFormat>{{"text", LogFormat::kText},
+                                                                           {"json", LogFormat::kJson}}))
+      ->default_str(c.log_format == LogFormat::kJson ? "json" : "text");
+  add("metrics-address", "GRASP_METRICS_ADDRESS", c.metrics_address,
+      "host:port of the Prometheus endpoint, empty to disable")
+      ->check(HostPort(true))->capture_default_str();
+  add("grace-period", "GRASP_GRACE_PERIOD_S", c.grace_period_s,
+      "seconds calls in flight get to finish after SIGTERM")
+      ->check(Seconds(3600.0))->capture_default_str();
+  add("shutdown-delay", "GRASP_SHUTDOWN_DELAY_S", c.shutdown_delay_s,
+      "seconds to keep serving as NOT_SERVING before refusing calls")
+      ->check(Seconds(3600.0))->capture_default_str();
+  add("reflection", "GRASP_REFLECTION", c.reflection, "true|false: serve gRPC reflection")
+      ->check(CLI::IsMember({"true", "false", "1", "0"}))->default_str(c.reflection ? "true" : "false");
+  add("port-file", "GRASP_PORT_FILE", c.port_file, "write the bound port to this file once listening");
+  add("tls-cert", "GRASP_TLS_CERT", c.tls_cert_file, "PEM certificate chain of the server: serve TLS (with --tls-key)");
+  add("tls-key", "GRASP_TLS_KEY", c.tls_key_file, "PEM private key of the server's certificate");
+  add("tls-client-ca", "GRASP_TLS_CLIENT_CA", c.tls_client_ca_file,
+      "mutual TLS: require client certificates signed by this PEM CA");
+  add("auth-token-file", "GRASP_AUTH_TOKEN_FILE", c.auth_token_file,
+      "require 'authorization: Bearer <token>' on every grasp.v1 call (the token in this file;\n"
+      "      or the token itself in GRASP_AUTH_TOKEN); health stays open, reflection is switched off");
+  add("evaluate", "GRASP_EVALUATE", c.evaluate_file,
+      "no server: evaluate this batch file (proto3 JSON) in process, print the JSON response, exit");
+  return flags;
 }
+
+/// The message of a CLI11 parse error, its flag named.
+std::string Message(const CLI::ParseError& e) { return e.what(); }
 
 }  // namespace
 
@@ -130,28 +108,30 @@ ParsedConfig ParseServerConfig(const std::vector<std::string>& args,
                                const std::function<std::optional<std::string>(const std::string&)>& env) {
   ServerConfig config;
   if (const auto token = env("GRASP_AUTH_TOKEN")) config.auth_token = *token;
-  for (const Option& o : kOptions) {
-    if (const auto value = env(o.env)) {
-      if (auto error = Apply(config, o.flag, *value)) {
-        return std::string(o.env) + " (" + *error + ")";
-      }
+  const std::unique_ptr<ServerFlags> flags = DefineFlags(config);
+  // The environment first, each variable parsed on its own as its flag would be (same validators),
+  // then the command line over it: flags win. Both parses write into `config`; CLI11 leaves a
+  // variable alone when its flag is absent.
+  for (const EnvBinding& binding : flags->env) {
+    const auto value = env(binding.env);
+    if (!value) continue;
+    // Reversed, as CLI11 parses; `--flag=value` so that a value starting with '-' stays a value, but
+    // `--flag ""` for an empty one (CLI11 rejects `--flag=`).
+    std::vector<std::string> single = value->empty() ? std::vector<std::string>{"", binding.option->get_name()}
+                                                     : std::vector<std::string>{binding.option->get_name() + "=" + *value};
+    try {
+      flags->app.parse(single);
+    } catch (const CLI::ParseError& e) {
+      return binding.env + " (" + Message(e) + ")";
     }
   }
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& arg = args[i];
-    if (arg == "--help" || arg == "-h") return HelpRequested{};
-    if (arg.rfind("--", 0) != 0) return "unexpected argument \"" + arg + "\" (see --help)";
-    std::string name = arg.substr(2);
-    std::string value;
-    if (const size_t eq = name.find('='); eq != std::string::npos) {
-      value = name.substr(eq + 1);
-      name = name.substr(0, eq);
-    } else if (i + 1 < args.size()) {
-      value = args[++i];
-    } else {
-      return "--" + name + " needs a value";
-    }
-    if (auto error = Apply(config, name, value)) return *error;
+  std::vector<std::string> reversed(args.rbegin(), args.rend());
+  try {
+    flags->app.parse(reversed);
+  } catch (const CLI::CallForHelp&) {
+    return HelpRequested{};
+  } catch (const CLI::ParseError& e) {
+    return Message(e) + " (see --help)";
   }
   if (config.max_in_flight < config.max_batch) {
     return "--max-in-flight (" + std::to_string(config.max_in_flight) + ") must be at least --max-batch (" +
@@ -167,13 +147,18 @@ ParsedConfig ParseServerConfig(const std::vector<std::string>& args,
 }
 
 std::string ServerUsage() {
+  ServerConfig defaults;
+  const std::unique_ptr<ServerFlags> flags = DefineFlags(defaults);
   std::string text =
-      "usage: grasp-server [--flag value ...]\n"
+      "usage: grasp-server [--flag value | --flag=value ...]\n"
       "Serves grasp.v1.GraspService (PredictGrasp, EvaluateConditions), grpc.health.v1 and\n"
       "gRPC reflection. SIGTERM or SIGINT drains: health NOT_SERVING, new calls refused, calls in\n"
       "flight finish within the grace period, exit 0.\n\nflags (environment variable):\n";
-  for (const Option& o : kOptions) {
-    text += "  --" + std::string(o.flag) + " (" + o.env + ")\n      " + o.help + "\n";
+  for (const EnvBinding& binding : flags->env) {
+    const CLI::Option& o = *binding.option;
+    text += "  " + o.get_name() + " (" + binding.env + ")\n      " + o.get_description();
+    if (!o.get_default_str().empty()) text += " (default " + o.get_default_str() + ")";
+    text += "\n";
   }
   return text;
 }
