@@ -7,6 +7,11 @@ target_link_libraries(grasp_service_tests PRIVATE grasp::service grasp::compile_
 target_include_directories(grasp_service_tests PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(grasp_service_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
+# grasp-client's command line, parsed in process.
+add_executable(grasp_client_tests client/command_line_test.cc)
+target_link_libraries(grasp_client_tests PRIVATE grasp::client grasp::compile_options GTest::gtest_main)
+gtest_discover_tests(grasp_client_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+
 add_executable(grasp_integration_tests integration/server_process_test.cc
   integration/auth_test.cc integration/observability_test.cc integration/tls_test.cc
   integration/replicas_test.cc

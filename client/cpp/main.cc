@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "client/cpp/command_line.h"
 #include "client/cpp/grasp_client.h"
 #include "client/cpp/json_files.h"
 #include "client/cpp/load_generator.h"
@@ -26,56 +27,12 @@
 namespace {
 
 using grasp::client::ClientOptions;
+using grasp::client::CommandLine;
 using grasp::client::GraspClient;
 
 constexpr int kExitRpcError = 1;
 constexpr int kExitUsage = 2;
 constexpr int kExitInput = 3;
-
-const char* kUsage =
-    "usage: grasp-client [flags] COMMAND [args]\n"
-    "commands:\n"
-    "  predict [FILE]     one condition: FILE is a PredictGraspRequest in proto3 JSON (- for stdin),\n"
-    "                     or give it by flags: --contact px,py,pz,nx,ny,nz,mu three times (thumb,\n"
-    "                     index, middle; m; an 8th value gamma (m) makes it a soft finger with that\n"
-    "                     torsional friction), --weights kb|kh, --weight-n W (gravity), --grip-force N,\n"
-    "                     --model min-torque|virtual-finger|stable-min-torque|tradeoff (all but the\n"
-    "                     first need --grip-force), --margin-rad M (stable-min-torque: each force at\n"
-    "                     least M inside its friction cone), --stability-weight W (tradeoff, N m/rad);\n"
-    "                     --grip-forces G1,G2,... predicts at each grip force (SweepGripForce)\n"
-    "  evaluate FILE      a batch: an EvaluateConditionsRequest in proto3 JSON; prints a summary,\n"
-    "                     --per-condition adds a row per condition, --json prints the response,\n"
-    "                     --timing prints the call's time (file reading excluded) on stderr\n"
-    "  fit FILE           fits K to a batch's observed forces (FitWeights): FILE as for evaluate;\n"
-    "                     --free J1,J2,... the joints (0..11) to fit (default all), --evaluations N\n"
-    "                     per start; prints the fitted K, its errors and each start's\n"
-    "  health             grpc.health.v1 Check; exit 0 when SERVING (--service NAME to ask for one)\n"
-    "  load               load test: --rpc predict|check|evaluate, --concurrency N, --duration S or\n"
-    "                     --count N, --batch FILE (predict uses its first condition as given,\n"
-    "                     evaluate the whole batch in one call); prints QPS and latency percentiles\n"
-    "flags:\n"
-    "  --address TARGETS     server: HOST:PORT, dns:///NAME:PORT (every address it resolves to, per\n"
-    "                        call round robin), or several separated by commas; calls and chunks\n"
-    "                        are spread over them and retried on the next when one is UNAVAILABLE\n"
-    "                        (env GRASP_ADDRESS; default 127.0.0.1:50051)\n"
-    "  --deadline S          seconds per call (default 60)\n"
-    "  --retries N           attempts per call while UNAVAILABLE (default 5)\n"
-    "  --chunk-size N        conditions per call (default 1000)\n"
-    "  --in-flight N         chunks in flight at once (default 4)\n"
-    "  --tls, --ca FILE, --cert FILE, --key FILE   TLS, its CA, and a client certificate for mTLS\n"
-    "  --token-file FILE     send 'authorization: Bearer <token>' (env GRASP_TOKEN: the token)\n"
-    "  --json                print responses as proto3 JSON\n"
-    "exit codes: 0 ok, 1 the call failed (or NOT_SERVING), 2 usage, 3 unreadable input\n";
-
-struct Args {
-  std::map<std::string, std::string> flags;
-  std::vector<std::string> contacts;
-  std::vector<std::string> positional;
-  bool json = false;
-  bool per_condition = false;
-  bool tls = false;
-  bool timing = false;
-};
 
 int Fail(int code, const std::string& message) {
   std::fprintf(stderr, "grasp-client: %s\n", message.c_str());
@@ -133,10 +90,10 @@ void ShowProgress(int done, int total) {
   if (done == total) std::fprintf(stderr, "\n");
 }
 
-int Predict(GraspClient& client, const Args& args) {
+int Predict(GraspClient& client, const CommandLine& args) {
   grasp::v1::PredictGraspRequest request;
-  if (!args.positional.empty()) {
-    if (const std::string error = grasp::client::ReadJsonFile(args.positional[0], &request); !error.empty()) {
+  if (!args.file.empty()) {
+    if (const std::string error = grasp::client::ReadJsonFile(args.file, &request); !error.empty()) {
       return Fail(kExitInput, error);
     }
   }
@@ -149,55 +106,35 @@ int Predict(GraspClient& client, const Args& args) {
       }
     }
   }
-  if (args.positional.empty() && args.contacts.empty()) {
+  if (args.file.empty() && args.contacts.empty()) {
     return Fail(kExitUsage, "predict needs a FILE or three --contact flags (see --help)");
   }
-  if (auto it = args.flags.find("weights"); it != args.flags.end()) {
-    if (it->second != "kb" && it->second != "kh") return Fail(kExitUsage, "--weights: kb or kh");
-    condition->mutable_weights()->set_preset(it->second == "kh" ? grasp::v1::WEIGHT_PRESET_KH
-                                                                : grasp::v1::WEIGHT_PRESET_KB);
+  if (args.weights) {  // kb or kh, checked by the parser
+    condition->mutable_weights()->set_preset(*args.weights == "kh" ? grasp::v1::WEIGHT_PRESET_KH
+                                                                   : grasp::v1::WEIGHT_PRESET_KB);
   }
-  if (auto it = args.flags.find("weight-n"); it != args.flags.end()) {
-    const auto w = Number(it->second);
-    if (!w) return Fail(kExitUsage, "--weight-n: a number of newtons");
-    condition->mutable_object_weight()->set_weight_n(*w);
-  }
-  if (auto it = args.flags.find("grip-force"); it != args.flags.end()) {
-    const auto g = Number(it->second);
-    if (!g) return Fail(kExitUsage, "--grip-force: a number of newtons");
-    condition->set_grip_force_n(*g);
-  }
-  if (auto it = args.flags.find("model"); it != args.flags.end()) {
+  if (args.weight_n) condition->mutable_object_weight()->set_weight_n(*args.weight_n);
+  if (args.grip_force_n) condition->set_grip_force_n(*args.grip_force_n);
+  if (args.model) {
     static const std::map<std::string, grasp::v1::Model> kModels = {
         {"min-torque", grasp::v1::MODEL_MIN_TORQUE},
         {"virtual-finger", grasp::v1::MODEL_VIRTUAL_FINGER},
         {"stable-min-torque", grasp::v1::MODEL_STABLE_MIN_TORQUE},
         {"tradeoff", grasp::v1::MODEL_TORQUE_STABILITY_TRADEOFF}};
-    const auto model = kModels.find(it->second);
+    const auto model = kModels.find(*args.model);
     if (model == kModels.end()) {
       return Fail(kExitUsage, "--model: min-torque, virtual-finger, stable-min-torque or tradeoff");
     }
     condition->set_model(model->second);
   }
-  if (auto it = args.flags.find("margin-rad"); it != args.flags.end()) {
-    const auto m = Number(it->second);
-    if (!m) return Fail(kExitUsage, "--margin-rad: a number of radians");
-    condition->mutable_stability()->set_margin_rad(*m);
+  if (args.margin_rad) condition->mutable_stability()->set_margin_rad(*args.margin_rad);
+  if (args.stability_weight_nm_per_rad) {
+    condition->mutable_stability()->set_weight_nm_per_rad(*args.stability_weight_nm_per_rad);
   }
-  if (auto it = args.flags.find("stability-weight"); it != args.flags.end()) {
-    const auto w = Number(it->second);
-    if (!w) return Fail(kExitUsage, "--stability-weight: a number of N m per rad");
-    condition->mutable_stability()->set_weight_nm_per_rad(*w);
-  }
-  if (auto it = args.flags.find("grip-forces"); it != args.flags.end()) {
+  if (args.grip_forces_n) {
     grasp::v1::SweepGripForceRequest sweep;
     *sweep.mutable_condition() = request.condition();
-    std::stringstream list(it->second);
-    for (std::string item; std::getline(list, item, ',');) {
-      const auto g = Number(item);
-      if (!g) return Fail(kExitUsage, "--grip-forces: newtons separated by commas, got \"" + item + "\"");
-      sweep.add_grip_forces_n(*g);
-    }
+    for (const double g : *args.grip_forces_n) sweep.add_grip_forces_n(g);
     grasp::v1::SweepGripForceResponse swept;
     const grpc::Status status = client.SweepGripForce(sweep, &swept);
     if (!status.ok()) return FailStatus(status);
@@ -228,10 +165,9 @@ int Predict(GraspClient& client, const Args& args) {
   return 0;
 }
 
-int Evaluate(GraspClient& client, const Args& args) {
-  if (args.positional.size() != 1) return Fail(kExitUsage, "evaluate needs one batch FILE");
+int Evaluate(GraspClient& client, const CommandLine& args) {
   grasp::v1::EvaluateConditionsRequest request;
-  if (const std::string error = grasp::client::ReadJsonFile(args.positional[0], &request); !error.empty()) {
+  if (const std::string error = grasp::client::ReadJsonFile(args.file, &request); !error.empty()) {
     return Fail(kExitInput, error);
   }
   grasp::v1::EvaluateConditionsResponse response;
@@ -262,28 +198,16 @@ int Evaluate(GraspClient& client, const Args& args) {
   return 0;
 }
 
-int Fit(GraspClient& client, const Args& args) {
-  if (args.positional.size() != 1) return Fail(kExitUsage, "fit needs one batch FILE");
+int Fit(GraspClient& client, const CommandLine& args) {
   grasp::v1::EvaluateConditionsRequest batch;
-  if (const std::string error = grasp::client::ReadJsonFile(args.positional[0], &batch); !error.empty()) {
+  if (const std::string error = grasp::client::ReadJsonFile(args.file, &batch); !error.empty()) {
     return Fail(kExitInput, error);
   }
   grasp::v1::FitWeightsRequest request;
   *request.mutable_conditions() = batch.conditions();
   *request.mutable_options() = batch.options();
-  if (auto it = args.flags.find("free"); it != args.flags.end()) {
-    std::stringstream list(it->second);
-    for (std::string item; std::getline(list, item, ',');) {
-      const auto j = Number(item);
-      if (!j || *j != static_cast<int>(*j)) return Fail(kExitUsage, "--free: joint indices 0..11 separated by commas");
-      request.add_free_joints(static_cast<int>(*j));
-    }
-  }
-  if (auto it = args.flags.find("evaluations"); it != args.flags.end()) {
-    const auto n = Number(it->second);
-    if (!n || *n < 1) return Fail(kExitUsage, "--evaluations: a positive number");
-    request.set_max_evaluations_per_start(static_cast<int>(*n));
-  }
+  for (const int j : args.free_joints) request.add_free_joints(j);  // the server checks 0..11
+  if (args.max_evaluations_per_start) request.set_max_evaluations_per_start(*args.max_evaluations_per_start);
   grasp::v1::FitWeightsResponse response;
   const grpc::Status status = client.FitWeights(request, &response);
   if (!status.ok()) return FailStatus(status);
@@ -310,34 +234,23 @@ int Fit(GraspClient& client, const Args& args) {
   return 0;
 }
 
-int Health(GraspClient& client, const Args& args) {
+int Health(GraspClient& client, const CommandLine& args) {
   bool serving = false;
-  const auto it = args.flags.find("service");
-  const grpc::Status status = client.CheckHealth(it == args.flags.end() ? "" : it->second, &serving);
+  const grpc::Status status = client.CheckHealth(args.service, &serving);
   if (!status.ok()) return FailStatus(status);
   std::printf("%s\n", serving ? "SERVING" : "NOT_SERVING");
   return serving ? 0 : kExitRpcError;
 }
 
-int Load(GraspClient& client, const Args& args) {
-  auto get = [&](const char* name, const char* fallback) {
-    const auto it = args.flags.find(name);
-    return it == args.flags.end() ? std::string(fallback) : it->second;
-  };
-  const std::string rpc = get("rpc", "predict");
-  grasp::client::LoadOptions options;
-  const auto concurrency = Number(get("concurrency", "4"));
-  const auto duration = Number(get("duration", "10"));
-  const auto count = Number(get("count", "0"));
-  if (!concurrency || *concurrency < 1 || !duration || *duration <= 0 || !count || *count < 0) {
-    return Fail(kExitUsage, "--concurrency >= 1, --duration > 0 and --count >= 0");
-  }
-  options.concurrency = static_cast<int>(*concurrency);
-  options.duration = std::chrono::milliseconds(static_cast<long>(*duration * 1e3));
-  options.count = static_cast<long>(*count);
+int Load(GraspClient& client, const CommandLine& args) {
+  const std::string& rpc = args.rpc;
+  grasp::client::LoadOptions options;  // ranges checked by the parser
+  options.concurrency = args.concurrency;
+  options.duration = std::chrono::milliseconds(static_cast<long>(args.duration_s * 1e3));
+  options.count = args.count;
   grasp::v1::EvaluateConditionsRequest batch;
   if (rpc != "check") {
-    const std::string path = get("batch", "data/example-batch.json");
+    const std::string& path = args.batch;
     if (const std::string error = grasp::client::ReadJsonFile(path, &batch); !error.empty()) {
       return Fail(kExitInput, error);
     }
@@ -379,74 +292,24 @@ int Load(GraspClient& client, const Args& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  Args args;
-  std::string command;
-  static const char* kValued[] = {"address", "deadline", "retries", "chunk-size", "in-flight", "ca",
-                                  "cert", "key", "weights", "weight-n", "grip-force", "grip-forces", "model", "service",
-                                  "rpc", "concurrency", "duration", "count", "batch", "token-file", "free", "evaluations", "margin-rad",
-                                  "stability-weight"};
-  for (int i = 1; i < argc; ++i) {
-    std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    }
-    if (a == "--json") {
-      args.json = true;
-    } else if (a == "--per-condition") {
-      args.per_condition = true;
-    } else if (a == "--tls") {
-      args.tls = true;
-    } else if (a == "--timing") {
-      args.timing = true;
-    } else if (a.rfind("--", 0) == 0) {
-      std::string name = a.substr(2), value;
-      if (const size_t eq = name.find('='); eq != std::string::npos) {
-        value = name.substr(eq + 1);
-        name = name.substr(0, eq);
-      } else if (i + 1 < argc) {
-        value = argv[++i];
-      } else {
-        return Fail(kExitUsage, "--" + name + " needs a value");
-      }
-      if (name == "contact") {
-        args.contacts.push_back(value);
-      } else if (std::find(std::begin(kValued), std::end(kValued), name) != std::end(kValued)) {
-        args.flags[name] = value;
-      } else {
-        return Fail(kExitUsage, "unknown flag --" + name + " (see --help)");
-      }
-    } else if (command.empty()) {
-      command = a;
-    } else {
-      args.positional.push_back(a);
-    }
+  const grasp::client::ParsedCommandLine parsed = grasp::client::ParseCommandLine(
+      std::vector<std::string>(argv + 1, argv + argc), [](const std::string& name) -> std::optional<std::string> {
+        const char* value = std::getenv(name.c_str());
+        if (value == nullptr) return std::nullopt;
+        return std::string(value);
+      });
+  if (const auto* help = std::get_if<grasp::client::CommandLineHelp>(&parsed)) {
+    std::fputs(help->text.c_str(), stdout);
+    return 0;
   }
-  ClientOptions options;
-  if (const char* env = std::getenv("GRASP_ADDRESS"); env != nullptr && *env != '\0') options.address = env;
-  if (auto it = args.flags.find("address"); it != args.flags.end()) options.address = it->second;
-  auto positive = [&](const char* name, auto apply) -> bool {
-    const auto it = args.flags.find(name);
-    if (it == args.flags.end()) return true;
-    const auto v = Number(it->second);
-    if (!v || *v <= 0) return false;
-    apply(*v);
-    return true;
-  };
-  if (!positive("deadline", [&](double v) { options.deadline = std::chrono::milliseconds(static_cast<long>(v * 1e3)); }) ||
-      !positive("retries", [&](double v) { options.max_attempts = static_cast<int>(v); }) ||
-      !positive("chunk-size", [&](double v) { options.chunk_size = static_cast<int>(v); }) ||
-      !positive("in-flight", [&](double v) { options.max_in_flight = static_cast<int>(v); })) {
-    return Fail(kExitUsage, "--deadline, --retries, --chunk-size and --in-flight take positive numbers");
-  }
-  options.tls.enabled = args.tls || args.flags.count("ca") || args.flags.count("cert");
-  if (auto it = args.flags.find("ca"); it != args.flags.end()) options.tls.ca_file = it->second;
-  if (auto it = args.flags.find("cert"); it != args.flags.end()) options.tls.cert_file = it->second;
-  if (auto it = args.flags.find("key"); it != args.flags.end()) options.tls.key_file = it->second;
+  if (const auto* error = std::get_if<std::string>(&parsed)) return Fail(kExitUsage, *error);
+  const CommandLine& args = std::get<CommandLine>(parsed);
+  const std::string& command = args.command;
+  ClientOptions options = args.options;
   if (const char* env = std::getenv("GRASP_TOKEN"); env != nullptr) options.bearer_token = env;
-  if (auto it = args.flags.find("token-file"); it != args.flags.end()) {
-    std::ifstream in(it->second);
-    if (!in) return Fail(kExitInput, "cannot read the token file " + it->second);
+  if (!args.token_file.empty()) {
+    std::ifstream in(args.token_file);
+    if (!in) return Fail(kExitInput, "cannot read the token file " + args.token_file);
     std::getline(in, options.bearer_token);
     while (!options.bearer_token.empty() && std::isspace(static_cast<unsigned char>(options.bearer_token.back()))) {
       options.bearer_token.pop_back();

@@ -1,0 +1,75 @@
+#pragma once
+/// @file
+/// grasp-client's command line (CLI11): the command, the connection flags and the command's own
+/// flags, typed and range-checked. Pure: the environment comes in as a function, so parsing is
+/// testable; reading files (the token file, batches) is left to the commands.
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "client/cpp/grasp_client.h"
+
+namespace grasp::client {
+
+/// What grasp-client was asked to do. Flags of one command are only accepted after it; the
+/// connection flags and --json anywhere.
+struct CommandLine {
+  /// predict, evaluate, fit, health or load; empty when none was given.
+  std::string command;
+  /// --address (else GRASP_ADDRESS when not empty), --deadline (s), --retries, --chunk-size,
+  /// --in-flight, --tls / --ca / --cert / --key (--ca or --cert alone switch TLS on).
+  ClientOptions options;
+  /// --token-file: the bearer token's file, read by the caller.
+  std::string token_file;
+  /// --json: print responses as proto3 JSON.
+  bool json = false;
+  /// predict [FILE], evaluate FILE, fit FILE: the request file (- for stdin); empty when not given.
+  std::string file;
+
+  // evaluate
+  bool per_condition = false;
+  bool timing = false;
+
+  // predict
+  /// --contact, each px,py,pz,nx,ny,nz,mu[,gamma] (m, unit normal, 1, m), in the order given.
+  std::vector<std::string> contacts;
+  std::optional<std::string> weights;  ///< --weights kb|kh
+  std::optional<std::string> model;    ///< --model NAME, checked against the client's model table
+  std::optional<double> weight_n;      ///< --weight-n, N
+  std::optional<double> grip_force_n;  ///< --grip-force, N
+  std::optional<double> margin_rad;    ///< --margin-rad, rad
+  std::optional<double> stability_weight_nm_per_rad;  ///< --stability-weight, N m/rad
+  /// --grip-forces G1,G2,... (N): predict at each grip force (SweepGripForce) when given.
+  std::optional<std::vector<double>> grip_forces_n;
+
+  // fit
+  std::vector<int> free_joints;                     ///< --free J1,J2,... (0..11, checked by the server)
+  std::optional<int> max_evaluations_per_start;     ///< --evaluations N, N >= 1
+
+  // health
+  std::string service;  ///< --service NAME; empty asks for the server as a whole
+
+  // load
+  std::string rpc = "predict";  ///< --rpc predict|check|evaluate
+  int concurrency = 4;          ///< --concurrency, >= 1
+  double duration_s = 10.0;     ///< --duration, s > 0
+  long count = 0;               ///< --count, calls; 0: run for the duration
+  std::string batch = "data/example-batch.json";  ///< --batch FILE
+};
+
+/// --help (of grasp-client or of one command) was asked for; `text` is that help.
+struct CommandLineHelp {
+  std::string text;
+};
+
+using ParsedCommandLine = std::variant<CommandLine, CommandLineHelp, std::string /* usage error */>;
+
+/// Parses grasp-client's arguments (without the program name); `--flag value` and `--flag=value`.
+/// `env` gives GRASP_ADDRESS. A usage error names the flag and what it accepts.
+ParsedCommandLine ParseCommandLine(const std::vector<std::string>& args,
+                                   const std::function<std::optional<std::string>(const std::string&)>& env);
+
+}  // namespace grasp::client
