@@ -7,6 +7,7 @@ import sys
 
 n, out = int(sys.argv[1]), sys.argv[2]
 base = json.load(open(__file__.rsplit("/", 2)[0] + "/data/example-batch.json"))["conditions"][8]
+base.pop("observed", None)  # the benchmark times predictions alone, as it always has
 conditions = []
 for i in range(n):
     c = json.loads(json.dumps(base))

@@ -336,8 +336,8 @@ ExperimentOptions ExperimentOptionsOf(const v1::BatchOptions& options) {
 
 void ToProto(const AngleStatistics& statistics, v1::AngleStatistics* out) {
   out->set_count(statistics.count());
-  out->set_mean_rad(statistics.mean_rad().value_or(0.0));
-  out->set_sd_rad(statistics.sd_rad().value_or(0.0));
+  if (statistics.mean_rad()) out->set_mean_rad(*statistics.mean_rad());
+  if (statistics.sd_rad()) out->set_sd_rad(*statistics.sd_rad());
   out->set_sum_squared_deviations_rad2(statistics.sum_squared_deviations_rad2());
 }
 

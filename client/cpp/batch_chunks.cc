@@ -40,8 +40,13 @@ void Merge(const Moments& other, Moments* into) {
 
 void Fill(const Moments& m, v1::AngleStatistics* out) {
   out->set_count(static_cast<int>(m.count));
-  out->set_mean_rad(m.count > 0.0 ? m.mean_rad : 0.0);
-  out->set_sd_rad(m.count > 1.0 ? std::sqrt(m.m2_rad2 / (m.count - 1.0)) : 0.0);
+  if (m.count == 0.0) {  // no error: mean and SD stay unset, as the server leaves them
+    out->clear_mean_rad();
+    out->clear_sd_rad();
+  } else {
+    out->set_mean_rad(m.mean_rad);
+    out->set_sd_rad(m.count > 1.0 ? std::sqrt(m.m2_rad2 / (m.count - 1.0)) : 0.0);
+  }
   out->set_sum_squared_deviations_rad2(m.m2_rad2);
 }
 

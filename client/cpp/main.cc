@@ -1,6 +1,6 @@
 // grasp-client: predict one condition, evaluate a batch file, or check a server's health.
 //   grasp-client [common flags] predict [FILE.json] [--contact px,py,pz,nx,ny,nz,mu]x3 ...
-//   grasp-client [common flags] evaluate BATCH.json [--json] [--per-condition]
+//   grasp-client [common flags] evaluate BATCH.json [--json] [--per-condition] [--allow-partial]
 //   grasp-client [common flags] fit BATCH.json [--free 4,5,6,7] [--evaluations N]
 //   grasp-client [common flags] health [--service NAME]
 #include <unistd.h>
@@ -45,7 +45,8 @@ const char* kUsage =
     "                     --grip-forces G1,G2,... predicts at each grip force (SweepGripForce)\n"
     "  evaluate FILE      a batch: an EvaluateConditionsRequest in proto3 JSON; prints a summary,\n"
     "                     --per-condition adds a row per condition, --json prints the response,\n"
-    "                     --timing prints the call's time (file reading excluded) on stderr\n"
+    "                     --timing prints the call's time (file reading excluded) on stderr,\n"
+    "                     --allow-partial exits 0 when some conditions failed (else exit 4)\n"
     "  fit FILE           fits K to a batch's observed forces (FitWeights): FILE as for evaluate;\n"
     "                     --free J1,J2,... the joints (0..11) to fit (default all), --evaluations N\n"
     "                     per start; prints the fitted K, its errors and each start's\n"
@@ -65,7 +66,9 @@ const char* kUsage =
     "  --tls, --ca FILE, --cert FILE, --key FILE   TLS, its CA, and a client certificate for mTLS\n"
     "  --token-file FILE     send 'authorization: Bearer <token>' (env GRASP_TOKEN: the token)\n"
     "  --json                print responses as proto3 JSON\n"
-    "exit codes: 0 ok, 1 the call failed (or NOT_SERVING), 2 usage, 3 unreadable input\n";
+    "exit codes: 0 ok, 1 the call failed (or NOT_SERVING), 2 usage, 3 unreadable input,\n"
+    "            4 some conditions of a batch failed (the others' results are printed;\n"
+    "            --allow-partial exits 0 then)\n";
 
 struct Args {
   std::map<std::string, std::string> flags;
@@ -75,6 +78,7 @@ struct Args {
   bool per_condition = false;
   bool tls = false;
   bool timing = false;
+  bool allow_partial = false;  // exit 0 even when some conditions of a batch failed
 };
 
 int Fail(int code, const std::string& message) {
@@ -259,7 +263,7 @@ int Evaluate(GraspClient& client, const Args& args) {
   } else {
     std::fputs(grasp::client::FormatBatch(response, args.per_condition).c_str(), stdout);
   }
-  return 0;
+  return grasp::client::BatchExitCode(response, args.allow_partial);
 }
 
 int Fit(GraspClient& client, const Args& args) {
@@ -399,6 +403,8 @@ int main(int argc, char** argv) {
       args.tls = true;
     } else if (a == "--timing") {
       args.timing = true;
+    } else if (a == "--allow-partial") {
+      args.allow_partial = true;
     } else if (a.rfind("--", 0) == 0) {
       std::string name = a.substr(2), value;
       if (const size_t eq = name.find('='); eq != std::string::npos) {

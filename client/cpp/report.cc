@@ -100,13 +100,25 @@ std::string FormatBatch(const v1::EvaluateConditionsResponse& r, bool per_condit
   out += Format("conditions %d   solved %d   stable %d   failed %d\n", r.results_size(),
                 s.solved_count(), s.stable_count(), s.failed_count());
   out += Format("%-22s %6s %9s %9s\n", "angular error (deg)", "n", "mean", "sd");
-  for (int i = 0; i < s.per_finger_size() && i < 3; ++i) {
-    const v1::AngleStatistics& a = s.per_finger(i);
-    out += Format("%-22s %6d %9.2f %9.2f\n", kFingers[i], a.count(), kDeg * a.mean_rad(), kDeg * a.sd_rad());
-  }
-  out += Format("%-22s %6d %9.2f %9.2f\n", "overall", s.overall().count(), kDeg * s.overall().mean_rad(),
-                kDeg * s.overall().sd_rad());
+  auto row = [](const char* name, const v1::AngleStatistics& a) {
+    auto degrees = [&a](bool has, double rad) {
+      return has && a.count() > 0 ? Format("%.2f", kDeg * rad) : std::string("-");
+    };
+    return Format("%-22s %6d %9s %9s\n", name, a.count(), degrees(a.has_mean_rad(), a.mean_rad()).c_str(),
+                  degrees(a.has_sd_rad(), a.sd_rad()).c_str());
+  };
+  for (int i = 0; i < s.per_finger_size() && i < 3; ++i) out += row(kFingers[i], s.per_finger(i));
+  out += row("overall", s.overall());
   return out;
+}
+
+int BatchExitCode(const v1::EvaluateConditionsResponse& response, bool allow_partial) {
+  int failed = 0;
+  for (const v1::ConditionResult& c : response.results()) failed += c.status().code() != 0 ? 1 : 0;
+  if (failed == 0 || allow_partial) return 0;
+  std::fprintf(stderr, "grasp-client: %d of %d conditions failed (exit %d; --allow-partial exits 0)\n", failed,
+               response.results_size(), kExitSomeConditionsFailed);
+  return kExitSomeConditionsFailed;
 }
 
 }  // namespace grasp::client

@@ -10,6 +10,7 @@
 
 #include "client/cpp/batch_chunks.h"
 #include "client/cpp/json_files.h"
+#include "client/cpp/report.h"
 #include "tests/support/batch_comparison.h"
 #include "tests/support/example_requests.h"
 #include "tests/support/server_process.h"
@@ -36,8 +37,10 @@ v1::AngleStatistics StatisticsOf(const std::vector<double>& values, bool with_m2
   for (double v : values) mean += v / n;
   for (double v : values) m2 += (v - mean) * (v - mean);
   a.set_count(static_cast<int>(values.size()));
-  a.set_mean_rad(values.empty() ? 0.0 : mean);
-  a.set_sd_rad(values.size() > 1 ? std::sqrt(m2 / (n - 1.0)) : 0.0);
+  if (!values.empty()) {  // no values: mean and sd unset, as the server leaves them
+    a.set_mean_rad(mean);
+    a.set_sd_rad(values.size() > 1 ? std::sqrt(m2 / (n - 1.0)) : 0.0);
+  }
   if (with_m2) a.set_sum_squared_deviations_rad2(m2);
   return a;
 }
@@ -62,11 +65,56 @@ TEST(BatchChunks, MergedSummariesAreTheSummaryOfTheUnion) {
   EXPECT_EQ(merged.solved_count(), 6);
   EXPECT_EQ(merged.stable_count(), 4);
   EXPECT_EQ(merged.failed_count(), 8);
-  // No part with an error: count 0, mean and sd 0.
+  // No part with an error: count 0, mean and sd unset (not a perfect fit of 0).
   const v1::BatchSummary empty = client::MergeSummaries({&summaries[1], &summaries[1]});
   EXPECT_EQ(empty.overall().count(), 0);
-  EXPECT_EQ(empty.overall().mean_rad(), 0.0);
-  EXPECT_EQ(empty.overall().sd_rad(), 0.0);
+  EXPECT_FALSE(empty.overall().has_mean_rad());
+  EXPECT_FALSE(empty.overall().has_sd_rad());
+  // One error: its mean, sd 0.
+  const v1::BatchSummary one = client::MergeSummaries({&summaries[1], &summaries[2]});
+  EXPECT_DOUBLE_EQ(one.overall().mean_rad(), 0.3);
+  EXPECT_TRUE(one.overall().has_sd_rad());
+  EXPECT_EQ(one.overall().sd_rad(), 0.0);
+}
+
+// The summary line of `finger` ("thumb", ..., "overall") in FormatBatch's output.
+std::string SummaryRow(const std::string& report, const std::string& finger) {
+  const size_t at = report.find("\n" + finger + " ");
+  if (at == std::string::npos) return "";
+  return report.substr(at + 1, report.find('\n', at + 1) - at - 1);
+}
+
+TEST(Report, NoObservedForcesPrintADashNotAPerfectFit) {
+  v1::EvaluateConditionsResponse response;
+  response.add_results()->set_id("a");
+  v1::BatchSummary* s = response.mutable_summary();
+  for (int f = 0; f < 3; ++f) s->add_per_finger()->set_count(0);
+  s->mutable_overall()->set_count(0);
+  s->set_solved_count(1);
+  std::string report = client::FormatBatch(response, false);
+  for (const char* finger : {"thumb", "index", "middle", "overall"}) {
+    const std::string row = SummaryRow(report, finger);
+    EXPECT_NE(row.find(" 0         -         -"), std::string::npos) << report;
+    EXPECT_EQ(row.find("0.00"), std::string::npos) << report;
+  }
+  // Set statistics print in degrees; an SD of one error prints 0.00 (it is set).
+  *s->mutable_overall() = StatisticsOf({0.1, 0.3});
+  *s->mutable_per_finger(0) = StatisticsOf({0.2});
+  report = client::FormatBatch(response, false);
+  EXPECT_NE(SummaryRow(report, "overall").find("11.46      8.10"), std::string::npos) << report;
+  EXPECT_NE(SummaryRow(report, "thumb").find("11.46      0.00"), std::string::npos) << report;
+  EXPECT_NE(SummaryRow(report, "index").find("-         -"), std::string::npos) << report;
+}
+
+TEST(Report, ABatchWithFailedConditionsHasItsOwnExitCode) {
+  v1::EvaluateConditionsResponse response;
+  response.add_results()->set_id("ok");
+  EXPECT_EQ(client::BatchExitCode(response, false), 0);
+  response.add_results()->mutable_status()->set_code(3);
+  EXPECT_EQ(client::BatchExitCode(response, false), client::kExitSomeConditionsFailed);
+  EXPECT_EQ(client::BatchExitCode(response, true), 0);
+  EXPECT_NE(client::kExitSomeConditionsFailed, 0);
+  for (int usage_or_call : {1, 2, 3}) EXPECT_NE(client::kExitSomeConditionsFailed, usage_or_call);
 }
 
 TEST(GraspClient, ChunkedBatchGivesExactlyTheUnsplitResult) {
@@ -168,6 +216,33 @@ TEST(GraspClientCli, EvaluatesTheBundledBatchAndReportsMalformedFiles) {
   EXPECT_NE(out.find("evaluate: 15 conditions in"), std::string::npos) << out;
   out = RunCommand(cli + " bogus", &code);
   EXPECT_EQ(code, 2);
+
+  // The bundled batch carries the virtual-finger stand-in's forces: its summary is a real fit.
+  out = RunCommand(cli + " evaluate " + GRASP_DATA_DIR + "/example-batch.json", &code);
+  EXPECT_NE(SummaryRow(out, "overall").find(" 45 "), std::string::npos) << out;
+  EXPECT_EQ(SummaryRow(out, "overall").find(" -"), std::string::npos) << out;
+
+  // A batch with one broken condition: the other's result, then exit 4 unless --allow-partial.
+  std::ofstream(bad) << R"({"conditions": [{"id": "good", "condition": {"contacts": [)"
+                        R"({"positionM": {"y": -0.035}, "normal": {"y": 1}, "frictionCoefficient": 1},)"
+                        R"({"positionM": {"x": -0.021, "y": 0.02}, "normal": {"x": 0.72413793, "y": -0.68965517}, "frictionCoefficient": 1},)"
+                        R"({"positionM": {"x": 0.021, "y": 0.02}, "normal": {"x": -0.72413793, "y": -0.68965517}, "frictionCoefficient": 1}]}},)"
+                        R"({"id": "broken", "condition": {"contacts": []}}],)"
+                        R"("options": {"gripForceN": 5}})";
+  out = RunCommand(cli + " evaluate --per-condition " + bad, &code);
+  EXPECT_EQ(code, client::kExitSomeConditionsFailed) << out;
+  EXPECT_NE(out.find("1 of 2 conditions failed"), std::string::npos) << out;
+  EXPECT_NE(out.find("conditions 2   solved 1"), std::string::npos) << out;
+  // No observed forces: a dash, not a perfect 0.00 (and the server leaves the mean unset).
+  EXPECT_NE(SummaryRow(out, "overall").find(" 0         -         -"), std::string::npos) << out;
+  out = RunCommand(cli + " evaluate --allow-partial " + bad, &code);
+  EXPECT_EQ(code, 0) << out;
+  out = RunCommand(cli + " evaluate --json " + bad + " 2>/dev/null", &code);
+  EXPECT_EQ(code, client::kExitSomeConditionsFailed) << out;
+  v1::EvaluateConditionsResponse partial;
+  EXPECT_EQ(client::ParseJson(out, &partial), "") << out;
+  EXPECT_FALSE(partial.summary().overall().has_mean_rad()) << out;
+  EXPECT_FALSE(partial.summary().overall().has_sd_rad()) << out;
   out = RunCommand(std::string(GRASP_CLIENT_PATH) + " --address 127.0.0.1:1 --retries 1 --deadline 2 health", &code);
   EXPECT_EQ(code, 1);
   EXPECT_NE(out.find("UNAVAILABLE"), std::string::npos) << out;

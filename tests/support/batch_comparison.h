@@ -16,7 +16,8 @@ namespace grasp::test {
 inline ::testing::AssertionResult SameStatistics(const v1::AngleStatistics& a, const v1::AngleStatistics& b,
                                                  double relative, const std::string& what) {
   auto near = [relative](double x, double y) { return std::abs(x - y) <= relative * std::abs(y); };
-  if (a.count() != b.count() || !near(a.mean_rad(), b.mean_rad()) || !near(a.sd_rad(), b.sd_rad()) ||
+  if (a.count() != b.count() || a.has_mean_rad() != b.has_mean_rad() || a.has_sd_rad() != b.has_sd_rad() ||
+      !near(a.mean_rad(), b.mean_rad()) || !near(a.sd_rad(), b.sd_rad()) ||
       !near(a.sum_squared_deviations_rad2(), b.sum_squared_deviations_rad2())) {
     return ::testing::AssertionFailure() << what << " differs:\n" << a.DebugString() << "vs\n" << b.DebugString();
   }

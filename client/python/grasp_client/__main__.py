@@ -1,17 +1,20 @@
 """python -m grasp_client: evaluate a batch, predict one condition, plot, check health.
 
-  python -m grasp_client [--address HOST:PORT] evaluate BATCH.json [--json] [--plot OUT.png]
+  python -m grasp_client [--address HOST:PORT] evaluate BATCH.json [--json] [--plot OUT.png] [--allow-partial]
   python -m grasp_client predict CONDITION.json [--json] [--plot OUT.png]
   python -m grasp_client focus-map BATCH.json OUT.png [--condition N]
   python -m grasp_client csv-to-json BATCH.csv OUT.json [--options OPTIONS.json]
   python -m grasp_client health
 The address also comes from GRASP_ADDRESS. Exit codes: 0 ok, 1 the call failed, 2 usage,
-3 unreadable input.
+3 unreadable input, 4 some conditions of a batch failed (the others' results are printed;
+--allow-partial exits 0 then), as grasp-client's.
 """
 import argparse
 import json
 import os
 import sys
+
+EXIT_SOME_CONDITIONS_FAILED = 4  # as grasp-client's
 
 from . import plots
 from .batch import batch_from_csv, load_batch, load_condition, to_json
@@ -29,6 +32,8 @@ def main(argv=None) -> int:
     ev.add_argument("batch")
     ev.add_argument("--json", action="store_true", help="print the response as proto3 JSON")
     ev.add_argument("--plot", help="write a panel per condition to this PNG or SVG")
+    ev.add_argument("--allow-partial", action="store_true",
+                    help=f"exit 0 when some conditions failed (else exit {EXIT_SOME_CONDITIONS_FAILED})")
     pr = sub.add_parser("predict", help="predict one condition (a PredictGraspRequest in JSON)")
     pr.add_argument("condition")
     pr.add_argument("--json", action="store_true")
@@ -76,6 +81,10 @@ def main(argv=None) -> int:
             print(to_json(result.response) if args.json else result.summary_table())
             if args.plot:
                 plots.save(plots.batch_overview(request, result), args.plot)
+            if result.failed_count and not args.allow_partial:
+                print(f"grasp_client: {result.failed_count} of {len(result.results)} conditions failed "
+                      f"(exit {EXIT_SOME_CONDITIONS_FAILED}; --allow-partial exits 0)", file=sys.stderr)
+                return EXIT_SOME_CONDITIONS_FAILED
             return 0
         if args.command == "predict":
             prediction = client.predict(request)

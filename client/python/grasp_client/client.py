@@ -168,8 +168,37 @@ class GraspClient:
     def predict_message(self, request: pb.PredictGraspRequest) -> pb.PredictGraspResponse:
         return self._call("PredictGrasp", request)
 
-    def predict(self, condition: Union[types_pb2.GraspCondition, dict, pb.PredictGraspRequest]) -> Prediction:
-        """One prediction. `condition` is a GraspCondition, its proto3-JSON dict, or a request."""
+    def predict(self, condition: Union[types_pb2.GraspCondition, pb.BatchCondition, dict, pb.PredictGraspRequest],
+                options: Union[pb.BatchOptions, dict, None] = None) -> Prediction:
+        """One prediction. `condition` is a GraspCondition, a batch's BatchCondition, its proto3-JSON
+        dict, or a PredictGraspRequest.
+
+        A condition taken from a batch means what the batch's options make of it (the weights, the
+        load from gravity, the grip force, the model, the stability settings it does not give
+        itself): pass them as `options` (`batch.options`, a BatchOptions or its proto3-JSON dict).
+        Without them the condition is predicted alone, which for a batch's condition that relies on
+        its options is another question (without a load or a grip force the forces are all zero).
+        With `options`, the server applies them exactly as in EvaluateConditions (a one-condition
+        batch). The average posture (POSTURE_MODE_AVERAGE) depends on every condition of the
+        batch: that raises ValueError; use predict_batch_condition(batch, ...) instead."""
+        if isinstance(condition, pb.BatchCondition):
+            condition = condition.condition
+        if options is not None:
+            if isinstance(condition, pb.PredictGraspRequest):
+                raise ValueError("predict: options apply to a condition, not to a PredictGraspRequest")
+            batch = pb.EvaluateConditionsRequest()
+            if isinstance(condition, dict):
+                batch_io.json_format.ParseDict(condition, batch.conditions.add().condition)
+            else:
+                batch.conditions.add().condition.CopyFrom(condition)
+            if isinstance(options, dict):
+                batch_io.json_format.ParseDict(options, batch.options)
+            else:
+                batch.options.CopyFrom(options)
+            if batch.options.posture_mode == pb.POSTURE_MODE_AVERAGE:
+                raise ValueError("predict: the average posture (POSTURE_MODE_AVERAGE) is the whole batch's; "
+                                 "use predict_batch_condition(batch, index) or evaluate(batch)")
+            return self._prediction_of(self.evaluate_message(batch).results[0], "predict")
         if isinstance(condition, pb.PredictGraspRequest):
             request = condition
         elif isinstance(condition, dict):
@@ -177,6 +206,34 @@ class GraspClient:
         else:
             request = pb.PredictGraspRequest(condition=condition)
         return Prediction.from_message(self.predict_message(request).prediction)
+
+    def predict_batch_condition(self, batch: Union[pb.EvaluateConditionsRequest, dict, str],
+                                which: Union[int, str]) -> Prediction:
+        """The prediction of one condition of a batch (request, proto3-JSON dict or JSON file path),
+        with the batch's options, as EvaluateConditions gives it: `which` is its index or its id.
+        One condition is sent, except with the average posture, which needs the whole batch."""
+        request = batch if isinstance(batch, pb.EvaluateConditionsRequest) else batch_io.load_batch(batch)
+        if isinstance(which, str):
+            ids = [c.id for c in request.conditions]
+            if which not in ids:
+                raise ValueError(f"predict_batch_condition: no condition with id {which!r}")
+            index = ids.index(which)
+        else:
+            index = int(which)
+            if not 0 <= index < len(request.conditions):
+                raise ValueError(f"predict_batch_condition: index {index} outside 0..{len(request.conditions) - 1}")
+        if request.options.posture_mode != pb.POSTURE_MODE_AVERAGE:
+            return self.predict(request.conditions[index], options=request.options)
+        return self._prediction_of(self.evaluate_message(request).results[index], "predict_batch_condition")
+
+    @staticmethod
+    def _prediction_of(result: pb.ConditionResult, context: str) -> Prediction:
+        """The prediction of one batch result, or its failure as a GraspError."""
+        if result.status.code != 0:
+            code = next((c for c in grpc.StatusCode if c.value[0] == result.status.code), grpc.StatusCode.UNKNOWN)
+            raise GraspError(code, f"{context}: {result.status.message}",
+                             [(v.field, v.description) for v in result.status.field_violations])
+        return Prediction.from_message(result.prediction)
 
     def sweep_grip_force(self, condition: Union[types_pb2.GraspCondition, dict], grip_forces_n) -> List[Prediction]:
         """The condition (a GraspCondition or its proto3-JSON dict) predicted at each grip force in

@@ -129,8 +129,9 @@ def plot_error_bars(ax, settings: Dict[str, object], per_finger: bool = False):
     x = np.arange(len(labels))
     for k, group in enumerate(groups):
         stats = [s.overall if group == "overall" else s.per_finger[FINGERS.index(group)] for s in summaries]
-        means = [math.degrees(a.mean_rad) for a in stats]
-        sds = [math.degrees(a.sd_rad) for a in stats]
+        # Unset (no errors to summarise): no bar, rather than a bar at a perfect 0.
+        means = [math.degrees(a.mean_rad) if a.HasField("mean_rad") else np.nan for a in stats]
+        sds = [math.degrees(a.sd_rad) if a.HasField("sd_rad") else np.nan for a in stats]
         ax.bar(x + (k - (len(groups) - 1) / 2) * width, means, width, yerr=sds, capsize=3,
                label=group, color="0.3" if group == "overall" else COLOURS[FINGERS.index(group)])
     ax.set_xticks(x)

@@ -79,7 +79,8 @@ class WeightFit:
                  "evaluations": run.evaluations, "status": types_pb2.SolverStatus.Name(run.status)}
                 for run in r.runs]
         return cls(weights=np.array(r.weights.values), mean_error=r.mean_error_rad,
-                   per_finger_mean_error=np.array([f.mean_rad for f in r.per_finger]),
+                   per_finger_mean_error=np.array([f.mean_rad if f.HasField("mean_rad") else np.nan
+                                                   for f in r.per_finger]),
                    evaluations=r.evaluations, best_run=r.best_run, runs=runs, message=r)
 
 
@@ -149,8 +150,9 @@ class _Moments:
 
     def fill(self, out):
         out.count = self.n
-        out.mean_rad = self.mean if self.n > 0 else 0.0
-        out.sd_rad = math.sqrt(self.m2 / (self.n - 1)) if self.n > 1 else 0.0
+        if self.n > 0:  # no error: mean and SD stay unset, as the server leaves them
+            out.mean_rad = self.mean
+            out.sd_rad = math.sqrt(self.m2 / (self.n - 1)) if self.n > 1 else 0.0
         out.sum_squared_deviations_rad2 = self.m2
 
 
@@ -218,6 +220,20 @@ class BatchResult:
                  f"{'angular error (deg)':<22} {'n':>6} {'mean':>9} {'sd':>9}"]
         rows = list(zip(FINGERS, s.per_finger)) + [("overall", s.overall)]
         for name, a in rows:
-            lines.append(f"{name:<22} {a.count:>6} {math.degrees(a.mean_rad):>9.2f} "
-                         f"{math.degrees(a.sd_rad):>9.2f}")
+            lines.append(f"{name:<22} {a.count:>6} {_degrees_or_dash(a, 'mean_rad'):>9} "
+                         f"{_degrees_or_dash(a, 'sd_rad'):>9}")
         return "\n".join(lines)
+
+    @property
+    def failed_count(self) -> int:
+        """Conditions with an error status (each failed alone; the others have results)."""
+        return int(np.count_nonzero(~self.ok))
+
+
+def _degrees_or_dash(statistics, field: str) -> str:
+    """A field of AngleStatistics in degrees to 2 decimals, or "-" when unset (no errors: no fit,
+    not a perfect one)."""
+    if statistics.count == 0 or not statistics.HasField(field):
+        return "-"
+    return f"{math.degrees(getattr(statistics, field)):.2f}"
+

@@ -90,8 +90,84 @@ def test_merged_summaries_are_the_summary_of_the_union():
             assert a.sd_rad == pytest.approx(whole.sd_rad, rel=1e-12, abs=0.0)
         assert merged.solved_count == 200
         assert (merged.stable_count, merged.failed_count) == (len(parts), 2 * len(parts))
+    # No errors: count 0, mean and SD unset (no comparison, not a perfect fit of 0).
     empty = grasp_client.merge_summaries([pb.BatchSummary(), pb.BatchSummary()])
-    assert (empty.overall.count, empty.overall.mean_rad, empty.overall.sd_rad) == (0, 0.0, 0.0)
+    assert empty.overall.count == 0
+    assert not empty.overall.HasField("mean_rad") and not empty.overall.HasField("sd_rad")
+
+
+def test_predict_with_the_batch_options_is_the_batch_prediction(shared_server):
+    batch = load_batch(str(EXAMPLE_BATCH))  # Kh and the grip force 5 N come from its options only
+    assert not batch.conditions[0].condition.HasField("grip_force_n")
+    with GraspClient(shared_server.address) as client:
+        result = client.evaluate(batch)
+        alone = client.predict(batch.conditions[0].condition)
+        with_options = client.predict(batch.conditions[0], options=batch.options)
+        from_dicts = client.predict(json_format.MessageToDict(batch.conditions[0].condition),
+                                    options=json_format.MessageToDict(batch.options))
+        by_id = client.predict_batch_condition(batch, batch.conditions[3].id)
+        by_index = client.predict_batch_condition(str(EXAMPLE_BATCH), 3)
+        # The trap this guards against: alone, with no load and no grip force, every force is 0.
+        assert np.all(alone.forces == 0.0)
+        assert np.array_equal(with_options.forces, result.results[0].prediction.forces)
+        assert np.array_equal(from_dicts.forces, result.results[0].prediction.forces)
+        assert math.isclose(with_options.grip_force, 5.0, rel_tol=1e-9)
+        assert np.array_equal(by_id.forces, result.results[3].prediction.forces)
+        assert np.array_equal(by_index.forces, result.results[3].prediction.forces)
+        # The average posture is the whole batch's: refused for one condition, computed whole here.
+        average = pb.EvaluateConditionsRequest()
+        average.CopyFrom(batch)
+        average.options.posture_mode = pb.POSTURE_MODE_AVERAGE
+        with pytest.raises(ValueError, match="average posture"):
+            client.predict(average.conditions[0], options=average.options)
+        whole = client.evaluate(average)
+        assert np.array_equal(client.predict_batch_condition(average, 2).forces, whole.results[2].prediction.forces)
+        with pytest.raises(ValueError, match="no condition with id"):
+            client.predict_batch_condition(batch, "nonexistent")
+        # A condition that fails in the batch raises, naming the field.
+        broken = pb.BatchCondition()
+        broken.condition.contacts.extend(batch.conditions[0].condition.contacts[:2])
+        with pytest.raises(GraspError) as error:
+            client.predict(broken, options=batch.options)
+        assert error.value.code.name == "INVALID_ARGUMENT" and "contacts" in str(error.value.violations)
+
+
+def test_summary_without_observed_forces_prints_a_dash_not_a_perfect_fit(shared_server):
+    batch = example_batch_dict()
+    for c in batch["conditions"]:
+        c.pop("observed", None)
+    with GraspClient(shared_server.address) as client:
+        result = client.evaluate(batch)
+    assert not result.summary.overall.HasField("mean_rad")  # the server leaves it unset
+    rows = {line.split()[0]: line.split()[1:] for line in result.summary_table().splitlines()[2:]}
+    assert set(rows) == {"thumb", "index", "middle", "overall"}
+    for row in rows.values():
+        assert row == ["0", "-", "-"]
+    with GraspClient(shared_server.address) as client:
+        observed = client.evaluate(example_batch_dict()).summary_table()
+    overall = observed.splitlines()[-1].split()
+    assert overall[:2] == ["overall", "45"] and float(overall[2]) > 0.0 and float(overall[3]) > 0.0
+
+
+def test_command_line_exit_code_of_a_batch_with_failed_conditions(shared_server, tmp_path):
+    import json
+    import subprocess
+    import sys
+    from conftest import ROOT
+    batch = example_batch_dict()
+    batch["conditions"][1]["condition"]["contacts"] = batch["conditions"][1]["condition"]["contacts"][:2]
+    path = tmp_path / "partial.json"
+    path.write_text(json.dumps(batch))
+
+    def run(*extra):
+        return subprocess.run([sys.executable, "-m", "grasp_client", "--address", shared_server.address, "evaluate",
+                               str(path), *extra], capture_output=True, text=True, cwd=str(ROOT / "client" / "python"))
+    partial = run()
+    assert partial.returncode == 4, partial.stderr
+    assert "1 of 15 conditions failed" in partial.stderr and "solved 14" in partial.stdout
+    assert run("--allow-partial").returncode == 0
+    assert run("--json").returncode == 4
+    assert run(str(EXAMPLE_BATCH)).returncode == 2  # usage: one batch only
 
 
 def test_invalid_condition_error_names_the_field(shared_server):
@@ -185,7 +261,8 @@ def test_malformed_batch_files_name_the_line_or_field(tmp_path):
 def test_csv_import_builds_the_same_batch_as_json(tmp_path):
     batch = load_batch(str(EXAMPLE_BATCH))
     fingers = ("thumb", "index", "middle")
-    header = ["id"] + [f"{f}_{c}" for f in fingers for c in ("x_m", "y_m", "z_m", "nx", "ny", "nz", "mu")]
+    header = (["id"] + [f"{f}_{c}" for f in fingers for c in ("x_m", "y_m", "z_m", "nx", "ny", "nz", "mu")]
+              + [f"{f}_f{a}_n" for f in fingers for a in "xyz"])
     rows = [",".join(header)]
     for c in batch.conditions:
         values = [c.id]
@@ -193,10 +270,14 @@ def test_csv_import_builds_the_same_batch_as_json(tmp_path):
             values += [repr(v) for v in (contact.position_m.x, contact.position_m.y, contact.position_m.z,
                                          contact.normal.x, contact.normal.y, contact.normal.z,
                                          contact.friction_coefficient)]
+        values += [repr(getattr(f, a)) for f in c.observed.forces_n for a in "xyz"]
         rows.append(",".join(values))
     path = tmp_path / "batch.csv"
     path.write_text("\n".join(rows) + "\n")
     from_csv = batch_from_csv(str(path), json_format.MessageToDict(batch.options))
+    for c in batch.conditions:  # a CSV has no column for where the forces come from
+        assert c.observed.source
+        c.observed.source = ""
     assert from_csv == batch
     path.write_text("\n".join(rows[:2] + [rows[2].replace(rows[2].split(",")[3], "abc", 1)]) + "\n")
     with pytest.raises(ValueError, match="line 3: column .*not a number"):
