@@ -38,3 +38,8 @@ add_test(NAME deploy_manifests
          COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/deploy)
 set_tests_properties(deploy_manifests PROPERTIES
   ENVIRONMENT "GRASP_SERVER_BIN=$<TARGET_FILE:grasp-server>;PYTHONDONTWRITEBYTECODE=1" TIMEOUT 120)
+
+# scripts/demo's lighter setup (install-deps --demo, the demo preset) against the full one.
+add_test(NAME demo_setup
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/scripts)
+set_tests_properties(demo_setup PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1" TIMEOUT 120)
