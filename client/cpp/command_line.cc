@@ -12,7 +12,9 @@ CLI::Option* AddOptional(CLI::App& app, const std::string& name, std::optional<T
 }
 
 constexpr const char* kFooter =
-    "exit codes: 0 ok, 1 the call failed (or NOT_SERVING), 2 usage, 3 unreadable input\n"
+    "exit codes: 0 ok, 1 the call failed (or NOT_SERVING), 2 usage, 3 unreadable input,\n"
+    "            4 some conditions of a batch failed (the others' results are printed;\n"
+    "            evaluate --allow-partial exits 0 then)\n"
     "COMMAND --help lists a command's own flags.";
 
 }  // namespace
@@ -79,6 +81,8 @@ ParsedCommandLine ParseCommandLine(const std::vector<std::string>& args,
       "evaluate", "a batch: an EvaluateConditionsRequest in proto3 JSON; prints a summary");
   evaluate->add_option("FILE", c.file, "EvaluateConditionsRequest in proto3 JSON")->required();
   evaluate->add_flag("--per-condition", c.per_condition, "a row per condition");
+  evaluate->add_flag("--allow-partial", c.allow_partial,
+                     "exit 0 when some conditions failed (the others' results printed); else exit 4");
   evaluate->add_flag("--timing", c.timing, "the call's time (file reading excluded) on stderr");
 
   CLI::App* fit = app.add_subcommand(

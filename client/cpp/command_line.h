@@ -31,6 +31,8 @@ struct CommandLine {
 
   // evaluate
   bool per_condition = false;
+  /// evaluate: exit 0 even when some conditions of the batch failed (else exit 4).
+  bool allow_partial = false;
   bool timing = false;
 
   // predict

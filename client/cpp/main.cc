@@ -1,6 +1,6 @@
 // grasp-client: predict one condition, evaluate a batch file, or check a server's health.
 //   grasp-client [common flags] predict [FILE.json] [--contact px,py,pz,nx,ny,nz,mu]x3 ...
-//   grasp-client [common flags] evaluate BATCH.json [--json] [--per-condition]
+//   grasp-client [common flags] evaluate BATCH.json [--json] [--per-condition] [--allow-partial]
 //   grasp-client [common flags] fit BATCH.json [--free 4,5,6,7] [--evaluations N]
 //   grasp-client [common flags] health [--service NAME]
 #include <unistd.h>
@@ -195,7 +195,7 @@ int Evaluate(GraspClient& client, const CommandLine& args) {
   } else {
     std::fputs(grasp::client::FormatBatch(response, args.per_condition).c_str(), stdout);
   }
-  return 0;
+  return grasp::client::BatchExitCode(response, args.allow_partial);
 }
 
 int Fit(GraspClient& client, const CommandLine& args) {
