@@ -82,6 +82,9 @@ stop_ms=$(( ($(date +%s%N) - stop_start) / 1000000 ))
 code=$("$engine" inspect --format '{{.State.ExitCode}}' "$name")
 [[ $code == 0 ]] || fail "exit status $code after SIGTERM"
 ((stop_ms < 5000)) || fail "stopping took $stop_ms ms"
-"$engine" logs "$name" 2>&1 | grep -q "draining signal=SIGTERM" || fail "no draining line in the server's log"
+# The log goes to a file first: with pipefail, grep -q closing the pipe at its first match would
+# fail the pipeline by SIGPIPE to the engine whenever the match came before the log's end.
+"$engine" logs "$name" >"$work/server.log" 2>&1 || fail "cannot read the container's log"
+grep -q "draining signal=SIGTERM" "$work/server.log" || fail "no draining line in the server's log"
 echo "container test: stopped by SIGTERM in $stop_ms ms with exit status 0"
 echo "container test: passed"
