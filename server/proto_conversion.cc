@@ -124,18 +124,12 @@ std::optional<Wrench> LoadOf(const v1::GraspCondition& condition) {
   return std::nullopt;
 }
 
+// Models map by the table's key (grasp_model.h): the wire value of a model is "MODEL_" + key, so
+// a new model needs no line here. Every pairing is checked by ProtoConversion.EveryModelHasAWireValue.
 v1::Model ToProto(GraspModel model) {
-  switch (model) {
-    case GraspModel::kMinimumTorque:
-      return v1::MODEL_MIN_TORQUE;
-    case GraspModel::kVirtualFinger:
-      return v1::MODEL_VIRTUAL_FINGER;
-    case GraspModel::kStableMinTorque:
-      return v1::MODEL_STABLE_MIN_TORQUE;
-    case GraspModel::kTorqueStabilityTradeoff:
-      return v1::MODEL_TORQUE_STABILITY_TRADEOFF;
-  }
-  return v1::MODEL_UNSPECIFIED;
+  v1::Model wire = v1::MODEL_UNSPECIFIED;
+  v1::Model_Parse("MODEL_" + std::string(DescribeModel(model).key), &wire);
+  return wire;
 }
 
 StabilityOptions ToCore(const v1::StabilityOptions& stability) {
@@ -145,19 +139,17 @@ StabilityOptions ToCore(const v1::StabilityOptions& stability) {
   return out;
 }
 
+std::optional<GraspModel> FindCoreModel(v1::Model model) {
+  constexpr std::string_view kPrefix = "MODEL_";
+  const std::string& name = v1::Model_Name(model);  // empty for values outside the enum
+  if (model == v1::MODEL_UNSPECIFIED || !name.starts_with(kPrefix)) return std::nullopt;
+  const ModelDescription* found = FindModelByKey(std::string_view(name).substr(kPrefix.size()));
+  if (found == nullptr) return std::nullopt;
+  return found->model;
+}
+
 GraspModel ToCore(v1::Model model, GraspModel unspecified) {
-  switch (model) {
-    case v1::MODEL_MIN_TORQUE:
-      return GraspModel::kMinimumTorque;
-    case v1::MODEL_VIRTUAL_FINGER:
-      return GraspModel::kVirtualFinger;
-    case v1::MODEL_STABLE_MIN_TORQUE:
-      return GraspModel::kStableMinTorque;
-    case v1::MODEL_TORQUE_STABILITY_TRADEOFF:
-      return GraspModel::kTorqueStabilityTradeoff;
-    default:  // unspecified (validation refuses unknown values)
-      return unspecified;
-  }
+  return FindCoreModel(model).value_or(unspecified);  // validation refuses unknown values first
 }
 
 GraspCondition ToCore(const v1::GraspCondition& condition, const ConditionDefaults& defaults) {

@@ -74,7 +74,11 @@ v1::Model ToProto(GraspModel model);
 /// The margin and weight; the search settings keep the core's defaults.
 StabilityOptions ToCore(const v1::StabilityOptions& stability);
 
-/// The core model; MODEL_UNSPECIFIED is `unspecified`.
+/// The core model of a wire value, matched by the table's key (wire name "MODEL_" + key); nullopt
+/// for MODEL_UNSPECIFIED and for a value that no core model has.
+std::optional<GraspModel> FindCoreModel(v1::Model model);
+
+/// The core model; MODEL_UNSPECIFIED (or a value validation has refused) is `unspecified`.
 GraspModel ToCore(v1::Model model, GraspModel unspecified);
 
 /// The core condition. A full hand sets `joint_angles` (no inverse kinematics).

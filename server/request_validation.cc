@@ -91,6 +91,9 @@ void CheckCount(Collector& c, const std::string& field, int count, int expected,
   }
 }
 
+// MODEL_UNSPECIFIED, or a value with a core model (grasp_model.h's table, matched by key).
+bool IsKnownModel(v1::Model model) { return model == v1::MODEL_UNSPECIFIED || FindCoreModel(model).has_value(); }
+
 void CheckStability(Collector& c, const std::string& field, const v1::StabilityOptions& stability) {
   c.Apply([&](RuleViolations* out) { CheckStabilityOptions(ToCore(stability), field, out); });
 }
@@ -246,7 +249,7 @@ FieldViolations ValidateCondition(const v1::GraspCondition& condition, const std
   if (condition.has_grip_force_n()) {
     CheckGripForce(c, JoinFieldPath(prefix, "grip_force_n"), condition.grip_force_n());
   }
-  if (!v1::Model_IsValid(condition.model())) {
+  if (!IsKnownModel(condition.model())) {
     c.Add(JoinFieldPath(prefix, "model"), Describe("unknown model ", condition.model()));
   }
   if (condition.has_stability()) CheckStability(c, JoinFieldPath(prefix, "stability"), condition.stability());
@@ -287,7 +290,7 @@ void CheckBatch(Collector& c, const google::protobuf::RepeatedPtrField<v1::Batch
   if (!v1::PostureMode_IsValid(o.posture_mode())) {
     c.Add("options.posture_mode", Describe("unknown posture mode ", o.posture_mode()));
   }
-  if (!v1::Model_IsValid(o.model())) c.Add("options.model", Describe("unknown model ", o.model()));
+  if (!IsKnownModel(o.model())) c.Add("options.model", Describe("unknown model ", o.model()));
   if (o.has_stability()) CheckStability(c, "options.stability", o.stability());
   if (!v1::AngleMode_IsValid(o.angle_mode())) {
     c.Add("options.angle_mode", Describe("unknown angle mode ", o.angle_mode()));
@@ -314,7 +317,7 @@ FieldViolations ValidateFitWeightsRequest(const v1::FitWeightsRequest& request, 
   if (o.has_weights() && o.weights().has_sign_dependent()) {
     c.Add("options.weights", "the fit is of one weight per joint: presets or custom values, not sign-dependent");
   }
-  if (v1::Model_IsValid(o.model()) && !IsMinTorque(o.model())) {
+  if (IsKnownModel(o.model()) && !IsMinTorque(o.model())) {
     c.Add("options.model", "weights are fitted to minimum-torque predictions: unset or MODEL_MIN_TORQUE");
   }
   const int n = request.conditions_size();
@@ -323,7 +326,7 @@ FieldViolations ValidateFitWeightsRequest(const v1::FitWeightsRequest& request, 
     for (FieldViolation& v : ValidateBatchCondition(bc, i)) violations.push_back(std::move(v));
     const std::string prefix = "conditions[" + std::to_string(i) + "]";
     if (!bc.has_observed()) c.Add(prefix + ".observed", "a fit needs the observed forces of every condition");
-    if (bc.has_condition() && v1::Model_IsValid(bc.condition().model()) && !IsMinTorque(bc.condition().model())) {
+    if (bc.has_condition() && IsKnownModel(bc.condition().model()) && !IsMinTorque(bc.condition().model())) {
       c.Add(prefix + ".condition.model", "weights are fitted to minimum-torque predictions: unset or MODEL_MIN_TORQUE");
     }
   }

@@ -2,6 +2,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "client/cpp/model_names.h"
+
 namespace grasp::client {
 namespace {
 
@@ -69,8 +71,11 @@ ParsedCommandLine ParseCommandLine(const std::vector<std::string>& args,
   AddOptional(*predict, "--weights", c.weights, "weight preset")->check(CLI::IsMember({"kb", "kh"}));
   AddOptional(*predict, "--weight-n", c.weight_n, "object weight (gravity), N");
   AddOptional(*predict, "--grip-force", c.grip_force_n, "grip force, N");
-  AddOptional(*predict, "--model", c.model,
-              "min-torque|virtual-finger|stable-min-torque|tradeoff (all but the first need --grip-force)");
+  const std::vector<std::string> models = CommandLineModelNames();
+  std::string model_help;
+  for (const std::string& name : models) model_help += (model_help.empty() ? "" : "|") + name;
+  AddOptional(*predict, "--model", c.model, model_help + " (all but min-torque need --grip-force)")
+      ->check(CLI::IsMember(models));
   AddOptional(*predict, "--margin-rad", c.margin_rad,
               "stable-min-torque: each force at least this far inside its friction cone, rad");
   AddOptional(*predict, "--stability-weight", c.stability_weight_nm_per_rad, "tradeoff: N m per rad");

@@ -39,7 +39,7 @@ struct CommandLine {
   /// --contact, each px,py,pz,nx,ny,nz,mu[,gamma] (m, unit normal, 1, m), in the order given.
   std::vector<std::string> contacts;
   std::optional<std::string> weights;  ///< --weights kb|kh
-  std::optional<std::string> model;    ///< --model NAME, checked against the client's model table
+  std::optional<std::string> model;    ///< --model NAME, one of CommandLineModelNames() (model_names.h)
   std::optional<double> weight_n;      ///< --weight-n, N
   std::optional<double> grip_force_n;  ///< --grip-force, N
   std::optional<double> margin_rad;    ///< --margin-rad, rad

@@ -10,7 +10,6 @@
 #include <fstream>
 #include <cstdlib>
 #include <algorithm>
-#include <map>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -20,6 +19,7 @@
 #include "client/cpp/grasp_client.h"
 #include "client/cpp/json_files.h"
 #include "client/cpp/load_generator.h"
+#include "client/cpp/model_names.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "client/cpp/report.h"
 #include "client/cpp/status_names.h"
@@ -29,6 +29,7 @@ namespace {
 using grasp::client::ClientOptions;
 using grasp::client::CommandLine;
 using grasp::client::GraspClient;
+using grasp::client::ParseCommandLineModel;
 
 constexpr int kExitRpcError = 1;
 constexpr int kExitUsage = 2;
@@ -116,16 +117,9 @@ int Predict(GraspClient& client, const CommandLine& args) {
   if (args.weight_n) condition->mutable_object_weight()->set_weight_n(*args.weight_n);
   if (args.grip_force_n) condition->set_grip_force_n(*args.grip_force_n);
   if (args.model) {
-    static const std::map<std::string, grasp::v1::Model> kModels = {
-        {"min-torque", grasp::v1::MODEL_MIN_TORQUE},
-        {"virtual-finger", grasp::v1::MODEL_VIRTUAL_FINGER},
-        {"stable-min-torque", grasp::v1::MODEL_STABLE_MIN_TORQUE},
-        {"tradeoff", grasp::v1::MODEL_TORQUE_STABILITY_TRADEOFF}};
-    const auto model = kModels.find(*args.model);
-    if (model == kModels.end()) {
-      return Fail(kExitUsage, "--model: min-torque, virtual-finger, stable-min-torque or tradeoff");
-    }
-    condition->set_model(model->second);
+    const std::optional<grasp::v1::Model> model = ParseCommandLineModel(*args.model);  // checked by the parser
+    if (!model) return Fail(kExitUsage, "--model: unknown model " + *args.model);
+    condition->set_model(*model);
   }
   if (args.margin_rad) condition->mutable_stability()->set_margin_rad(*args.margin_rad);
   if (args.stability_weight_nm_per_rad) {

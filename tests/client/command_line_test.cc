@@ -1,6 +1,10 @@
 #include "client/cpp/command_line.h"
+#include "client/cpp/model_names.h"
 
+#include <algorithm>
 #include <map>
+
+#include <google/protobuf/descriptor.h>
 
 #include <gtest/gtest.h>
 
@@ -59,7 +63,7 @@ TEST(ClientCommandLine, PredictCollectsContactsAndTypedValues) {
   EXPECT_EQ(c.grip_force_n, 5.0);
   ASSERT_TRUE(c.grip_forces_n.has_value());
   EXPECT_EQ(*c.grip_forces_n, (std::vector<double>{1.0, 5.5, 10.0}));
-  EXPECT_EQ(c.model, "tradeoff");  // names are checked against the client's model table
+  EXPECT_EQ(c.model, "tradeoff");  // an alias kept by model_names.h
   EXPECT_FALSE(c.weight_n.has_value());
   EXPECT_FALSE(c.margin_rad.has_value());
   EXPECT_EQ(std::get<CommandLine>(Parse({"predict", "-"})).file, "-");  // stdin
@@ -113,6 +117,31 @@ TEST(ClientCommandLine, HelpListsTheCommandsOrOneCommandsFlags) {
   EXPECT_NE(predict.find("--contact"), std::string::npos) << predict;
   EXPECT_NE(predict.find("--grip-forces"), std::string::npos) << predict;
   EXPECT_EQ(predict.find("--per-condition"), std::string::npos) << predict;
+}
+
+// The model names come from the proto enum: every wire model has one, it parses back, and the
+// short alias of an earlier release still works. The parser refuses other names, listing them.
+TEST(ClientCommandLine, ModelNamesComeFromTheProtoEnum) {
+  const std::vector<std::string> names = CommandLineModelNames();
+  const google::protobuf::EnumDescriptor* descriptor = grasp::v1::Model_descriptor();
+  int models = 0;
+  for (int i = 0; i < descriptor->value_count(); ++i) {
+    const auto wire = static_cast<grasp::v1::Model>(descriptor->value(i)->number());
+    if (wire == grasp::v1::MODEL_UNSPECIFIED) continue;
+    ++models;
+    const std::string name = CommandLineModelName(wire);
+    EXPECT_EQ(ParseCommandLineModel(name), wire) << name;
+    EXPECT_NE(std::find(names.begin(), names.end(), name), names.end()) << name;
+  }
+  EXPECT_EQ(CommandLineModelName(grasp::v1::MODEL_STABLE_MIN_TORQUE), "stable-min-torque");
+  EXPECT_EQ(CommandLineModelName(grasp::v1::MODEL_MIN_TORQUE), "min-torque");
+  EXPECT_EQ(ParseCommandLineModel("tradeoff"), grasp::v1::MODEL_TORQUE_STABILITY_TRADEOFF);
+  EXPECT_EQ(ParseCommandLineModel("torque-stability-tradeoff"), grasp::v1::MODEL_TORQUE_STABILITY_TRADEOFF);
+  EXPECT_EQ(ParseCommandLineModel("stable"), std::nullopt);
+  EXPECT_EQ(static_cast<int>(names.size()), models + 1);  // + the alias
+  const std::string error = Error({"predict", "--model", "stable", "req.json"});
+  EXPECT_NE(error.find("--model"), std::string::npos) << error;
+  EXPECT_NE(error.find("virtual-finger"), std::string::npos) << error;
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
 // The conversion of core results to the wire: what is undefined stays unset.
+#include <google/protobuf/descriptor.h>
 #include <gtest/gtest.h>
 
 #include "grasp/core/predict_grasp.h"
@@ -29,6 +30,28 @@ TEST(ProtoConversion, AZeroForceLeavesItsFrictionAngleMarginUnset) {
     EXPECT_EQ(out.fingers(i).constraints().friction_angle_margin_rad(),
               gripped.solution.constraints[i].friction_angle_margin_rad.value());
   }
+}
+
+// The wire mapping of models is derived from the core's table by key: every core model has the
+// wire value "MODEL_" + key, and every wire value but MODEL_UNSPECIFIED has a core model. A model
+// added to one side only fails here.
+TEST(ProtoConversion, EveryModelHasAWireValueAndBack) {
+  for (const ModelDescription& m : GraspModels()) {
+    const v1::Model wire = ToProto(m.model);
+    EXPECT_NE(wire, v1::MODEL_UNSPECIFIED) << m.key << " has no proto enum value";
+    EXPECT_EQ(v1::Model_Name(wire), "MODEL_" + std::string(m.key));
+    EXPECT_EQ(FindCoreModel(wire), m.model) << m.key;
+    EXPECT_EQ(ToCore(wire, GraspModel::kVirtualFinger), m.model) << m.key;
+  }
+  const google::protobuf::EnumDescriptor* descriptor = v1::Model_descriptor();
+  for (int i = 0; i < descriptor->value_count(); ++i) {
+    const auto wire = static_cast<v1::Model>(descriptor->value(i)->number());
+    if (wire == v1::MODEL_UNSPECIFIED) continue;
+    EXPECT_TRUE(FindCoreModel(wire).has_value()) << v1::Model_Name(wire) << " has no core model";
+  }
+  EXPECT_FALSE(FindCoreModel(v1::MODEL_UNSPECIFIED).has_value());
+  EXPECT_EQ(ToCore(v1::MODEL_UNSPECIFIED, GraspModel::kStableMinTorque), GraspModel::kStableMinTorque);
+  EXPECT_FALSE(FindCoreModel(static_cast<v1::Model>(99)).has_value());
 }
 
 }  // namespace

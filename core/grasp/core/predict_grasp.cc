@@ -7,26 +7,22 @@
 #include "grasp/core/grasp_matrix.h"
 #include "grasp/core/input_rules.h"
 #include "grasp/core/soft_finger.h"
-#include "grasp/core/virtual_finger.h"
 
 namespace grasp {
 
-bool NeedsGripForce(GraspModel model) { return model != GraspModel::kMinimumTorque; }
-
 namespace {
 
-const char* ModelName(GraspModel model) {
-  switch (model) {
-    case GraspModel::kMinimumTorque:
-      return "minimum-torque";
-    case GraspModel::kVirtualFinger:
-      return "virtual-finger";
-    case GraspModel::kStableMinTorque:
-      return "stable minimum-torque";
-    case GraspModel::kTorqueStabilityTradeoff:
-      return "torque-stability trade-off";
+// The model rules, read from the table: what the model needs and what it supports.
+void CheckModelRules(const GraspCondition& condition, RuleViolations* violations) {
+  const ModelDescription& model = DescribeModel(condition.model);
+  if (model.needs_grip_force && !condition.grip_force_n) {
+    violations->push_back({"grip_force", Describe("the ", model.display_name, " model needs a grip force")});
   }
-  return "unknown";
+  if (model.uses_stability_options) CheckStabilityOptions(condition.stability, "stability", violations);
+  if (!model.supports_soft_fingers && HasSoftContacts(condition.contacts)) {
+    violations->push_back({"model", Describe("the ", model.display_name,
+                                             " model does not model soft-finger contacts (use hard fingers)")});
+  }
 }
 
 }  // namespace
@@ -55,16 +51,7 @@ void ValidateGraspCondition(const GraspCondition& condition) {
   }
   CollectViolations(&violations, "", [&] { ValidateWrench(condition.w_ext); });
   if (condition.grip_force_n) CheckGripForce(*condition.grip_force_n, "grip_force", &violations);
-  if (NeedsGripForce(condition.model) && !condition.grip_force_n) {
-    violations.push_back({"grip_force", Describe("the ", ModelName(condition.model), " model needs a grip force")});
-  }
-  if (condition.model == GraspModel::kStableMinTorque || condition.model == GraspModel::kTorqueStabilityTradeoff) {
-    CheckStabilityOptions(condition.stability, "stability", &violations);
-  }
-  if (HasSoftContacts(condition.contacts) && condition.model != GraspModel::kMinimumTorque) {
-    violations.push_back({"model", Describe("soft-finger contacts are modelled for minimum torque only, not the ",
-                                            ModelName(condition.model), " model")});
-  }
+  CheckModelRules(condition, &violations);
   ThrowIfAny(std::move(violations));
 }
 
@@ -82,41 +69,14 @@ Prediction PredictGraspWithJacobian(const GraspCondition& condition, const HandP
   const MinTorqueProblem problem =
       MakeMinTorqueProblem(condition.contacts, prediction.J, condition.weights,
                            condition.weights_negative.value_or(condition.weights), condition.w_ext);
-  if (NeedsGripForce(condition.model) && !condition.grip_force_n) {
-    throw GraspError("grip_force", Describe("the ", ModelName(condition.model), " model needs a grip force"));
-  }
-  SolverReport report{SolverStatus::kConverged, 0, "closed form (least squares)"};
-  if (HasSoftContacts(condition.contacts)) {
-    if (condition.model != GraspModel::kMinimumTorque) {
-      throw GraspError("model", "soft-finger contacts are modelled for minimum torque only");
-    }
-    const SoftFingerProblem soft =
-        MakeSoftFingerProblem(condition.contacts, condition.hand, posture, J, condition.weights,
-                              condition.weights_negative.value_or(condition.weights), condition.w_ext);
-    const SoftFingerSolution solved = SolveSoftFingerMinTorque(soft, condition.grip_force_n, condition.search);
-    prediction.solution = DescribeSoftFingerSolution(soft, solved.z);
-    report = solved.report;
-  } else if (condition.model == GraspModel::kStableMinTorque || condition.model == GraspModel::kTorqueStabilityTradeoff) {
-    const StableSolution solved =
-        condition.model == GraspModel::kStableMinTorque
-            ? SolveStableMinTorque(condition.contacts, problem, *condition.grip_force_n, condition.stability)
-            : SolveTorqueStabilityTradeoff(condition.contacts, problem, *condition.grip_force_n, condition.stability);
-    prediction.solution = DescribeSolution(condition.contacts, problem, solved.y);
-    report = solved.report;
-  } else if (condition.model == GraspModel::kVirtualFinger) {
-    const VirtualFingerSolution solved =
-        SolveVirtualFinger(condition.contacts, problem, *condition.grip_force_n, condition.virtual_finger);
-    prediction.solution = DescribeSolution(condition.contacts, problem, solved.y);
-    report = solved.report;
-  } else if (condition.grip_force_n) {
-    const GripForceSolution solved =
-        SolveMinTorqueAtGripForce(problem, *condition.grip_force_n, condition.search);
-    prediction.solution = DescribeSolution(condition.contacts, problem, solved.y);
-    report = solved.report;
-  } else {
-    prediction.solution =
-        DescribeSolution(condition.contacts, problem, SolveMinTorqueUnconstrained(problem));
-  }
+  // The model rules again, for callers that skip ValidateGraspCondition (one average J for a
+  // whole experiment): a solve function may rely on them.
+  RuleViolations violations;
+  CheckModelRules(condition, &violations);
+  ThrowIfAny(std::move(violations));
+  ModelOutput solved = DescribeModel(condition.model).solve({condition, posture, J, problem});
+  prediction.solution = std::move(solved.solution);
+  SolverReport& report = solved.report;
   // The one place a model's solver report reaches the prediction.
   prediction.solution.status = report.status;
   prediction.solution.evaluations = report.evaluations;

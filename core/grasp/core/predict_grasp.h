@@ -1,12 +1,13 @@
 #pragma once
 /// @file
-/// One grasp condition in, one prediction out (minimum torque or the virtual finger): the pipeline
-/// the service runs.
+/// One grasp condition in, one prediction out, by any model of the table (grasp_model.h): the
+/// pipeline the service runs.
 
 #include <optional>
 
 #include "grasp/core/contact.h"
 #include "grasp/core/default_hand.h"
+#include "grasp/core/grasp_model.h"
 #include "grasp/core/grasp_solution.h"
 #include "grasp/core/hand_model.h"
 #include "grasp/core/inverse_kinematics.h"
@@ -18,24 +19,7 @@
 namespace grasp {
 
 /// A grasp to predict. Defaults: the default hand at its default palm pose, Kb, no external wrench,
-/// grip force free.
-/// Which model predicts the forces.
-enum class GraspModel {
-  /// Minimum ||K J^T t|| (paper 2.6), free or at a given grip force.
-  kMinimumTorque,
-  /// The virtual-finger stability scheme (paper 3; virtual_finger.h); needs a grip force.
-  kVirtualFinger,
-  /// Minimum torque subject to every friction angle margin >= stability.margin_rad
-  /// (stable_grasp.h); needs a grip force.
-  kStableMinTorque,
-  /// Minimum of ||K tau|| - stability.weight_nm_per_rad x smallest margin (stable_grasp.h); needs a
-  /// grip force.
-  kTorqueStabilityTradeoff,
-};
-
-/// Whether the model needs a grip force.
-bool NeedsGripForce(GraspModel model);
-
+/// grip force free, the minimum-torque model (grasp_model.h: the table of models).
 struct GraspCondition {
   TripodContacts contacts{ExampleContacts()};
   HandModel hand{DefaultHandModel()};
