@@ -112,7 +112,7 @@ void CheckWeights(Collector& c, const std::string& field, const v1::Weights& wei
     }
     JointWeights k;
     for (int j = 0; j < kNumJoints; ++j) k[j] = values[j];
-    c.Check("", [&] { ValidateWeights(k, field + ".custom.values"); });
+    c.Apply([&](RuleViolations* out) { grasp::CheckWeights(k, field + ".custom.values", out); });
   } else if (weights.weights_case() == v1::Weights::kSignDependent) {
     const auto check = [&](const std::string& name, const google::protobuf::RepeatedField<double>& values) {
       const std::string path = field + ".sign_dependent." + name;
@@ -122,7 +122,7 @@ void CheckWeights(Collector& c, const std::string& field, const v1::Weights& wei
       }
       JointWeights k;
       for (int j = 0; j < kNumJoints; ++j) k[j] = values[j];
-      c.Check("", [&] { ValidateWeights(k, path); });
+      c.Apply([&](RuleViolations* out) { grasp::CheckWeights(k, path, out); });
     };
     check("positive_torque", weights.sign_dependent().positive_torque());
     check("negative_torque", weights.sign_dependent().negative_torque());
@@ -163,7 +163,7 @@ void CheckFullHand(Collector& c, const std::string& field, const v1::FullHand& h
   const FullHandPosture full = ToCore(hand);
   for (int i = 0; i < kNumFingers; ++i) {
     const std::string path = Describe(field, ".fingers[", i, "]");
-    c.Check("", [&] { ValidateFingerModel(full.hand.fingers[i], path); });
+    c.Apply([&](RuleViolations* out) { CheckFingerModel(full.hand.fingers[i], path, out); });
   }
   if (c.size() != before || condition.contacts_size() != kNumFingers) return;
   const auto tips = ComputeFingertipPositions(full.hand, full.posture);
@@ -196,7 +196,7 @@ void CheckContacts(Collector& c, const std::string& prefix,
       }
       if (c.size() == before) {
         core[i] = ToCore(contact);
-        c.Check("", [&] { ValidateContact(core[i], path); });
+        c.Apply([&](RuleViolations* out) { CheckContact(core[i], path, out); });
       }
       contacts_valid = contacts_valid && c.size() == before;
     }
@@ -352,7 +352,7 @@ FieldViolations ValidateFitWeightsRequest(const v1::FitWeightsRequest& request, 
     }
     JointWeights k;
     for (int j = 0; j < kNumJoints; ++j) k[j] = values[j];
-    c.Check("", [&] { ValidateWeights(k, path); });
+    c.Apply([&](RuleViolations* out) { grasp::CheckWeights(k, path, out); });
   }
   const int budget = request.max_evaluations_per_start();
   if (budget < 0 || budget > kMaxFitEvaluations) {

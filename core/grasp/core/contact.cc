@@ -1,6 +1,7 @@
 #include "grasp/core/contact.h"
 
 #include <cmath>
+#include <utility>
 
 #include "grasp/core/grasp_error.h"
 
@@ -16,37 +17,43 @@ int WrenchDimension(ContactModel model) {
   throw GraspError("model", "unknown contact model");
 }
 
-void ValidateContact(const Contact& contact, const std::string& field_prefix) {
+void CheckContact(const Contact& contact, const std::string& field_prefix, RuleViolations* out) {
   if (!contact.p_OC.allFinite()) {
-    throw GraspError(field_prefix + ".position_m",
-                     Describe("must be finite, got (", contact.p_OC.transpose(), ")"));
+    out->push_back({field_prefix + ".position_m", Describe("must be finite, got (", contact.p_OC.transpose(), ")")});
   }
   if (!contact.n_O.allFinite()) {
-    throw GraspError(field_prefix + ".normal",
-                     Describe("must be finite, got (", contact.n_O.transpose(), ")"));
-  }
-  const double norm = contact.n_O.norm();
-  if (std::abs(norm - 1.0) > kUnitNormalTolerance) {
-    throw GraspError(field_prefix + ".normal",
-                     Describe("must be a unit vector (|n| within ", kUnitNormalTolerance,
-                              " of 1), got |n| = ", norm));
+    out->push_back({field_prefix + ".normal", Describe("must be finite, got (", contact.n_O.transpose(), ")")});
+  } else if (const double norm = contact.n_O.norm(); std::abs(norm - 1.0) > kUnitNormalTolerance) {
+    out->push_back({field_prefix + ".normal", Describe("must be a unit vector (|n| within ", kUnitNormalTolerance,
+                                                       " of 1), got |n| = ", norm)});
   }
   const double mu = contact.friction_coefficient;
   if (!std::isfinite(mu) || mu <= 0.0) {
-    throw GraspError(field_prefix + ".friction_coefficient",
-                     Describe("must be finite and > 0, got ", mu));
+    out->push_back({field_prefix + ".friction_coefficient", Describe("must be finite and > 0, got ", mu)});
   }
   const double gamma = contact.torsional_friction_m;
   if (!std::isfinite(gamma) || gamma < 0.0 || gamma > kMaxTorsionalFrictionM) {
-    throw GraspError(field_prefix + ".torsional_friction_m",
-                     Describe("must lie in [0, ", kMaxTorsionalFrictionM, "] m, got ", gamma));
+    out->push_back({field_prefix + ".torsional_friction_m",
+                    Describe("must lie in [0, ", kMaxTorsionalFrictionM, "] m, got ", gamma)});
   }
 }
 
-void ValidateContacts(const TripodContacts& contacts) {
+void CheckContacts(const TripodContacts& contacts, RuleViolations* out) {
   for (int i = 0; i < kNumFingers; ++i) {
-    ValidateContact(contacts[i], "contacts[" + std::to_string(i) + "]");  // no stream: every call
+    CheckContact(contacts[i], "contacts[" + std::to_string(i) + "]", out);  // no stream: every call
   }
+}
+
+void ValidateContact(const Contact& contact, const std::string& field_prefix) {
+  RuleViolations violations;
+  CheckContact(contact, field_prefix, &violations);
+  ThrowIfAny(std::move(violations));
+}
+
+void ValidateContacts(const TripodContacts& contacts) {
+  RuleViolations violations;
+  CheckContacts(contacts, &violations);
+  ThrowIfAny(std::move(violations));
 }
 
 }  // namespace grasp

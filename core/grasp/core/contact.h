@@ -5,6 +5,7 @@
 #include <array>
 #include <string>
 
+#include "grasp/core/grasp_error.h"
 #include "grasp/core/types.h"
 
 namespace grasp {
@@ -42,11 +43,18 @@ using TripodContacts = std::array<Contact, kNumFingers>;
 inline constexpr double kUnitNormalTolerance = 1e-6;
 
 /// Checks one contact: finite position, finite unit normal, finite positive friction coefficient,
-/// a torsional friction coefficient in [0, kMaxTorsionalFrictionM].
-/// @throws GraspError naming `field_prefix` + ".position_m" / ".normal" / ".friction_coefficient".
+/// a torsional friction coefficient in [0, kMaxTorsionalFrictionM]. Appends every violation to
+/// `out`, named `field_prefix` + ".position_m" / ".normal" / ".friction_coefficient" /
+/// ".torsional_friction_m".
+void CheckContact(const Contact& contact, const std::string& field_prefix, RuleViolations* out);
+
+/// CheckContact for each of the three, with prefixes "contacts[i]".
+void CheckContacts(const TripodContacts& contacts, RuleViolations* out);
+
+/// CheckContact, then @throws GraspError with every violation.
 void ValidateContact(const Contact& contact, const std::string& field_prefix);
 
-/// ValidateContact for each of the three, with prefixes "contacts[i]".
+/// CheckContacts, then @throws GraspError with every violation.
 void ValidateContacts(const TripodContacts& contacts);
 
 }  // namespace grasp

@@ -19,11 +19,16 @@ Wrench GravityWrench(double weight_n, const Vector3& p_OCm) {
   return w;
 }
 
-void ValidateWrench(const Wrench& w_ext) {
+void CheckWrench(const Wrench& w_ext, RuleViolations* out) {
   if (!w_ext.allFinite()) {
-    throw GraspError("external_wrench",
-                     Describe("must be finite, got (", w_ext.transpose(), ")"));
+    out->push_back({"external_wrench", Describe("must be finite, got (", w_ext.transpose(), ")")});
   }
+}
+
+void ValidateWrench(const Wrench& w_ext) {
+  RuleViolations violations;
+  CheckWrench(w_ext, &violations);
+  ThrowIfAny(std::move(violations));
 }
 
 }  // namespace grasp

@@ -2,6 +2,7 @@
 /// @file
 /// External wrenches acting on the grasped object.
 
+#include "grasp/core/grasp_error.h"
 #include "grasp/core/types.h"
 
 namespace grasp {
@@ -14,7 +15,10 @@ inline constexpr double kStandardGravity = 9.80665;
 /// @throws GraspError when the weight is negative or not finite, or p_OCm is not finite.
 Wrench GravityWrench(double weight_n, const Vector3& p_OCm = Vector3::Zero());
 
-/// @throws GraspError naming "external_wrench" when any component is not finite.
+/// Appends a violation named "external_wrench" to `out` when any component is not finite.
+void CheckWrench(const Wrench& w_ext, RuleViolations* out);
+
+/// CheckWrench, then @throws GraspError.
 void ValidateWrench(const Wrench& w_ext);
 
 }  // namespace grasp

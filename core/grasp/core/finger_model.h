@@ -7,6 +7,7 @@
 #include <string>
 
 #include "grasp/core/dh_row.h"
+#include "grasp/core/grasp_error.h"
 #include "grasp/core/types.h"
 
 namespace grasp {
@@ -29,9 +30,11 @@ struct FingerModel {
   std::array<JointLimit, kJointsPerFinger> limits;
 };
 
-/// Checks finiteness of every number and lower <= upper for every limit.
-/// @throws GraspError naming `field_prefix` + ".fixed_row", ".joint_rows[j]", ".limits[j]" or
-/// ".base_pose".
+/// Checks finiteness of every number and lower <= upper for every limit. Appends every violation
+/// to `out`, named `field_prefix` + ".fixed_row", ".joint_rows[j]", ".limits[j]" or ".base_pose".
+void CheckFingerModel(const FingerModel& finger, const std::string& field_prefix, RuleViolations* out);
+
+/// CheckFingerModel, then @throws GraspError with every violation.
 void ValidateFingerModel(const FingerModel& finger, const std::string& field_prefix);
 
 /// The frames of one finger at one posture, expressed in the object frame O.

@@ -6,14 +6,19 @@
 
 namespace grasp {
 
-void ValidateHandModel(const HandModel& hand) {
+void CheckHandModel(const HandModel& hand, RuleViolations* out) {
   for (Finger f : kAllFingers) {
-    ValidateFingerModel(hand.finger(f), "hand.fingers[" + std::to_string(FingerIndex(f)) + "]");
+    CheckFingerModel(hand.finger(f), "hand.fingers[" + std::to_string(FingerIndex(f)) + "]", out);
   }
   if (!std::isfinite(hand.dip_pip_ratio) || hand.dip_pip_ratio < 0.0) {
-    throw GraspError("hand.dip_pip_ratio",
-                     Describe("must be finite and >= 0, got ", hand.dip_pip_ratio));
+    out->push_back({"hand.dip_pip_ratio", Describe("must be finite and >= 0, got ", hand.dip_pip_ratio)});
   }
+}
+
+void ValidateHandModel(const HandModel& hand) {
+  RuleViolations violations;
+  CheckHandModel(hand, &violations);
+  ThrowIfAny(std::move(violations));
 }
 
 std::array<FingerKinematics, kNumFingers> ComputeHandKinematics(const HandModel& hand,

@@ -6,6 +6,7 @@
 
 #include "grasp/core/contact.h"
 #include "grasp/core/finger_model.h"
+#include "grasp/core/grasp_error.h"
 #include "grasp/core/types.h"
 
 namespace grasp {
@@ -19,7 +20,11 @@ struct HandModel {
   const FingerModel& finger(Finger f) const { return fingers[FingerIndex(f)]; }
 };
 
-/// @throws GraspError naming "hand.fingers[i]..." or "hand.dip_pip_ratio".
+/// Appends every violation of the hand's fingers (CheckFingerModel, named "hand.fingers[i]...")
+/// and of "hand.dip_pip_ratio" (finite, >= 0) to `out`.
+void CheckHandModel(const HandModel& hand, RuleViolations* out);
+
+/// CheckHandModel, then @throws GraspError with every violation.
 void ValidateHandModel(const HandModel& hand);
 
 /// Where the palm is and how the joints are set.

@@ -5,6 +5,17 @@
 
 namespace grasp {
 
+void CheckRigidTransform(const RigidTransform& X, const std::string& field, RuleViolations* out) {
+  if (!X.matrix().allFinite()) {
+    out->push_back({field, "must be finite"});
+    return;
+  }
+  const Matrix3 R = X.linear();
+  if (!(R.transpose() * R).isApprox(Matrix3::Identity(), 1e-9) || R.determinant() < 0.0) {
+    out->push_back({field, Describe("rotation must be orthonormal and proper, got det R = ", R.determinant())});
+  }
+}
+
 void CheckGripForce(double grip_force_n, const std::string& field, RuleViolations* out) {
   if (!std::isfinite(grip_force_n) || grip_force_n <= 0.0) {
     out->push_back({field, Describe("must be finite and > 0 N, got ", grip_force_n)});

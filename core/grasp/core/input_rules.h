@@ -19,6 +19,11 @@ inline constexpr double kMaxPositionM = 10.0;
 /// Largest accepted weight of the torque-stability trade-off, N m per rad.
 inline constexpr double kMaxStabilityWeightNmPerRad = 1e6;
 
+/// A pose (a palm pose, a finger's base pose): finite, its rotation orthonormal and proper.
+/// @param X the pose (4x4 homogeneous, m).
+/// @param field its path, for the violation.
+void CheckRigidTransform(const RigidTransform& X, const std::string& field, RuleViolations* out);
+
 /// The grip-force rule: finite, > 0 and at most kMaxForceN.
 /// @param grip_force_n the grip force, N.
 /// @param field its path, for the violation.

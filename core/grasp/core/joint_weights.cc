@@ -19,12 +19,18 @@ JointWeights PresetWeights(WeightPreset preset) {
   throw GraspError("weights", "unknown weight preset");
 }
 
-void ValidateWeights(const JointWeights& k, const std::string& field_prefix) {
+void CheckWeights(const JointWeights& k, const std::string& field_prefix, RuleViolations* out) {
   for (int j = 0; j < kNumJoints; ++j) {
     if (!std::isfinite(k[j]) || k[j] <= 0.0) {
-      throw GraspError(Describe(field_prefix, "[", j, "]"), Describe("must be finite and > 0, got ", k[j]));
+      out->push_back({Describe(field_prefix, "[", j, "]"), Describe("must be finite and > 0, got ", k[j])});
     }
   }
+}
+
+void ValidateWeights(const JointWeights& k, const std::string& field_prefix) {
+  RuleViolations violations;
+  CheckWeights(k, field_prefix, &violations);
+  ThrowIfAny(std::move(violations));
 }
 
 }  // namespace grasp

@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "grasp/core/grasp_error.h"
 #include "grasp/core/types.h"
 
 namespace grasp {
@@ -20,7 +21,10 @@ enum class WeightPreset {
 /// middle 1..4.
 JointWeights PresetWeights(WeightPreset preset);
 
-/// @throws GraspError naming `field_prefix` + "[j]" unless every entry is finite and > 0.
+/// Appends a violation named `field_prefix` + "[j]" to `out` for each entry not finite and > 0.
+void CheckWeights(const JointWeights& k, const std::string& field_prefix, RuleViolations* out);
+
+/// CheckWeights, then @throws GraspError with every violation.
 void ValidateWeights(const JointWeights& k, const std::string& field_prefix = "weights");
 
 }  // namespace grasp

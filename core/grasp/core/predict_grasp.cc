@@ -29,27 +29,19 @@ void CheckModelRules(const GraspCondition& condition, RuleViolations* violations
 
 void ValidateGraspCondition(const GraspCondition& condition) {
   RuleViolations violations;
-  if (CollectViolations(&violations, "", [&] { ValidateContacts(condition.contacts); })) {
+  const std::size_t before_contacts = violations.size();
+  CheckContacts(condition.contacts, &violations);
+  if (violations.size() == before_contacts) {  // the layout of three valid contacts
     CollectViolations(&violations, "", [&] { CheckContactLayout(condition.contacts); });
   }
-  CollectViolations(&violations, "", [&] { ValidateHandModel(condition.hand); });
-  const RigidTransform& X = condition.X_OP;
-  if (!X.matrix().allFinite()) {
-    violations.push_back({"palm_pose", "must be finite"});
-  } else {
-    const Matrix3 R = X.linear();
-    if (!(R.transpose() * R).isApprox(Matrix3::Identity(), 1e-9) || R.determinant() < 0.0) {
-      violations.push_back({"palm_pose", "rotation must be orthonormal and proper"});
-    }
-  }
+  CheckHandModel(condition.hand, &violations);
+  CheckRigidTransform(condition.X_OP, "palm_pose", &violations);
   if (condition.joint_angles && !condition.joint_angles->allFinite()) {
     violations.push_back({"joint_angles", "must be finite"});
   }
-  CollectViolations(&violations, "", [&] { ValidateWeights(condition.weights); });
-  if (condition.weights_negative) {
-    CollectViolations(&violations, "", [&] { ValidateWeights(*condition.weights_negative, "weights_negative"); });
-  }
-  CollectViolations(&violations, "", [&] { ValidateWrench(condition.w_ext); });
+  CheckWeights(condition.weights, "weights", &violations);
+  if (condition.weights_negative) CheckWeights(*condition.weights_negative, "weights_negative", &violations);
+  CheckWrench(condition.w_ext, &violations);
   if (condition.grip_force_n) CheckGripForce(*condition.grip_force_n, "grip_force", &violations);
   CheckModelRules(condition, &violations);
   ThrowIfAny(std::move(violations));
