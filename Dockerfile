@@ -28,7 +28,7 @@ RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release -DGRASP_BUILD_TESTS=ON \
  && cmake --build /build -j "$(nproc)" \
       --target grasp-server grasp-client grasp_core_tests grasp_service_tests \
  && /build/core/grasp_core_tests --gtest_brief=1 \
- && /build/tests/grasp_service_tests --gtest_brief=1 \
+ && /build/server/grasp_service_tests --gtest_brief=1 \
  && strip /build/server/grasp-server /build/client/cpp/grasp-client
 
 FROM debian:bookworm-slim AS runtime

@@ -14,3 +14,13 @@ add_executable(grasp-server main.cc)
 target_link_libraries(grasp-server PRIVATE grasp::service gRPC::grpc++_reflection
                       prometheus-cpp::pull grasp::compile_options)
 install(TARGETS grasp-server RUNTIME DESTINATION bin)
+
+if(GRASP_BUILD_TESTS)
+  # The adapter's unit tests and the service served in process, beside the server as the core's
+  # are beside the core; every server/test/*_test.cc is part of it.
+  file(GLOB GRASP_SERVICE_TESTS CONFIGURE_DEPENDS test/*_test.cc)
+  add_executable(grasp_service_tests ${GRASP_SERVICE_TESTS})
+  target_link_libraries(grasp_service_tests PRIVATE grasp::service grasp::compile_options GTest::gtest_main GTest::gmock)
+  target_include_directories(grasp_service_tests PRIVATE ${PROJECT_SOURCE_DIR})
+  gtest_discover_tests(grasp_service_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endif()

@@ -1,13 +1,5 @@
-# Tests of the service: unit tests of the adapter, the service in process, and integration tests
-# against real grasp-server processes.
-add_executable(grasp_service_tests
-  server/admission_control_test.cc server/batch_evaluation_test.cc server/grasp_service_test.cc server/request_validation_test.cc
-  server/call_log_test.cc server/error_status_test.cc server/proto_conversion_test.cc server/server_config_test.cc
-  server/thread_pool_test.cc)
-target_link_libraries(grasp_service_tests PRIVATE grasp::service grasp::compile_options GTest::gtest_main GTest::gmock)
-target_include_directories(grasp_service_tests PRIVATE ${PROJECT_SOURCE_DIR})
-gtest_discover_tests(grasp_service_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
-
+# Tests of the service against real grasp-server processes (integration, load, deploy, scripts);
+# the adapter's unit tests and the in-process service tests live beside it, in server/test/.
 # grasp-client's command line, parsed in process.
 add_executable(grasp_client_tests client/command_line_test.cc)
 target_link_libraries(grasp_client_tests PRIVATE grasp::client grasp::compile_options GTest::gtest_main)
