@@ -1,8 +1,16 @@
 #include "server/call_log.h"
 
+#include <pthread.h>
+#include <signal.h>
+
 #include <algorithm>
 #include <cstdio>
+#include <future>
+#include <memory>
+#include <thread>
 
+#include <spdlog/async.h>
+#include <spdlog/async_logger.h>
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
@@ -10,6 +18,8 @@ namespace grasp::server {
 namespace {
 
 LogFormat g_format = LogFormat::kText;
+// The queue and thread of the asynchronous log; null until ConfigureLogging.
+std::shared_ptr<spdlog::details::thread_pool> g_log_thread;
 
 std::string JsonEscape(std::string_view s) {
   std::string out;
@@ -45,9 +55,19 @@ const char* StatusName(int code) {
 
 }  // namespace
 
-void ConfigureLogging(const std::string& level, LogFormat format) {
+void ConfigureLogging(const std::string& level, LogFormat format, int queue_lines) {
   g_format = format;
-  auto logger = spdlog::stderr_logger_mt("grasp");
+  // One thread writes; callers only enqueue. A full queue drops its oldest line (and counts it)
+  // instead of blocking the caller: with stderr a pipe nobody reads, the service keeps serving.
+  // The log's thread takes no signals: SIGTERM and SIGINT are for the thread that drains.
+  g_log_thread = std::make_shared<spdlog::details::thread_pool>(
+      static_cast<std::size_t>(std::max(queue_lines, 1)), 1, [] {
+        sigset_t all;
+        sigfillset(&all);
+        pthread_sigmask(SIG_BLOCK, &all, nullptr);
+      });
+  auto logger = std::make_shared<spdlog::async_logger>("grasp", std::make_shared<spdlog::sinks::stderr_sink_mt>(),
+                                                       g_log_thread, spdlog::async_overflow_policy::overrun_oldest);
   if (format == LogFormat::kJson) {
     logger->set_pattern(R"({"time":"%Y-%m-%dT%H:%M:%S.%fZ","level":"%l",%v})",
                         spdlog::pattern_time_type::utc);
@@ -55,8 +75,25 @@ void ConfigureLogging(const std::string& level, LogFormat format) {
     logger->set_pattern("%Y-%m-%dT%H:%M:%S.%e %l %v");
   }
   logger->set_level(spdlog::level::from_str(level));
-  logger->flush_on(spdlog::level::info);
   spdlog::set_default_logger(logger);
+}
+
+std::size_t DroppedLogLines() { return g_log_thread ? g_log_thread->overrun_counter() : 0; }
+
+bool StopLogging(std::chrono::milliseconds limit) {
+  if (!g_log_thread) return true;
+  // Stopping the log's thread writes every queued line first (the queue is in order, its stop
+  // message last) and then joins it. A sink that never takes them (a pipe nobody reads) must not
+  // hold the process: the stop runs on a thread of its own, and the caller is told to leave
+  // without waiting for it.
+  auto stopped = std::make_shared<std::promise<void>>();
+  std::future<void> done = stopped->get_future();
+  std::thread([pool = std::move(g_log_thread), stopped]() mutable {
+    spdlog::shutdown();  // the loggers go; `pool` is the last owner of the thread
+    pool.reset();
+    stopped->set_value();
+  }).detach();
+  return done.wait_for(limit) == std::future_status::ready;
 }
 
 std::string FormatEvent(LogFormat format, std::string_view event, const std::vector<LogField>& fields) {

@@ -114,6 +114,11 @@ void RaiseDescriptorLimit() {
   }
 }
 
+namespace {
+// Serves (or evaluates a file) with the parsed configuration; the process's exit code.
+int Run(const grasp::server::ServerConfig& config);
+}  // namespace
+
 int main(int argc, char** argv) {
   const std::vector<std::string> args(argv + 1, argv + argc);
   const grasp::server::ParsedConfig parsed =
@@ -131,7 +136,17 @@ int main(int argc, char** argv) {
     return 2;
   }
   const auto& config = std::get<grasp::server::ServerConfig>(parsed);
-  grasp::server::ConfigureLogging(config.log_level, config.log_format);
+  grasp::server::ConfigureLogging(config.log_level, config.log_format, config.log_queue_lines);
+  const int code = Run(config);
+  // The log's last lines ("stopped") are written before the process leaves, unless stderr takes
+  // nothing (a pipe nobody reads): then the process leaves without them rather than hang.
+  if (!grasp::server::StopLogging(std::chrono::seconds(2))) std::_Exit(code);
+  return code;
+}
+
+namespace {
+
+int Run(const grasp::server::ServerConfig& config) {
   const int threads = config.threads > 0 ? config.threads
                                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (!config.evaluate_file.empty()) return EvaluateFile(config, threads);
@@ -149,11 +164,15 @@ int main(int argc, char** argv) {
 
   auto registry = std::make_shared<prometheus::Registry>();
   grasp::server::ServiceMetrics metrics(*registry);
+  auto dropped_log_lines = std::make_shared<grasp::server::CallbackCounter>(
+      "grasp_log_lines_dropped_total", "Log lines dropped because stderr took them slower than they came",
+      [] { return static_cast<double>(grasp::server::DroppedLogLines()); });
   std::unique_ptr<prometheus::Exposer> exposer;
   if (!config.metrics_address.empty()) {
     try {
       exposer = std::make_unique<prometheus::Exposer>(config.metrics_address);
       exposer->RegisterCollectable(registry);
+      exposer->RegisterCollectable(dropped_log_lines);
     } catch (const std::exception& e) {
       grasp::server::LogError("metrics_failed", {{"address", config.metrics_address}, {"error", e.what()}});
       return 1;
@@ -235,3 +254,5 @@ int main(int argc, char** argv) {
   grasp::server::LogInfo("stopped", {});
   return 0;
 }
+
+}  // namespace

@@ -75,6 +75,9 @@ std::unique_ptr<ServerFlags> DefineFlags(ServerConfig& c) {
       ->transform(CLI::CheckedTransformer(std::map<std::string, LogFormat>{{"text", LogFormat::kText},
                                                                            {"json", LogFormat::kJson}}))
       ->default_str(c.log_format == LogFormat::kJson ? "json" : "text");
+  add("log-queue-lines", "GRASP_LOG_QUEUE_LINES", c.log_queue_lines,
+      "log lines queued for stderr; when full the oldest are dropped (and counted), never waited for")
+      ->check(CLI::Range(16, 1000000))->capture_default_str();
   add("metrics-address", "GRASP_METRICS_ADDRESS", c.metrics_address,
       "host:port of the Prometheus endpoint, empty to disable")
       ->check(HostPort(true))->capture_default_str();

@@ -27,6 +27,10 @@ struct ServerConfig {
   /// trace, debug, info, warn, error, critical or off.
   std::string log_level{"info"};
   LogFormat log_format{LogFormat::kText};
+  /// Log lines queued for the log's own thread; when the sink (stderr) is slower than the service,
+  /// the oldest queued lines are dropped and counted (grasp_log_lines_dropped_total), so that a
+  /// stalled reader never stalls a call.
+  int log_queue_lines{8192};
   /// host:port of the Prometheus metrics endpoint; empty disables it.
   std::string metrics_address{"127.0.0.1:9464"};
   /// Seconds that calls in flight get to finish after SIGTERM or SIGINT.

@@ -28,4 +28,10 @@ void ServiceMetrics::RecordCall(const std::string& method, int code, double late
   if (conditions_solved > 0) conditions_solved_.Increment(conditions_solved);
 }
 
+std::vector<prometheus::MetricFamily> CallbackCounter::Collect() const {
+  prometheus::ClientMetric metric;
+  metric.counter.value = value_();
+  return {prometheus::MetricFamily{name_, help_, prometheus::MetricType::Counter, {metric}}};
+}
+
 }  // namespace grasp::server

@@ -6,7 +6,13 @@
 #include <array>
 #include <memory>
 #include <mutex>
+#include <functional>
 #include <string>
+#include <utility>
+#include <vector>
+
+#include <prometheus/collectable.h>
+#include <prometheus/metric_family.h>
 
 #include <prometheus/counter.h>
 #include <prometheus/histogram.h>
@@ -26,6 +32,21 @@ class ServiceMetrics {
   prometheus::Family<prometheus::Counter>& calls_;
   prometheus::Family<prometheus::Histogram>& latency_;
   prometheus::Counter& conditions_solved_;
+};
+
+/// A counter whose value is read at scrape time from `value` (a count kept elsewhere: the log
+/// lines dropped, call_log.h). Register it with the exposer beside the registry.
+class CallbackCounter : public prometheus::Collectable {
+ public:
+  CallbackCounter(std::string name, std::string help, std::function<double()> value)
+      : name_(std::move(name)), help_(std::move(help)), value_(std::move(value)) {}
+
+  std::vector<prometheus::MetricFamily> Collect() const override;
+
+ private:
+  std::string name_;
+  std::string help_;
+  std::function<double()> value_;
 };
 
 }  // namespace grasp::server

@@ -25,7 +25,8 @@ namespace grasp::test {
 class ServerProcess {
  public:
   /// @param port 0 for a free one; another to start on that one (a restart).
-  explicit ServerProcess(std::vector<std::string> extra_args = {}, int port = 0) {
+  /// @param stderr_fd when >= 0, the server's stderr (its log) goes to this descriptor.
+  explicit ServerProcess(std::vector<std::string> extra_args = {}, int port = 0, int stderr_fd = -1) {
     dir_ = std::filesystem::temp_directory_path() /
            ("grasp-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter_++));
     std::filesystem::create_directories(dir_);
@@ -36,9 +37,12 @@ class ServerProcess {
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
-    if (posix_spawn(&pid_, argv[0], nullptr, nullptr, argv.data(), environ) != 0) {
-      throw std::runtime_error("cannot start grasp-server");
-    }
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    if (stderr_fd >= 0) posix_spawn_file_actions_adddup2(&actions, stderr_fd, STDERR_FILENO);
+    const int spawned = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (spawned != 0) throw std::runtime_error("cannot start grasp-server");
     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
     while (std::chrono::steady_clock::now() < until) {
       std::ifstream in(port_file);
