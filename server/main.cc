@@ -57,13 +57,29 @@ std::string ReadFile(const std::string& path) {
   return text.str();
 }
 
+// The file's text, refused naming the flag and the file unless it holds a PEM block whose label
+// ends with `label` ("CERTIFICATE", "PRIVATE KEY"): gRPC only logs "Invalid cert chain file".
+std::string ReadPem(const std::string& flag, const std::string& path, const std::string& label) {
+  std::string text;
+  try {
+    text = ReadFile(path);
+  } catch (const std::exception&) {
+    throw std::runtime_error(flag + " " + path + ": cannot read it");
+  }
+  if (text.find(label + "-----") == std::string::npos || text.find("-----BEGIN ") == std::string::npos) {
+    throw std::runtime_error(flag + " " + path + ": no PEM " + label + " in it");
+  }
+  return text;
+}
+
 // Plaintext, TLS, or mutual TLS (client certificates required and verified against a CA).
 std::shared_ptr<grpc::ServerCredentials> MakeServerCredentials(const grasp::server::ServerConfig& c) {
   if (c.tls_cert_file.empty()) return grpc::InsecureServerCredentials();
   grpc::SslServerCredentialsOptions options;
-  options.pem_key_cert_pairs.push_back({ReadFile(c.tls_key_file), ReadFile(c.tls_cert_file)});
+  options.pem_key_cert_pairs.push_back({ReadPem("--tls-key", c.tls_key_file, "PRIVATE KEY"),
+                                        ReadPem("--tls-cert", c.tls_cert_file, "CERTIFICATE")});
   if (!c.tls_client_ca_file.empty()) {
-    options.pem_root_certs = ReadFile(c.tls_client_ca_file);
+    options.pem_root_certs = ReadPem("--tls-client-ca", c.tls_client_ca_file, "CERTIFICATE");
     options.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
   }
   return grpc::SslServerCredentials(options);
@@ -202,6 +218,17 @@ int Run(const grasp::server::ServerConfig& config) {
     grasp::server::LogError("tls_failed", {{"error", e.what()}});
     return 1;
   }
+  // The port file is opened before listening, so that a path that cannot be written stops the
+  // start instead of leaving a server whose port nobody learns.
+  std::ofstream port_file;
+  if (!config.port_file.empty()) {
+    port_file.open(config.port_file, std::ios::trunc);
+    if (!port_file) {
+      grasp::server::LogError("port_file_failed",
+                              {{"file", config.port_file}, {"error", "cannot write --port-file " + config.port_file}});
+      return 1;
+    }
+  }
   // gRPC sets SO_REUSEPORT by default: a second server on the same port would then start and the
   // kernel would split the connections between the two. Without it the second fails to listen.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
@@ -220,8 +247,9 @@ int Run(const grasp::server::ServerConfig& config) {
   grpc::HealthCheckServiceInterface* health = server->GetHealthCheckService();
   health->SetServingStatus(true);
   health->SetServingStatus(kServiceName, true);
-  if (!config.port_file.empty()) {
-    std::ofstream(config.port_file) << port << "\n";
+  if (port_file.is_open()) {
+    port_file << port << "\n";
+    port_file.close();
   }
   grasp::server::LogInfo("listening", {{"address", config.address},
                                        {"port", std::to_string(port), false},

@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -24,13 +25,20 @@ struct ServerFlags {
   std::vector<EnvBinding> env;
 };
 
-/// host:port (or empty when `empty_disables`): the value must contain a ':'.
+/// host:port (or empty when `empty_disables`): a ':' and, after the last one, a port in
+/// 0..65535 (0: any free port). gRPC would otherwise listen on 99999 wrapped to another port.
 CLI::Validator HostPort(bool empty_disables) {
   return CLI::Validator(
       [empty_disables](std::string& value) -> std::string {
         if (empty_disables && value.empty()) return "";
-        if (value.find(':') == std::string::npos) {
-          return std::string("expected host:port") + (empty_disables ? " or empty" : "") + ", got \"" + value + "\"";
+        const std::size_t colon = value.rfind(':');
+        const std::string expected = std::string("expected host:port") + (empty_disables ? " or empty" : "");
+        if (colon == std::string::npos) return expected + ", got \"" + value + "\"";
+        const std::string port = value.substr(colon + 1);
+        const bool digits = !port.empty() && port.size() <= 5 &&
+                            std::all_of(port.begin(), port.end(), [](unsigned char c) { return std::isdigit(c); });
+        if (!digits || std::stoi(port) > 65535) {
+          return expected + " with a port in 0..65535, got \"" + value + "\"";
         }
         return "";
       },
@@ -110,7 +118,11 @@ std::string Message(const CLI::ParseError& e) { return e.what(); }
 ParsedConfig ParseServerConfig(const std::vector<std::string>& args,
                                const std::function<std::optional<std::string>(const std::string&)>& env) {
   ServerConfig config;
-  if (const auto token = env("GRASP_AUTH_TOKEN")) config.auth_token = *token;
+  if (const auto token = env("GRASP_AUTH_TOKEN")) {
+    // Set but empty is a mistake (a secret that did not arrive), not a request for no authentication.
+    if (token->empty()) return std::string("GRASP_AUTH_TOKEN is set but empty: unset it to serve without authentication");
+    config.auth_token = *token;
+  }
   const std::unique_ptr<ServerFlags> flags = DefineFlags(config);
   // The environment first, each variable parsed on its own as its flag would be (same validators),
   // then the command line over it: flags win. Both parses write into `config`; CLI11 leaves a

@@ -104,6 +104,19 @@ TEST(ServerConfig, BadValuesNameTheFlagAndWhatItAccepts) {
   EXPECT_NE(error({"--shutdown-delay", "-1"}).find("--shutdown-delay"), std::string::npos);
   EXPECT_NE(error({"--max-in-flight", "100000001"}).find("--max-in-flight"), std::string::npos);
   EXPECT_NE(error({"--threads", "1.5"}).find("--threads"), std::string::npos);
+  // A port beyond 65535 would be wrapped by gRPC to another one; a name is not a port.
+  for (const char* address : {"127.0.0.1:99999", "127.0.0.1:65536", "127.0.0.1:", "127.0.0.1:http", "[::]:-1"}) {
+    EXPECT_NE(error({"--address", address}).find("with a port in 0..65535"), std::string::npos)
+        << address << ": " << error({"--address", address});
+  }
+  EXPECT_NE(error({"--metrics-address", "0.0.0.0:70000"}).find("--metrics-address"), std::string::npos);
+  for (const char* address : {"127.0.0.1:0", "0.0.0.0:65535", "[::]:50051", "localhost:1"}) {
+    EXPECT_TRUE(std::holds_alternative<ServerConfig>(Parse({"--address", address}))) << address;
+  }
+  // GRASP_AUTH_TOKEN set but empty is a secret that did not arrive, not "no authentication".
+  EXPECT_NE(std::get<std::string>(Parse({}, {{"GRASP_AUTH_TOKEN", ""}})).find("GRASP_AUTH_TOKEN is set but empty"),
+            std::string::npos);
+  EXPECT_EQ(std::get<ServerConfig>(Parse({}, {{"GRASP_AUTH_TOKEN", "s3cret"}})).auth_token, "s3cret");
 }
 
 TEST(ServerConfig, CrossFlagRules) {

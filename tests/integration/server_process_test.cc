@@ -27,21 +27,22 @@ namespace {
 
 using google::protobuf::util::MessageDifferencer;
 
-TEST(ServerProcess, ASecondServerOnAPortInUseFailsToStartNamingIt) {
-  test::ServerProcess first;
-  const std::string address = first.address();
-  const std::string log = (std::filesystem::temp_directory_path() /
-                           ("grasp-second-" + std::to_string(::getpid()) + ".log")).string();
+// Runs grasp-server with `args` until it exits (at most 20 s, then SIGKILL); its stderr in `log`.
+// Returns its exit code, or -1 when it kept running.
+int RunServerToExit(std::vector<std::string> args, std::string* log) {
+  const std::string log_path = (std::filesystem::temp_directory_path() /
+                                ("grasp-run-" + std::to_string(::getpid()) + ".log")).string();
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 2, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  std::vector<std::string> args = {GRASP_SERVER_PATH, "--address", address, "--metrics-address", ""};
+  posix_spawn_file_actions_addopen(&actions, 2, log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  args.insert(args.begin(), GRASP_SERVER_PATH);
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ), 0);
+  const int spawned = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
+  if (spawned != 0) return -2;
   int status = 0;
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
   bool exited = false;
@@ -53,15 +54,47 @@ TEST(ServerProcess, ASecondServerOnAPortInUseFailsToStartNamingIt) {
     ::kill(pid, SIGKILL);
     ::waitpid(pid, &status, 0);
   }
-  std::ifstream in(log);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::filesystem::remove(log);
-  ASSERT_TRUE(exited) << "the second server kept running on a port in use";
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) != 0);
+  std::ifstream in(log_path);
+  log->assign((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::filesystem::remove(log_path);
+  if (!exited) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+}
+
+TEST(ServerProcess, ASecondServerOnAPortInUseFailsToStartNamingIt) {
+  test::ServerProcess first;
+  const std::string address = first.address();
+  std::string text;
+  const int code = RunServerToExit({"--address", address, "--metrics-address", ""}, &text);
+  ASSERT_NE(code, -1) << "the second server kept running on a port in use";
+  EXPECT_GT(code, 0);
   EXPECT_NE(text.find("cannot listen on " + address), std::string::npos) << text;
   // The first one still serves.
   client::GraspClient client(first.ClientOptionsFor());
   EXPECT_TRUE(test::WaitHealthy(client));
+}
+
+// Start-up mistakes stop the start with a message that names the flag and the file, instead of a
+// server that runs but cannot be found or reached.
+TEST(ServerProcess, StartupMistakesAreRefusedNamingTheFile) {
+  std::string text;
+  EXPECT_EQ(RunServerToExit({"--address", "127.0.0.1:0", "--metrics-address", "", "--port-file",
+                             "/nonexistent-dir/port"}, &text), 1);
+  EXPECT_NE(text.find("cannot write --port-file /nonexistent-dir/port"), std::string::npos) << text;
+
+  const std::string not_pem = (std::filesystem::temp_directory_path() /
+                               ("grasp-not-pem-" + std::to_string(::getpid()))).string();
+  std::ofstream(not_pem) << "not a certificate\n";
+  EXPECT_EQ(RunServerToExit({"--address", "127.0.0.1:0", "--metrics-address", "", "--tls-cert", not_pem,
+                             "--tls-key", not_pem}, &text), 1);
+  EXPECT_NE(text.find("--tls-key " + not_pem + ": no PEM PRIVATE KEY in it"), std::string::npos) << text;
+  EXPECT_EQ(RunServerToExit({"--address", "127.0.0.1:0", "--metrics-address", "", "--tls-cert",
+                             "/nonexistent-cert.pem", "--tls-key", "/nonexistent-key.pem"}, &text), 1);
+  EXPECT_NE(text.find("--tls-key /nonexistent-key.pem: cannot read it"), std::string::npos) << text;
+  std::filesystem::remove(not_pem);
+
+  EXPECT_EQ(RunServerToExit({"--address", "127.0.0.1:99999"}, &text), 2);
+  EXPECT_NE(text.find("0..65535"), std::string::npos) << text;
 }
 
 TEST(ServerProcess, ServesBothRpcsAndFinishesABatchInFlightOnSigterm) {
