@@ -273,10 +273,15 @@ void CheckBatch(Collector& c, const google::protobuf::RepeatedPtrField<v1::Batch
                                  " conditions (the server's batch limit), got ", n,
                                  ": split the batch"));
   }
+  // Ids are unique, or all empty (results are then known by their index), as the proto says.
+  const bool all_empty = std::all_of(conditions.begin(), conditions.end(),
+                                     [](const v1::BatchCondition& bc) { return bc.id().empty(); });
   std::unordered_set<std::string> ids;
-  for (int i = 0; i < n && n <= max_conditions; ++i) {
+  for (int i = 0; i < n && n <= max_conditions && !all_empty; ++i) {
     const std::string& id = conditions.Get(i).id();
-    if (!ids.insert(id).second) {
+    if (id.empty()) {
+      c.Add(Describe("conditions[", i, "].id"), "must be set: other conditions of the batch have ids (all or none)");
+    } else if (!ids.insert(id).second) {
       c.Add(Describe("conditions[", i, "].id"), Describe("duplicate id \"", id, "\""));
     }
   }

@@ -144,6 +144,16 @@ TEST(RequestValidation, BatchRules) {
   ASSERT_EQ(v.size(), 1u);
   EXPECT_EQ(v[0].field, "conditions[2].id");
   EXPECT_EQ(ValidateBatchRequest(v1::EvaluateConditionsRequest(), 10).size(), 1u);
+  // Ids all empty are allowed (the proto says so: results are known by index); some empty is not.
+  request = test::ExampleBatch(3);
+  for (v1::BatchCondition& bc : *request.mutable_conditions()) bc.clear_id();
+  EXPECT_TRUE(ValidateBatchRequest(request, 10).empty());
+  request.mutable_conditions(1)->set_id("only-one");
+  v = ValidateBatchRequest(request, 10);
+  ASSERT_EQ(v.size(), 2u);
+  EXPECT_EQ(v[0].field, "conditions[0].id");
+  EXPECT_EQ(v[1].field, "conditions[2].id");
+  EXPECT_NE(v[0].description.find("all or none"), std::string::npos) << v[0].description;
   request = test::ExampleBatch(1);
   request.mutable_options()->set_grip_force_n(-1);
   request.mutable_options()->set_posture_mode(static_cast<v1::PostureMode>(5));
