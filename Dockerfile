@@ -10,7 +10,7 @@ RUN apt-get update -qq \
       g++ make cmake pkg-config ca-certificates \
       libeigen3-dev libnlopt-cxx-dev libnlopt-dev libgtest-dev libgmock-dev \
       libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc grpc-proto \
-      libspdlog-dev libfmt-dev prometheus-cpp-dev libcli11-dev \
+      libspdlog-dev libfmt-dev prometheus-cpp-dev libcli11-dev libssl-dev \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY CMakeLists.txt CMakePresets.json ./

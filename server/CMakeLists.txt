@@ -1,14 +1,16 @@
 # grasp-server: the gRPC adapter around grasp::core.
 
+find_package(OpenSSL REQUIRED)
+
 # The adapter logic, without main, so that tests can serve it in process.
 add_library(grasp_service
   admission_control.cc batch_evaluation.cc bearer_token.cc call_log.cc error_status.cc field_violation.cc grasp_service.cc weight_fitting.cc
-  proto_conversion.cc request_validation.cc server_config.cc service_metrics.cc thread_pool.cc)
+  proto_conversion.cc request_validation.cc server_config.cc service_metrics.cc thread_pool.cc tls_certificate.cc)
 add_library(grasp::service ALIAS grasp_service)
 target_include_directories(grasp_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(grasp_service
   PUBLIC grasp::core grasp::proto gRPC::grpc++ prometheus-cpp::core spdlog::spdlog
-  PRIVATE CLI11::CLI11 grasp::compile_options)
+  PRIVATE CLI11::CLI11 OpenSSL::Crypto grasp::compile_options)
 
 add_executable(grasp-server main.cc)
 target_link_libraries(grasp-server PRIVATE grasp::service gRPC::grpc++_reflection

@@ -123,6 +123,10 @@ void LogInfo(std::string_view event, const std::vector<LogField>& fields) {
   spdlog::info("{}", FormatEvent(g_format, event, fields));
 }
 
+void LogWarn(std::string_view event, const std::vector<LogField>& fields) {
+  spdlog::warn("{}", FormatEvent(g_format, event, fields));
+}
+
 void LogError(std::string_view event, const std::vector<LogField>& fields) {
   spdlog::error("{}", FormatEvent(g_format, event, fields));
 }

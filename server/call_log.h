@@ -36,6 +36,7 @@ struct LogField {
 
 /// One event: text "event key=value ..." or a JSON object {"time","level","event",keys...}.
 void LogInfo(std::string_view event, const std::vector<LogField>& fields);
+void LogWarn(std::string_view event, const std::vector<LogField>& fields);
 void LogError(std::string_view event, const std::vector<LogField>& fields);
 
 /// The line of one finished call.

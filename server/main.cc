@@ -32,6 +32,7 @@
 #include "server/server_config.h"
 #include "server/service_metrics.h"
 #include "server/thread_pool.h"
+#include "server/tls_certificate.h"
 
 namespace {
 
@@ -78,6 +79,13 @@ std::shared_ptr<grpc::ServerCredentials> MakeServerCredentials(const grasp::serv
   grpc::SslServerCredentialsOptions options;
   options.pem_key_cert_pairs.push_back({ReadPem("--tls-key", c.tls_key_file, "PRIVATE KEY"),
                                         ReadPem("--tls-cert", c.tls_cert_file, "CERTIFICATE")});
+  // Said at start, so that operators learn it before clients fail their handshakes.
+  if (const auto not_after = grasp::server::CertificateNotAfter(options.pem_key_cert_pairs.back().cert_chain)) {
+    const std::string warning = grasp::server::ExpiryWarning(*not_after, std::chrono::system_clock::now());
+    if (!warning.empty()) {
+      grasp::server::LogWarn("certificate_expiry", {{"file", c.tls_cert_file}, {"certificate", warning}});
+    }
+  }
   if (!c.tls_client_ca_file.empty()) {
     options.pem_root_certs = ReadPem("--tls-client-ca", c.tls_client_ca_file, "CERTIFICATE");
     options.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;

@@ -1,6 +1,12 @@
 // TLS and mutual TLS between grasp-server and the C++ client, with certificates made at test time.
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -49,6 +55,24 @@ TEST_F(Tls, TlsWorksAndAPlaintextClientIsRefused) {
   wrong.tls = {true, File("other-ca.pem"), "", ""};
   client::GraspClient untrusting(wrong);
   EXPECT_FALSE(untrusting.CheckHealth("", &serving).ok());
+}
+
+// The test certificates are valid for 2 days: the server says at start that its certificate
+// expires within 30 days, naming the file.
+TEST_F(Tls, ACertificateThatExpiresSoonIsSaidAtStart) {
+  const std::string log = (dir_ / "server.log").string();
+  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  ASSERT_GE(fd, 0);
+  {
+    test::ServerProcess server({"--tls-cert", File("server.pem"), "--tls-key", File("server.key")}, 0, fd);
+    ::close(fd);
+    EXPECT_TRUE(Predicts(server, {true, File("ca.pem"), "", ""}));
+  }
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("warning certificate_expiry file=" + File("server.pem") + " certificate=\"expires in 1 days\""),
+            std::string::npos)
+      << text;
 }
 
 TEST_F(Tls, MutualTlsRequiresAClientCertificateFromTheCa) {
