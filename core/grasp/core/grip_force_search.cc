@@ -1,6 +1,7 @@
 #include "grasp/core/grip_force_search.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -32,6 +33,14 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr double kKinkSingularValue = 1e-9;
 // Seed of the Gaussian sample of the sphere for n > 3 (deterministic answers).
 constexpr unsigned kSphereSeed = 20261214;
+// The neighbourhood search of the kink points (SearchAroundKink): how many of the best are searched,
+// the angles of the rings from the kink point (rad), the directions per ring for a hard finger
+// (twice as many on a 2-sphere of exits), and how much above the best so far (relative, on C^2) a
+// ring's local minimum may lie and still be refined.
+constexpr int kRingKinks = 2;
+constexpr std::array<double, 5> kKinkRingRadii{0.01, 0.03, 0.08, 0.18, 0.35};
+constexpr int kKinkRingDirections = 12;
+constexpr double kKinkRingMargin = 0.05;
 
 // Eigen types for n unknowns: fixed-size for the hard-finger case n = 3 (the hot path), else
 // dynamic with at most kMaxSurfaceDimension entries (no heap allocation either way).
@@ -290,11 +299,99 @@ template <int N>
 Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& options,
                   const std::vector<typename Sizes<N>::Vector>& hints, bool try_kinks);
 
-// The best point where finger i's internal force vanishes, or nothing when no such direction exists.
+// One L-BFGS refinement on the chart at `start`; keeps its end point in `best` when it is better.
+template <int N>
+void Refine(const Normalised<N>& problem, const GripForceSearchOptions& options, const typename Sizes<N>::Vector& start,
+            Outcome<N>* best) {
+  using Vector = typename Sizes<N>::Vector;
+  const int n = problem.n;
+  ++best->starts;
+  const double at_start = problem.Evaluate(start, nullptr);
+  ChartData<N> chart{&problem, start, ChartAt<N>(start), at_start > 0.0 ? 1.0 / at_start : 1.0};
+  const NloptOptimizer opt(NLOPT_LD_LBFGS, n - 1);
+  nlopt_set_min_objective(opt.get(), ChartObjective<N>, &chart);
+  nlopt_set_xtol_rel(opt.get(), options.xtol_rel);
+  nlopt_set_xtol_abs1(opt.get(), options.xtol_rel);
+  nlopt_set_ftol_rel(opt.get(), 1e-15);
+  nlopt_set_maxeval(opt.get(), options.max_evaluations_per_start);
+  std::vector<double> u(n - 1, 0.0);
+  double ignored = 0.0;
+  const nlopt_result result = opt.Minimize(u, &ignored);
+  const Vector d = chart.At(u.data(), static_cast<unsigned>(n - 1));
+  const double value = problem.Evaluate(d, nullptr);  // a failed run may leave its value unset
+  // A refined point wins ties against the samples it started from.
+  if (value <= best->value || (best->source == Source::kSample && value <= best->value * (1.0 + 1e-12))) {
+    best->d = d;
+    best->value = value;
+    best->source = Source::kRefined;
+    best->result = result;
+  }
+}
+
+// A point where one finger's internal force vanishes (Q_i d = 0), and the directions that leave it
+// (the row space of Q_i, orthonormal columns orthogonal to d).
+template <int N>
+struct Kink {
+  typename Sizes<N>::Vector d;
+  double value{kInfinity};
+  int finger{-1};
+  Eigen::MatrixXd exits;
+};
+
+// The neighbourhood of a kink point, sampled in polar coordinates. The point is a vertex of the
+// surface (a cone on it), and the cost around it can form a moat with several minima within one
+// spacing of the coarse sample, whose samples then see only one of them: refinements from that one
+// all end in the same minimum. Rings at angles kKinkRingRadii from d, each in the directions of a
+// lattice of the exits' sphere (a circle for a hard finger), resolve the moat; a ring point no
+// neighbour beats (its lattice neighbours on the ring, and the same direction on the rings inside
+// and outside) and within kKinkRingMargin of the best found so far is refined.
+template <int N>
+void SearchAroundKink(const Normalised<N>& problem, const GripForceSearchOptions& options, const Kink<N>& kink,
+                      Outcome<N>* best) {
+  using Vector = typename Sizes<N>::Vector;
+  const int r = static_cast<int>(kink.exits.cols());
+  std::vector<Vector> ring_directions;
+  std::vector<std::vector<int>> ring_neighbours;
+  if (r == 1) {
+    ring_directions = {Vector(kink.exits.col(0)), Vector(-kink.exits.col(0))};
+    ring_neighbours = {{}, {}};
+  } else {
+    const Lattice& lattice = LatticeOf(r, kKinkRingDirections << (r - 2));
+    for (const SurfaceVector& u : lattice.directions) ring_directions.emplace_back(kink.exits * Eigen::VectorXd(u));
+    ring_neighbours = lattice.neighbours;
+  }
+  const int m = static_cast<int>(ring_directions.size());
+  const int radii = static_cast<int>(kKinkRingRadii.size());
+  std::vector<Vector> points;
+  std::vector<double> values;
+  for (double radius : kKinkRingRadii) {
+    for (const Vector& v : ring_directions) {
+      points.push_back(std::cos(radius) * kink.d + std::sin(radius) * v);
+      values.push_back(problem.Evaluate(points.back(), nullptr));
+    }
+  }
+  const double threshold = best->value * (1.0 + kKinkRingMargin);
+  for (int ring = 0; ring < radii; ++ring) {
+    for (int k = 0; k < m; ++k) {
+      const double value = values[ring * m + k];
+      if (!(value <= threshold)) continue;
+      bool minimum = std::all_of(ring_neighbours[k].begin(), ring_neighbours[k].end(),
+                                 [&](int j) { return value <= values[ring * m + j]; });
+      if (ring > 0) minimum = minimum && value <= values[(ring - 1) * m + k];
+      if (ring + 1 < radii) minimum = minimum && value <= values[(ring + 1) * m + k];
+      if (minimum) Refine(problem, options, points[ring * m + k], best);
+    }
+  }
+}
+
+// The points where one finger's internal force vanishes, where grip(w) is not differentiable and
+// L-BFGS can stop with a failure code although its point is optimal: each is a candidate itself,
+// and the neighbourhoods of the kRingKinks best are searched (SearchAroundKink).
 template <int N>
 void TryKinks(const Normalised<N>& problem, const GripForceSearchOptions& options, Outcome<N>* best) {
   using Vector = typename Sizes<N>::Vector;
   const int n = problem.n;
+  std::vector<Kink<N>> kinks;
   for (int i = 0; i < kNumFingers; ++i) {
     const Eigen::Matrix<double, 3, N, 0, 3, Sizes<N>::kMax> Qi = problem.Q.template middleRows<3>(3 * i);
     const Eigen::JacobiSVD<Eigen::Matrix<double, 3, N, 0, 3, Sizes<N>::kMax>> svd(Qi, Eigen::ComputeFullV);
@@ -324,16 +421,20 @@ void TryKinks(const Normalised<N>& problem, const GripForceSearchOptions& option
       candidates = {Vector(null_space * restricted.d)};
     }
     for (const Vector& d : candidates) {
+      Kink<N> kink{d.normalized(), problem.Evaluate(d, nullptr), i, svd.matrixV().leftCols(rank)};
       ++best->kinks;
-      const double value = problem.Evaluate(d, nullptr);
-      if (value <= best->value) {
-        best->d = d;
-        best->value = value;
+      if (kink.value <= best->value) {
+        best->d = kink.d;
+        best->value = kink.value;
         best->source = Source::kKink;
         best->kink_finger = i;
       }
+      kinks.push_back(std::move(kink));
     }
   }
+  std::stable_sort(kinks.begin(), kinks.end(), [](const Kink<N>& x, const Kink<N>& y) { return x.value < y.value; });
+  if (static_cast<int>(kinks.size()) > kRingKinks) kinks.resize(kRingKinks);
+  for (const Kink<N>& kink : kinks) SearchAroundKink(problem, options, kink, best);
 }
 
 template <int N>
@@ -387,29 +488,8 @@ Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& op
       starts.push_back(d);
     }
   }
-  for (const Vector& start : starts) {
-    ++best.starts;
-    const double at_start = problem.Evaluate(start, nullptr);
-    ChartData<N> chart{&problem, start, ChartAt<N>(start), at_start > 0.0 ? 1.0 / at_start : 1.0};
-    const NloptOptimizer opt(NLOPT_LD_LBFGS, n - 1);
-    nlopt_set_min_objective(opt.get(), ChartObjective<N>, &chart);
-    nlopt_set_xtol_rel(opt.get(), options.xtol_rel);
-    nlopt_set_xtol_abs1(opt.get(), options.xtol_rel);
-    nlopt_set_ftol_rel(opt.get(), 1e-15);
-    nlopt_set_maxeval(opt.get(), options.max_evaluations_per_start);
-    std::vector<double> u(n - 1, 0.0);
-    double ignored = 0.0;
-    const nlopt_result result = opt.Minimize(u, &ignored);
-    const Vector d = chart.At(u.data(), static_cast<unsigned>(n - 1));
-    const double value = problem.Evaluate(d, nullptr);  // a failed run may leave its value unset
-    // A refined point wins ties against the samples it started from.
-    if (value <= best.value || (best.source == Source::kSample && value <= best.value * (1.0 + 1e-12))) {
-      best.d = d;
-      best.value = value;
-      best.source = Source::kRefined;
-      best.result = result;
-    }
-  }
+  for (const Vector& start : starts) Refine(problem, options, start, &best);
+  if (try_kinks) TryKinks(problem, options, &best);
   if (best.source == Source::kRefined) {
     const Vector polished = Polish(problem, best.d);
     const double value = problem.Evaluate(polished, nullptr);
@@ -418,7 +498,6 @@ Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& op
       best.value = std::min(value, best.value);
     }
   }
-  if (try_kinks) TryKinks(problem, options, &best);
   return best;
 }
 

@@ -17,7 +17,9 @@
 /// 3. Tries the kink points explicitly: directions where one finger's internal force vanishes
 ///    (Q_i w = 0), where grip(w) is not differentiable and L-BFGS can stop with a failure code
 ///    although its point is optimal: the two directions of a one-dimensional null space of Q_i, or
-///    the same search restricted to a larger one (soft fingers).
+///    the same search restricted to a larger one (soft fingers). Around the two cheapest kink
+///    points, where several basins can meet within one spacing of the sample, rings of directions
+///    (0.01 - 0.35 rad away) are sampled and their local minima within 5% of the best are refined.
 /// 4. Refines the best mutually separated samples (SeparatedBest) by L-BFGS (NLopt) on charts of
 ///    the sphere, each finger's internal-force magnitude computed directly as |Q_i w|.
 /// 5. With a = 0 and symmetric weights C(z) = C(-z): returns the squeezing one of z and -z, the one

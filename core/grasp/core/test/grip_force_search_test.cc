@@ -38,6 +38,20 @@ TEST(GripForceSearch, RandomHardConditionsConvergeAndBeatADenseCheck) {
   }
 }
 
+// Seeds whose optimum lies in one of several basins that meet around a kink point (one finger's
+// internal force zero) within one spacing of the coarse sample: before the rings around the kink
+// points (SearchAroundKink), each ended 0.1 - 2% above the dense check, in the neighbouring basin.
+TEST(GripForceSearch, FindsTheCheaperOfTheBasinsAroundAKink) {
+  for (unsigned seed : {5662u, 6095u, 8593u, 14654u, 15263u, 16473u, 26780u}) {
+    const test::RandomGripCondition c = test::MakeRandomGripCondition(seed);
+    const MinTorqueProblem p = test::HardProblem(c);
+    const GripForceSolution s = SolveMinTorqueAtGripForce(p, c.grip_force_n);
+    ASSERT_EQ(s.report.status, SolverStatus::kConverged) << "seed " << seed << ": " << s.report.message;
+    const double dense = test::DenseHardMinimum(p, c.grip_force_n, 1000, seed);
+    EXPECT_LE(MinTorqueCost(p, s.y), dense * (1.0 + kRelative)) << "seed " << seed;
+  }
+}
+
 TEST(GripForceSearch, TheOverallScaleOfKDoesNotChangeTheForces) {
   for (unsigned seed = 100; seed < 160; ++seed) {
     const test::RandomGripCondition c = test::MakeRandomGripCondition(seed);
