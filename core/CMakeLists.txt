@@ -26,7 +26,8 @@ if(GRASP_BUILD_TESTS)
   # whatever the build type: its own -O2 copy of the core, so that a Debug tree runs it in about a
   # minute too. Not built by default: `cmake --build --preset dev --target
   # grasp_grip_force_search_check && ctest --preset dev -L long`. The test command skips it
-  # (-LE long): 3 in 10,000 hard conditions still end 0.1 - 0.9% above the dense check.
+  # (-LE long): 7 in 100,000 hard conditions still fail it (5 costlier than the dense check by
+  # up to 0.4%, 2 whose K-scaled forces differ by 5e-9), and 1,000 soft conditions take ~10 min.
   add_library(grasp_core_optimised STATIC EXCLUDE_FROM_ALL ${GRASP_CORE_SOURCES})
   target_include_directories(grasp_core_optimised PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(grasp_core_optimised PUBLIC Eigen3::Eigen PRIVATE NLopt::nlopt grasp::compile_options)
