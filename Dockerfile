@@ -34,7 +34,7 @@ RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release -DGRASP_BUILD_TESTS=ON \
 FROM debian:bookworm-slim AS runtime
 RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
-      libgrpc++1.51 libprotobuf32 libspdlog1.10 libfmt9 libnlopt0 \
+      libgrpc++1.51 libprotobuf32 libspdlog1.10 libfmt9 libnlopt0 libssl3 \
       libprometheus-cpp-core1.0 libprometheus-cpp-pull1.0 \
  && apt-get clean \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/* /var/log/apt /var/log/dpkg.log \

@@ -59,12 +59,14 @@ void ConfigureLogging(const std::string& level, LogFormat format, int queue_line
   g_format = format;
   // One thread writes; callers only enqueue. A full queue drops its oldest line (and counts it)
   // instead of blocking the caller: with stderr a pipe nobody reads, the service keeps serving.
-  // The log's thread takes no signals: SIGTERM and SIGINT are for the thread that drains.
+  // The log's thread takes no termination signals: they are for the thread that drains. (Faults
+  // such as SIGSEGV stay deliverable, for crash reports.)
   g_log_thread = std::make_shared<spdlog::details::thread_pool>(
       static_cast<std::size_t>(std::max(queue_lines, 1)), 1, [] {
-        sigset_t all;
-        sigfillset(&all);
-        pthread_sigmask(SIG_BLOCK, &all, nullptr);
+        sigset_t termination;
+        sigemptyset(&termination);
+        for (int signal : {SIGTERM, SIGINT, SIGHUP, SIGQUIT}) sigaddset(&termination, signal);
+        pthread_sigmask(SIG_BLOCK, &termination, nullptr);
       });
   auto logger = std::make_shared<spdlog::async_logger>("grasp", std::make_shared<spdlog::sinks::stderr_sink_mt>(),
                                                        g_log_thread, spdlog::async_overflow_policy::overrun_oldest);
@@ -89,7 +91,10 @@ bool StopLogging(std::chrono::milliseconds limit) {
   auto stopped = std::make_shared<std::promise<void>>();
   std::future<void> done = stopped->get_future();
   std::thread([pool = std::move(g_log_thread), stopped]() mutable {
-    spdlog::shutdown();  // the loggers go; `pool` is the last owner of the thread
+    // A logger without sinks takes the async one's place, so that a late line (gRPC's own threads
+    // log through LogError too) goes nowhere instead of to a null logger; `pool` is then the last
+    // owner of the log's thread, whose destruction writes the queue out and joins it.
+    spdlog::set_default_logger(std::make_shared<spdlog::logger>("grasp-stopped"));
     pool.reset();
     stopped->set_value();
   }).detach();

@@ -24,7 +24,8 @@ std::size_t DroppedLogLines();
 
 /// Writes out every queued line and stops the log's thread, waiting at most `limit`. False when
 /// the sink did not take the lines in time (stderr a pipe nobody reads): the caller should then
-/// leave with std::_Exit, since a normal exit would wait for the log's thread for ever.
+/// leave with std::_Exit, since a normal exit would wait for the log's thread for ever. Lines
+/// logged after it are dropped.
 bool StopLogging(std::chrono::milliseconds limit);
 
 /// Key/value pairs of one event; values are written as JSON strings or numbers as given.

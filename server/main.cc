@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpc/support/log.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
 #include <grpcpp/impl/server_builder_option.h>
@@ -143,6 +144,19 @@ namespace {
 int Run(const grasp::server::ServerConfig& config);
 }  // namespace
 
+// gRPC's own log lines (a failed TLS handshake, for one) through the service's log: gRPC would
+// otherwise write them to stderr itself, synchronously, and stall with it.
+void LogGrpc(gpr_log_func_args* args) {
+  const std::vector<grasp::server::LogField> fields = {
+      {"source", std::string(args->file != nullptr ? args->file : "?") + ":" + std::to_string(args->line)},
+      {"message", args->message != nullptr ? args->message : ""}};
+  if (args->severity == GPR_LOG_SEVERITY_ERROR) {
+    grasp::server::LogError("grpc", fields);
+  } else {
+    grasp::server::LogInfo("grpc", fields);
+  }
+}
+
 int main(int argc, char** argv) {
   const std::vector<std::string> args(argv + 1, argv + argc);
   const grasp::server::ParsedConfig parsed =
@@ -161,10 +175,14 @@ int main(int argc, char** argv) {
   }
   const auto& config = std::get<grasp::server::ServerConfig>(parsed);
   grasp::server::ConfigureLogging(config.log_level, config.log_format, config.log_queue_lines);
+  gpr_set_log_function(&LogGrpc);
   const int code = Run(config);
   // The log's last lines ("stopped") are written before the process leaves, unless stderr takes
   // nothing (a pipe nobody reads): then the process leaves without them rather than hang.
-  if (!grasp::server::StopLogging(std::chrono::seconds(2))) std::_Exit(code);
+  if (!grasp::server::StopLogging(std::chrono::seconds(2))) {
+    std::fflush(stdout);  // --evaluate's result; _Exit flushes nothing
+    std::_Exit(code);
+  }
   return code;
 }
 
@@ -226,11 +244,13 @@ int Run(const grasp::server::ServerConfig& config) {
     grasp::server::LogError("tls_failed", {{"error", e.what()}});
     return 1;
   }
-  // The port file is opened before listening, so that a path that cannot be written stops the
-  // start instead of leaving a server whose port nobody learns.
+  // The port goes to PATH.tmp, opened before listening so that a path that cannot be written stops
+  // the start, and is renamed over PATH once listening: a failed start leaves PATH as it was, and
+  // a reader never sees it half written.
   std::ofstream port_file;
+  const std::string port_file_tmp = config.port_file + ".tmp";
   if (!config.port_file.empty()) {
-    port_file.open(config.port_file, std::ios::trunc);
+    port_file.open(port_file_tmp, std::ios::trunc);
     if (!port_file) {
       grasp::server::LogError("port_file_failed",
                               {{"file", config.port_file}, {"error", "cannot write --port-file " + config.port_file}});
@@ -246,6 +266,7 @@ int Run(const grasp::server::ServerConfig& config) {
   builder.RegisterService(&service);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
+    if (port_file.is_open()) std::remove(port_file_tmp.c_str());
     grasp::server::LogError("listen_failed",
                             {{"address", config.address},
                              {"error", "cannot listen on " + config.address + " (in use by another process, or not "
@@ -258,6 +279,12 @@ int Run(const grasp::server::ServerConfig& config) {
   if (port_file.is_open()) {
     port_file << port << "\n";
     port_file.close();
+    if (!port_file || std::rename(port_file_tmp.c_str(), config.port_file.c_str()) != 0) {
+      grasp::server::LogError("port_file_failed",
+                              {{"file", config.port_file}, {"error", "cannot write --port-file " + config.port_file}});
+      server->Shutdown();
+      return 1;
+    }
   }
   grasp::server::LogInfo("listening", {{"address", config.address},
                                        {"port", std::to_string(port), false},

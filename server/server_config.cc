@@ -31,6 +31,7 @@ CLI::Validator HostPort(bool empty_disables) {
   return CLI::Validator(
       [empty_disables](std::string& value) -> std::string {
         if (empty_disables && value.empty()) return "";
+        if (value.starts_with("unix:") || value.starts_with("unix-abstract:")) return "";  // gRPC's own schemes
         const std::size_t colon = value.rfind(':');
         const std::string expected = std::string("expected host:port") + (empty_disables ? " or empty" : "");
         if (colon == std::string::npos) return expected + ", got \"" + value + "\"";
@@ -85,7 +86,7 @@ std::unique_ptr<ServerFlags> DefineFlags(ServerConfig& c) {
       ->default_str(c.log_format == LogFormat::kJson ? "json" : "text");
   add("log-queue-lines", "GRASP_LOG_QUEUE_LINES", c.log_queue_lines,
       "log lines queued for stderr; when full the oldest are dropped (and counted), never waited for")
-      ->check(CLI::Range(16, 1000000))->capture_default_str();
+      ->check(CLI::Range(16, 65536))->capture_default_str();  // spdlog allocates ~400 B per line up front
   add("metrics-address", "GRASP_METRICS_ADDRESS", c.metrics_address,
       "host:port of the Prometheus endpoint, empty to disable")
       ->check(HostPort(true))->capture_default_str();
@@ -118,11 +119,8 @@ std::string Message(const CLI::ParseError& e) { return e.what(); }
 ParsedConfig ParseServerConfig(const std::vector<std::string>& args,
                                const std::function<std::optional<std::string>(const std::string&)>& env) {
   ServerConfig config;
-  if (const auto token = env("GRASP_AUTH_TOKEN")) {
-    // Set but empty is a mistake (a secret that did not arrive), not a request for no authentication.
-    if (token->empty()) return std::string("GRASP_AUTH_TOKEN is set but empty: unset it to serve without authentication");
-    config.auth_token = *token;
-  }
+  const std::optional<std::string> env_token = env("GRASP_AUTH_TOKEN");
+  if (env_token) config.auth_token = *env_token;
   const std::unique_ptr<ServerFlags> flags = DefineFlags(config);
   // The environment first, each variable parsed on its own as its flag would be (same validators),
   // then the command line over it: flags win. Both parses write into `config`; CLI11 leaves a
@@ -147,6 +145,11 @@ ParsedConfig ParseServerConfig(const std::vector<std::string>& args,
     return HelpRequested{};
   } catch (const CLI::ParseError& e) {
     return Message(e) + " (see --help)";
+  }
+  // Set but empty, with no token file, is a secret that did not arrive, not a request for no
+  // authentication.
+  if (env_token && env_token->empty() && config.auth_token_file.empty()) {
+    return std::string("GRASP_AUTH_TOKEN is set but empty: unset it to serve without authentication");
   }
   if (config.max_in_flight < config.max_batch) {
     return "--max-in-flight (" + std::to_string(config.max_in_flight) + ") must be at least --max-batch (" +

@@ -2,9 +2,11 @@
 
 #include <openssl/asn1.h>
 #include <openssl/bio.h>
+#include <openssl/err.h>
 #include <openssl/pem.h>
 #include <openssl/x509.h>
 
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <memory>
@@ -17,10 +19,16 @@ std::optional<std::chrono::system_clock::time_point> CertificateNotAfter(const s
   if (!bio) return std::nullopt;
   const std::unique_ptr<X509, decltype(&X509_free)> certificate(PEM_read_bio_X509(bio.get(), nullptr, nullptr, nullptr),
                                                                 &X509_free);
-  if (!certificate) return std::nullopt;
+  if (!certificate) {
+    ERR_clear_error();  // leave no OpenSSL error queued for gRPC to find
+    return std::nullopt;
+  }
   std::tm tm{};
   if (ASN1_TIME_to_tm(X509_get0_notAfter(certificate.get()), &tm) != 1) return std::nullopt;
-  return std::chrono::system_clock::from_time_t(timegm(&tm));
+  // system_clock counts nanoseconds in 64 bits (to the year 2262); "never expires" certificates
+  // say 9999-12-31. Any date past 2200 is far enough to warn about nothing.
+  constexpr std::time_t kYear2200 = 7258118400;
+  return std::chrono::system_clock::from_time_t(std::min(timegm(&tm), kYear2200));
 }
 
 std::string ExpiryWarning(std::chrono::system_clock::time_point not_after, std::chrono::system_clock::time_point now,

@@ -110,13 +110,16 @@ TEST(ServerConfig, BadValuesNameTheFlagAndWhatItAccepts) {
         << address << ": " << error({"--address", address});
   }
   EXPECT_NE(error({"--metrics-address", "0.0.0.0:70000"}).find("--metrics-address"), std::string::npos);
-  for (const char* address : {"127.0.0.1:0", "0.0.0.0:65535", "[::]:50051", "localhost:1"}) {
+  for (const char* address : {"127.0.0.1:0", "0.0.0.0:65535", "[::]:50051", "localhost:1", "unix:/tmp/grasp.sock"}) {
     EXPECT_TRUE(std::holds_alternative<ServerConfig>(Parse({"--address", address}))) << address;
   }
   // GRASP_AUTH_TOKEN set but empty is a secret that did not arrive, not "no authentication".
   EXPECT_NE(std::get<std::string>(Parse({}, {{"GRASP_AUTH_TOKEN", ""}})).find("GRASP_AUTH_TOKEN is set but empty"),
             std::string::npos);
   EXPECT_EQ(std::get<ServerConfig>(Parse({}, {{"GRASP_AUTH_TOKEN", "s3cret"}})).auth_token, "s3cret");
+  // ... unless a token file gives the token.
+  EXPECT_TRUE(std::holds_alternative<ServerConfig>(
+      Parse({"--auth-token-file", "/run/token"}, {{"GRASP_AUTH_TOKEN", ""}})));
 }
 
 TEST(ServerConfig, CrossFlagRules) {

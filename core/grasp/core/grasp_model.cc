@@ -71,11 +71,11 @@ constexpr std::array kModels{
 std::span<const ModelDescription> GraspModels() { return kModels; }
 
 const ModelDescription& DescribeModel(GraspModel model) {
-  const auto index = static_cast<std::size_t>(model);
-  if (index >= kModels.size() || kModels[index].model != model) {
-    throw std::invalid_argument("DescribeModel: no model with value " + std::to_string(index));
+  const int value = static_cast<int>(model);
+  if (value < 0 || value >= static_cast<int>(kModels.size()) || kModels[value].model != model) {
+    throw std::invalid_argument("DescribeModel: no model with value " + std::to_string(value));
   }
-  return kModels[index];
+  return kModels[value];
 }
 
 const ModelDescription* FindModelByKey(std::string_view key) {
@@ -84,7 +84,5 @@ const ModelDescription* FindModelByKey(std::string_view key) {
   }
   return nullptr;
 }
-
-bool NeedsGripForce(GraspModel model) { return DescribeModel(model).needs_grip_force; }
 
 }  // namespace grasp

@@ -1,9 +1,9 @@
 #pragma once
 /// @file
 /// The table of models: one description per model (its names, what it needs and supports, its
-/// solve function). Validation (predict_grasp.cc), dispatch, the wire mapping (server/
-/// proto_conversion.cc, by `key`) and the command-line names (derived from the proto enum) all read
-/// it. Adding a model: its solver files, its test, a row here (grasp_model.cc), a proto enum value
+/// solve function). Validation and dispatch (predict_grasp.cc) and the wire mapping
+/// (server/proto_conversion.cc, by `key`) read it; the client's command-line names are derived from
+/// the proto enum, whose values follow the keys. Adding a model: its solver files, its test, a row here (grasp_model.cc), a proto enum value
 /// `MODEL_<key>`, the docs.
 
 #include <span>
@@ -75,8 +75,5 @@ const ModelDescription& DescribeModel(GraspModel model);
 
 /// The row whose key is `key` ("MIN_TORQUE"), or nullptr.
 const ModelDescription* FindModelByKey(std::string_view key);
-
-/// Whether the model needs a grip force (DescribeModel(model).needs_grip_force).
-bool NeedsGripForce(GraspModel model);
 
 }  // namespace grasp

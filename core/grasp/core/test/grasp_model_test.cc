@@ -76,7 +76,13 @@ TEST(GraspModelTable, ValidationFollowsEachRow) {
     if (m.supports_soft_fingers) {
       EXPECT_NO_THROW(ValidateGraspCondition(condition)) << m.key;
     } else {
-      EXPECT_THROW(ValidateGraspCondition(condition), GraspError) << m.key;
+      try {
+        ValidateGraspCondition(condition);
+        ADD_FAILURE() << m.key << ": accepted soft fingers";
+      } catch (const GraspError& e) {
+        EXPECT_EQ(e.field(), "model") << m.key;
+        EXPECT_NE(std::string(e.what()).find(m.display_name), std::string::npos) << e.what();
+      }
     }
   }
 }
