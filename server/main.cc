@@ -127,8 +127,6 @@ int EvaluateFile(const grasp::server::ServerConfig& config, int threads) {
   return 0;
 }
 
-}  // namespace
-
 // gRPC 1.51 stops accepting for good once accept() fails with EMFILE (grpc#20418): take every
 // descriptor the hard limit allows, so that it takes far more connections to get there.
 void RaiseDescriptorLimit() {
@@ -138,11 +136,6 @@ void RaiseDescriptorLimit() {
     setrlimit(RLIMIT_NOFILE, &limit);
   }
 }
-
-namespace {
-// Serves (or evaluates a file) with the parsed configuration; the process's exit code.
-int Run(const grasp::server::ServerConfig& config);
-}  // namespace
 
 // gRPC's own log lines (a failed TLS handshake, for one) through the service's log: gRPC would
 // otherwise write them to stderr itself, synchronously, and stall with it.
@@ -157,37 +150,7 @@ void LogGrpc(gpr_log_func_args* args) {
   }
 }
 
-int main(int argc, char** argv) {
-  const std::vector<std::string> args(argv + 1, argv + argc);
-  const grasp::server::ParsedConfig parsed =
-      grasp::server::ParseServerConfig(args, [](const std::string& name) -> std::optional<std::string> {
-        const char* value = std::getenv(name.c_str());
-        if (value == nullptr) return std::nullopt;
-        return std::string(value);
-      });
-  if (std::holds_alternative<grasp::server::HelpRequested>(parsed)) {
-    std::fputs(grasp::server::ServerUsage().c_str(), stdout);
-    return 0;
-  }
-  if (const auto* error = std::get_if<std::string>(&parsed)) {
-    std::fprintf(stderr, "grasp-server: %s\n", error->c_str());
-    return 2;
-  }
-  const auto& config = std::get<grasp::server::ServerConfig>(parsed);
-  grasp::server::ConfigureLogging(config.log_level, config.log_format, config.log_queue_lines);
-  gpr_set_log_function(&LogGrpc);
-  const int code = Run(config);
-  // The log's last lines ("stopped") are written before the process leaves, unless stderr takes
-  // nothing (a pipe nobody reads): then the process leaves without them rather than hang.
-  if (!grasp::server::StopLogging(std::chrono::seconds(2))) {
-    std::fflush(stdout);  // --evaluate's result; _Exit flushes nothing
-    std::_Exit(code);
-  }
-  return code;
-}
-
-namespace {
-
+// Serves (or evaluates a file) with the parsed configuration; the process's exit code.
 int Run(const grasp::server::ServerConfig& config) {
   const int threads = config.threads > 0 ? config.threads
                                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -249,13 +212,14 @@ int Run(const grasp::server::ServerConfig& config) {
   // a reader never sees it half written.
   std::ofstream port_file;
   const std::string port_file_tmp = config.port_file + ".tmp";
+  auto port_file_failed = [&] {
+    grasp::server::LogError("port_file_failed",
+                            {{"file", config.port_file}, {"error", "cannot write --port-file " + config.port_file}});
+    return 1;
+  };
   if (!config.port_file.empty()) {
     port_file.open(port_file_tmp, std::ios::trunc);
-    if (!port_file) {
-      grasp::server::LogError("port_file_failed",
-                              {{"file", config.port_file}, {"error", "cannot write --port-file " + config.port_file}});
-      return 1;
-    }
+    if (!port_file) return port_file_failed();
   }
   // gRPC sets SO_REUSEPORT by default: a second server on the same port would then start and the
   // kernel would split the connections between the two. Without it the second fails to listen.
@@ -280,10 +244,8 @@ int Run(const grasp::server::ServerConfig& config) {
     port_file << port << "\n";
     port_file.close();
     if (!port_file || std::rename(port_file_tmp.c_str(), config.port_file.c_str()) != 0) {
-      grasp::server::LogError("port_file_failed",
-                              {{"file", config.port_file}, {"error", "cannot write --port-file " + config.port_file}});
       server->Shutdown();
-      return 1;
+      return port_file_failed();
     }
   }
   grasp::server::LogInfo("listening", {{"address", config.address},
@@ -319,3 +281,32 @@ int Run(const grasp::server::ServerConfig& config) {
 }
 
 }  // namespace
+
+int main(int argc, char** argv) {
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  const grasp::server::ParsedConfig parsed =
+      grasp::server::ParseServerConfig(args, [](const std::string& name) -> std::optional<std::string> {
+        const char* value = std::getenv(name.c_str());
+        if (value == nullptr) return std::nullopt;
+        return std::string(value);
+      });
+  if (std::holds_alternative<grasp::server::HelpRequested>(parsed)) {
+    std::fputs(grasp::server::ServerUsage().c_str(), stdout);
+    return 0;
+  }
+  if (const auto* error = std::get_if<std::string>(&parsed)) {
+    std::fprintf(stderr, "grasp-server: %s\n", error->c_str());
+    return 2;
+  }
+  const auto& config = std::get<grasp::server::ServerConfig>(parsed);
+  grasp::server::ConfigureLogging(config.log_level, config.log_format, config.log_queue_lines);
+  gpr_set_log_function(&LogGrpc);
+  const int code = Run(config);
+  // The log's last lines ("stopped") are written before the process leaves, unless stderr takes
+  // nothing (a pipe nobody reads): then the process leaves without them rather than hang.
+  if (!grasp::server::StopLogging(std::chrono::seconds(2))) {
+    std::fflush(stdout);  // --evaluate's result; _Exit flushes nothing
+    std::_Exit(code);
+  }
+  return code;
+}

@@ -1,6 +1,8 @@
 #include "server/proto_conversion.h"
 
 #include <numbers>
+#include <utility>
+#include <vector>
 
 #include "grasp/core/external_wrench.h"
 
@@ -124,12 +126,32 @@ std::optional<Wrench> LoadOf(const v1::GraspCondition& condition) {
   return std::nullopt;
 }
 
+namespace {
+
 // Models map by the table's key (grasp_model.h): the wire value of a model is "MODEL_" + key, so
-// a new model needs no line here. Every pairing is checked by ProtoConversion.EveryModelHasAWireValue.
+// a new model needs no line here. The names are matched once, not per converted condition; every
+// pairing is checked by ProtoConversion.EveryModelHasAWireValueAndBack.
+const std::vector<std::pair<GraspModel, v1::Model>>& ModelPairs() {
+  static const std::vector<std::pair<GraspModel, v1::Model>> pairs = [] {
+    std::vector<std::pair<GraspModel, v1::Model>> out;
+    for (const ModelDescription& m : GraspModels()) {
+      v1::Model wire = v1::MODEL_UNSPECIFIED;
+      if (v1::Model_Parse("MODEL_" + std::string(m.key), &wire) && wire != v1::MODEL_UNSPECIFIED) {
+        out.emplace_back(m.model, wire);
+      }
+    }
+    return out;
+  }();
+  return pairs;
+}
+
+}  // namespace
+
 v1::Model ToProto(GraspModel model) {
-  v1::Model wire = v1::MODEL_UNSPECIFIED;
-  v1::Model_Parse("MODEL_" + std::string(DescribeModel(model).key), &wire);
-  return wire;
+  for (const auto& [core, wire] : ModelPairs()) {
+    if (core == model) return wire;
+  }
+  return v1::MODEL_UNSPECIFIED;
 }
 
 StabilityOptions ToCore(const v1::StabilityOptions& stability) {
@@ -140,12 +162,10 @@ StabilityOptions ToCore(const v1::StabilityOptions& stability) {
 }
 
 std::optional<GraspModel> FindCoreModel(v1::Model model) {
-  constexpr std::string_view kPrefix = "MODEL_";
-  const std::string& name = v1::Model_Name(model);  // empty for values outside the enum
-  if (model == v1::MODEL_UNSPECIFIED || !name.starts_with(kPrefix)) return std::nullopt;
-  const ModelDescription* found = FindModelByKey(std::string_view(name).substr(kPrefix.size()));
-  if (found == nullptr) return std::nullopt;
-  return found->model;
+  for (const auto& [core, wire] : ModelPairs()) {
+    if (wire == model) return core;
+  }
+  return std::nullopt;
 }
 
 GraspModel ToCore(v1::Model model, GraspModel unspecified) {

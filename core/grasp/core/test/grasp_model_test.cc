@@ -53,6 +53,17 @@ TEST(GraspModelTable, AValueOutsideTheEnumIsRefusedNamingIt) {
   }
 }
 
+// Expects ValidateGraspCondition to refuse `condition` on `field`, its message naming `model`.
+void ExpectRefused(const GraspCondition& condition, const std::string& field, const ModelDescription& model) {
+  try {
+    ValidateGraspCondition(condition);
+    ADD_FAILURE() << model.key << ": accepted, expected a violation of " << field;
+  } catch (const GraspError& e) {
+    EXPECT_EQ(e.field(), field) << model.key;
+    EXPECT_NE(std::string(e.what()).find(model.display_name), std::string::npos) << e.what();
+  }
+}
+
 // Validation reads the table: every model that needs a grip force is refused without one, naming
 // its display name; every model that does not support soft fingers refuses them.
 TEST(GraspModelTable, ValidationFollowsEachRow) {
@@ -60,13 +71,7 @@ TEST(GraspModelTable, ValidationFollowsEachRow) {
     GraspCondition condition;
     condition.model = m.model;
     if (m.needs_grip_force) {
-      try {
-        ValidateGraspCondition(condition);
-        ADD_FAILURE() << m.key << ": accepted without a grip force";
-      } catch (const GraspError& e) {
-        EXPECT_EQ(e.field(), "grip_force") << m.key;
-        EXPECT_NE(std::string(e.what()).find(m.display_name), std::string::npos) << e.what();
-      }
+      ExpectRefused(condition, "grip_force", m);
     } else {
       EXPECT_NO_THROW(ValidateGraspCondition(condition)) << m.key;
     }
@@ -76,13 +81,7 @@ TEST(GraspModelTable, ValidationFollowsEachRow) {
     if (m.supports_soft_fingers) {
       EXPECT_NO_THROW(ValidateGraspCondition(condition)) << m.key;
     } else {
-      try {
-        ValidateGraspCondition(condition);
-        ADD_FAILURE() << m.key << ": accepted soft fingers";
-      } catch (const GraspError& e) {
-        EXPECT_EQ(e.field(), "model") << m.key;
-        EXPECT_NE(std::string(e.what()).find(m.display_name), std::string::npos) << e.what();
-      }
+      ExpectRefused(condition, "model", m);
     }
   }
 }
