@@ -90,9 +90,11 @@ GraspClient::GraspClient(ClientOptions options) : options_(std::move(options)) {
   // A dns:/// name may resolve to several replicas (a headless Service): balance per call.
   args.SetLoadBalancingPolicyName("round_robin");
   // Reconnect soon after a server comes back (gRPC's default waits 1 s, then longer each time),
-  // so that a restart costs a retry or two rather than seconds.
+  // so that a restart costs a retry or two rather than seconds. GRPC_ARG_MIN_RECONNECT_BACKOFF_MS
+  // is left at its default on purpose: in gRPC core it is the time a connection attempt may take
+  // (20 s), not a backoff, and at 100 ms a busy server's handshake was cut ("tcp handshaker
+  // shutdown") and every retry failed the same way.
   args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 100);
-  args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, 100);
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 2000);
   const auto credentials = MakeChannelCredentials(options_.tls);
   for (const std::string& target : targets) {

@@ -166,6 +166,27 @@ TEST(GraspClient, ServerStoppedMidBatchGivesAClearErrorNotAHang) {
   EXPECT_NE(status.error_message().find("chunk"), std::string::npos) << status.error_message();
 }
 
+// A server too busy to finish the connection handshake at once (here: stopped for 2.5 s, while
+// the kernel still accepts the TCP connection) is reached when it answers, within the deadline.
+// With the connection attempt capped at 100 ms (GRPC_ARG_MIN_RECONNECT_BACKOFF_MS 100), every
+// attempt was cut ("tcp handshaker shutdown") and the call failed UNAVAILABLE within ~1.5 s.
+TEST(GraspClient, AServerSlowToAnswerTheHandshakeIsStillReached) {
+  test::ServerProcess server;
+  server.Signal(SIGSTOP);
+  client::ClientOptions options = server.ClientOptionsFor();
+  options.deadline = std::chrono::seconds(30);
+  client::GraspClient client(options);
+  v1::EvaluateConditionsResponse response;
+  const v1::EvaluateConditionsRequest batch = test::ExampleBatch(3);
+  auto call = std::async(std::launch::async, [&] { return client.EvaluateConditions(batch, &response); });
+  const bool finished_early = call.wait_for(std::chrono::milliseconds(2500)) == std::future_status::ready;
+  server.Signal(SIGCONT);
+  ASSERT_FALSE(finished_early) << "gave up while the server was stopped: " << call.get().error_message();
+  const grpc::Status status = call.get();
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_EQ(response.results_size(), 3);
+}
+
 std::string RunCommand(const std::string& command, int* exit_code) {
   std::string output;
   FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");

@@ -106,9 +106,11 @@ class GraspClient:
         size = _max_message_bytes(chunk_size)
         options = [("grpc.max_receive_message_length", size), ("grpc.max_send_message_length", size),
                    ("grpc.lb_policy_name", "round_robin"),
-                   # reconnect soon after a server comes back (gRPC's default waits 1 s and more)
-                   ("grpc.initial_reconnect_backoff_ms", 100), ("grpc.min_reconnect_backoff_ms", 100),
-                   ("grpc.max_reconnect_backoff_ms", 2000)]
+                   # reconnect soon after a server comes back (gRPC's default waits 1 s and more);
+                   # grpc.min_reconnect_backoff_ms stays at its default: gRPC core reads it as the
+                   # time a connection attempt may take (20 s), and at 100 ms a busy server's
+                   # handshake was cut ("tcp handshaker shutdown") on every retry
+                   ("grpc.initial_reconnect_backoff_ms", 100), ("grpc.max_reconnect_backoff_ms", 2000)]
         credentials = None
         if tls is not None:
             def read(path):

@@ -1,6 +1,7 @@
 """The Python client against a real grasp-server."""
 import copy
 import math
+import signal
 import threading
 import time
 
@@ -208,6 +209,35 @@ def test_server_stopped_mid_batch_gives_a_clear_error_not_a_hang():
         assert outcome["error"] is not None and outcome["error"].code.name == "UNAVAILABLE"
         assert "chunk" in str(outcome["error"])
     finally:
+        server.stop()
+
+
+def test_a_server_slow_to_answer_the_handshake_is_still_reached():
+    """Stopped for 2.5 s (the kernel still accepts the TCP connection), the server is reached once
+    it answers. With grpc.min_reconnect_backoff_ms at 100 (gRPC core's connection-attempt timeout)
+    every attempt was cut ("tcp handshaker shutdown") and the call failed UNAVAILABLE in ~1.5 s."""
+    server = Server()
+    try:
+        server.process.send_signal(signal.SIGSTOP)
+        outcome = {}
+
+        def run():
+            with GraspClient(server.address, deadline_s=30.0) as client:
+                try:
+                    outcome["result"] = client.evaluate(large_batch_dict(3))
+                except GraspError as e:
+                    outcome["error"] = e
+
+        thread = threading.Thread(target=run)
+        thread.start()
+        thread.join(2.5)
+        server.process.send_signal(signal.SIGCONT)
+        assert thread.is_alive(), f"gave up while the server was stopped: {outcome.get('error')}"
+        thread.join(30)
+        assert "error" not in outcome, outcome["error"]
+        assert len(outcome["result"].ids) == 3
+    finally:
+        server.process.send_signal(signal.SIGCONT)
         server.stop()
 
 
