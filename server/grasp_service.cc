@@ -94,8 +94,8 @@ UnaryMethod<v1::ComputeValidFocusMapRequest, v1::ComputeValidFocusMapResponse> F
           "the map was computed",
           /*on_pool=*/false,
           [](const v1::ComputeValidFocusMapRequest& request, v1::ComputeValidFocusMapResponse* response, CallStop&) {
-            TripodContacts contacts;
-            for (int i = 0; i < kNumFingers; ++i) contacts[i] = ToCore(request.contacts(i));
+            Warnings normalised;  // the map has no warnings: a normal made unit changes nothing it shows
+            const TripodContacts contacts = ToCore(request.contacts(), &normalised);
             ToProto(grasp::ComputeValidFocusMap(contacts, ToCore(request.grid(), request.has_grid())), response);
             return MethodOutcome{0, false};
           }};

@@ -53,6 +53,13 @@ Contact ToCore(const v1::Contact& contact) {
   return c;
 }
 
+TripodContacts ToCore(const google::protobuf::RepeatedPtrField<v1::Contact>& contacts, Warnings* warnings) {
+  TripodContacts core;
+  for (int i = 0; i < kNumFingers; ++i) core[i] = ToCore(contacts[i]);
+  NormaliseNearUnitNormals(&core, warnings);
+  return core;
+}
+
 DhRow ToCore(const v1::DhRow& row) { return {row.a_m(), row.alpha_rad(), row.d_m(), row.theta_rad()}; }
 
 namespace {
@@ -174,7 +181,7 @@ GraspModel ToCore(v1::Model model, GraspModel unspecified) {
 
 GraspCondition ToCore(const v1::GraspCondition& condition, const ConditionDefaults& defaults) {
   GraspCondition c;
-  for (int i = 0; i < kNumFingers; ++i) c.contacts[i] = ToCore(condition.contacts(i));
+  c.contacts = ToCore(condition.contacts(), &c.input_warnings);
   switch (condition.hand_case()) {
     case v1::GraspCondition::kPalmPose:
       c.X_OP = ToCore(condition.palm_pose().pose());
@@ -219,6 +226,20 @@ v1::SolverStatus ToProto(SolverStatus status) {
   return v1::SOLVER_STATUS_UNSPECIFIED;
 }
 
+v1::WarningReason ToProto(WarningReason reason) {
+  switch (reason) {
+    case WarningReason::kNoLoad:
+      return v1::WARNING_REASON_NO_LOAD;
+    case WarningReason::kNormalNormalised:
+      return v1::WARNING_REASON_NORMAL_NORMALISED;
+    case WarningReason::kFocusUndefined:
+      return v1::WARNING_REASON_FOCUS_UNDEFINED;
+    case WarningReason::kPostureAtJointLimit:
+      return v1::WARNING_REASON_POSTURE_AT_JOINT_LIMIT;
+  }
+  return v1::WARNING_REASON_UNSPECIFIED;
+}
+
 void ToProto(const Prediction& prediction, bool include_hand_jacobian, v1::Prediction* out) {
   const GraspSolution& s = prediction.solution;
   out->set_model(ToProto(prediction.model));
@@ -258,6 +279,12 @@ void ToProto(const Prediction& prediction, bool include_hand_jacobian, v1::Predi
   out->set_solver_status(ToProto(s.status));
   out->set_evaluations(s.evaluations);
   out->set_solver_message(s.solver_message);
+  for (const Warning& w : prediction.warnings) {
+    v1::Warning* warning = out->add_warnings();
+    warning->set_reason(ToProto(w.reason));
+    warning->set_field(w.field);
+    warning->set_message(w.message);
+  }
   v1::Posture* posture = out->mutable_posture();
   ToProto(prediction.posture.X_OP, posture->mutable_palm_pose());
   for (int j = 0; j < kNumJoints; ++j) posture->add_joint_angles_rad(prediction.posture.q[j]);

@@ -20,6 +20,10 @@ RigidTransform ToCore(const v1::Pose& pose);
 void ToProto(const RigidTransform& X, v1::Pose* out);
 
 Contact ToCore(const v1::Contact& contact);
+/// The three contacts of a request (exactly 3, validated), each normal within
+/// kNormalisableNormalTolerance of unit length made unit, a kNormalNormalised warning appended to
+/// `warnings` for each (NormaliseNearUnitNormals).
+TripodContacts ToCore(const google::protobuf::RepeatedPtrField<v1::Contact>& contacts, Warnings* warnings);
 DhRow ToCore(const v1::DhRow& row);
 
 /// The diagonal of K, and a separate one for negative torques when K is sign-dependent.
@@ -91,6 +95,7 @@ std::optional<Wrench> LoadOf(const v1::GraspCondition& condition);
 void ToProto(const Prediction& prediction, bool include_hand_jacobian, v1::Prediction* out);
 
 v1::SolverStatus ToProto(SolverStatus status);
+v1::WarningReason ToProto(WarningReason reason);
 
 /// The grid of a focus-map request; an unset grid gives the core's default (100 x 100, +-60 mm).
 FocusGrid ToCore(const v1::FocusGrid& grid, bool is_set);

@@ -196,6 +196,7 @@ void CheckContacts(Collector& c, const std::string& prefix,
       }
       if (c.size() == before) {
         core[i] = ToCore(contact);
+        NormaliseNearUnitNormal(&core[i].n_O);  // checked as the conversion will accept it
         c.Apply([&](RuleViolations* out) { CheckContact(core[i], path, out); });
       }
       contacts_valid = contacts_valid && c.size() == before;

@@ -52,6 +52,55 @@ TEST(GraspService, PredictGraspReturnsTheCoresPrediction) {
   EXPECT_EQ(response.prediction().fingers_size(), 3);
 }
 
+// The core's warnings reach the wire: no load, and a near-unit normal made unit (a normal further
+// off is refused naming it), in a single prediction and in a batch condition's.
+TEST(GraspService, WarningsReachTheWireAndANearUnitNormalIsNormalised) {
+  test::InProcessServer server;
+  v1::PredictGraspRequest request;
+  *request.mutable_condition() = test::ExampleConditionMessage();
+  v1::PredictGraspResponse unloaded;
+  ASSERT_TRUE(Predict(server, request, &unloaded).ok());
+  ASSERT_EQ(unloaded.prediction().warnings_size(), 1);
+  EXPECT_EQ(unloaded.prediction().warnings(0).reason(), v1::WARNING_REASON_NO_LOAD);
+
+  request.mutable_condition()->mutable_object_weight()->set_weight_n(2.0);
+  v1::PredictGraspResponse exact;
+  ASSERT_TRUE(Predict(server, request, &exact).ok());
+  EXPECT_EQ(exact.prediction().warnings_size(), 0);
+  v1::Vector3* n = request.mutable_condition()->mutable_contacts(1)->mutable_normal();
+  n->set_x(n->x() * (1 + 5e-4));
+  n->set_y(n->y() * (1 + 5e-4));
+  n->set_z(n->z() * (1 + 5e-4));
+  v1::PredictGraspResponse near;
+  ASSERT_TRUE(Predict(server, request, &near).ok());
+  ASSERT_EQ(near.prediction().warnings_size(), 1);
+  EXPECT_EQ(near.prediction().warnings(0).reason(), v1::WARNING_REASON_NORMAL_NORMALISED);
+  EXPECT_EQ(near.prediction().warnings(0).field(), "contacts[1].normal");
+  for (int f = 0; f < 3; ++f) {
+    EXPECT_NEAR(near.prediction().fingers(f).force_n().y(), exact.prediction().fingers(f).force_n().y(), 1e-12);
+  }
+
+  n->set_x(n->x() * 1.01);
+  n->set_y(n->y() * 1.01);
+  n->set_z(n->z() * 1.01);
+  v1::PredictGraspResponse refused;
+  const grpc::Status status = Predict(server, request, &refused);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(status.error_message().find("condition.contacts[1].normal"), std::string::npos) << status.error_message();
+
+  v1::EvaluateConditionsRequest batch = test::ExampleBatch(3);
+  v1::Vector3* batch_n = batch.mutable_conditions(2)->mutable_condition()->mutable_contacts(0)->mutable_normal();
+  batch_n->set_x(batch_n->x() * (1 - 4e-4));
+  batch_n->set_y(batch_n->y() * (1 - 4e-4));
+  batch_n->set_z(batch_n->z() * (1 - 4e-4));
+  v1::EvaluateConditionsResponse response;
+  ASSERT_TRUE(Evaluate(server, batch, &response).ok());
+  EXPECT_EQ(response.results(0).prediction().warnings_size(), 0);
+  ASSERT_EQ(response.results(2).prediction().warnings_size(), 1);
+  EXPECT_EQ(response.results(2).prediction().warnings(0).reason(), v1::WARNING_REASON_NORMAL_NORMALISED);
+  EXPECT_EQ(response.results(2).prediction().warnings(0).field(), "contacts[0].normal");
+}
+
 TEST(GraspService, TheVirtualFingerModelIsOfferedPerConditionAndPerBatch) {
   test::InProcessServer server;
   v1::PredictGraspRequest request;

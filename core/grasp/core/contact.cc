@@ -1,6 +1,7 @@
 #include "grasp/core/contact.h"
 
 #include <cmath>
+#include <string>
 #include <utility>
 
 #include "grasp/core/grasp_error.h"
@@ -24,8 +25,9 @@ void CheckContact(const Contact& contact, const std::string& field_prefix, RuleV
   if (!contact.n_O.allFinite()) {
     out->push_back({field_prefix + ".normal", Describe("must be finite, got (", contact.n_O.transpose(), ")")});
   } else if (const double norm = contact.n_O.norm(); std::abs(norm - 1.0) > kUnitNormalTolerance) {
-    out->push_back({field_prefix + ".normal", Describe("must be a unit vector (|n| within ", kUnitNormalTolerance,
-                                                       " of 1), got |n| = ", norm)});
+    out->push_back({field_prefix + ".normal",
+                    Describe("must be a unit vector, got |n| = ", norm, " (normals within ", kNormalisableNormalTolerance,
+                             " of unit length are normalised, with a warning)")});
   }
   const double mu = contact.friction_coefficient;
   if (!std::isfinite(mu) || mu <= 0.0) {
@@ -35,6 +37,25 @@ void CheckContact(const Contact& contact, const std::string& field_prefix, RuleV
   if (!std::isfinite(gamma) || gamma < 0.0 || gamma > kMaxTorsionalFrictionM) {
     out->push_back({field_prefix + ".torsional_friction_m",
                     Describe("must lie in [0, ", kMaxTorsionalFrictionM, "] m, got ", gamma)});
+  }
+}
+
+bool NormaliseNearUnitNormal(Vector3* n_O) {
+  if (!n_O->allFinite()) return false;
+  const double off = std::abs(n_O->norm() - 1.0);
+  if (off <= kUnitNormalTolerance || off > kNormalisableNormalTolerance) return false;
+  n_O->normalize();
+  return true;
+}
+
+void NormaliseNearUnitNormals(TripodContacts* contacts, Warnings* out) {
+  for (size_t i = 0; i < contacts->size(); ++i) {
+    Vector3& n = (*contacts)[i].n_O;
+    const double norm = n.norm();
+    if (NormaliseNearUnitNormal(&n)) {
+      out->push_back({WarningReason::kNormalNormalised, "contacts[" + std::to_string(i) + "].normal",
+                      Describe("normalised: |n| was ", norm)});
+    }
   }
 }
 

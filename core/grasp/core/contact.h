@@ -7,6 +7,7 @@
 
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/types.h"
+#include "grasp/core/warning.h"
 
 namespace grasp {
 
@@ -41,6 +42,19 @@ using TripodContacts = std::array<Contact, kNumFingers>;
 
 /// Largest accepted deviation of |n_O| from 1.
 inline constexpr double kUnitNormalTolerance = 1e-6;
+
+/// Largest deviation of |n_O| from 1 that NormaliseNearUnitNormals corrects (normals typed with
+/// three or four digits); beyond it a normal is refused, as a likely mistake.
+inline constexpr double kNormalisableNormalTolerance = 1e-3;
+
+/// The normalisation rule for one normal: when it is finite and |n_O| is off 1 by more than
+/// kUnitNormalTolerance but at most kNormalisableNormalTolerance, makes it exactly unit and
+/// returns true; otherwise leaves it (for CheckContact to accept or refuse) and returns false.
+bool NormaliseNearUnitNormal(Vector3* n_O);
+
+/// NormaliseNearUnitNormal for each contact, appending a kNormalNormalised warning named
+/// "contacts[i].normal" (with the length it had) to `out` for each normal it changed.
+void NormaliseNearUnitNormals(TripodContacts* contacts, Warnings* out);
 
 /// Checks one contact: finite position, finite unit normal, finite positive friction coefficient,
 /// a torsional friction coefficient in [0, kMaxTorsionalFrictionM]. Appends every violation to

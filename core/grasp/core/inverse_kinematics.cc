@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <string>
 
 #include <Eigen/LU>
 
@@ -51,6 +53,8 @@ PostureRule MakeRule(const HandModel& hand, Finger finger, double thumb_ip_rad) 
 struct Attempt {
   Vector3 u;
   double residual_m;
+  /// Fingertip minus target, m, in O.
+  Vector3 miss_O;
 };
 
 Attempt DampedLeastSquares(const FingerModel& model, const PostureRule& rule,
@@ -86,19 +90,35 @@ Attempt DampedLeastSquares(const FingerModel& model, const PostureRule& rule,
     }
     if (!improved) break;  // a local minimum of the distance within the limits
   }
-  return {u, e.norm()};
+  return {u, e.norm(), e};
 }
 
 }  // namespace
 
-UnreachableContactError::UnreachableContactError(Finger finger, double miss_distance_m,
-                                                 const Vector3& p_OC)
+namespace {
+
+std::string UnreachableRule(Finger finger, double miss_distance_m, const Vector3& p_OC,
+                            const std::optional<Vector3>& palm_shift_O) {
+  std::string rule = Describe("the ", FingerName(finger), " cannot reach the contact at (", p_OC.transpose(),
+                              ") m within its joint limits: the closest fingertip position found is ",
+                              miss_distance_m, " m away");
+  if (palm_shift_O) {
+    const Vector3 mm = 1e3 * *palm_shift_O;
+    rule += Describe("; moving the palm by (", mm.x(), ", ", mm.y(), ", ", mm.z(),
+                     ") mm in the object frame would put that fingertip on it");
+  }
+  return rule;
+}
+
+}  // namespace
+
+UnreachableContactError::UnreachableContactError(Finger finger, double miss_distance_m, const Vector3& p_OC,
+                                                 std::optional<Vector3> palm_shift_O)
     : GraspError(Describe("contacts[", FingerIndex(finger), "]"),
-                 Describe("the ", FingerName(finger), " cannot reach the contact at (",
-                          p_OC.transpose(), ") m within its joint limits: the closest fingertip "
-                          "position found is ", miss_distance_m, " m away")),
+                 UnreachableRule(finger, miss_distance_m, p_OC, palm_shift_O)),
       finger_(finger),
-      miss_distance_m_(miss_distance_m) {}
+      miss_distance_m_(miss_distance_m),
+      palm_shift_O_(palm_shift_O) {}
 
 Vector4 SolveFingerInverseKinematics(const HandModel& hand, Finger finger,
                                      const RigidTransform& X_OP, const Vector3& p_OC,
@@ -131,12 +151,8 @@ Vector4 SolveFingerInverseKinematics(const HandModel& hand, Finger finger,
       }
     }
   }
-  double best = std::numeric_limits<double>::infinity();
-  {
-    const Attempt attempt = DampedLeastSquares(model, rule, X_OP, p_OC, starts[0].u, options);
-    if (attempt.residual_m <= options.tolerance_m) return rule.M * attempt.u + rule.o;
-    best = attempt.residual_m;
-  }
+  Attempt best = DampedLeastSquares(model, rule, X_OP, p_OC, starts[0].u, options);
+  if (best.residual_m <= options.tolerance_m) return rule.M * best.u + rule.o;
   for (Start& start : starts) {
     start.distance = (ComputeFingerKinematics(model, X_OP, rule.M * start.u + rule.o).X_OT.translation() - p_OC).norm();
   }
@@ -147,9 +163,11 @@ Vector4 SolveFingerInverseKinematics(const HandModel& hand, Finger finger,
     const Start& start = *it;
     const Attempt attempt = DampedLeastSquares(model, rule, X_OP, p_OC, start.u, options);
     if (attempt.residual_m <= options.tolerance_m) return rule.M * attempt.u + rule.o;
-    best = std::min(best, attempt.residual_m);
+    if (attempt.residual_m < best.residual_m) best = attempt;
   }
-  throw UnreachableContactError(finger, best, p_OC);
+  // The palm carries the fingertip rigidly at fixed joint angles: shifting it by -miss puts the
+  // closest fingertip found on the contact.
+  throw UnreachableContactError(finger, best.residual_m, p_OC, Vector3(-best.miss_O));
 }
 
 HandPosture SolveHandInverseKinematics(const HandModel& hand, const RigidTransform& X_OP,

@@ -5,6 +5,7 @@
 /// (r = HandModel::dip_pip_ratio); the thumb's IP angle is given and its other three joints solved.
 
 #include <array>
+#include <optional>
 
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/hand_model.h"
@@ -15,14 +16,21 @@ namespace grasp {
 /// A fingertip that cannot reach its contact within the joint limits.
 class UnreachableContactError : public GraspError {
  public:
-  UnreachableContactError(Finger finger, double miss_distance_m, const Vector3& p_OC);
+  /// @param palm_shift_O (3, m, in O) the palm translation that puts the closest fingertip found
+  ///   on the contact; unset when no posture satisfies the limits at all.
+  UnreachableContactError(Finger finger, double miss_distance_m, const Vector3& p_OC,
+                          std::optional<Vector3> palm_shift_O = std::nullopt);
   Finger finger() const { return finger_; }
   /// Distance (m) from the contact to the closest fingertip position found within the limits.
   double miss_distance_m() const { return miss_distance_m_; }
+  /// The palm translation (m, in O) that would put the closest fingertip found on the contact, at
+  /// the same joint angles; its norm is miss_distance_m. Also in the message, in mm.
+  const std::optional<Vector3>& palm_shift_O() const { return palm_shift_O_; }
 
  private:
   Finger finger_;
   double miss_distance_m_;
+  std::optional<Vector3> palm_shift_O_;
 };
 
 struct InverseKinematicsOptions {

@@ -6,6 +6,7 @@
 #include "grasp/core/external_wrench.h"
 #include "grasp/core/grasp_matrix.h"
 #include "grasp/core/input_rules.h"
+#include "grasp/core/prediction_warnings.h"
 #include "grasp/core/soft_finger.h"
 
 namespace grasp {
@@ -73,6 +74,8 @@ Prediction PredictGraspWithJacobian(const GraspCondition& condition, const HandP
   prediction.solution.status = report.status;
   prediction.solution.evaluations = report.evaluations;
   prediction.solution.solver_message = std::move(report.message);
+  prediction.warnings = condition.input_warnings;
+  AppendPredictionWarnings(condition, prediction, &prediction.warnings);
   return prediction;
 }
 

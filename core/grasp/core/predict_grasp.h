@@ -15,6 +15,7 @@
 #include "grasp/core/min_torque.h"
 #include "grasp/core/stable_grasp.h"
 #include "grasp/core/virtual_finger.h"
+#include "grasp/core/warning.h"
 
 namespace grasp {
 
@@ -45,6 +46,9 @@ struct GraspCondition {
   /// The margin and weight of the two stability-aware models.
   StabilityOptions stability;
   InverseKinematicsOptions inverse_kinematics;
+  /// What was done to the input when it was accepted (NormaliseNearUnitNormals); every prediction
+  /// of this condition starts its warnings with these.
+  Warnings input_warnings;
 };
 
 struct Prediction {
@@ -55,6 +59,9 @@ struct Prediction {
   /// The hand Jacobian at that posture (9x12).
   HandJacobian J{HandJacobian::Zero()};
   GraspSolution solution;
+  /// The condition's input warnings, then what the reader should know of this result
+  /// (prediction_warnings.h).
+  Warnings warnings;
 };
 
 /// Validates every input, poses the hand, solves and reports.

@@ -78,6 +78,29 @@ TEST(InverseKinematics, UnreachableContactNamesTheFingerAndTheMissDistance) {
   }
 }
 
+// The error says which way to move the palm: shifted by palm_shift_O (as long as the miss), the
+// palm brings the finger onto the contact it could not reach.
+TEST(InverseKinematics, ThePalmShiftAnUnreachableContactSuggestsReachesIt) {
+  const HandModel hand = DefaultHandModel();
+  for (const Vector3& offset : {Vector3(0.0, 0.04, 0.0), Vector3(0.03, 0.0, -0.02), Vector3(0.0, -0.02, 0.05)}) {
+    const Vector3 target = ExampleContacts()[1].p_OC + offset;
+    try {
+      SolveFingerInverseKinematics(hand, Finger::kIndex, DefaultPalmPose(), target, 0.0);
+      ADD_FAILURE() << "reachable at offset " << offset.transpose();
+      continue;
+    } catch (const UnreachableContactError& e) {
+      ASSERT_TRUE(e.palm_shift_O().has_value());
+      EXPECT_NEAR(e.palm_shift_O()->norm(), e.miss_distance_m(), 1e-15);
+      EXPECT_NE(std::string(e.what()).find("moving the palm by ("), std::string::npos) << e.what();
+      RigidTransform shifted = DefaultPalmPose();
+      shifted.translation() += *e.palm_shift_O();
+      const Vector4 q = SolveFingerInverseKinematics(hand, Finger::kIndex, shifted, target, 0.0);
+      EXPECT_LT((ComputeFingerKinematics(hand.finger(Finger::kIndex), shifted, q).X_OT.translation() - target).norm(),
+                1e-9);
+    }
+  }
+}
+
 TEST(InverseKinematics, ContactReachableOnlyOutsideTheLimitsIsUnreachable) {
   // A target made with 60 deg of MCP abduction, beyond the 25 deg limit.
   const HandModel hand = DefaultHandModel();
