@@ -4,6 +4,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "server/error_status.h"
+
 namespace grasp::server {
 namespace {
 
@@ -22,12 +24,13 @@ std::optional<grpc::Status> CheckBearerToken(
   if (expected.empty()) return std::nullopt;
   const auto it = metadata.find("authorization");
   if (it == metadata.end()) {
-    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "missing authorization: Bearer <token>");
+    return ErrorStatus(grpc::StatusCode::UNAUTHENTICATED, "missing authorization: Bearer <token>",
+                       error_reason::kTokenMissing);
   }
   const std::string_view value(it->second.data(), it->second.size());
   constexpr std::string_view kPrefix = "Bearer ";
   if (value.substr(0, kPrefix.size()) != kPrefix || !ConstantTimeEquals(value.substr(kPrefix.size()), expected)) {
-    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "invalid bearer token");
+    return ErrorStatus(grpc::StatusCode::UNAUTHENTICATED, "invalid bearer token", error_reason::kTokenInvalid);
   }
   return std::nullopt;
 }

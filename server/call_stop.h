@@ -8,6 +8,8 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include "server/error_status.h"
+
 namespace grasp::server {
 
 /// Polled by long work (from several pool threads at once): true once the call is cancelled or its
@@ -26,8 +28,9 @@ class CallStop {
 
   /// DEADLINE_EXCEEDED "deadline expired before <what>" once the deadline passed, else CANCELLED.
   grpc::Status Status(const std::string& what) const {
-    return expired_.load() ? grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline expired before " + what)
-                           : grpc::Status(grpc::StatusCode::CANCELLED, "the call was cancelled");
+    return expired_.load() ? ErrorStatus(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline expired before " + what,
+                                         error_reason::kDeadlineExceeded)
+                           : ErrorStatus(grpc::StatusCode::CANCELLED, "the call was cancelled", error_reason::kCancelled);
   }
 
  private:

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <string>
+#include <string_view>
 
 namespace grasp::server {
 namespace {
@@ -18,7 +19,65 @@ std::string Line(const FieldViolation& v) {
   return v.field.empty() ? v.description : v.field + ": " + v.description;
 }
 
+// google.rpc's type URL of the wire-compatible message `name` (e.g. "ErrorInfo").
+std::string TypeUrl(std::string_view name) { return "type.googleapis.com/google.rpc." + std::string(name); }
+
+void PackAs(const google::protobuf::Message& message, std::string_view name, v1::RpcStatus* status) {
+  google::protobuf::Any* any = status->add_details();
+  any->set_type_url(TypeUrl(name));
+  any->set_value(message.SerializeAsString());
+}
+
+// Unpacks the detail named `name` (google.rpc's type URL, or grasp.v1's from older servers).
+template <typename Message>
+std::optional<Message> DetailOf(const grpc::Status& status, std::string_view name) {
+  v1::RpcStatus details;
+  if (status.error_details().empty() || !details.ParseFromString(status.error_details())) return std::nullopt;
+  const std::string grasp_url = "type.googleapis.com/grasp.v1." + std::string(name);
+  for (const google::protobuf::Any& any : details.details()) {
+    if (any.type_url() != TypeUrl(name) && any.type_url() != grasp_url) continue;
+    Message message;
+    if (message.ParseFromString(any.value())) return message;
+  }
+  return std::nullopt;
+}
+
+v1::ErrorInfo MakeErrorInfo(std::string_view reason, const std::map<std::string, std::string>& metadata) {
+  v1::ErrorInfo info;
+  info.set_reason(std::string(reason));
+  info.set_domain(std::string(kErrorDomain));
+  for (const auto& [key, value] : metadata) (*info.mutable_metadata())[key] = value;
+  return info;
+}
+
 }  // namespace
+
+grpc::Status ErrorStatus(grpc::StatusCode code, std::string message, std::string_view reason,
+                         const std::map<std::string, std::string>& metadata,
+                         std::optional<std::chrono::milliseconds> retry_delay) {
+  message = Truncated(message, kMaxStatusMessageBytes);
+  v1::RpcStatus details;
+  details.set_code(code);
+  details.set_message(message);
+  PackAs(MakeErrorInfo(reason, metadata), "ErrorInfo", &details);
+  if (retry_delay) {
+    v1::RetryInfo retry;
+    retry.mutable_retry_delay()->set_seconds(retry_delay->count() / 1000);
+    retry.mutable_retry_delay()->set_nanos(static_cast<int32_t>(retry_delay->count() % 1000 * 1000000));
+    PackAs(retry, "RetryInfo", &details);
+  }
+  return grpc::Status(code, message, details.SerializeAsString());
+}
+
+std::optional<v1::ErrorInfo> ErrorInfoOf(const grpc::Status& status) {
+  return DetailOf<v1::ErrorInfo>(status, "ErrorInfo");
+}
+
+std::optional<std::chrono::milliseconds> RetryDelayOf(const grpc::Status& status) {
+  const std::optional<v1::RetryInfo> retry = DetailOf<v1::RetryInfo>(status, "RetryInfo");
+  if (!retry) return std::nullopt;
+  return std::chrono::milliseconds(retry->retry_delay().seconds() * 1000 + retry->retry_delay().nanos() / 1000000);
+}
 
 grpc::Status InvalidArgumentStatus(const FieldViolations& violations) {
   // The message names the first few violations; the details list up to kMaxDetailedViolations,
@@ -50,7 +109,9 @@ grpc::Status InvalidArgumentStatus(const FieldViolations& violations) {
                                                           " more violations, not listed");
     }
     details.clear_details();
-    details.add_details()->PackFrom(bad_request);
+    PackAs(MakeErrorInfo(error_reason::kInvalidFields, {{"violations", std::to_string(violations.size())}}),
+           "ErrorInfo", &details);
+    PackAs(bad_request, "BadRequest", &details);
     // Message and details travel in metadata: the whole status stays within kMaxStatusBytes.
     if (detailed == 0 || message.size() + details.ByteSizeLong() <= kMaxStatusBytes) break;
     --detailed;
@@ -59,13 +120,7 @@ grpc::Status InvalidArgumentStatus(const FieldViolations& violations) {
 }
 
 v1::BadRequest BadRequestOf(const grpc::Status& status) {
-  v1::BadRequest bad_request;
-  v1::RpcStatus details;
-  if (!details.ParseFromString(status.error_details())) return bad_request;
-  for (const auto& any : details.details()) {
-    if (any.UnpackTo(&bad_request)) break;
-  }
-  return bad_request;
+  return DetailOf<v1::BadRequest>(status, "BadRequest").value_or(v1::BadRequest{});
 }
 
 }  // namespace grasp::server

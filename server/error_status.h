@@ -2,7 +2,12 @@
 /// @file
 /// gRPC statuses carrying the project's structured error details.
 
+#include <chrono>
 #include <cstddef>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
 
 #include <grpcpp/support/status.h>
 
@@ -21,8 +26,43 @@ inline constexpr size_t kMaxStatusMessageBytes = 1024;
 /// metadata, whose default limit is 8 KiB; 4 KiB leaves room for the other trailers.
 inline constexpr size_t kMaxStatusBytes = 4096;
 
+/// The domain of every ErrorInfo the service sends (AIP-193).
+inline constexpr std::string_view kErrorDomain = "grasp.v1";
+
+/// ErrorInfo reasons: what a program may switch on (listed in docs/api.md).
+namespace error_reason {
+/// INVALID_ARGUMENT: the request broke rules; the BadRequest lists them.
+inline constexpr std::string_view kInvalidFields = "INVALID_FIELDS";
+/// RESOURCE_EXHAUSTED: admitting the call would pass the in-flight limit; retry after RetryInfo.
+inline constexpr std::string_view kServerBusy = "SERVER_BUSY";
+/// UNAUTHENTICATED: no "authorization: Bearer <token>" metadata.
+inline constexpr std::string_view kTokenMissing = "TOKEN_MISSING";
+/// UNAUTHENTICATED: a token that is not the server's.
+inline constexpr std::string_view kTokenInvalid = "TOKEN_INVALID";
+/// DEADLINE_EXCEEDED: the call's deadline passed before its work was done.
+inline constexpr std::string_view kDeadlineExceeded = "DEADLINE_EXCEEDED";
+/// CANCELLED: the client cancelled the call.
+inline constexpr std::string_view kCancelled = "CANCELLED";
+/// INTERNAL: a bug; the message says what failed.
+inline constexpr std::string_view kInternalError = "INTERNAL_ERROR";
+}  // namespace error_reason
+
+/// A status with `code` and `message` whose binary details (grpc-status-details-bin) are a
+/// grasp.v1.RpcStatus holding an ErrorInfo {reason, kErrorDomain, metadata}, and, when
+/// `retry_delay` is set, a RetryInfo with that delay. Packed with google.rpc's type URLs.
+grpc::Status ErrorStatus(grpc::StatusCode code, std::string message, std::string_view reason,
+                         const std::map<std::string, std::string>& metadata = {},
+                         std::optional<std::chrono::milliseconds> retry_delay = std::nullopt);
+
+/// The ErrorInfo of a status made here; nullopt if there is none.
+std::optional<v1::ErrorInfo> ErrorInfoOf(const grpc::Status& status);
+
+/// The RetryInfo delay of a status made here; nullopt if there is none.
+std::optional<std::chrono::milliseconds> RetryDelayOf(const grpc::Status& status);
+
 /// INVALID_ARGUMENT whose message names the first violations and whose binary details
-/// (grpc-status-details-bin) are a grasp.v1.RpcStatus holding a grasp.v1.BadRequest: at most
+/// (grpc-status-details-bin) are a grasp.v1.RpcStatus holding an ErrorInfo (INVALID_FIELDS, with
+/// the count in metadata "violations") and a grasp.v1.BadRequest: at most
 /// kMaxDetailedViolations violations, each cut to kMaxViolationBytes, then one entry with an empty
 /// field saying how many more there are; message and details within kMaxStatusBytes in all,
 /// however many violations there are.

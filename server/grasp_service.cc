@@ -153,13 +153,18 @@ grpc::ServerUnaryReactor* GraspServiceImpl::Serve(const UnaryMethod<Request, Res
   if (admitted) {
     call->ticket.emplace(std::move(*admitted));
   } else {
-    context->AddTrailingMetadata(kRetryAfterKey, "100");
-    context->AddTrailingMetadata(kRetryPushbackKey, "100");
-    Finish(call, grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                              "server busy: " + std::to_string(admission_.in_flight()) + " conditions in flight, " +
-                                  std::to_string(call->units) + " more would pass the limit of " +
-                                  std::to_string(admission_.limit()) +
-                                  "; retry after a backoff or on another replica"),
+    const std::string delay_ms = std::to_string(kBusyRetryDelay.count());
+    context->AddTrailingMetadata(kRetryAfterKey, delay_ms);
+    context->AddTrailingMetadata(kRetryPushbackKey, delay_ms);
+    const std::string in_flight = std::to_string(admission_.in_flight());
+    const std::string units = std::to_string(call->units);
+    const std::string limit = std::to_string(admission_.limit());
+    Finish(call,
+           ErrorStatus(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                       "server busy: " + in_flight + " conditions in flight, " + units +
+                           " more would pass the limit of " + limit + "; retry after a backoff or on another replica",
+                       error_reason::kServerBusy, {{"in_flight", in_flight}, {"requested", units}, {"limit", limit}},
+                       kBusyRetryDelay),
            0);
     return call;
   }
@@ -180,7 +185,8 @@ grpc::ServerUnaryReactor* GraspServiceImpl::Serve(const UnaryMethod<Request, Res
       }
       status = InvalidArgumentStatus(violations);
     } catch (const std::exception& e) {
-      status = grpc::Status(grpc::StatusCode::INTERNAL, std::string("internal error: ") + e.what());
+      status = ErrorStatus(grpc::StatusCode::INTERNAL, std::string("internal error: ") + e.what(),
+                           error_reason::kInternalError);
     }
     Finish(call, status, outcome.solved);
   };

@@ -4,16 +4,17 @@
 /// validates and runs) served by one handler shape: the one place where authentication,
 /// admission, metrics and call logs happen and where exceptions become status codes.
 
+#include <chrono>
 #include <string>
 
 #include <grpcpp/grpcpp.h>
 
 #include "grasp/v1/grasp_service.grpc.pb.h"
 #include "server/admission_control.h"
+#include "server/error_status.h"
 #include "server/service_metrics.h"
 #include "server/thread_pool.h"
 #include "server/unary_method.h"
-
 namespace grasp::server {
 
 class GraspServiceImpl final : public v1::GraspService::CallbackService {
@@ -34,6 +35,8 @@ class GraspServiceImpl final : public v1::GraspService::CallbackService {
   static constexpr const char* kRetryAfterKey = "grasp-retry-after-ms";
   /// The same hint under gRPC's own name (gRFC A6), which gRPC's built-in retries honour.
   static constexpr const char* kRetryPushbackKey = "grpc-retry-pushback-ms";
+  /// How long a busy refusal asks the client to wait (both trailers and the RetryInfo detail).
+  static constexpr std::chrono::milliseconds kBusyRetryDelay{100};
 
   /// @param pool solves batches; must outlive the server.
   /// @param metrics may be null.

@@ -403,6 +403,8 @@ TEST(GraspService, InvalidRequestGetsInvalidArgumentWithEveryViolation) {
   EXPECT_NE(status.error_message().find("condition.contacts[1].normal"), std::string::npos)
       << status.error_message();
   const v1::BadRequest details = BadRequestOf(status);
+  ASSERT_TRUE(ErrorInfoOf(status).has_value());
+  EXPECT_EQ(ErrorInfoOf(status)->reason(), "INVALID_FIELDS");
   ASSERT_EQ(details.field_violations_size(), 2);
   EXPECT_EQ(details.field_violations(0).field(), "condition.contacts[1].normal");
   EXPECT_EQ(details.field_violations(1).field(), "condition.contacts[2].friction_coefficient");
@@ -530,6 +532,13 @@ TEST(GraspService, WorkBeyondTheInFlightLimitIsRefusedAtOnceAsBusy) {
   ASSERT_EQ(trailers.count(server::GraspServiceImpl::kRetryAfterKey), 1u);
   ASSERT_EQ(trailers.count(server::GraspServiceImpl::kRetryPushbackKey), 1u);
   EXPECT_EQ(trailers.find(server::GraspServiceImpl::kRetryPushbackKey)->second, "100");
+  // The standard details too: ErrorInfo SERVER_BUSY with the numbers, RetryInfo 100 ms.
+  const std::optional<v1::ErrorInfo> info = ErrorInfoOf(busy);
+  ASSERT_TRUE(info.has_value());
+  EXPECT_EQ(info->reason(), "SERVER_BUSY");
+  EXPECT_EQ(info->metadata().at("requested"), "11");
+  EXPECT_EQ(info->metadata().at("limit"), "10");
+  EXPECT_EQ(RetryDelayOf(busy), std::chrono::milliseconds(100));
   EXPECT_TRUE(Evaluate(server, test::ExampleBatch(10), &response).ok());
   // The refused call took nothing: the limit is whole again once the admitted call is done. A
   // call's ticket is held until gRPC has sent its response (the reactor's OnDone), which may come

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "server/error_status.h"
 #include "tests/support/example_requests.h"
 #include "tests/support/server_process.h"
 
@@ -30,7 +31,12 @@ TEST(BearerToken, MissingOrWrongTokenIsUnauthenticatedAndHealthStaysOpen) {
   EXPECT_TRUE(Predict(server, "s3cret-token-for-tests").ok());
   const grpc::Status missing = Predict(server, "");
   EXPECT_EQ(missing.error_code(), grpc::StatusCode::UNAUTHENTICATED);
-  EXPECT_EQ(Predict(server, "s3cret-token-for-test").error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  ASSERT_TRUE(server::ErrorInfoOf(missing).has_value()) << "an ErrorInfo says why, for programs";
+  EXPECT_EQ(server::ErrorInfoOf(missing)->reason(), "TOKEN_MISSING");
+  const grpc::Status wrong = Predict(server, "s3cret-token-for-test");
+  EXPECT_EQ(wrong.error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  ASSERT_TRUE(server::ErrorInfoOf(wrong).has_value());
+  EXPECT_EQ(server::ErrorInfoOf(wrong)->reason(), "TOKEN_INVALID");
   EXPECT_EQ(Predict(server, "s3cret-token-for-tests!").error_code(), grpc::StatusCode::UNAUTHENTICATED);
   v1::EvaluateConditionsResponse response;
   EXPECT_EQ(anonymous.EvaluateConditions(test::ExampleBatch(2), &response).error_code(),
