@@ -35,6 +35,8 @@ namespace error_reason {
 inline constexpr std::string_view kInvalidFields = "INVALID_FIELDS";
 /// RESOURCE_EXHAUSTED: admitting the call would pass the in-flight limit; retry after RetryInfo.
 inline constexpr std::string_view kServerBusy = "SERVER_BUSY";
+/// RESOURCE_EXHAUSTED: the response would pass the send limit; send fewer conditions per call.
+inline constexpr std::string_view kResponseTooLarge = "RESPONSE_TOO_LARGE";
 /// UNAUTHENTICATED: no "authorization: Bearer <token>" metadata.
 inline constexpr std::string_view kTokenMissing = "TOKEN_MISSING";
 /// UNAUTHENTICATED: a token that is not the server's.

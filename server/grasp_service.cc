@@ -17,6 +17,7 @@
 #include "server/error_status.h"
 #include "server/proto_conversion.h"
 #include "server/request_validation.h"
+#include "server/server_config.h"
 #include "server/weight_fitting.h"
 
 namespace grasp::server {
@@ -188,7 +189,8 @@ grpc::ServerUnaryReactor* GraspServiceImpl::Serve(const UnaryMethod<Request, Res
       status = ErrorStatus(grpc::StatusCode::INTERNAL, std::string("internal error: ") + e.what(),
                            error_reason::kInternalError);
     }
-    Finish(call, status, outcome.solved);
+    if (status.ok()) status = CheckResponseSize(*response);
+    Finish(call, status, status.ok() ? outcome.solved : 0);
   };
   if (method.on_pool) {
     pool_.Submit(std::move(work));
@@ -196,6 +198,20 @@ grpc::ServerUnaryReactor* GraspServiceImpl::Serve(const UnaryMethod<Request, Res
     work();
   }
   return call;
+}
+
+grpc::Status GraspServiceImpl::CheckResponseSize(google::protobuf::Message& response) const {
+  // gRPC would fail to send it and the client get a bare RESOURCE_EXHAUSTED while the log and the
+  // metrics said OK: say it here, where both record what the client receives.
+  const size_t bytes = response.ByteSizeLong();
+  const size_t limit = static_cast<size_t>(MaxMessageBytes(options_.max_batch));
+  if (bytes <= limit) return grpc::Status::OK;
+  response.Clear();
+  return ErrorStatus(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                     "the response would be " + std::to_string(bytes) + " bytes, over the send limit of " +
+                         std::to_string(limit) + " bytes: send fewer conditions per call (or shorter ids)",
+                     error_reason::kResponseTooLarge,
+                     {{"response_bytes", std::to_string(bytes)}, {"limit_bytes", std::to_string(limit)}});
 }
 
 void GraspServiceImpl::Finish(Call* call, const grpc::Status& status, int solved) {

@@ -71,6 +71,9 @@ class GraspServiceImpl final : public v1::GraspService::CallbackService {
   grpc::ServerUnaryReactor* Serve(const UnaryMethod<Request, Response>& method,
                                   grpc::CallbackServerContext* context, const Request* request,
                                   Response* response);
+  // OK, or RESOURCE_EXHAUSTED (reason RESPONSE_TOO_LARGE, `response` cleared) when the response
+  // would pass the send limit (MaxMessageBytes(max_batch)).
+  grpc::Status CheckResponseSize(google::protobuf::Message& response) const;
   // Records the call's metrics and log line, then finishes it with `status`.
   void Finish(Call* call, const grpc::Status& status, int solved);
 

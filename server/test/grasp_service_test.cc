@@ -10,6 +10,7 @@
 #include "grasp/core/predict_grasp.h"
 #include "server/error_status.h"
 #include "server/proto_conversion.h"
+#include "server/server_config.h"
 #include "tests/support/example_requests.h"
 #include "tests/support/in_process_server.h"
 
@@ -517,6 +518,31 @@ TEST(GraspService, BatchOverTheLimitIsRefusedWithAStatusThatSaysSo) {
   test::InProcessServer tight(2, 10, 10);
   const grpc::Status over = Evaluate(tight, test::ExampleBatch(11), &response);
   EXPECT_EQ(over.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << over.error_message();
+}
+
+// A response over the send limit is found before it is sent: a clear, final error (no retry
+// hint) instead of gRPC's bare failure to send after the log and metrics said OK.
+TEST(GraspService, AResponseOverTheSendLimitIsAClearErrorNotAFailedSend) {
+  constexpr int kBatch = 1000;
+  test::InProcessServer server(2, kBatch);
+  v1::EvaluateConditionsRequest request = test::ExampleBatch(kBatch);
+  for (int i = 0; i < kBatch; ++i) request.mutable_conditions(i)->set_id(std::to_string(i) + std::string(4500, 'x'));
+  const size_t limit = static_cast<size_t>(MaxMessageBytes(kBatch));
+  ASSERT_LT(request.ByteSizeLong(), limit) << "the request itself must fit";
+  v1::EvaluateConditionsResponse response;
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+  const grpc::Status status = server.stub().EvaluateConditions(&context, request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << status.error_message();
+  EXPECT_NE(status.error_message().find("over the send limit of " + std::to_string(limit)), std::string::npos)
+      << status.error_message();
+  ASSERT_TRUE(ErrorInfoOf(status).has_value());
+  EXPECT_EQ(ErrorInfoOf(status)->reason(), "RESPONSE_TOO_LARGE");
+  EXPECT_FALSE(RetryDelayOf(status).has_value()) << "not worth retrying as it is";
+  EXPECT_EQ(context.GetServerTrailingMetadata().count(GraspServiceImpl::kRetryAfterKey), 0u);
+  // Half the ids' length fits.
+  for (int i = 0; i < kBatch; ++i) request.mutable_conditions(i)->set_id(std::to_string(i) + std::string(1000, 'x'));
+  EXPECT_TRUE(Evaluate(server, request, &response, std::chrono::seconds(120)).ok());
 }
 
 TEST(GraspService, WorkBeyondTheInFlightLimitIsRefusedAtOnceAsBusy) {
