@@ -1,7 +1,10 @@
 #include "client/cpp/command_line.h"
 
+#include <algorithm>
+
 #include <CLI/CLI.hpp>
 
+#include "client/cpp/enum_names.h"
 #include "client/cpp/model_names.h"
 
 namespace grasp::client {
@@ -11,6 +14,73 @@ namespace {
 template <typename T>
 CLI::Option* AddOptional(CLI::App& app, const std::string& name, std::optional<T>& target, const std::string& help) {
   return app.add_option_function<T>(name, [&target](const T& value) { target = value; }, help);
+}
+
+/// "a|b|c", for a flag's help.
+std::string Alternatives(const std::vector<std::string>& names) {
+  std::string text;
+  for (const std::string& name : names) text += (text.empty() ? "" : "|") + name;
+  return text;
+}
+
+/// The edit distance of two words (insertions, deletions, substitutions and swaps of neighbours).
+size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<std::vector<size_t>> d(a.size() + 1, std::vector<size_t>(b.size() + 1));
+  for (size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+  for (size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    for (size_t j = 1; j <= b.size(); ++j) {
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) {
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+      }
+    }
+  }
+  return d[a.size()][b.size()];
+}
+
+/// What CLI11 does not say about the unknown --flags among `args` (CLI11 2.1 makes no suggestions):
+/// the flag of another command it is, or the flags within two typos of it.
+std::string FlagHints(const CLI::App& app, const std::vector<std::string>& args) {
+  std::vector<std::pair<std::string, const CLI::App*>> flags;  // every --name, with its command
+  std::vector<const CLI::App*> apps = {&app};
+  for (const CLI::App* command : app.get_subcommands({})) apps.push_back(command);
+  for (const CLI::App* a : apps) {
+    for (const CLI::Option* option : a->get_options()) {
+      for (const std::string& name : option->get_lnames()) flags.emplace_back("--" + name, a);
+    }
+  }
+  const std::vector<CLI::App*> selected = app.get_subcommands();
+  const auto in_scope = [&](const CLI::App* a) {
+    return a == &app || std::find(selected.begin(), selected.end(), a) != selected.end();
+  };
+  std::string hints;
+  for (const std::string& arg : args) {
+    if (!arg.starts_with("--") || arg.size() == 2) continue;
+    const std::string flag = arg.substr(0, arg.find('='));
+    std::string other_command;
+    bool known = false;
+    std::vector<std::string> close;
+    for (const auto& [name, owner] : flags) {
+      if (name == flag && in_scope(owner)) known = true;
+      if (name == flag && !in_scope(owner)) other_command = owner->get_name();
+      if (name != flag && EditDistance(name, flag) <= 2 &&
+          std::find(close.begin(), close.end(), name) == close.end()) {
+        close.push_back(name);
+      }
+    }
+    if (known) continue;
+    if (!other_command.empty()) {
+      hints += "; " + flag + " is a flag of " + other_command;
+    } else if (!close.empty()) {
+      std::string list;
+      for (size_t i = 0; i < close.size(); ++i) {
+        list += (i == 0 ? "" : i + 1 == close.size() ? " or " : ", ") + close[i];
+      }
+      hints += "; unknown flag " + flag + ", did you mean " + list + "?";
+    }
+  }
+  return hints;
 }
 
 constexpr const char* kFooter =
@@ -68,13 +138,13 @@ ParsedCommandLine ParseCommandLine(const std::vector<std::string>& args,
                    "px,py,pz,nx,ny,nz,mu three times (thumb, index, middle; m); an 8th value gamma (m) makes it "
                    "a soft finger with that torsional friction")
       ->allow_extra_args(false)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  AddOptional(*predict, "--weights", c.weights, "weight preset")->check(CLI::IsMember({"kb", "kh"}));
+  const std::vector<std::string> presets = CommandLineNames<grasp::v1::WeightPreset>();
+  AddOptional(*predict, "--weights", c.weights, "weight preset: " + Alternatives(presets))
+      ->check(CLI::IsMember(presets));
   AddOptional(*predict, "--weight-n", c.weight_n, "object weight (gravity), N");
   AddOptional(*predict, "--grip-force", c.grip_force_n, "grip force, N");
   const std::vector<std::string> models = CommandLineModelNames();
-  std::string model_help;
-  for (const std::string& name : models) model_help += (model_help.empty() ? "" : "|") + name;
-  AddOptional(*predict, "--model", c.model, model_help + " (all but min-torque need --grip-force)")
+  AddOptional(*predict, "--model", c.model, Alternatives(models) + " (all but min-torque need --grip-force)")
       ->check(CLI::IsMember(models));
   AddOptional(*predict, "--margin-rad", c.margin_rad,
               "stable-min-torque: each force at least this far inside its friction cone, rad");
@@ -118,8 +188,13 @@ ParsedCommandLine ParseCommandLine(const std::vector<std::string>& args,
     app.parse(reversed);
   } catch (const CLI::CallForHelp&) {
     return CommandLineHelp{app.help()};  // the selected command's help, if any
+  } catch (const CLI::ExtrasError& e) {
+    return std::string(e.what()) + FlagHints(app, args) + " (see --help)";
   } catch (const CLI::ParseError& e) {
     return std::string(e.what()) + " (see --help)";
+  }
+  if (const std::string error = AddressError(c.options.address); !error.empty()) {
+    return "--address (or GRASP_ADDRESS): " + error;
   }
   for (const CLI::App* command : app.get_subcommands()) c.command = command->get_name();
   c.options.tls.enabled = tls || ca->count() > 0 || cert->count() > 0;

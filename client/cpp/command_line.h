@@ -38,7 +38,7 @@ struct CommandLine {
   // predict
   /// --contact, each px,py,pz,nx,ny,nz,mu[,gamma] (m, unit normal, 1, m), in the order given.
   std::vector<std::string> contacts;
-  std::optional<std::string> weights;  ///< --weights kb|kh
+  std::optional<std::string> weights;  ///< --weights NAME, one of CommandLineNames<WeightPreset>() (kb, kh)
   std::optional<std::string> model;    ///< --model NAME, one of CommandLineModelNames() (model_names.h)
   std::optional<double> weight_n;      ///< --weight-n, N
   std::optional<double> grip_force_n;  ///< --grip-force, N
@@ -70,7 +70,8 @@ struct CommandLineHelp {
 using ParsedCommandLine = std::variant<CommandLine, CommandLineHelp, std::string /* usage error */>;
 
 /// Parses grasp-client's arguments (without the program name); `--flag value` and `--flag=value`.
-/// `env` gives GRASP_ADDRESS. A usage error names the flag and what it accepts.
+/// `env` gives GRASP_ADDRESS. A usage error names the flag and what it accepts; an unknown flag also
+/// the flags close to it; a malformed address (AddressError) is one too.
 ParsedCommandLine ParseCommandLine(const std::vector<std::string>& args,
                                    const std::function<std::optional<std::string>(const std::string&)>& env);
 

@@ -1,11 +1,13 @@
 #include "client/cpp/grasp_client.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <fstream>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -41,6 +43,83 @@ bool IsRetryable(const grpc::Status& status, const grpc::ClientContext& context)
   if (status.error_code() == grpc::StatusCode::CANCELLED) return true;
   return status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED &&
          context.GetServerTrailingMetadata().count(kRetryAfterKey) > 0;
+}
+
+// A call's final failure, said as "no grasp-server answering" (naming the address, gRPC's detail
+// after it) when no server answered: UNAVAILABLE (nothing listening, the connection failed or was
+// refused, or a server draining), or a deadline that passed while the channel was still trying to
+// connect (a stopped server, a host that drops packets). Other failures are returned as they are.
+grpc::Status SayWhenUnanswered(const grpc::Status& status, grpc::Channel& channel, const std::string& target) {
+  bool unanswered = status.error_code() == grpc::StatusCode::UNAVAILABLE;
+  if (status.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) {
+    const grpc_connectivity_state state = channel.GetState(/*try_to_connect=*/false);
+    unanswered = state == GRPC_CHANNEL_CONNECTING || state == GRPC_CHANNEL_TRANSIENT_FAILURE;
+  }
+  if (!unanswered) return status;
+  return grpc::Status(status.error_code(),
+                      "no grasp-server answering at " + target + " (is it running?): " + status.error_message(),
+                      status.error_details());
+}
+
+// "" when `host_port` is HOST:PORT or [IPV6]:PORT with a port in 1..65535; else what is wrong with
+// it, `shown` being the address named in the message.
+std::string HostPortError(std::string_view host_port, const std::string& shown) {
+  constexpr auto npos = std::string_view::npos;
+  std::string_view host;
+  std::string_view port;
+  const std::string quoted = "address \"" + shown + "\"";
+  if (host_port.starts_with('[')) {
+    const size_t close = host_port.find(']');
+    if (close == npos) return quoted + " lacks the ']' after its IPv6 address";
+    host = host_port.substr(1, close - 1);
+    if (close + 1 == host_port.size()) return quoted + " has no port (e.g. " + shown + ":50051)";
+    if (host_port[close + 1] != ':') return quoted + ": expected :PORT after ']'";
+    port = host_port.substr(close + 2);
+  } else {
+    const size_t colon = host_port.rfind(':');
+    if (colon == npos) return quoted + " has no port (HOST:PORT, e.g. " + shown + ":50051)";
+    host = host_port.substr(0, colon);
+    port = host_port.substr(colon + 1);
+    if (host.find(':') != npos) return quoted + ": an IPv6 address goes in brackets, e.g. [::1]:50051";
+  }
+  if (host.empty()) return quoted + " has no host before its port";
+  const bool digits = !port.empty() && port.size() <= 5 &&
+                      std::all_of(port.begin(), port.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
+  if (!digits || std::stoi(std::string(port)) < 1 || std::stoi(std::string(port)) > 65535) {
+    return quoted + ": port \"" + std::string(port) + "\" is not in 1-65535";
+  }
+  return "";
+}
+
+// "" when `target` is one that AddressError accepts.
+std::string TargetError(const std::string& target) {
+  for (const std::string_view scheme : {"unix:", "unix-abstract:"}) {  // a socket's path: no port
+    if (target.starts_with(scheme)) {
+      return target.size() > scheme.size() ? "" : "address \"" + target + "\" has no socket path";
+    }
+  }
+  for (const std::string_view scheme : {"ipv4:", "ipv6:"}) {  // a list of HOST:PORT
+    if (!target.starts_with(scheme)) continue;
+    std::stringstream list(target.substr(scheme.size()));
+    std::string part;
+    bool any = false;
+    while (std::getline(list, part, ',')) {
+      if (const std::string error = HostPortError(part, part); !error.empty()) return error;
+      any = true;
+    }
+    return any ? "" : "address \"" + target + "\" lists no address";
+  }
+  if (target.starts_with("dns:")) {  // dns:[//AUTHORITY/]HOST:PORT
+    std::string_view name = std::string_view(target).substr(4);
+    if (name.starts_with("//")) {
+      const size_t slash = name.find('/', 2);
+      if (slash == std::string_view::npos) return "address \"" + target + "\": expected dns:///HOST:PORT";
+      name.remove_prefix(slash + 1);
+    }
+    return HostPortError(name, target);
+  }
+  if (target.find("://") != std::string::npos) return "";  // another resolver's URI (xds:///...): gRPC's
+  return HostPortError(target, target);
 }
 
 }  // namespace
@@ -81,9 +160,18 @@ std::vector<std::string> SplitAddresses(const std::string& address) {
   return targets;
 }
 
-GraspClient::GraspClient(ClientOptions options) : options_(std::move(options)) {
-  const std::vector<std::string> targets = SplitAddresses(options_.address);
-  if (targets.empty()) throw std::runtime_error("no server address given");
+std::string AddressError(const std::string& address) {
+  const std::vector<std::string> targets = SplitAddresses(address);
+  if (targets.empty()) return "no server address given";
+  for (const std::string& target : targets) {
+    if (std::string error = TargetError(target); !error.empty()) return error;
+  }
+  return "";
+}
+
+GraspClient::GraspClient(ClientOptions options)
+    : options_(std::move(options)), targets_(SplitAddresses(options_.address)) {
+  if (const std::string error = AddressError(options_.address); !error.empty()) throw std::runtime_error(error);
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(MaxMessageBytes(options_.chunk_size));
   args.SetMaxSendMessageSize(MaxMessageBytes(options_.chunk_size));
@@ -97,7 +185,7 @@ GraspClient::GraspClient(ClientOptions options) : options_(std::move(options)) {
   args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 100);
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 2000);
   const auto credentials = MakeChannelCredentials(options_.tls);
-  for (const std::string& target : targets) {
+  for (const std::string& target : targets_) {
     channels_.push_back(grpc::CreateCustomChannel(target, credentials, args));
     stubs_.push_back(v1::GraspService::NewStub(channels_.back()));
   }
@@ -116,21 +204,24 @@ grpc::Status GraspClient::WithRetries(int first,
                                       const std::function<void(int)>& on_retry, int* served_by) {
   auto backoff = options_.initial_backoff;
   const int replicas = replica_count();
+  const auto deadline = std::chrono::system_clock::now() + options_.deadline;  // the retries' too
   grpc::Status status;
   for (int attempt = 1;; ++attempt) {
     const int replica = (first + attempt - 1) % replicas;
     grpc::ClientContext context;
-    context.set_deadline(std::chrono::system_clock::now() + options_.deadline);
+    context.set_deadline(deadline);
     PrepareContext(&context);
     status = call(&context, replica);
-    if (!IsRetryable(status, context) || attempt >= options_.max_attempts) {
+    // Another replica is tried at once; a full round of failures waits before the next round.
+    const auto wait = attempt % replicas == 0 ? backoff : std::chrono::milliseconds(0);
+    if (!IsRetryable(status, context) || attempt >= options_.max_attempts ||
+        std::chrono::system_clock::now() + wait >= deadline) {
       if (served_by != nullptr) *served_by = replica;
-      return status;
+      return SayWhenUnanswered(status, *channels_[replica], targets_[replica]);
     }
     if (on_retry) on_retry(replica);
-    // Another replica is tried at once; a full round of failures waits before the next round.
-    if (attempt % replicas == 0) {
-      std::this_thread::sleep_for(backoff);
+    if (wait.count() > 0) {
+      std::this_thread::sleep_for(wait);
       backoff = std::min(2 * backoff, options_.max_backoff);
     }
   }
@@ -206,7 +297,7 @@ grpc::Status GraspClient::EvaluateConditions(const v1::EvaluateConditionsRequest
   worker();
   for (std::thread& t : pool) t.join();
   if (spread != nullptr) {
-    spread->addresses = SplitAddresses(options_.address);
+    spread->addresses = targets_;
     spread->chunks_served = served;
     spread->chunks_retried = retried;
   }
@@ -225,13 +316,18 @@ grpc::Status GraspClient::CheckHealth(const std::string& service, bool* serving)
     grpc::health::v1::HealthCheckResponse response;
     // Each replica on its own: a retry must not move the question to another one.
     auto backoff = options_.initial_backoff;
+    const auto deadline = std::chrono::system_clock::now() + options_.deadline;  // the retries' too
     grpc::Status status;
     for (int attempt = 1;; ++attempt) {
       grpc::ClientContext context;
-      context.set_deadline(std::chrono::system_clock::now() + options_.deadline);
+      context.set_deadline(deadline);
       PrepareContext(&context);
       status = health->Check(&context, request, &response);
-      if (status.error_code() != grpc::StatusCode::UNAVAILABLE || attempt >= options_.max_attempts) break;
+      if (status.error_code() != grpc::StatusCode::UNAVAILABLE || attempt >= options_.max_attempts ||
+          std::chrono::system_clock::now() + backoff >= deadline) {
+        status = SayWhenUnanswered(status, *channels_[r], targets_[r]);
+        break;
+      }
       std::this_thread::sleep_for(backoff);
       backoff = std::min(2 * backoff, options_.max_backoff);
     }

@@ -2,7 +2,8 @@
 /// @file
 /// A client of grasp.v1.GraspService: deadlines, retries of UNAVAILABLE and of "busy" with exponential backoff,
 /// TLS, one or several server replicas, and batches split into chunks sent several at a time,
-/// spread over the replicas and merged back in input order.
+/// spread over the replicas and merged back in input order. A call that no server answers ends within its
+/// deadline, saying "no grasp-server answering at ADDRESS (is it running?): " and gRPC's detail.
 
 #include <atomic>
 #include <chrono>
@@ -31,7 +32,7 @@ struct ClientOptions {
   /// to, balanced per call with round_robin), or several of these separated by commas, one
   /// channel each, over which calls and chunks are spread (see SplitAddresses).
   std::string address{"127.0.0.1:50051"};
-  /// Deadline of each call.
+  /// Deadline of each call, its retries and the waits between them included: a call ends within it.
   std::chrono::milliseconds deadline{std::chrono::seconds(60)};
   /// Attempts per call, the first included, while the server answers UNAVAILABLE or says it is
   /// busy (RESOURCE_EXHAUSTED with the grasp-retry-after-ms trailer).
@@ -64,9 +65,15 @@ struct BatchSpread {
 /// target, balanced per call with round_robin like a dns:/// name.
 std::vector<std::string> SplitAddresses(const std::string& address);
 
+/// "" when every target in `address` is well formed, else what is wrong with the first that is not,
+/// naming it: HOST:PORT or [IPV6]:PORT with a port in 1..65535 (a host without a port is an error:
+/// gRPC would take 443), dns:[//AUTHORITY/]HOST:PORT, ipv4:/ipv6: lists of those, unix:PATH and
+/// unix-abstract:NAME; another resolver's URI (SCHEME://...) is left to gRPC.
+std::string AddressError(const std::string& address);
+
 class GraspClient {
  public:
-  /// @throws std::runtime_error when a TLS file cannot be read.
+  /// @throws std::runtime_error when the address is malformed (AddressError) or a TLS file cannot be read.
   explicit GraspClient(ClientOptions options);
 
   const ClientOptions& options() const { return options_; }
@@ -112,6 +119,7 @@ class GraspClient {
                            const std::function<void(int)>& on_retry = {}, int* served_by = nullptr);
 
   ClientOptions options_;
+  std::vector<std::string> targets_;  // SplitAddresses(options_.address), one per channel
   std::vector<std::shared_ptr<grpc::Channel>> channels_;
   std::vector<std::unique_ptr<v1::GraspService::Stub>> stubs_;
   std::atomic<unsigned> next_replica_{0};

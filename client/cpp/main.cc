@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "client/cpp/command_line.h"
+#include "client/cpp/enum_names.h"
 #include "client/cpp/grasp_client.h"
 #include "client/cpp/json_files.h"
 #include "client/cpp/load_generator.h"
@@ -110,9 +111,10 @@ int Predict(GraspClient& client, const CommandLine& args) {
   if (args.file.empty() && args.contacts.empty()) {
     return Fail(kExitUsage, "predict needs a FILE or three --contact flags (see --help)");
   }
-  if (args.weights) {  // kb or kh, checked by the parser
-    condition->mutable_weights()->set_preset(*args.weights == "kh" ? grasp::v1::WEIGHT_PRESET_KH
-                                                                   : grasp::v1::WEIGHT_PRESET_KB);
+  if (args.weights) {  // a preset's name (enum_names.h), checked by the parser
+    const auto preset = grasp::client::ParseCommandLineName<grasp::v1::WeightPreset>(*args.weights);
+    if (!preset) return Fail(kExitUsage, "--weights: unknown preset " + *args.weights);
+    condition->mutable_weights()->set_preset(*preset);
   }
   if (args.weight_n) condition->mutable_object_weight()->set_weight_n(*args.weight_n);
   if (args.grip_force_n) condition->set_grip_force_n(*args.grip_force_n);

@@ -1,7 +1,14 @@
 #include "client/cpp/command_line.h"
+#include "client/cpp/enum_names.h"
 #include "client/cpp/model_names.h"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
 #include <map>
 
 #include <google/protobuf/descriptor.h>
@@ -142,6 +149,139 @@ TEST(ClientCommandLine, ModelNamesComeFromTheProtoEnum) {
   const std::string error = Error({"predict", "--model", "stable", "req.json"});
   EXPECT_NE(error.find("--model"), std::string::npos) << error;
   EXPECT_NE(error.find("virtual-finger"), std::string::npos) << error;
+}
+
+// Weight presets are named by the same rule as models (enum_names.h): from the proto enum.
+TEST(ClientCommandLine, WeightPresetNamesComeFromTheProtoEnum) {
+  EXPECT_EQ(CommandLineNames<grasp::v1::WeightPreset>(), (std::vector<std::string>{"kb", "kh"}));
+  EXPECT_EQ(CommandLineName(grasp::v1::WEIGHT_PRESET_KH), "kh");
+  EXPECT_EQ(ParseCommandLineName<grasp::v1::WeightPreset>("kb"), grasp::v1::WEIGHT_PRESET_KB);
+  EXPECT_EQ(ParseCommandLineName<grasp::v1::WeightPreset>("unspecified"), std::nullopt);
+  EXPECT_EQ(ParseCommandLineName<grasp::v1::WeightPreset>("WEIGHT_PRESET_KH"), std::nullopt);
+  EXPECT_EQ(CommandLineName(grasp::v1::MODEL_VIRTUAL_FINGER), "virtual-finger");
+  EXPECT_EQ(std::get<CommandLine>(Parse({"predict", "--weights", "kb", "r.json"})).weights, "kb");
+  const std::string error = Error({"predict", "--weights", "kx", "r.json"});
+  EXPECT_NE(error.find("--weights: kx not in {kb,kh}"), std::string::npos) << error;
+}
+
+// A typo of a flag is an unknown flag (never "needs a value"), with the flags close to it.
+TEST(ClientCommandLine, AMistypedFlagIsUnknownAndTheCloseFlagsAreSuggested) {
+  std::string error = Error({"evaluate", "x.json", "--per-conditon"});
+  EXPECT_NE(error.find("not expected: --per-conditon"), std::string::npos) << error;
+  EXPECT_NE(error.find("did you mean --per-condition?"), std::string::npos) << error;
+  EXPECT_EQ(error.find("value"), std::string::npos) << error;
+  error = Error({"evaluate", "--per-conditon", "x.json"});
+  EXPECT_NE(error.find("did you mean --per-condition?"), std::string::npos) << error;
+  error = Error({"predict", "r.json", "--grip-forcs", "5"});
+  EXPECT_NE(error.find("did you mean --grip-force or --grip-forces?"), std::string::npos) << error;
+  error = Error({"health", "--per-condition"});
+  EXPECT_NE(error.find("--per-condition is a flag of evaluate"), std::string::npos) << error;
+  error = Error({"health", "--zzzzzz"});
+  EXPECT_NE(error.find("not expected: --zzzzzz"), std::string::npos) << error;
+  EXPECT_EQ(error.find("did you mean"), std::string::npos) << error;
+}
+
+// Addresses are checked where they are read (flag or GRASP_ADDRESS), before any connection: a
+// host without a port would be port 443 to gRPC.
+TEST(ClientCommandLine, AnAddressNeedsAHostAndAPortIn1To65535) {
+  std::string error = Error({"--address", "localhost", "health"});
+  EXPECT_NE(error.find("--address"), std::string::npos) << error;
+  EXPECT_NE(error.find("address \"localhost\" has no port"), std::string::npos) << error;
+  error = std::get<std::string>(Parse({"health"}, {{"GRASP_ADDRESS", "grasp.example"}}));
+  EXPECT_NE(error.find("GRASP_ADDRESS"), std::string::npos) << error;
+  EXPECT_NE(error.find("\"grasp.example\" has no port"), std::string::npos) << error;
+  for (const char* bad : {"h:0", "h:65536", "h:-1", "h:50051x", "h:", ":50051", "::1", "[::1]", "[::1:50051",
+                          "a:1,b", "dns:///grasp", "dns:grasp", "ipv4:127.0.0.1", "ipv4:127.0.0.1:1,127.0.0.2",
+                          "ipv6:[::1]:0", "unix:", " , "}) {
+    EXPECT_NE(AddressError(bad), "") << bad;
+    EXPECT_TRUE(std::holds_alternative<std::string>(Parse({"--address", bad, "health"}))) << bad;
+  }
+  EXPECT_NE(AddressError("h:65536").find("port \"65536\" is not in 1-65535"), std::string::npos)
+      << AddressError("h:65536");
+  EXPECT_NE(AddressError("a:1, b ,c:3").find("address \"b\" has no port"), std::string::npos);
+  for (const char* good : {"h:1", "h:65535", "127.0.0.1:50051", "localhost:50051", "[::1]:50051",
+                           " a:1, b:2 ", "dns:///grasp:50051", "dns://8.8.8.8/grasp:50051", "dns:grasp:50051",
+                           "ipv4:127.0.0.1:1,127.0.0.2:2", "ipv6:[::1]:1,[::2]:2", "unix:/tmp/grasp.sock",
+                           "unix-abstract:grasp", "xds:///grasp"}) {
+    EXPECT_EQ(AddressError(good), "") << good;
+    EXPECT_EQ(std::get<CommandLine>(Parse({"--address", good, "health"})).options.address, good);
+  }
+  ClientOptions options;
+  options.address = "localhost";
+  EXPECT_THROW(GraspClient client(options), std::runtime_error);
+}
+
+// A loopback socket bound to a free port; listening when asked (it then accepts connections, as
+// the kernel does for a stopped server, and never answers), else closed again: nobody listens.
+struct LoopbackSocket {
+  explicit LoopbackSocket(bool listen) {
+    fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t size = sizeof address;
+    EXPECT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&address), size), 0);
+    EXPECT_EQ(::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &size), 0);
+    port = ntohs(address.sin_port);
+    if (listen) {
+      EXPECT_EQ(::listen(fd, 8), 0);
+    } else {
+      ::close(fd);
+      fd = -1;
+    }
+  }
+  ~LoopbackSocket() {
+    if (fd >= 0) ::close(fd);
+  }
+  std::string Address() const { return "127.0.0.1:" + std::to_string(port); }
+  int fd = -1;
+  int port = 0;
+};
+
+// Nobody listens: every call ends UNAVAILABLE within its deadline, however many attempts it may
+// make, saying that no server answers at that address, gRPC's detail after it.
+TEST(GraspClientUnanswered, APortNobodyListensOnIsSaidWithinTheDeadline) {
+  const LoopbackSocket closed(false);
+  ClientOptions options;
+  options.address = closed.Address();
+  options.deadline = std::chrono::milliseconds(500);
+  options.max_attempts = 100;
+  GraspClient client(options);
+  const std::string said = "no grasp-server answering at " + closed.Address() + " (is it running?): ";
+  auto start = std::chrono::steady_clock::now();
+  bool serving = true;
+  grpc::Status status = client.CheckHealth("", &serving);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(1000));
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE);
+  EXPECT_NE(status.error_message().find(said), std::string::npos) << status.error_message();
+  EXPECT_NE(status.error_message().find("onnect"), std::string::npos) << status.error_message();  // gRPC's
+  start = std::chrono::steady_clock::now();
+  v1::PredictGraspResponse response;
+  status = client.PredictGrasp(v1::PredictGraspRequest(), &response);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(1000));
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE);
+  EXPECT_EQ(status.error_message().find(said), 0u) << status.error_message();
+}
+
+// A socket that accepts and never answers: the call ends at its deadline, saying so too.
+TEST(GraspClientUnanswered, AServerThatNeverAnswersIsSaidAtTheDeadline) {
+  const LoopbackSocket silent(true);
+  ClientOptions options;
+  options.address = silent.Address();
+  options.deadline = std::chrono::milliseconds(700);
+  GraspClient client(options);
+  const auto start = std::chrono::steady_clock::now();
+  v1::EvaluateConditionsRequest request;
+  request.add_conditions();
+  v1::EvaluateConditionsResponse response;
+  const grpc::Status status = client.EvaluateConditions(request, &response);
+  const auto elapsed = std::chrono::steady_clock::now() - start;
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << status.error_message();
+  EXPECT_NE(status.error_message().find("no grasp-server answering at " + silent.Address() + " (is it running?)"),
+            std::string::npos)
+      << status.error_message();
+  EXPECT_GE(elapsed, std::chrono::milliseconds(600));
+  EXPECT_LT(elapsed, std::chrono::milliseconds(1500));
 }
 
 }  // namespace

@@ -69,8 +69,12 @@ def main(argv=None) -> int:
         print(f"grasp_client: {e}", file=sys.stderr)
         return 3
 
-    client = GraspClient(args.address, deadline_s=args.deadline, chunk_size=args.chunk_size,
-                         max_in_flight=args.in_flight)
+    try:
+        client = GraspClient(args.address, deadline_s=args.deadline, chunk_size=args.chunk_size,
+                             max_in_flight=args.in_flight)
+    except ValueError as e:  # a malformed address
+        print(f"grasp_client: --address (or GRASP_ADDRESS): {e}", file=sys.stderr)
+        return 2
     try:
         if args.command == "health":
             serving = client.health()

@@ -1,18 +1,14 @@
 """Batch files: the canonical proto3 JSON of EvaluateConditionsRequest (protobuf's own JSON
 mapping), and a CSV import for spreadsheets.
 
-CSV columns (one row a condition; header required; units in the names):
-  id                                   condition id (unique)
-  thumb_x_m, thumb_y_m, thumb_z_m      contact point in the object frame O, m
-  thumb_nx, thumb_ny, thumb_nz         inward unit normal
-  thumb_mu                             friction coefficient
-  index_..., middle_...                the same for index and middle
-optional:
-  thumb_fx_n, thumb_fy_n, thumb_fz_n   observed force, N (all nine of the three fingers, or none)
-  (index_f*_n, middle_f*_n likewise)
-  grip_force_n                         grip force held constant for this condition, N
-  weight_n                             object weight for this condition (gravity along -z), N
-Batch options (weights, gravity, posture mode, ...) come from the `options` argument.
+The CSV columns, with their units and rules, are documented in docs/csv-import.md. In short (one
+row a condition; header required; units in the names):
+  id; {thumb,index,middle}_{x_m,y_m,z_m,nx,ny,nz,mu}          required
+  {thumb,index,middle}_{fx_n,fy_n,fz_n}                        observed forces (all nine or none)
+  grip_force_n, weight_n                                       grip force, object weight (N)
+  weights (a preset: kb, kh) or {thumb,index,middle}_k1..k4    K (a preset or 12 values)
+  model (min-torque, virtual-finger, ...), margin_rad, stability_weight_nm_per_rad
+An empty cell leaves that setting to the batch options (the `options` argument).
 """
 import csv
 import json
@@ -20,9 +16,12 @@ from typing import Optional, Union
 
 from google.protobuf import json_format
 
-from ._stubs import grasp_service_pb2 as pb
+from ._stubs import grasp_service_pb2 as pb, types_pb2
+from .enum_names import parse_enum_name
 
 FINGERS = ("thumb", "index", "middle")
+# The 12 custom weights' columns, in K's order: thumb joints 1..4, index 1..4, middle 1..4.
+CUSTOM_WEIGHT_COLUMNS = tuple(f"{finger}_k{j}" for finger in FINGERS for j in range(1, 5))
 
 
 def _parse(text: str, message, source: str):
@@ -64,9 +63,14 @@ def _number(row: dict, column: str, line: int, source: str) -> float:
         raise ValueError(f"{source}: line {line}: column {column}: not a number: {value!r}") from None
 
 
+def _cell(row: dict, column: str) -> str:
+    return (row.get(column) or "").strip()
+
+
 def batch_from_csv(path: str, options: Optional[Union[dict, pb.BatchOptions]] = None
                    ) -> pb.EvaluateConditionsRequest:
-    """An EvaluateConditionsRequest from a CSV file (columns in this module's docstring)."""
+    """An EvaluateConditionsRequest from a CSV file (columns in docs/csv-import.md); `options`
+    (a BatchOptions or its proto3-JSON dict) are the batch's, for what a row leaves empty."""
     request = pb.EvaluateConditionsRequest()
     if isinstance(options, dict):
         json_format.ParseDict(options, request.options)
@@ -87,6 +91,11 @@ def batch_from_csv(path: str, options: Optional[Union[dict, pb.BatchOptions]] = 
         has_observed = [c in reader.fieldnames for c in observed]
         if any(has_observed) and not all(has_observed):
             raise ValueError(f"{path}: line 1: give all nine observed-force columns or none")
+        has_custom = [c in reader.fieldnames for c in CUSTOM_WEIGHT_COLUMNS]
+        if any(has_custom) and not all(has_custom):
+            absent = [c for c, present in zip(CUSTOM_WEIGHT_COLUMNS, has_custom) if not present]
+            raise ValueError(f"{path}: line 1: give all twelve weight columns (thumb_k1 .. middle_k4) or none; "
+                             f"missing: {', '.join(absent)}")
         for row in reader:
             line = reader.line_num
             c = request.conditions.add()
@@ -101,8 +110,25 @@ def batch_from_csv(path: str, options: Optional[Union[dict, pb.BatchOptions]] = 
                 for finger in FINGERS:
                     F = c.observed.forces_n.add()
                     F.x, F.y, F.z = (_number(row, f"{finger}_f{a}_n", line, path) for a in "xyz")
-            if (row.get("grip_force_n") or "").strip():
+            if _cell(row, "grip_force_n"):
                 c.condition.grip_force_n = _number(row, "grip_force_n", line, path)
-            if (row.get("weight_n") or "").strip():
+            if _cell(row, "weight_n"):
                 c.condition.object_weight.weight_n = _number(row, "weight_n", line, path)
+            custom = [_cell(row, column) for column in CUSTOM_WEIGHT_COLUMNS] if all(has_custom) else []
+            if any(custom) and _cell(row, "weights"):
+                raise ValueError(f"{path}: line {line}: give the weights as a preset (column weights) "
+                                 f"or as twelve values (thumb_k1 .. middle_k4), not both")
+            if any(custom):
+                c.condition.weights.custom.values.extend(
+                    _number(row, column, line, path) for column in CUSTOM_WEIGHT_COLUMNS)
+            elif _cell(row, "weights"):
+                c.condition.weights.preset = parse_enum_name(
+                    types_pb2.WeightPreset, row["weights"], f"{path}: line {line}: column weights")
+            if _cell(row, "model"):
+                c.condition.model = parse_enum_name(types_pb2.Model, row["model"],
+                                                    f"{path}: line {line}: column model")
+            if _cell(row, "margin_rad"):
+                c.condition.stability.margin_rad = _number(row, "margin_rad", line, path)
+            if _cell(row, "stability_weight_nm_per_rad"):
+                c.condition.stability.weight_nm_per_rad = _number(row, "stability_weight_nm_per_rad", line, path)
     return request

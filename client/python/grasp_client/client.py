@@ -34,7 +34,9 @@ class GraspError(Exception):
         self.violations = list(violations)  # (field, description)
 
     @classmethod
-    def from_rpc_error(cls, error: grpc.RpcError, context: str = "") -> "GraspError":
+    def from_rpc_error(cls, error: grpc.RpcError, context: str = "", unanswered_at: str = "") -> "GraspError":
+        """The failure of a call; `unanswered_at` (an address) when no server answered it, said as
+        "no grasp-server answering at ADDRESS (is it running?)" before gRPC's own detail."""
         violations = []
         for key, value in (error.trailing_metadata() or ()):
             if key == "grpc-status-details-bin":
@@ -44,6 +46,8 @@ class GraspError(Exception):
                     if detail.Unpack(bad):
                         violations = [(v.field, v.description) for v in bad.field_violations]
         message = error.details() or ""
+        if unanswered_at:
+            message = f"no grasp-server answering at {unanswered_at} (is it running?): {message}"
         return cls(error.code(), (context + ": " if context else "") + message, violations)
 
 
@@ -63,13 +67,79 @@ def _retryable(error: grpc.RpcError) -> bool:
             and any(key == "grasp-retry-after-ms" for key, _ in (error.trailing_metadata() or ())))
 
 
+def _host_port_error(host_port: str, shown: str) -> str:
+    """"" when `host_port` is HOST:PORT or [IPV6]:PORT with a port in 1..65535, else what is wrong
+    with it, naming `shown`."""
+    quoted = f'address "{shown}"'
+    if host_port.startswith("["):
+        close = host_port.find("]")
+        if close < 0:
+            return f"{quoted} lacks the ']' after its IPv6 address"
+        host, rest = host_port[1:close], host_port[close + 1:]
+        if not rest:
+            return f"{quoted} has no port (e.g. {shown}:50051)"
+        if not rest.startswith(":"):
+            return f"{quoted}: expected :PORT after ']'"
+        port = rest[1:]
+    else:
+        host, colon, port = host_port.rpartition(":")
+        if not colon:
+            return f"{quoted} has no port (HOST:PORT, e.g. {shown}:50051)"
+        if ":" in host:
+            return f"{quoted}: an IPv6 address goes in brackets, e.g. [::1]:50051"
+    if not host:
+        return f"{quoted} has no host before its port"
+    if not (port.isascii() and port.isdigit() and len(port) <= 5 and 1 <= int(port) <= 65535):
+        return f'{quoted}: port "{port}" is not in 1-65535'
+    return ""
+
+
+def _target_error(target: str) -> str:
+    """"" when `target` is one that split_addresses accepts (the rules of grasp-client's
+    AddressError, client/cpp/grasp_client.h), else what is wrong with it."""
+    for scheme in ("unix:", "unix-abstract:"):  # a socket's path: no port
+        if target.startswith(scheme):
+            return "" if len(target) > len(scheme) else f'address "{target}" has no socket path'
+    for scheme in ("ipv4:", "ipv6:"):  # a list of HOST:PORT
+        if target.startswith(scheme):
+            parts = target[len(scheme):].split(",")
+            if parts[-1] == "":
+                parts.pop()
+            if not parts:
+                return f'address "{target}" lists no address'
+            return next((e for e in (_host_port_error(p, p) for p in parts) if e), "")
+    if target.startswith("dns:"):  # dns:[//AUTHORITY/]HOST:PORT
+        name = target[len("dns:"):]
+        if name.startswith("//"):
+            slash = name.find("/", 2)
+            if slash < 0:
+                return f'address "{target}": expected dns:///HOST:PORT'
+            name = name[slash + 1:]
+        return _host_port_error(name, target)
+    if "://" in target:  # another resolver's URI (xds:///...): gRPC's
+        return ""
+    return _host_port_error(target, target)
+
+
 def split_addresses(address: Union[str, Sequence[str]]) -> List[str]:
     """The targets in `address`: a string with commas between targets, or a sequence of them. A
-    gRPC address list ("ipv4:a:1,b:2", also ipv6:) is one target, balanced with round_robin."""
+    gRPC address list ("ipv4:a:1,b:2", also ipv6:) is one target, balanced with round_robin.
+    ValueError, naming the target, unless every one is HOST:PORT or [IPV6]:PORT with a port in
+    1..65535 (a host without a port is an error: gRPC would take 443), dns:[//AUTHORITY/]HOST:PORT,
+    an ipv4:/ipv6: list of those, unix:PATH or unix-abstract:NAME; another resolver's URI
+    (SCHEME://...) is left to gRPC."""
     if isinstance(address, str) and address.startswith(("ipv4:", "ipv6:")):
-        return [address]
-    parts = address.split(",") if isinstance(address, str) else list(address)
-    return [p.strip() for p in parts if p and p.strip()]
+        targets = [address]
+    else:
+        parts = address.split(",") if isinstance(address, str) else list(address)
+        targets = [p.strip() for p in parts if p and p.strip()]
+    if not targets:
+        raise ValueError(f"no server address in {address!r}")
+    for target in targets:
+        error = _target_error(target)
+        if error:
+            raise ValueError(error)
+    return targets
 
 
 @dataclass
@@ -89,8 +159,11 @@ class GraspClient:
     channel each; calls and batch chunks are spread over them in turn, and a call that gets
     UNAVAILABLE is retried on the next, so a replica that goes away loses nothing.
     token: sent as "authorization: Bearer <token>" on every call.
-    deadline_s: per call. max_attempts: per call while the server answers UNAVAILABLE or busy, waiting
-    initial_backoff_s, then twice as long each time. chunk_size, max_in_flight: how batches are sent.
+    deadline_s: per call, its retries and the waits between them included; a call that no server
+    answers ends within it, saying "no grasp-server answering at ADDRESS (is it running?)" and gRPC's
+    detail. An address must name its port (see split_addresses).
+    max_attempts: per call while the server answers UNAVAILABLE or busy, waiting initial_backoff_s,
+    then twice as long each time. chunk_size, max_in_flight: how batches are sent.
     """
 
     def __init__(self, address: Union[str, Sequence[str]] = "127.0.0.1:50051", *, deadline_s: float = 60.0,
@@ -120,9 +193,7 @@ class GraspClient:
                     return f.read()
             credentials = grpc.ssl_channel_credentials(read(tls.ca_file), read(tls.key_file),
                                                        read(tls.cert_file))
-        self.addresses = split_addresses(address)
-        if not self.addresses:
-            raise ValueError(f"no server address in {address!r}")
+        self.addresses = split_addresses(address)  # ValueError when malformed
         self._channels = [grpc.insecure_channel(a, options=options) if credentials is None
                           else grpc.secure_channel(a, credentials, options=options)
                           for a in self.addresses]
@@ -142,29 +213,57 @@ class GraspClient:
         self.close()
 
     def _call(self, method: str, request, context: str = "", first: Optional[int] = None,
-              stubs=None, on_served=None, on_retry=None):
+              stubs=None, channels=None, on_served=None, on_retry=None):
         """Calls `method` of the stubs, starting at replica `first` (default: the next in turn) and
-        moving to the next replica on each UNAVAILABLE; after a round of failures it waits."""
+        moving to the next replica on each UNAVAILABLE; after a round of failures it waits. The
+        call ends within deadline_s, its retries and waits included. `channels`: the indices in
+        self.addresses of `stubs`' channels (default: this client's stubs), to name the address
+        that no server answered."""
         stubs = self._stubs if stubs is None else stubs
+        channels = range(len(self._stubs)) if channels is None else channels
         replicas = len(stubs)
         start = next(self._turn) % replicas if first is None else first
         backoff = self.initial_backoff_s
+        deadline = time.monotonic() + self.deadline_s
         for attempt in range(1, self.max_attempts + 1):
             replica = (start + attempt - 1) % replicas
             try:
-                response = getattr(stubs[replica], method)(request, timeout=self.deadline_s,
-                                                           metadata=self._metadata)
+                timeout = max(deadline - time.monotonic(), 0.0)
+                response = getattr(stubs[replica], method)(request, timeout=timeout, metadata=self._metadata)
                 if on_served:
                     on_served(replica)
                 return response
             except grpc.RpcError as error:
-                if not _retryable(error) or attempt == self.max_attempts:
-                    raise GraspError.from_rpc_error(error, context) from None
+                wait = backoff if attempt % replicas == 0 else 0.0
+                if (not _retryable(error) or attempt == self.max_attempts
+                        or time.monotonic() + wait >= deadline):
+                    channel = channels[replica]
+                    raise GraspError.from_rpc_error(
+                        error, context, self.addresses[channel] if self._unanswered(error, channel) else ""
+                    ) from None
                 if on_retry:
                     on_retry(replica)
-                if attempt % replicas == 0:
-                    time.sleep(backoff)
+                if wait:
+                    time.sleep(wait)
                     backoff = min(2 * backoff, 5.0)
+
+    def _unanswered(self, error: grpc.RpcError, channel: int) -> bool:
+        """No server answered: UNAVAILABLE (nothing listening, the connection failed or was
+        refused, or a server draining), or a deadline that passed while channel `channel` was
+        still trying to connect (a stopped server, a host that drops packets)."""
+        if error.code() == grpc.StatusCode.UNAVAILABLE:
+            return True
+        if error.code() != grpc.StatusCode.DEADLINE_EXCEEDED:
+            return False
+        # grpc.Channel has no public getter of its state (subscribe() starts a thread that can hang
+        # the interpreter's exit when a client is not closed), hence the C core channel's own,
+        # which C++ calls GetState(false); without it the message stays gRPC's alone.
+        try:
+            state = self._channels[channel]._channel.check_connectivity_state(False)
+        except Exception:  # noqa: BLE001 - another grpcio's internals
+            return False
+        return state in (grpc.ChannelConnectivity.CONNECTING.value[0],
+                         grpc.ChannelConnectivity.TRANSIENT_FAILURE.value[0])
 
     # Single predictions ------------------------------------------------------------------------
     def predict_message(self, request: pb.PredictGraspRequest) -> pb.PredictGraspResponse:
@@ -341,5 +440,5 @@ class GraspClient:
     def health(self, service: str = "") -> bool:
         """True when grpc.health.v1 answers SERVING on every replica."""
         request = health_pb2.HealthCheckRequest(service=service)
-        return all(self._call("Check", request, first=0, stubs=[stub]).status
-                   == health_pb2.HealthCheckResponse.SERVING for stub in self._health)
+        return all(self._call("Check", request, first=0, stubs=[stub], channels=[i]).status
+                   == health_pb2.HealthCheckResponse.SERVING for i, stub in enumerate(self._health))
