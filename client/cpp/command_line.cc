@@ -126,7 +126,12 @@ ParsedCommandLine ParseCommandLine(const std::vector<std::string>& args,
   app.add_option("--key", c.options.tls.key_file, "PEM private key of --cert");
   app.add_option("--token-file", c.token_file,
                  "send 'authorization: Bearer <token>' with the token in this file (env GRASP_TOKEN: the token)");
-  app.add_flag("--json", c.json, "print responses as proto3 JSON");
+  CLI::Option* format =
+      app.add_option("--format", c.format,
+                     "table, json (proto3 JSON, every field) or csv (a row per condition, units in the column "
+                     "names; predict, evaluate and fit); docs/output-formats.md")
+          ->check(CLI::IsMember({"table", "json", "csv"}))->capture_default_str();
+  CLI::Option* json = app.add_flag("--json", c.json, "--format json");
 
   CLI::App* predict = app.add_subcommand(
       "predict",
@@ -197,6 +202,13 @@ ParsedCommandLine ParseCommandLine(const std::vector<std::string>& args,
     return "--address (or GRASP_ADDRESS): " + error;
   }
   for (const CLI::App* command : app.get_subcommands()) c.command = command->get_name();
+  if (json->count() > 0 && format->count() > 0 && c.format != "json") {
+    return "--json is --format json; it conflicts with --format " + c.format + " (see --help)";
+  }
+  if (c.json) c.format = "json";
+  c.json = c.format == "json";
+  const bool tables = c.command.empty() || c.command == "predict" || c.command == "evaluate" || c.command == "fit";
+  if (c.format == "csv" && !tables) return "--format csv: only predict, evaluate and fit print tables (see --help)";
   c.options.tls.enabled = tls || ca->count() > 0 || cert->count() > 0;
   return c;
 }

@@ -15,7 +15,7 @@
 namespace grasp::client {
 
 /// What grasp-client was asked to do. Flags of one command are only accepted after it; the
-/// connection flags and --json anywhere.
+/// connection flags, --format and --json anywhere.
 struct CommandLine {
   /// predict, evaluate, fit, health or load; empty when none was given.
   std::string command;
@@ -24,7 +24,10 @@ struct CommandLine {
   ClientOptions options;
   /// --token-file: the bearer token's file, read by the caller.
   std::string token_file;
-  /// --json: print responses as proto3 JSON.
+  /// --format table|json|csv: how results are printed (docs/output-formats.md); csv only for
+  /// predict, evaluate and fit.
+  std::string format = "table";
+  /// --format json, or --json (its alias): print responses as proto3 JSON.
   bool json = false;
   /// predict [FILE], evaluate FILE, fit FILE: the request file (- for stdin); empty when not given.
   std::string file;

@@ -1,6 +1,6 @@
 // grasp-client: predict one condition, evaluate a batch file, or check a server's health.
 //   grasp-client [common flags] predict [FILE.json] [--contact px,py,pz,nx,ny,nz,mu]x3 ...
-//   grasp-client [common flags] evaluate BATCH.json [--json] [--per-condition] [--allow-partial]
+//   grasp-client [common flags] evaluate BATCH.json [--format table|json|csv] [--per-condition] [--allow-partial]
 //   grasp-client [common flags] fit BATCH.json [--free 4,5,6,7] [--evaluations N]
 //   grasp-client [common flags] health [--service NAME]
 #include <unistd.h>
@@ -21,6 +21,7 @@
 #include "client/cpp/json_files.h"
 #include "client/cpp/load_generator.h"
 #include "client/cpp/model_names.h"
+#include "client/cpp/output_formats.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "client/cpp/report.h"
 #include "client/cpp/status_names.h"
@@ -135,7 +136,11 @@ int Predict(GraspClient& client, const CommandLine& args) {
     const grpc::Status status = client.SweepGripForce(sweep, &swept);
     if (!status.ok()) return FailStatus(status);
     if (args.json) {
-      std::fputs((grasp::client::ToJson(swept) + "\n").c_str(), stdout);
+      std::fputs((grasp::client::OutputJson(swept) + "\n").c_str(), stdout);
+      return 0;
+    }
+    if (args.format == "csv") {
+      std::fputs(grasp::client::SweepCsv(swept).c_str(), stdout);
       return 0;
     }
     std::printf("%10s %10s %7s %10s %10s   thumb / index / middle force (N, x y z)\n", "grip (N)", "cost (Nm)",
@@ -154,7 +159,11 @@ int Predict(GraspClient& client, const CommandLine& args) {
   grasp::v1::PredictGraspResponse response;
   const grpc::Status status = client.PredictGrasp(request, &response);
   if (!status.ok()) return FailStatus(status);
-  std::fputs(args.json ? grasp::client::ToJson(response).c_str()
+  if (args.format == "csv") {
+    std::fputs(grasp::client::PredictionCsv(response.prediction()).c_str(), stdout);
+    return 0;
+  }
+  std::fputs(args.json ? grasp::client::OutputJson(response).c_str()
                        : grasp::client::FormatPrediction(response.prediction()).c_str(),
              stdout);
   if (args.json) std::fputs("\n", stdout);
@@ -186,8 +195,10 @@ int Evaluate(GraspClient& client, const CommandLine& args) {
     }
   }
   if (args.json) {
-    std::fputs(grasp::client::ToJson(response).c_str(), stdout);
+    std::fputs(grasp::client::OutputJson(response).c_str(), stdout);
     std::fputs("\n", stdout);
+  } else if (args.format == "csv") {
+    std::fputs(grasp::client::BatchCsv(response).c_str(), stdout);
   } else {
     std::fputs(grasp::client::FormatBatch(response, args.per_condition).c_str(), stdout);
   }
@@ -208,7 +219,11 @@ int Fit(GraspClient& client, const CommandLine& args) {
   const grpc::Status status = client.FitWeights(request, &response);
   if (!status.ok()) return FailStatus(status);
   if (args.json) {
-    std::fputs((grasp::client::ToJson(response) + "\n").c_str(), stdout);
+    std::fputs((grasp::client::OutputJson(response) + "\n").c_str(), stdout);
+    return 0;
+  }
+  if (args.format == "csv") {
+    std::fputs(grasp::client::FitCsv(response).c_str(), stdout);
     return 0;
   }
   constexpr double kDeg = 180.0 / 3.14159265358979323846;

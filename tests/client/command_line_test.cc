@@ -1,6 +1,7 @@
 #include "client/cpp/command_line.h"
 #include "client/cpp/enum_names.h"
 #include "client/cpp/model_names.h"
+#include "client/cpp/output_formats.h"
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -9,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <map>
 
 #include <google/protobuf/descriptor.h>
@@ -282,6 +284,62 @@ TEST(GraspClientUnanswered, AServerThatNeverAnswersIsSaidAtTheDeadline) {
       << status.error_message();
   EXPECT_GE(elapsed, std::chrono::milliseconds(600));
   EXPECT_LT(elapsed, std::chrono::milliseconds(1500));
+}
+
+// --format table|json|csv anywhere, --json its alias; csv only where there is a table to print.
+TEST(ClientCommandLine, FormatChoosesTableJsonOrCsvAndJsonIsItsAlias) {
+  const auto table = std::get<CommandLine>(Parse({"evaluate", "b.json"}));
+  EXPECT_EQ(table.format, "table");
+  EXPECT_FALSE(table.json);
+  const auto csv = std::get<CommandLine>(Parse({"--format", "csv", "evaluate", "b.json"}));
+  EXPECT_EQ(csv.format, "csv");
+  EXPECT_FALSE(csv.json);
+  EXPECT_EQ(std::get<CommandLine>(Parse({"fit", "b.json", "--format=csv"})).format, "csv");
+  EXPECT_EQ(std::get<CommandLine>(Parse({"predict", "r.json", "--format", "csv", "--grip-forces", "1,2"})).format,
+            "csv");
+  for (const std::vector<std::string>& args : {std::vector<std::string>{"evaluate", "b.json", "--json"},
+                                               std::vector<std::string>{"--format", "json", "evaluate", "b.json"},
+                                               std::vector<std::string>{"--json", "--format", "json", "fit", "b.json"},
+                                               std::vector<std::string>{"--json", "load"}}) {
+    const auto json = std::get<CommandLine>(Parse(args));
+    EXPECT_EQ(json.format, "json") << args[0];
+    EXPECT_TRUE(json.json) << args[0];
+  }
+  EXPECT_NE(Error({"--format", "xml", "evaluate", "b.json"}).find("--format"), std::string::npos);
+  EXPECT_NE(Error({"--json", "--format", "csv", "evaluate", "b.json"}).find("conflicts with --format csv"),
+            std::string::npos);
+  EXPECT_NE(Error({"--format", "csv", "health"}).find("--format csv: only predict, evaluate and fit"),
+            std::string::npos);
+  EXPECT_NE(Error({"--format", "csv", "load"}).find("--format csv"), std::string::npos);
+}
+
+// The tables' numbers: the shortest text that reads back to the same double, in Python's repr
+// notation without ".0" (client/python/tests/test_formats.py holds the Python side to the same).
+TEST(OutputFormats, NumbersAreShortestRoundTripInPythonsNotation) {
+  EXPECT_EQ(CsvNumber(5.0), "5");
+  EXPECT_EQ(CsvNumber(0.0), "0");
+  EXPECT_EQ(CsvNumber(-0.0), "-0");
+  EXPECT_EQ(CsvNumber(0.1 + 0.2), "0.30000000000000004");
+  EXPECT_EQ(CsvNumber(0.0001), "0.0001");
+  EXPECT_EQ(CsvNumber(1e-05), "1e-05");
+  EXPECT_EQ(CsvNumber(-2.5e-07), "-2.5e-07");
+  EXPECT_EQ(CsvNumber(1e15), "1000000000000000");
+  EXPECT_EQ(CsvNumber(1e16), "1e+16");
+  EXPECT_EQ(CsvNumber(123456.789), "123456.789");
+  for (const double v : {-0.036407643746175, 2.4759356353070463, 5.000000000000001, 1.0 / 3.0, 6.02e23}) {
+    EXPECT_EQ(std::strtod(CsvNumber(v).c_str(), nullptr), v) << CsvNumber(v);
+  }
+  // A failed condition: id and status, every other cell empty; a value with a comma is quoted.
+  v1::EvaluateConditionsResponse response;
+  v1::ConditionResult* failed = response.add_results();
+  failed->set_id("a,\"b\"");
+  failed->mutable_status()->set_code(3);
+  const std::string csv = BatchCsv(response);
+  const std::string header = csv.substr(0, csv.find('\n'));
+  EXPECT_EQ(csv.substr(header.size() + 1),
+            "\"a,\"\"b\"\"\",INVALID_ARGUMENT" + std::string(ResultColumns().size() - 2, ',') + "\n");
+  EXPECT_EQ(header.rfind("id,status,thumb_force_x_n,thumb_force_y_n,thumb_force_z_n,thumb_internal_force_x_n,", 0), 0u);
+  EXPECT_EQ(ResultColumns().size(), 2u + 3u * 11u + 8u);
 }
 
 }  // namespace

@@ -1,8 +1,11 @@
 // The C++ client against a real grasp-server: chunking, failures, and the CLI.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <future>
+#include <sstream>
 #include <vector>
 
 #include <google/protobuf/util/message_differencer.h>
@@ -10,6 +13,7 @@
 
 #include "client/cpp/batch_chunks.h"
 #include "client/cpp/json_files.h"
+#include "client/cpp/output_formats.h"
 #include "client/cpp/report.h"
 #include "tests/support/batch_comparison.h"
 #include "tests/support/example_requests.h"
@@ -258,7 +262,7 @@ TEST(GraspClientCli, EvaluatesTheBundledBatchAndReportsMalformedFiles) {
   EXPECT_NE(SummaryRow(out, "overall").find(" 0         -         -"), std::string::npos) << out;
   out = RunCommand(cli + " evaluate --allow-partial " + bad, &code);
   EXPECT_EQ(code, 0) << out;
-  out = RunCommand(cli + " evaluate --json " + bad + " 2>/dev/null", &code);
+  out = RunCommand("(" + cli + " evaluate --json " + bad + " 2>/dev/null)", &code);  // stdout alone
   EXPECT_EQ(code, client::kExitSomeConditionsFailed) << out;
   v1::EvaluateConditionsResponse partial;
   EXPECT_EQ(client::ParseJson(out, &partial), "") << out;
@@ -382,6 +386,121 @@ TEST(GraspClientCli, FitsWeightsToABatchFile) {
   EXPECT_EQ(code, 1) << out;
   EXPECT_NE(out.find("INVALID_ARGUMENT"), std::string::npos) << out;
   EXPECT_NE(out.find("free_joints[0]"), std::string::npos) << out;
+  std::filesystem::remove(file);
+}
+
+// --format csv: the header of docs/output-formats.md, a row per condition (a failed one with its id,
+// status and empty cells), each value the JSON's exactly; --format json keeps 0.0 components.
+TEST(GraspClientCli, PrintsResultsAsCsvAndJsonWithEveryField) {
+  test::ServerProcess server;
+  client::GraspClient client(server.ClientOptionsFor());
+  ASSERT_TRUE(test::WaitHealthy(client));
+  v1::EvaluateConditionsRequest batch;
+  ASSERT_EQ(client::ReadJsonFile(std::string(GRASP_DATA_DIR) + "/example-batch.json", &batch), "");
+  ASSERT_EQ(batch.conditions_size(), 15);
+  v1::BatchCondition* broken = batch.add_conditions();
+  broken->set_id("broken");
+  *broken->mutable_condition() = batch.conditions(0).condition();
+  broken->mutable_condition()->clear_contacts();
+  const std::string file = std::filesystem::temp_directory_path() / "grasp-formats-batch.json";
+  std::ofstream(file) << client::ToJson(batch);
+  const std::string cli = std::string(GRASP_CLIENT_PATH) + " --address " + server.address();
+  int code = -1;
+  const std::string csv = RunCommand("(" + cli + " evaluate " + file + " --format csv 2>/dev/null)", &code);
+  EXPECT_EQ(code, client::kExitSomeConditionsFailed) << csv;
+  std::vector<std::vector<std::string>> rows;
+  std::stringstream lines(csv);
+  for (std::string line; std::getline(lines, line);) {
+    std::vector<std::string> cells;
+    std::stringstream in(line + ",");
+    for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+    rows.push_back(cells);
+  }
+  ASSERT_EQ(rows.size(), 1u + 16u) << csv;  // the header and a row per condition
+  const std::vector<std::string>& header = rows[0];
+  EXPECT_EQ(header, client::ResultColumns());
+  ASSERT_EQ(header.size(), 43u) << csv;
+  EXPECT_EQ(header[2], "thumb_force_x_n");
+  EXPECT_EQ(header[12], "thumb_angular_error_deg");
+  EXPECT_EQ(header[35], "stable");
+  EXPECT_EQ(header[41], "focus_z_m");
+  EXPECT_EQ(header[42], "warnings");
+  for (const auto& row : rows) EXPECT_EQ(row.size(), header.size()) << csv;
+  EXPECT_EQ(rows[16][0], "broken");
+  EXPECT_EQ(rows[16][1], "INVALID_ARGUMENT");
+  for (size_t k = 2; k < rows[16].size(); ++k) EXPECT_EQ(rows[16][k], "") << header[k];
+
+  const std::string json = RunCommand("(" + cli + " evaluate " + file + " --format json 2>/dev/null)", &code);
+  EXPECT_EQ(code, client::kExitSomeConditionsFailed);
+  v1::EvaluateConditionsResponse response;
+  ASSERT_EQ(client::ParseJson(json, &response), "") << json;
+  ASSERT_EQ(response.results_size(), 16);
+  const auto column = [&](const std::string& name) {
+    return static_cast<size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  constexpr double kDeg = 180.0 / 3.14159265358979323846;
+  for (int i = 0; i < 15; ++i) {
+    const auto& row = rows[static_cast<size_t>(i) + 1];
+    const v1::ConditionResult& r = response.results(i);
+    EXPECT_EQ(row[0], r.id());
+    EXPECT_EQ(row[1], "OK");
+    EXPECT_EQ(std::strtod(row[column("index_force_y_n")].c_str(), nullptr), r.prediction().fingers(1).force_n().y());
+    EXPECT_EQ(std::strtod(row[column("middle_tangential_force_n")].c_str(), nullptr),
+              r.prediction().fingers(2).constraints().tangential_force_n());
+    EXPECT_EQ(std::strtod(row[column("grip_force_n")].c_str(), nullptr), r.prediction().grip_force_n());
+    ASSERT_TRUE(r.angular_errors().has_thumb_rad());
+    EXPECT_EQ(std::strtod(row[column("thumb_angular_error_deg")].c_str(), nullptr),
+              kDeg * r.angular_errors().thumb_rad());
+    EXPECT_EQ(row[column("stable")], r.prediction().stable() ? "true" : "false");
+    std::string reasons;
+    for (const v1::Warning& w : r.prediction().warnings()) {
+      const std::string reason = v1::WarningReason_Name(w.reason());
+      if ((";" + reasons + ";").find(";" + reason + ";") == std::string::npos) {
+        reasons += (reasons.empty() ? "" : ";") + reason;
+      }
+    }
+    EXPECT_EQ(row[column("warnings")], reasons);
+  }
+  // The bundled batch's forces lie in the plane z = 0: those zeros are printed, in both formats.
+  EXPECT_EQ(response.results(0).prediction().fingers(0).force_n().z(), 0.0);
+  EXPECT_EQ(rows[1][column("thumb_force_z_n")], "0");
+  EXPECT_NE(json.find("\"z\": 0\n"), std::string::npos) << json.substr(0, 2000);
+
+  // No load: every force is zero, and the JSON still has each component and "stable": false.
+  const std::string predict = cli + " predict --contact 0,-0.035,0,0,1,0,1 --contact -0.021,0.02,0,0.6,-0.8,0,1"
+                                    " --contact 0.021,0.02,0,0,-1,0,1";
+  const std::string zero = RunCommand(predict + " --format json", &code);
+  EXPECT_EQ(code, 0) << zero;
+  EXPECT_NE(zero.find("\"forceN\": {\n     \"x\": 0,\n     \"y\": 0,\n     \"z\": 0\n"), std::string::npos) << zero;
+  EXPECT_NE(zero.find("\"stable\": false"), std::string::npos) << zero;
+  EXPECT_EQ(RunCommand(predict + " --json", &code), zero);
+  const std::string one = RunCommand(predict + " --format csv", &code);
+  EXPECT_EQ(code, 0) << one;
+  EXPECT_EQ(one.substr(0, one.find('\n')), csv.substr(0, csv.find('\n')));
+  EXPECT_EQ(std::count(one.begin(), one.end(), '\n'), 2) << one;
+  EXPECT_EQ(one.substr(one.find('\n') + 1, 5), ",OK,0") << one;
+  EXPECT_EQ(one.substr(one.rfind(',') + 1), "WARNING_REASON_NO_LOAD\n") << one;  // the warnings column
+  // A sweep: a row per grip force, each the JSON's.
+  const std::string sweep_csv = RunCommand(predict + " --weight-n 2 --grip-forces 1,5,12 --format csv", &code);
+  EXPECT_EQ(code, 0) << sweep_csv;
+  const std::string sweep_json = RunCommand(predict + " --weight-n 2 --grip-forces 1,5,12 --format json", &code);
+  v1::SweepGripForceResponse swept;
+  ASSERT_EQ(client::ParseJson(sweep_json, &swept), "") << sweep_json;
+  ASSERT_EQ(swept.predictions_size(), 3);
+  std::stringstream sweep_lines(sweep_csv);
+  std::string line;
+  std::getline(sweep_lines, line);
+  EXPECT_EQ(line, csv.substr(0, csv.find('\n')));
+  for (int i = 0; i < 3 && std::getline(sweep_lines, line); ++i) {
+    std::vector<std::string> cells;
+    std::stringstream in(line + ",");
+    for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+    ASSERT_EQ(cells.size(), header.size()) << line;
+    EXPECT_EQ(std::strtod(cells[column("grip_force_n")].c_str(), nullptr), swept.predictions(i).grip_force_n());
+    EXPECT_EQ(std::strtod(cells[column("thumb_force_z_n")].c_str(), nullptr),
+              swept.predictions(i).fingers(0).force_n().z());
+  }
+  EXPECT_FALSE(std::getline(sweep_lines, line)) << sweep_csv;
   std::filesystem::remove(file);
 }
 

@@ -1,13 +1,15 @@
 """python -m grasp_client: evaluate a batch, predict one condition, plot, check health.
 
-  python -m grasp_client [--address HOST:PORT] evaluate BATCH.json [--json] [--plot OUT.png] [--allow-partial]
-  python -m grasp_client predict CONDITION.json [--json] [--plot OUT.png]
+  python -m grasp_client [--address HOST:PORT] evaluate BATCH.json [--format table|json|csv] [--plot OUT.png]
+                         [--allow-partial]
+  python -m grasp_client predict CONDITION.json [--format table|json|csv] [--plot OUT.png]
   python -m grasp_client focus-map BATCH.json OUT.png [--condition N]
   python -m grasp_client csv-to-json BATCH.csv OUT.json [--options OPTIONS.json]
   python -m grasp_client health
 The address also comes from GRASP_ADDRESS. Exit codes: 0 ok, 1 the call failed, 2 usage,
 3 unreadable input, 4 some conditions of a batch failed (the others' results are printed;
---allow-partial exits 0 then), as grasp-client's.
+--allow-partial exits 0 then), as grasp-client's. --format csv prints grasp-client's CSV
+(docs/output-formats.md); --json is --format json.
 """
 import argparse
 import json
@@ -19,6 +21,14 @@ EXIT_SOME_CONDITIONS_FAILED = 4  # as grasp-client's
 from . import plots
 from .batch import batch_from_csv, load_batch, load_condition, to_json
 from .client import GraspClient, GraspError
+from .output_formats import json_with_defaults
+
+
+def _add_format(command):
+    command.add_argument("--format", choices=("table", "json", "csv"),
+                         help="table (the default), json (proto3 JSON, every field) or csv (a row per "
+                              "condition, units in the column names; docs/output-formats.md)")
+    command.add_argument("--json", action="store_true", help="--format json")
 
 
 def main(argv=None) -> int:
@@ -30,13 +40,13 @@ def main(argv=None) -> int:
     sub = parser.add_subparsers(dest="command", required=True)
     ev = sub.add_parser("evaluate", help="evaluate a batch file (proto3 JSON)")
     ev.add_argument("batch")
-    ev.add_argument("--json", action="store_true", help="print the response as proto3 JSON")
+    _add_format(ev)
     ev.add_argument("--plot", help="write a panel per condition to this PNG or SVG")
     ev.add_argument("--allow-partial", action="store_true",
                     help=f"exit 0 when some conditions failed (else exit {EXIT_SOME_CONDITIONS_FAILED})")
     pr = sub.add_parser("predict", help="predict one condition (a PredictGraspRequest in JSON)")
     pr.add_argument("condition")
-    pr.add_argument("--json", action="store_true")
+    _add_format(pr)
     pr.add_argument("--plot", help="write the forces and force triangle to this PNG or SVG")
     fm = sub.add_parser("focus-map", help="plot the valid-focus map of one condition of a batch")
     fm.add_argument("batch")
@@ -48,6 +58,10 @@ def main(argv=None) -> int:
     cj.add_argument("--options", help="a JSON file of BatchOptions")
     sub.add_parser("health", help="grpc.health.v1 Check")
     args = parser.parse_args(argv)
+    if hasattr(args, "format"):  # evaluate, predict: --json is --format json
+        if args.json and args.format not in (None, "json"):
+            parser.error(f"--json is --format json; it conflicts with --format {args.format}")
+        args.format = "json" if args.json else args.format or "table"
 
     try:
         if args.command == "csv-to-json":
@@ -82,7 +96,10 @@ def main(argv=None) -> int:
             return 0 if serving else 1
         if args.command == "evaluate":
             result = client.evaluate(request)
-            print(to_json(result.response) if args.json else result.summary_table())
+            if args.format == "csv":
+                result.to_csv(sys.stdout)
+            else:
+                print(json_with_defaults(result.response) if args.format == "json" else result.summary_table())
             if args.plot:
                 plots.save(plots.batch_overview(request, result), args.plot)
             if result.failed_count and not args.allow_partial:
@@ -92,8 +109,10 @@ def main(argv=None) -> int:
             return 0
         if args.command == "predict":
             prediction = client.predict(request)
-            if args.json:
-                print(to_json(prediction.message))
+            if args.format == "csv":
+                prediction.to_csv(sys.stdout)
+            elif args.format == "json":
+                print(json_with_defaults(prediction.message))
             else:
                 for name, F, c in zip(("thumb", "index", "middle"), prediction.forces, prediction.constraints):
                     print(f"{name:<7} force ({F[0]:7.3f}, {F[1]:7.3f}, {F[2]:7.3f}) N   push "

@@ -7,6 +7,7 @@ import numpy as np
 
 from ._stubs import grasp_service_pb2 as pb
 from ._stubs import types_pb2
+from .output_formats import BatchTable, FitTable, PredictionTable
 
 FINGERS = ("thumb", "index", "middle")
 
@@ -16,7 +17,7 @@ def _vec(v) -> np.ndarray:
 
 
 @dataclass
-class Prediction:
+class Prediction(PredictionTable):
     """One prediction. Forces are what each finger applies to the object, N, in the object frame O,
     rows thumb, index, middle."""
     forces: np.ndarray                 # (3, 3) N
@@ -63,7 +64,7 @@ class Prediction:
 
 
 @dataclass
-class WeightFit:
+class WeightFit(FitTable):
     """A FitWeights response: the fitted K, its errors, and each start's run."""
     weights: np.ndarray                # (12,) thumb 1..4, index 1..4, middle 1..4
     mean_error: float                  # rad, over every defined finger error
@@ -177,7 +178,7 @@ def merge_summaries(summaries) -> pb.BatchSummary:
     return merged
 
 
-class BatchResult:
+class BatchResult(BatchTable):
     """The result of EvaluateConditions, as objects and numpy arrays (one row per condition)."""
 
     def __init__(self, response: pb.EvaluateConditionsResponse):
