@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "client/cpp/batch_chunks.h"
+#include "client/cpp/retry_hint.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 
 namespace grasp::client {
@@ -34,15 +35,13 @@ int MaxMessageBytes(int chunk_size) {
 // Every grasp.v1 method is a pure function of its request, so a call may be repeated safely.
 // Retried: UNAVAILABLE (no server, or one draining); CANCELLED, which this client never causes
 // itself (it never cancels), so it comes from a server going away with the call received but not
-// yet started; and RESOURCE_EXHAUSTED when the server says it is busy (it then sends this
-// trailer). gRPC's own RESOURCE_EXHAUSTED, for a message too large, is final.
-constexpr const char* kRetryAfterKey = "grasp-retry-after-ms";
-
+// yet started; and RESOURCE_EXHAUSTED when the server says it is busy (it then asks for a wait:
+// RetryHint). gRPC's own RESOURCE_EXHAUSTED, for a message too large, is final.
 bool IsRetryable(const grpc::Status& status, const grpc::ClientContext& context) {
   if (status.error_code() == grpc::StatusCode::UNAVAILABLE) return true;
   if (status.error_code() == grpc::StatusCode::CANCELLED) return true;
   return status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED &&
-         context.GetServerTrailingMetadata().count(kRetryAfterKey) > 0;
+         RetryHint(status, context.GetServerTrailingMetadata()).has_value();
 }
 
 // A call's final failure, said as "no grasp-server answering" (naming the address, gRPC's detail
@@ -212,8 +211,10 @@ grpc::Status GraspClient::WithRetries(int first,
     context.set_deadline(deadline);
     PrepareContext(&context);
     status = call(&context, replica);
-    // Another replica is tried at once; a full round of failures waits before the next round.
-    const auto wait = attempt % replicas == 0 ? backoff : std::chrono::milliseconds(0);
+    // Another replica is tried at once; a full round of failures waits before the next round, the
+    // backoff and at least as long as the server asked (RetryInfo, grpc-retry-pushback-ms).
+    const auto hint = RetryHint(status, context.GetServerTrailingMetadata()).value_or(std::chrono::milliseconds(0));
+    const auto wait = attempt % replicas == 0 ? std::max(backoff, hint) : std::chrono::milliseconds(0);
     if (!IsRetryable(status, context) || attempt >= options_.max_attempts ||
         std::chrono::system_clock::now() + wait >= deadline) {
       if (served_by != nullptr) *served_by = replica;

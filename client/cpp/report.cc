@@ -1,6 +1,8 @@
 #include "client/cpp/report.h"
 
+#include <cctype>
 #include <cmath>
+#include <map>
 #include <cstdio>
 #include <numbers>
 
@@ -25,6 +27,25 @@ const char* SolverName(v1::SolverStatus s) {
     case v1::SOLVER_STATUS_INFEASIBLE: return "INFEASIBLE (no solution meets the constraints; the closest shown)";
     default: return "unspecified";
   }
+}
+
+// "no load" for WARNING_REASON_NO_LOAD: the proto's name, for humans.
+std::string WarningName(v1::WarningReason reason) {
+  std::string name = v1::WarningReason_Name(reason);
+  const std::string prefix = "WARNING_REASON_";
+  if (name.rfind(prefix, 0) == 0) name.erase(0, prefix.size());
+  for (char& ch : name) ch = ch == '_' ? ' ' : static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return name;
+}
+
+// One line per warning, each starting with `indent`.
+std::string FormatWarnings(const v1::Prediction& p, const char* indent) {
+  std::string out;
+  for (const v1::Warning& w : p.warnings()) {
+    out += std::string(indent) + "warning (" + WarningName(w.reason()) + "): " +
+           (w.field().empty() ? "" : w.field() + ": ") + w.message() + "\n";
+  }
+  return out;
 }
 
 }  // namespace
@@ -69,6 +90,7 @@ std::string FormatPrediction(const v1::Prediction& p) {
     for (double q : p.fingers(i).joint_angles_rad()) out += Format(" %7.2f", kDeg * q);
     out += "\n";
   }
+  out += FormatWarnings(p, "");
   return out;
 }
 
@@ -94,11 +116,26 @@ std::string FormatBatch(const v1::EvaluateConditionsResponse& r, bool per_condit
                     p.grip_force_n(), focus.c_str(), angle(e.has_thumb_rad(), e.thumb_rad()).c_str(),
                     angle(e.has_index_rad(), e.index_rad()).c_str(),
                     angle(e.has_middle_rad(), e.middle_rad()).c_str());
+      out += FormatWarnings(p, "    ");
     }
     out += "\n";
   }
   out += Format("conditions %d   solved %d   stable %d   failed %d\n", r.results_size(),
                 s.solved_count(), s.stable_count(), s.failed_count());
+  std::map<std::string, int> warned;  // reason -> conditions with it
+  int conditions_warned = 0;
+  for (const v1::ConditionResult& c : r.results()) {
+    std::map<std::string, bool> reasons;
+    for (const v1::Warning& w : c.prediction().warnings()) reasons[WarningName(w.reason())] = true;
+    for (const auto& [reason, _] : reasons) ++warned[reason];
+    conditions_warned += reasons.empty() ? 0 : 1;
+  }
+  if (conditions_warned > 0) {
+    std::string counts;
+    for (const auto& [reason, n] : warned) counts += (counts.empty() ? "" : ", ") + reason + Format(" %d", n);
+    out += Format("warnings   %d conditions (", conditions_warned) + counts + ")" +
+           (per_condition ? "" : "; --per-condition lists them") + "\n";
+  }
   out += Format("%-22s %6s %9s %9s\n", "angular error (deg)", "n", "mean", "sd");
   auto row = [](const char* name, const v1::AngleStatistics& a) {
     auto degrees = [&a](bool has, double rad) {

@@ -8,10 +8,12 @@
 
 namespace grasp::client {
 
-/// Forces per finger with their constraint report, focus, grip force, cost, stability, torques.
+/// Forces per finger with their constraint report, focus, grip force, cost, stability, torques, and
+/// a line per warning.
 std::string FormatPrediction(const v1::Prediction& prediction);
 
-/// Counts and the angular-error table (degrees); one row per condition when `per_condition`.
+/// Counts, how many conditions carry warnings (by reason), and the angular-error table (degrees);
+/// one row per condition when `per_condition`, each followed by its warnings.
 /// A mean or SD the response leaves unset (no observed forces to compare with) prints as "-".
 std::string FormatBatch(const v1::EvaluateConditionsResponse& response, bool per_condition);
 

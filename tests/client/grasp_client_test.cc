@@ -191,6 +191,45 @@ TEST(GraspClient, AServerSlowToAnswerTheHandshakeIsStillReached) {
   EXPECT_EQ(response.results_size(), 3);
 }
 
+// A busy refusal is retried no sooner than the server asked (its RetryInfo and trailers say
+// 100 ms), however short the client's own backoff.
+TEST(GraspClient, ABusyRefusalIsRetriedNoSoonerThanTheServerAsked) {
+  test::ServerProcess server({"--threads", "1", "--max-batch", "20000", "--max-in-flight", "20005"});
+  client::ClientOptions filler_options = server.ClientOptionsFor();
+  filler_options.chunk_size = 20000;  // one call holding 20,000 of the 20,005 conditions admitted at once
+  client::GraspClient filler(filler_options);
+  ASSERT_TRUE(test::WaitHealthy(filler));
+  v1::EvaluateConditionsRequest long_batch = test::ExampleBatch(20000);  // seconds on one thread
+  v1::EvaluateConditionsResponse long_response;
+  auto occupying = std::async(std::launch::async, [&] { return filler.EvaluateConditions(long_batch, &long_response); });
+  // Until the long batch is admitted (validating 20,000 conditions takes a moment), a small call
+  // gets through: probe with single attempts until one is refused.
+  client::ClientOptions probe_options = server.ClientOptionsFor();
+  probe_options.max_attempts = 1;
+  client::GraspClient probe(probe_options);
+  v1::EvaluateConditionsResponse probed;
+  bool refused = false;
+  for (int i = 0; i < 500 && !refused; ++i) {
+    refused = probe.EvaluateConditions(test::ExampleBatch(10), &probed).error_code() ==
+              grpc::StatusCode::RESOURCE_EXHAUSTED;
+    if (!refused) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(refused) << "the long batch was never admitted";
+  client::ClientOptions options = server.ClientOptionsFor();
+  options.initial_backoff = std::chrono::milliseconds(1);
+  options.max_attempts = 3;
+  client::GraspClient client(options);
+  v1::EvaluateConditionsResponse response;
+  const auto start = std::chrono::steady_clock::now();
+  const grpc::Status busy = client.EvaluateConditions(test::ExampleBatch(10), &response);
+  const auto waited = std::chrono::steady_clock::now() - start;
+  ASSERT_EQ(occupying.wait_for(std::chrono::seconds(0)), std::future_status::timeout) << "the long batch ended early";
+  EXPECT_EQ(busy.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << busy.error_message();
+  EXPECT_GE(waited, std::chrono::milliseconds(200)) << "two retries, each after the server's 100 ms";
+  server.Signal(SIGKILL);
+  occupying.wait();
+}
+
 std::string RunCommand(const std::string& command, int* exit_code) {
   std::string output;
   FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
@@ -346,6 +385,40 @@ TEST(GraspClientCli, PredictsWithSoftFingers) {
   EXPECT_NE(out.find(", index 0.00000, middle "), std::string::npos) << out;
   out = RunCommand(predict + " --contact 1,2,3", &code);
   EXPECT_EQ(code, 2) << out;
+}
+
+// Both outputs say what the reader should know: a prediction without load is zero by the model,
+// a near-unit normal was normalised; a batch counts its conditions with warnings, and lists them
+// with --per-condition.
+TEST(GraspClientCli, PrintsTheWarningsOfPredictionsAndBatches) {
+  test::ServerProcess server;
+  client::GraspClient client(server.ClientOptionsFor());
+  ASSERT_TRUE(test::WaitHealthy(client));
+  const std::string cli = std::string(GRASP_CLIENT_PATH) + " --address " + server.address();
+  const std::string contacts = " --contact 0,-0.035,0,0,1,0,1 --contact -0.021,0.02,0,0.6,-0.8,0,1"
+                               " --contact 0.021,0.02,0,0,-1,0,1";
+  int code = -1;
+  std::string out = RunCommand(cli + " predict" + contacts, &code);
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("warning (no load): no external wrench and no grip force"), std::string::npos) << out;
+  out = RunCommand(cli + " predict" + contacts + " --weight-n 2", &code);
+  EXPECT_EQ(out.find("warning"), std::string::npos) << out;
+  out = RunCommand(cli + " predict --contact 0,-0.035,0,0,1.0004,0,1 --contact -0.021,0.02,0,0.6,-0.8,0,1"
+                         " --contact 0.021,0.02,0,0,-1,0,1 --weight-n 2", &code);
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("warning (normal normalised): contacts[0].normal: normalised: |n| was 1.0004"),
+            std::string::npos) << out;
+
+  v1::EvaluateConditionsRequest batch = test::ExampleBatch(3);
+  batch.mutable_options()->clear_grip_force_n();  // no load and no grip force in any condition
+  const std::string file = (std::filesystem::temp_directory_path() /
+                            ("grasp-warnings-" + std::to_string(::getpid()) + ".json")).string();
+  std::ofstream(file) << client::ToJson(batch);
+  out = RunCommand(cli + " evaluate " + file, &code);
+  EXPECT_NE(out.find("warnings   3 conditions (no load 3); --per-condition lists them"), std::string::npos) << out;
+  out = RunCommand(cli + " evaluate --per-condition " + file, &code);
+  EXPECT_NE(out.find("    warning (no load): "), std::string::npos) << out;
+  std::filesystem::remove(file);
 }
 
 TEST(GraspClientCli, FitsWeightsToABatchFile) {

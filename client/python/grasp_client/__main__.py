@@ -22,6 +22,7 @@ from . import plots
 from .batch import batch_from_csv, load_batch, load_condition, to_json
 from .client import GraspClient, GraspError
 from .output_formats import json_with_defaults
+from .results import format_warnings
 
 
 def _add_format(command):
@@ -119,6 +120,8 @@ def main(argv=None) -> int:
                           f"{'yes' if c['unilateral_holds'] else 'NO'}   cone {'yes' if c['friction_holds'] else 'NO'}")
                 print(f"grip force {prediction.grip_force:.4f} N   cost {prediction.cost:.6f} N m   "
                       f"stable {'yes' if prediction.stable else 'no'}   solver {prediction.solver_status}")
+                for line in format_warnings(prediction):
+                    print(line)
             if args.plot:
                 plots.save(plots.prediction_figure(request.condition.contacts, prediction), args.plot)
             return 0

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from typing import Callable, List, Optional, Sequence, Union
 
 import grpc
+from google.protobuf.message import DecodeError
 
 from . import batch as batch_io
 from ._stubs import errors_pb2, grasp_service_pb2 as pb, grasp_service_pb2_grpc, health_pb2, health_pb2_grpc
@@ -25,46 +26,77 @@ class TlsOptions:
 
 
 class GraspError(Exception):
-    """A failed call: the gRPC status code, its message, and the field violations it carried."""
+    """A failed call: the gRPC status code, its message, the field violations it carried, and the
+    server's ErrorInfo: `reason` (e.g. "SERVER_BUSY", listed in docs/api.md; "" for gRPC's own
+    errors) and `metadata` (dict)."""
 
-    def __init__(self, code: grpc.StatusCode, message: str, violations=()):
+    def __init__(self, code: grpc.StatusCode, message: str, violations=(), reason: str = "", metadata=None):
         super().__init__(f"{code.name}: {message}")
         self.code = code
         self.message = message
         self.violations = list(violations)  # (field, description)
+        self.reason = reason
+        self.metadata = dict(metadata or {})
 
     @classmethod
     def from_rpc_error(cls, error: grpc.RpcError, context: str = "", unanswered_at: str = "") -> "GraspError":
         """The failure of a call; `unanswered_at` (an address) when no server answered it, said as
         "no grasp-server answering at ADDRESS (is it running?)" before gRPC's own detail."""
-        violations = []
+        violations, info = [], None
         for key, value in (error.trailing_metadata() or ()):
             if key == "grpc-status-details-bin":
-                status = errors_pb2.RpcStatus.FromString(value)
-                for detail in status.details:
-                    bad = errors_pb2.BadRequest()
-                    if detail.Unpack(bad):
-                        violations = [(v.field, v.description) for v in bad.field_violations]
+                bad = _detail(value, "BadRequest", errors_pb2.BadRequest)
+                if bad is not None:
+                    violations = [(v.field, v.description) for v in bad.field_violations]
+                info = _detail(value, "ErrorInfo", errors_pb2.ErrorInfo)
         message = error.details() or ""
         if unanswered_at:
             message = f"no grasp-server answering at {unanswered_at} (is it running?): {message}"
-        return cls(error.code(), (context + ": " if context else "") + message, violations)
+        return cls(error.code(), (context + ": " if context else "") + message, violations,
+                   info.reason if info else "", info.metadata if info else None)
+
+
+def _detail(details_bin: bytes, name: str, message_type):
+    """The detail `name` (e.g. "RetryInfo") of a grpc-status-details-bin value, as `message_type`:
+    packed under google.rpc's type URL (or grasp.v1's, from older servers); None if absent."""
+    try:
+        status = errors_pb2.RpcStatus.FromString(details_bin)
+    except DecodeError:  # not a status: no details
+        return None
+    for detail in status.details:
+        if detail.type_url in (f"type.googleapis.com/google.rpc.{name}", f"type.googleapis.com/grasp.v1.{name}"):
+            return message_type.FromString(detail.value)
+    return None
 
 
 def _max_message_bytes(chunk_size: int) -> int:
     return 4096 * max(chunk_size, 1) + (1 << 20)  # the server's own rule
 
 
+def retry_hint_s(error: grpc.RpcError) -> Optional[float]:
+    """The wait, in seconds, a refusal asks for before a retry: the RetryInfo detail's delay, else
+    the grpc-retry-pushback-ms (gRFC A6) or grasp-retry-after-ms trailer; None when it asks none."""
+    trailers = dict(error.trailing_metadata() or ())
+    if "grpc-status-details-bin" in trailers:
+        retry = _detail(trailers["grpc-status-details-bin"], "RetryInfo", errors_pb2.RetryInfo)
+        if retry is not None and retry.retry_delay.seconds >= 0 and retry.retry_delay.nanos >= 0:
+            return retry.retry_delay.seconds + retry.retry_delay.nanos / 1e9
+    for key in ("grpc-retry-pushback-ms", "grasp-retry-after-ms"):
+        value = trailers.get(key)
+        if isinstance(value, str) and value.isdigit():
+            return int(value) / 1000.0
+    return None
+
+
 def _retryable(error: grpc.RpcError) -> bool:
     """Every grasp.v1 method is a pure function of its request, so a call may be repeated. Retried:
     UNAVAILABLE (no server, or one draining); CANCELLED, which this client never causes itself, so
     it comes from a server going away with the call received but not started; RESOURCE_EXHAUSTED
-    when the server says it is busy (the grasp-retry-after-ms trailer). gRPC's own
+    when the server says it is busy (it then asks for a wait: retry_hint_s). gRPC's own
     RESOURCE_EXHAUSTED (message too large) is final."""
     if error.code() in (grpc.StatusCode.UNAVAILABLE, grpc.StatusCode.CANCELLED):
         return True
-    return (error.code() == grpc.StatusCode.RESOURCE_EXHAUSTED
-            and any(key == "grasp-retry-after-ms" for key, _ in (error.trailing_metadata() or ())))
+    return error.code() == grpc.StatusCode.RESOURCE_EXHAUSTED and retry_hint_s(error) is not None
 
 
 def _host_port_error(host_port: str, shown: str) -> str:
@@ -234,7 +266,9 @@ class GraspClient:
                     on_served(replica)
                 return response
             except grpc.RpcError as error:
-                wait = backoff if attempt % replicas == 0 else 0.0
+                # another replica at once; the same one after the backoff, and at least as long as
+                # the server asked (RetryInfo / grpc-retry-pushback-ms)
+                wait = max(backoff, retry_hint_s(error) or 0.0) if attempt % replicas == 0 else 0.0
                 if (not _retryable(error) or attempt == self.max_attempts
                         or time.monotonic() + wait >= deadline):
                     channel = channels[replica]

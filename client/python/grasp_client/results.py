@@ -34,6 +34,8 @@ class Prediction(PredictionTable):
     solver_status: str
     constraints: List[dict]            # per finger: normal_force_n, tangential_force_n, ...
     hand_jacobian: Optional[np.ndarray]  # (9, 12) m/rad when sent
+    # what the reader should know: {"reason": "WARNING_REASON_NO_LOAD", "field": ..., "message": ...}
+    warnings: List[dict]
     message: types_pb2.Prediction = field(repr=False)
 
     @classmethod
@@ -60,6 +62,8 @@ class Prediction(PredictionTable):
             focus_residual=p.focus.residual_m, stable=p.stable,
             solver_status=types_pb2.SolverStatus.Name(p.solver_status), constraints=c,
             hand_jacobian=(np.array(jac.values).reshape(jac.rows, jac.cols) if jac.values else None),
+            warnings=[{"reason": types_pb2.WarningReason.Name(w.reason), "field": w.field, "message": w.message}
+                      for w in p.warnings],
             message=p)
 
 
@@ -220,6 +224,14 @@ class BatchResult(BatchTable):
         lines = [f"conditions {len(self.results)}   solved {s.solved_count}   stable "
                  f"{s.stable_count}   failed {s.failed_count}",
                  f"{'angular error (deg)':<22} {'n':>6} {'mean':>9} {'sd':>9}"]
+        warned = {}  # reason -> conditions with it
+        for r in self.results:
+            for reason in {w["reason"] for w in (r.prediction.warnings if r.prediction else [])}:
+                warned[reason] = warned.get(reason, 0) + 1
+        if warned:
+            count = sum(1 for r in self.results if r.prediction and r.prediction.warnings)
+            by_reason = ", ".join(f"{warning_name(k)} {n}" for k, n in sorted(warned.items()))
+            lines.insert(1, f"warnings   {count} conditions ({by_reason})")
         rows = list(zip(FINGERS, s.per_finger)) + [("overall", s.overall)]
         for name, a in rows:
             lines.append(f"{name:<22} {a.count:>6} {_degrees_or_dash(a, 'mean_rad'):>9} "
@@ -230,6 +242,17 @@ class BatchResult(BatchTable):
     def failed_count(self) -> int:
         """Conditions with an error status (each failed alone; the others have results)."""
         return int(np.count_nonzero(~self.ok))
+
+
+def warning_name(reason: str) -> str:
+    """"no load" for WARNING_REASON_NO_LOAD: the proto's name, for humans."""
+    return reason.removeprefix("WARNING_REASON_").replace("_", " ").lower()
+
+
+def format_warnings(prediction: Prediction, indent: str = "") -> List[str]:
+    """A line per warning of a prediction."""
+    return [f"{indent}warning ({warning_name(w['reason'])}): " + (f"{w['field']}: " if w["field"] else "")
+            + w["message"] for w in prediction.warnings]
 
 
 def _degrees_or_dash(statistics, field: str) -> str:
