@@ -156,6 +156,13 @@ ParsedCommandLine ParseCommandLine(const std::vector<std::string>& args,
   AddOptional(*predict, "--stability-weight", c.stability_weight_nm_per_rad, "tradeoff: N m per rad");
   AddOptional(*predict, "--grip-forces", c.grip_forces_n, "G1,G2,...: grip forces to predict at, N")
       ->delimiter(',')->allow_extra_args(false)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  AddOptional(*predict, "--palm-pose", c.palm_pose,
+              "x,y,z,rx,ry,rz: the palm's origin in the object frame (m) and its orientation as a rotation "
+              "vector (axis times angle, rad); default the default hand's, printed with each prediction")
+      ->delimiter(',')->allow_extra_args(false)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  CLI::Option* palm_pose = predict->get_option("--palm-pose");
+  AddOptional(*predict, "--thumb-ip-rad", c.thumb_ip_rad, "the thumb's IP angle for inverse kinematics, rad (with --palm-pose)")
+      ->needs(palm_pose);
 
   CLI::App* evaluate = app.add_subcommand(
       "evaluate", "a batch: an EvaluateConditionsRequest in proto3 JSON; prints a summary");

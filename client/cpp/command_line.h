@@ -49,6 +49,10 @@ struct CommandLine {
   std::optional<double> stability_weight_nm_per_rad;  ///< --stability-weight, N m/rad
   /// --grip-forces G1,G2,... (N): predict at each grip force (SweepGripForce) when given.
   std::optional<std::vector<double>> grip_forces_n;
+  /// --palm-pose x,y,z,rx,ry,rz: X_OP, the palm's origin in the object frame O (m) and its
+  /// orientation as a rotation vector (axis times angle, rad); 6 numbers (Predict checks the count).
+  std::optional<std::vector<double>> palm_pose;
+  std::optional<double> thumb_ip_rad;  ///< --thumb-ip-rad, rad: the thumb's IP angle for inverse kinematics
 
   // fit
   std::vector<int> free_joints;                     ///< --free J1,J2,... (0..11, checked by the server)

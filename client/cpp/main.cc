@@ -24,6 +24,7 @@
 #include "client/cpp/output_formats.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "client/cpp/report.h"
+#include "client/cpp/rotation_vector.h"
 #include "client/cpp/status_names.h"
 
 namespace {
@@ -117,6 +118,18 @@ int Predict(GraspClient& client, const CommandLine& args) {
     if (!preset) return Fail(kExitUsage, "--weights: unknown preset " + *args.weights);
     condition->mutable_weights()->set_preset(*preset);
   }
+  if (args.palm_pose) {
+    const std::vector<double>& v = *args.palm_pose;
+    if (v.size() != 6) {
+      return Fail(kExitUsage, "--palm-pose needs 6 numbers x,y,z,rx,ry,rz (m, rad), got " + std::to_string(v.size()));
+    }
+    grasp::v1::Pose* pose = condition->mutable_palm_pose()->mutable_pose();
+    pose->mutable_position_m()->set_x(v[0]);
+    pose->mutable_position_m()->set_y(v[1]);
+    pose->mutable_position_m()->set_z(v[2]);
+    *pose->mutable_orientation() = grasp::client::QuaternionFromRotationVector(v[3], v[4], v[5]);
+  }
+  if (args.thumb_ip_rad) condition->mutable_palm_pose()->set_thumb_ip_angle_rad(*args.thumb_ip_rad);
   if (args.weight_n) condition->mutable_object_weight()->set_weight_n(*args.weight_n);
   if (args.grip_force_n) condition->set_grip_force_n(*args.grip_force_n);
   if (args.model) {

@@ -1,10 +1,13 @@
 #include "client/cpp/report.h"
 
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <map>
 #include <cstdio>
 #include <numbers>
+
+#include "client/cpp/rotation_vector.h"
 
 namespace grasp::client {
 namespace {
@@ -81,6 +84,12 @@ std::string FormatPrediction(const v1::Prediction& p) {
                   p.fingers(0).constraints().torsional_holds() ? "yes" : "NO",
                   p.fingers(1).constraints().torsional_holds() ? "yes" : "NO",
                   p.fingers(2).constraints().torsional_holds() ? "yes" : "NO");
+  }
+  if (p.has_posture() && p.posture().has_palm_pose()) {
+    const v1::Pose& palm = p.posture().palm_pose();
+    const std::array<double, 3> r = RotationVectorFromQuaternion(palm.orientation());
+    out += Format("palm pose (--palm-pose, m and rad): %.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n", palm.position_m().x(),
+                  palm.position_m().y(), palm.position_m().z(), r[0], r[1], r[2]);
   }
   out += "joint torques (N m) / angles (deg), joints 1..4\n";
   for (int i = 0; i < p.fingers_size() && i < 3; ++i) {

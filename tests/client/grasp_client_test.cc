@@ -421,6 +421,58 @@ TEST(GraspClientCli, PrintsTheWarningsOfPredictionsAndBatches) {
   std::filesystem::remove(file);
 }
 
+// The palm pose is printed with each prediction in --palm-pose's own notation, so that it can be
+// given back; an unreachable contact names the finger, the miss and where to move the palm, and
+// moving it there brings that finger onto its contact.
+TEST(GraspClientCli, ThePalmPoseCanBeGivenAndAnUnreachableContactSaysWhereToMoveIt) {
+  test::ServerProcess server;
+  client::GraspClient client(server.ClientOptionsFor());
+  ASSERT_TRUE(test::WaitHealthy(client));
+  const std::string predict = std::string(GRASP_CLIENT_PATH) + " --address " + server.address() +
+                              " predict --contact 0,-0.035,0,0,1,0,1 --contact -0.021,0.02,0,0.6,-0.8,0,1"
+                              " --contact 0.021,0.02,0,0,-1,0,1 --weight-n 2";
+  int code = -1;
+  const std::string by_default = RunCommand(predict, &code);
+  ASSERT_EQ(code, 0) << by_default;
+  const std::string tag = "palm pose (--palm-pose, m and rad): ";
+  const size_t at = by_default.find(tag);
+  ASSERT_NE(at, std::string::npos) << by_default;
+  const std::string pose = by_default.substr(at + tag.size(), by_default.find('\n', at) - at - tag.size());
+  std::vector<double> v;
+  std::stringstream in(pose);
+  for (std::string part; std::getline(in, part, ',');) v.push_back(std::stod(part));
+  ASSERT_EQ(v.size(), 6u) << pose;
+  const std::string given = RunCommand(predict + " --palm-pose " + pose, &code);
+  EXPECT_EQ(code, 0) << given;
+  // The same forces (the focus residual, at 1e-15 mm, may differ in its last digits).
+  EXPECT_EQ(given.substr(0, given.find("force focus")), by_default.substr(0, by_default.find("force focus")));
+
+  auto pose_at = [&](double x, double y, double z) {
+    std::ostringstream p;
+    p.precision(17);
+    p << x << "," << y << "," << z << "," << v[3] << "," << v[4] << "," << v[5];
+    return p.str();
+  };
+  const std::string moved = RunCommand(predict + " --palm-pose " + pose_at(v[0], v[1] - 0.06, v[2]), &code);
+  EXPECT_EQ(code, 1) << moved;
+  const size_t reach = moved.find(" cannot reach its contact");
+  ASSERT_NE(reach, std::string::npos) << moved;
+  const size_t to = moved.find(" in the object frame, to (");
+  ASSERT_NE(to, std::string::npos) << moved;
+  const size_t the = moved.rfind("the ", reach);
+  const std::string finger = moved.substr(the + 4, reach - the - 4);
+  double x = 0, y = 0, z = 0;
+  ASSERT_EQ(std::sscanf(moved.c_str() + to, " in the object frame, to (%lf, %lf, %lf) mm", &x, &y, &z), 3) << moved;
+  const std::string after = RunCommand(predict + " --palm-pose " + pose_at(x / 1e3, y / 1e3, z / 1e3), &code);
+  EXPECT_EQ(after.find("the " + finger + " cannot reach"), std::string::npos) << finger << " still misses:\n" << after;
+
+  const std::string short_pose = RunCommand(predict + " --palm-pose 1,2,3", &code);
+  EXPECT_EQ(code, 2) << short_pose;
+  EXPECT_NE(short_pose.find("needs 6 numbers"), std::string::npos) << short_pose;
+  RunCommand(predict + " --thumb-ip-rad 0.3", &code);
+  EXPECT_EQ(code, 2) << "--thumb-ip-rad needs --palm-pose";
+}
+
 TEST(GraspClientCli, FitsWeightsToABatchFile) {
   test::ServerProcess server;
   client::GraspClient client(server.ClientOptionsFor());

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <optional>
 #include <string>
@@ -97,25 +98,33 @@ Attempt DampedLeastSquares(const FingerModel& model, const PostureRule& rule,
 
 namespace {
 
+// (x, y, z) in mm to 0.1 mm: short enough for a status line, fine enough to type back.
+std::string Millimetres(const Vector3& p_m) {
+  char text[96];
+  std::snprintf(text, sizeof text, "(%.1f, %.1f, %.1f) mm", 1e3 * p_m.x(), 1e3 * p_m.y(), 1e3 * p_m.z());
+  return text;
+}
+
 std::string UnreachableRule(Finger finger, double miss_distance_m, const Vector3& p_OC,
-                            const std::optional<Vector3>& palm_shift_O) {
-  std::string rule = Describe("the ", FingerName(finger), " cannot reach the contact at (", p_OC.transpose(),
-                              ") m within its joint limits: the closest fingertip position found is ",
-                              miss_distance_m, " m away");
-  if (palm_shift_O) {
-    const Vector3 mm = 1e3 * *palm_shift_O;
-    rule += Describe("; moving the palm by (", mm.x(), ", ", mm.y(), ", ", mm.z(),
-                     ") mm in the object frame would put that fingertip on it");
+                            const std::optional<Vector3>& palm_shift_O, const Vector3& p_OP) {
+  if (!palm_shift_O) {
+    return Describe("the ", FingerName(finger), " cannot reach its contact ", Millimetres(p_OC),
+                    " in any posture within its joint limits");
   }
-  return rule;
+  // The shift that puts the closest fingertip on the contact, and 1 mm more: the contact is then
+  // inside the reach rather than on its edge, where a rounded position could still miss.
+  const Vector3 shift = *palm_shift_O * (1.0 + kUnreachableMarginM / palm_shift_O->norm());
+  return Describe("the ", FingerName(finger), " cannot reach its contact ", Millimetres(p_OC),
+                  " within its joint limits: it misses by ", std::round(1e4 * miss_distance_m) / 10,
+                  " mm; move the palm by ", Millimetres(shift), " in the object frame, to ", Millimetres(p_OP + shift));
 }
 
 }  // namespace
 
 UnreachableContactError::UnreachableContactError(Finger finger, double miss_distance_m, const Vector3& p_OC,
-                                                 std::optional<Vector3> palm_shift_O)
+                                                 std::optional<Vector3> palm_shift_O, const Vector3& p_OP)
     : GraspError(Describe("contacts[", FingerIndex(finger), "]"),
-                 UnreachableRule(finger, miss_distance_m, p_OC, palm_shift_O)),
+                 UnreachableRule(finger, miss_distance_m, p_OC, palm_shift_O, p_OP)),
       finger_(finger),
       miss_distance_m_(miss_distance_m),
       palm_shift_O_(palm_shift_O) {}
@@ -167,7 +176,7 @@ Vector4 SolveFingerInverseKinematics(const HandModel& hand, Finger finger,
   }
   // The palm carries the fingertip rigidly at fixed joint angles: shifting it by -miss puts the
   // closest fingertip found on the contact.
-  throw UnreachableContactError(finger, best.residual_m, p_OC, Vector3(-best.miss_O));
+  throw UnreachableContactError(finger, best.residual_m, p_OC, Vector3(-best.miss_O), X_OP.translation());
 }
 
 HandPosture SolveHandInverseKinematics(const HandModel& hand, const RigidTransform& X_OP,

@@ -13,13 +13,19 @@
 
 namespace grasp {
 
-/// A fingertip that cannot reach its contact within the joint limits.
+/// How far past the closest reach an unreachable contact's message suggests moving the palm, m.
+inline constexpr double kUnreachableMarginM = 1e-3;
+
+/// A fingertip that cannot reach its contact within the joint limits. The message names the
+/// finger, the contact and the miss, and says where to move the palm: by the shift that puts the
+/// closest fingertip found on the contact plus kUnreachableMarginM, in mm to 0.1 mm.
 class UnreachableContactError : public GraspError {
  public:
   /// @param palm_shift_O (3, m, in O) the palm translation that puts the closest fingertip found
   ///   on the contact; unset when no posture satisfies the limits at all.
+  /// @param p_OP (3, m, in O) where the palm is: the message also says where to put it.
   UnreachableContactError(Finger finger, double miss_distance_m, const Vector3& p_OC,
-                          std::optional<Vector3> palm_shift_O = std::nullopt);
+                          std::optional<Vector3> palm_shift_O = std::nullopt, const Vector3& p_OP = Vector3::Zero());
   Finger finger() const { return finger_; }
   /// Distance (m) from the contact to the closest fingertip position found within the limits.
   double miss_distance_m() const { return miss_distance_m_; }

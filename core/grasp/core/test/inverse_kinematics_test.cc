@@ -91,7 +91,7 @@ TEST(InverseKinematics, ThePalmShiftAnUnreachableContactSuggestsReachesIt) {
     } catch (const UnreachableContactError& e) {
       ASSERT_TRUE(e.palm_shift_O().has_value());
       EXPECT_NEAR(e.palm_shift_O()->norm(), e.miss_distance_m(), 1e-15);
-      EXPECT_NE(std::string(e.what()).find("moving the palm by ("), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("; move the palm by ("), std::string::npos) << e.what();
       RigidTransform shifted = DefaultPalmPose();
       shifted.translation() += *e.palm_shift_O();
       const Vector4 q = SolveFingerInverseKinematics(hand, Finger::kIndex, shifted, target, 0.0);
