@@ -12,7 +12,7 @@ target_link_libraries(grasp_service
   PUBLIC grasp::core grasp::proto gRPC::grpc++ prometheus-cpp::core spdlog::spdlog
   PRIVATE CLI11::CLI11 OpenSSL::Crypto grasp::compile_options)
 
-add_executable(grasp-server main.cc)
+add_executable(grasp-server main.cc metrics_exposer.cc)
 target_link_libraries(grasp-server PRIVATE grasp::service gRPC::grpc++_reflection
                       prometheus-cpp::pull grasp::compile_options)
 install(TARGETS grasp-server RUNTIME DESTINATION bin)

@@ -63,12 +63,13 @@ UnaryMethod<v1::SweepGripForceRequest, v1::SweepGripForceResponse> SweepMethod()
           ValidateSweepRequest,
           "condition",
           "the sweep was solved",
-          /*on_pool=*/true,  // up to 1,000 constrained solves (tens of ms)
-          [](const v1::SweepGripForceRequest& request, v1::SweepGripForceResponse* response, CallStop&) {
+          /*on_pool=*/true,  // up to 1,000 constrained solves (a soft-finger sweep: over a second)
+          [](const v1::SweepGripForceRequest& request, v1::SweepGripForceResponse* response, CallStop& stop) {
             const std::vector<double> grips(request.grip_forces_n().begin(), request.grip_forces_n().end());
-            for (const Prediction& p : grasp::SweepGripForce(ToCore(request.condition(), {}), grips)) {
-              ToProto(p, true, response->add_predictions());
-            }
+            const std::optional<std::vector<Prediction>> sweep =
+                grasp::SweepGripForce(ToCore(request.condition(), {}), grips, std::ref(stop));
+            if (!sweep) return MethodOutcome{0, true};
+            for (const Prediction& p : *sweep) ToProto(p, true, response->add_predictions());
             return MethodOutcome{request.grip_forces_n_size(), false};
           }};
 }
@@ -94,10 +95,14 @@ UnaryMethod<v1::ComputeValidFocusMapRequest, v1::ComputeValidFocusMapResponse> F
           "",
           "the map was computed",
           /*on_pool=*/false,
-          [](const v1::ComputeValidFocusMapRequest& request, v1::ComputeValidFocusMapResponse* response, CallStop&) {
+          [](const v1::ComputeValidFocusMapRequest& request, v1::ComputeValidFocusMapResponse* response,
+             CallStop& stop) {
             Warnings normalised;  // the map has no warnings: a normal made unit changes nothing it shows
             const TripodContacts contacts = ToCore(request.contacts(), &normalised);
-            ToProto(grasp::ComputeValidFocusMap(contacts, ToCore(request.grid(), request.has_grid())), response);
+            const std::optional<ValidFocusMap> map =
+                grasp::ComputeValidFocusMap(contacts, ToCore(request.grid(), request.has_grid()), std::ref(stop));
+            if (!map) return MethodOutcome{0, true};
+            ToProto(*map, response);
             return MethodOutcome{0, false};
           }};
 }

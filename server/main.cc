@@ -30,6 +30,7 @@
 #include "server/call_log.h"
 #include "server/request_validation.h"
 #include "server/grasp_service.h"
+#include "server/metrics_exposer.h"
 #include "server/server_config.h"
 #include "server/service_metrics.h"
 #include "server/thread_pool.h"
@@ -175,7 +176,7 @@ int Run(const grasp::server::ServerConfig& config) {
   std::unique_ptr<prometheus::Exposer> exposer;
   if (!config.metrics_address.empty()) {
     try {
-      exposer = std::make_unique<prometheus::Exposer>(config.metrics_address);
+      exposer = grasp::server::MakeMetricsExposer(config.metrics_address);
       exposer->RegisterCollectable(registry);
       exposer->RegisterCollectable(dropped_log_lines);
     } catch (const std::exception& e) {

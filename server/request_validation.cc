@@ -11,6 +11,7 @@
 #include "grasp/core/grasp_matrix.h"
 #include "grasp/core/input_rules.h"
 #include "grasp/core/joint_weights.h"
+#include "grasp/core/valid_focus_map.h"
 #include "server/proto_conversion.h"
 
 namespace grasp::server {
@@ -65,11 +66,7 @@ void CheckPosition(Collector& c, const std::string& field, const v1::Vector3& p)
 }
 
 void CheckForce(Collector& c, const std::string& field, const v1::Vector3& f) {
-  if (!Finite(f)) {
-    c.Add(field, Describe("must be finite, got ", Show(f)));
-  } else if (ToCore(f).norm() > kMaxForceN) {
-    c.Add(field, Describe("magnitude must be at most ", kMaxForceN, " N, got ", Show(f)));
-  }
+  c.Apply([&](RuleViolations* out) { grasp::CheckForce(ToCore(f), field, out); });
 }
 
 void CheckPose(Collector& c, const std::string& field, const v1::Pose& pose) {
@@ -233,10 +230,9 @@ FieldViolations ValidateCondition(const v1::GraspCondition& condition, const std
   if (condition.has_external_wrench()) {
     const std::string path = JoinFieldPath(prefix, "external_wrench");
     CheckForce(c, path + ".force_n", condition.external_wrench().force_n());
-    if (!Finite(condition.external_wrench().torque_nm())) {
-      c.Add(path + ".torque_nm",
-            Describe("must be finite, got ", Show(condition.external_wrench().torque_nm())));
-    }
+    c.Apply([&](RuleViolations* out) {
+      grasp::CheckTorque(ToCore(condition.external_wrench().torque_nm()), path + ".torque_nm", out);
+    });
   }
   if (condition.has_object_weight()) {
     const std::string path = JoinFieldPath(prefix, "object_weight");
@@ -396,24 +392,7 @@ FieldViolations ValidateFocusMapRequest(const v1::ComputeValidFocusMapRequest& r
   Collector c(&violations);
   CheckContacts(c, "", request.contacts());
   if (request.has_grid()) {
-    const v1::FocusGrid& g = request.grid();
-    if (!std::isfinite(g.u_min_m()) || !std::isfinite(g.u_max_m()) || !(g.u_min_m() < g.u_max_m())) {
-      c.Add("grid.u_max_m", Describe("u range must be finite with u_min_m < u_max_m, got [",
-                                     g.u_min_m(), ", ", g.u_max_m(), "] m"));
-    }
-    if (!std::isfinite(g.v_min_m()) || !std::isfinite(g.v_max_m()) || !(g.v_min_m() < g.v_max_m())) {
-      c.Add("grid.v_max_m", Describe("v range must be finite with v_min_m < v_max_m, got [",
-                                     g.v_min_m(), ", ", g.v_max_m(), "] m"));
-    }
-    if (g.u_count() < 1 || g.u_count() > 4096) {
-      c.Add("grid.u_count", Describe("must lie in 1..4096, got ", g.u_count()));
-    }
-    if (g.v_count() < 1 || g.v_count() > 4096) {
-      c.Add("grid.v_count", Describe("must lie in 1..4096, got ", g.v_count()));
-    }
-    if (static_cast<long>(g.u_count()) * g.v_count() > 1000000) {
-      c.Add("grid", Describe("at most 1,000,000 cells, got ", static_cast<long>(g.u_count()) * g.v_count()));
-    }
+    c.Apply([&](RuleViolations* out) { CheckFocusGrid(ToCore(request.grid(), true), "grid", out); });
   }
   return violations;
 }

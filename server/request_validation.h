@@ -31,13 +31,13 @@ FieldViolations ValidateBatchRequest(const v1::EvaluateConditionsRequest& reques
 /// "conditions[index]".
 FieldViolations ValidateBatchCondition(const v1::BatchCondition& condition, int index);
 
-/// The rules of a ComputeValidFocusMap request: three valid contacts in a non-degenerate layout,
-/// a grid with finite ranges, min < max, counts in 1..4096 and at most 1,000,000 cells.
 /// Largest grip-force list of a SweepGripForce request.
 inline constexpr int kMaxSweepLength = 1000;
 
 FieldViolations ValidateSweepRequest(const v1::SweepGripForceRequest& request);
 
+/// The rules of a ComputeValidFocusMap request: three valid contacts in a non-degenerate layout,
+/// and the core's grid rules (valid_focus_map.h: CheckFocusGrid).
 FieldViolations ValidateFocusMapRequest(const v1::ComputeValidFocusMapRequest& request);
 
 /// Most extra starts of a FitWeights request.

@@ -15,10 +15,32 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 struct AfterExpiry {
-  double needed_s;          // wall time the whole batch would have taken
+  double needed_s;          // wall time the whole call would have taken
   double cpu_after_s;       // server CPU in the 2 s after the client saw DEADLINE_EXCEEDED
   double quiet_after_s;     // from then until a 100 ms window with under 10 ms of CPU; -1: never
 };
+
+// The server's CPU from `expired_at` (when the client saw DEADLINE_EXCEEDED), sampled every 10 ms
+// for 2 s; needed_s is left to the caller.
+AfterExpiry SampleAfterExpiry(pid_t server, Clock::time_point expired_at) {
+  const double cpu_at_expiry = test::CpuSeconds(server);
+  std::vector<std::pair<double, double>> samples;  // (s after expiry, CPU s since expiry)
+  while (std::chrono::duration<double>(Clock::now() - expired_at).count() < 2.0) {
+    samples.emplace_back(std::chrono::duration<double>(Clock::now() - expired_at).count(),
+                         test::CpuSeconds(server) - cpu_at_expiry);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  AfterExpiry result{0.0, samples.back().second, -1.0};
+  for (size_t i = 0; i < samples.size() && result.quiet_after_s < 0; ++i) {
+    for (size_t j = i; j < samples.size(); ++j) {
+      if (samples[j].first - samples[i].first >= 0.1) {
+        if (samples[j].second - samples[i].second < 0.01) result.quiet_after_s = samples[i].first;
+        break;
+      }
+    }
+  }
+  return result;
+}
 
 AfterExpiry Measure(test::ServerProcess& server, client::GraspClient& client, int n, double per_condition_s) {
   const v1::EvaluateConditionsRequest batch = test::ExampleBatch(n);
@@ -28,22 +50,8 @@ AfterExpiry Measure(test::ServerProcess& server, client::GraspClient& client, in
   const grpc::Status status = client.stub().EvaluateConditions(&context, batch, &response);
   const auto expired_at = Clock::now();
   EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
-  const double cpu_at_expiry = test::CpuSeconds(server.pid());
-  std::vector<std::pair<double, double>> samples;  // (s after expiry, CPU s since expiry)
-  while (std::chrono::duration<double>(Clock::now() - expired_at).count() < 2.0) {
-    samples.emplace_back(std::chrono::duration<double>(Clock::now() - expired_at).count(),
-                         test::CpuSeconds(server.pid()) - cpu_at_expiry);
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  AfterExpiry result{per_condition_s * n, samples.back().second, -1.0};
-  for (size_t i = 0; i < samples.size() && result.quiet_after_s < 0; ++i) {
-    for (size_t j = i; j < samples.size(); ++j) {
-      if (samples[j].first - samples[i].first >= 0.1) {
-        if (samples[j].second - samples[i].second < 0.01) result.quiet_after_s = samples[i].first;
-        break;
-      }
-    }
-  }
+  AfterExpiry result = SampleAfterExpiry(server.pid(), expired_at);
+  result.needed_s = per_condition_s * n;
   std::printf("deadline: %d conditions (%.1f MB), 100 ms deadline, %.2f s of work needed: server CPU %.3f s "
               "in the 2 s after expiry, quiet %.0f ms after it\n",
               n, static_cast<double>(batch.ByteSizeLong()) / 1e6, result.needed_s, result.cpu_after_s,
@@ -77,6 +85,50 @@ TEST(Deadline, AnExpiredBatchStopsConsumingCpuSoonAfter) {
   EXPECT_GE(large.quiet_after_s, 0.0) << "the server never went quiet";
   EXPECT_LT(large.quiet_after_s, 0.25 * large.needed_s + 0.05);
   EXPECT_LT(large.cpu_after_s, 0.25 * 2 * large.needed_s);
+}
+
+// Issue 15 item 6: a soft-finger SweepGripForce kept 2 s of CPU busy after a 50 ms deadline, as
+// the sweep never looked at it. It now polls the deadline before each grip force's solve.
+TEST(Deadline, AnExpiredSoftFingerSweepStopsConsumingCpuSoonAfter) {
+  test::ServerProcess server({"--threads", "2"});
+  client::GraspClient client(server.ClientOptionsFor());
+  ASSERT_TRUE(test::WaitHealthy(client));
+  v1::SweepGripForceRequest sweep;
+  *sweep.mutable_condition() = test::ExampleConditionMessage();
+  sweep.mutable_condition()->mutable_object_weight()->set_weight_n(2.0);
+  for (int j = 0; j < 12; ++j) {  // sign-dependent weights: the costliest search per point
+    sweep.mutable_condition()->mutable_weights()->mutable_sign_dependent()->add_positive_torque(1.0);
+    sweep.mutable_condition()->mutable_weights()->mutable_sign_dependent()->add_negative_torque(3.0);
+  }
+  for (int i = 0; i < 3; ++i) {
+    sweep.mutable_condition()->mutable_contacts(i)->set_model(v1::CONTACT_MODEL_SOFT_FINGER);
+    sweep.mutable_condition()->mutable_contacts(i)->set_torsional_friction_m(0.005);
+  }
+  for (int i = 0; i < 1000; ++i) sweep.add_grip_forces_n(1.0 + 0.05 * i);  // the longest sweep
+  // The time of the whole sweep, once.
+  v1::SweepGripForceResponse response;
+  const auto whole_start = Clock::now();
+  ASSERT_TRUE(client.SweepGripForce(sweep, &response).ok());
+  const double needed_s = std::chrono::duration<double>(Clock::now() - whole_start).count();
+  const double per_point_s = needed_s / 1000;
+
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(50));
+  const grpc::Status status = client.stub().SweepGripForce(&context, sweep, &response);
+  const auto expired_at = Clock::now();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  AfterExpiry after = SampleAfterExpiry(server.pid(), expired_at);
+  after.needed_s = needed_s;
+  std::printf("deadline: soft-finger sweep of 1000 grip forces (%.2f ms each, %.2f s in all), 50 ms deadline: "
+              "server CPU %.3f s in the 2 s after expiry, quiet %.0f ms after it\n",
+              1e3 * per_point_s, after.needed_s, after.cpu_after_s, 1e3 * after.quiet_after_s);
+  ASSERT_GT(after.needed_s, 0.6) << "the sweep is too short to show anything";
+  // Had it carried on, one worker would have spent all but 50 ms of needed_s (up to the 2 s
+  // sampled). Generous bounds (the machine is shared; the sanitizer build is several times
+  // slower): a quarter second and five points.
+  EXPECT_GE(after.quiet_after_s, 0.0) << "the server never went quiet";
+  EXPECT_LT(after.quiet_after_s, 0.25 + 5 * per_point_s);
+  EXPECT_LT(after.cpu_after_s, 0.25 + 5 * per_point_s);
 }
 
 }  // namespace

@@ -1,13 +1,19 @@
 // What operators see of a running grasp-server: reflection (for grpcurl) and Prometheus metrics.
 #include <netinet/in.h>
+#include <poll.h>
 #include <sys/socket.h>
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -98,6 +104,91 @@ TEST(Observability, ALogNobodyReadsNeverStallsTheService) {
   server.Signal(SIGTERM);
   EXPECT_EQ(server.Wait(std::chrono::seconds(15)), 0);  // leaves without the lines nobody read
   ::close(log_pipe[0]);
+}
+
+// A TCP connection to the metrics port that sends `prefix` and then nothing; its descriptor.
+int SlowMetricsClient(int port, const std::string& prefix) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<uint16_t>(port));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  EXPECT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  if (!prefix.empty()) {
+    EXPECT_EQ(::send(fd, prefix.data(), prefix.size(), 0), static_cast<ssize_t>(prefix.size()));
+  }
+  return fd;
+}
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+// The seconds a whole scrape took, or -1 when curl failed or gave up after `max_s`.
+double TimedScrape(int port, double max_s) {
+  const std::string command = "curl -sf -o /dev/null -m " + std::to_string(max_s) + " http://127.0.0.1:" +
+                              std::to_string(port) + "/metrics";
+  const auto start = Clock::now();
+  const int status = std::system(command.c_str());
+  const double took = SecondsSince(start);
+  return status == 0 ? took : -1.0;
+}
+
+// Waits until the server closes `fd` (end of file or a reset) and returns when that was, in
+// seconds after `opened`; -1 when it is still open `max_s` after.
+double ClosedAfter(int fd, Clock::time_point opened, double max_s) {
+  char buffer[512];
+  while (SecondsSince(opened) < max_s) {
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, 20) > 0 && ::recv(fd, buffer, sizeof buffer, 0) <= 0) return SecondsSince(opened);
+  }
+  return -1.0;
+}
+
+// Issue 15 item 10: civetweb's defaults in prometheus-cpp (2 workers, a 30 s request timeout) let
+// two clients that connected and sent nothing block every scrape. With 8 workers and a 2 s
+// request timeout (server/metrics_exposer.h), slow clients neither block a scrape nor hold a
+// worker for longer than the timeout.
+TEST(Observability, SlowMetricsClientsDoNotBlockAScrape) {
+  const int metrics_port = test::FreePort();
+  test::ServerProcess server({"--metrics-address", "127.0.0.1:" + std::to_string(metrics_port)});
+  client::GraspClient client(server.ClientOptionsFor());
+  ASSERT_TRUE(test::WaitHealthy(client));
+  const double unloaded = TimedScrape(metrics_port, 2.0);
+  ASSERT_GE(unloaded, 0.0) << "the metrics endpoint does not answer";
+
+  // Two that send nothing and two that stop in the middle of their request headers.
+  const auto opened = Clock::now();
+  std::vector<int> slow;
+  for (const char* prefix : {"", "", "GET /metrics HTTP/1.1\r\nHost: 127.0.0.1\r\n", "GET /met"}) {
+    slow.push_back(SlowMetricsClient(metrics_port, prefix));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // accepted, each holding a worker
+  const double beside_four = TimedScrape(metrics_port, 2.0);
+  EXPECT_GE(beside_four, 0.0) << "a scrape beside 4 slow clients failed or took over 2 s";
+  // Each is dropped after the request timeout (2 s), not civetweb's default 30 s.
+  double last_closed = 0.0;
+  for (int fd : slow) {
+    const double closed = ClosedAfter(fd, opened, 10.0);
+    EXPECT_GE(closed, 1.5);
+    EXPECT_LT(closed, 4.0);
+    last_closed = std::max(last_closed, closed);
+    ::close(fd);
+  }
+
+  // More slow clients than workers (12 > 8): a scrape waits, but only until the first of them
+  // times out.
+  const auto flood_opened = Clock::now();
+  std::vector<int> flood;
+  for (int i = 0; i < 12; ++i) flood.push_back(SlowMetricsClient(metrics_port, ""));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const double beside_twelve = TimedScrape(metrics_port, 8.0);
+  EXPECT_GE(beside_twelve, 0.0) << "a scrape beside 12 slow clients failed or took over 8 s";
+  EXPECT_LT(SecondsSince(flood_opened), 5.0);
+  for (int fd : flood) ::close(fd);
+  std::printf("metrics: a scrape took %.3f s alone, %.3f s beside 4 slow clients (all closed by the server %.2f s "
+              "after they connected), %.3f s beside 12\n",
+              unloaded, beside_four, last_closed, beside_twelve);
 }
 
 TEST(Observability, MetricsCountCallsErrorsAndConditions) {

@@ -30,8 +30,9 @@ void CheckContact(const Contact& contact, const std::string& field_prefix, RuleV
                              " of unit length are normalised, with a warning)")});
   }
   const double mu = contact.friction_coefficient;
-  if (!std::isfinite(mu) || mu <= 0.0) {
-    out->push_back({field_prefix + ".friction_coefficient", Describe("must be finite and > 0, got ", mu)});
+  if (!std::isfinite(mu) || mu <= 0.0 || mu > kMaxFrictionCoefficient) {
+    out->push_back({field_prefix + ".friction_coefficient",
+                    Describe("must be finite, > 0 and at most ", kMaxFrictionCoefficient, ", got ", mu)});
   }
   const double gamma = contact.torsional_friction_m;
   if (!std::isfinite(gamma) || gamma < 0.0 || gamma > kMaxTorsionalFrictionM) {

@@ -18,6 +18,10 @@ enum class ContactModel { kHardFinger, kSoftFinger };
 /// Number of wrench components a contact of this model transmits (3 for a hard finger).
 int WrenchDimension(ContactModel model);
 
+/// Largest accepted Coulomb friction coefficient (skin on the stickiest surfaces stays below 10;
+/// near 1e308 the friction margin mu f_n - |f_t| of the constraint report overflows).
+inline constexpr double kMaxFrictionCoefficient = 1e3;
+
 /// Largest accepted torsional friction coefficient, m (a fingertip pad is about 1 cm across).
 inline constexpr double kMaxTorsionalFrictionM = 0.1;
 
@@ -56,10 +60,10 @@ bool NormaliseNearUnitNormal(Vector3* n_O);
 /// "contacts[i].normal" (with the length it had) to `out` for each normal it changed.
 void NormaliseNearUnitNormals(TripodContacts* contacts, Warnings* out);
 
-/// Checks one contact: finite position, finite unit normal, finite positive friction coefficient,
-/// a torsional friction coefficient in [0, kMaxTorsionalFrictionM]. Appends every violation to
-/// `out`, named `field_prefix` + ".position_m" / ".normal" / ".friction_coefficient" /
-/// ".torsional_friction_m".
+/// Checks one contact: finite position, finite unit normal, a friction coefficient in
+/// (0, kMaxFrictionCoefficient], a torsional friction coefficient in [0, kMaxTorsionalFrictionM].
+/// Appends every violation to `out`, named `field_prefix` + ".position_m" / ".normal" /
+/// ".friction_coefficient" / ".torsional_friction_m".
 void CheckContact(const Contact& contact, const std::string& field_prefix, RuleViolations* out);
 
 /// CheckContact for each of the three, with prefixes "contacts[i]".

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "grasp/core/grasp_error.h"
+#include "grasp/core/input_rules.h"
 
 namespace grasp {
 
@@ -20,9 +21,8 @@ Wrench GravityWrench(double weight_n, const Vector3& p_OCm) {
 }
 
 void CheckWrench(const Wrench& w_ext, RuleViolations* out) {
-  if (!w_ext.allFinite()) {
-    out->push_back({"external_wrench", Describe("must be finite, got (", w_ext.transpose(), ")")});
-  }
+  CheckForce(w_ext.head<3>(), "external_wrench.force_n", out);
+  CheckTorque(w_ext.tail<3>(), "external_wrench.torque_nm", out);
 }
 
 void ValidateWrench(const Wrench& w_ext) {

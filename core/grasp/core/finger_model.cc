@@ -13,10 +13,11 @@ namespace {
 // through a stream for each of 15 rows cost a fifth of a whole prediction (callgrind).
 void CheckRow(const DhRow& row, const std::string& prefix, const char* name, int index, RuleViolations* out) {
   if (!std::isfinite(row.a_m) || !std::isfinite(row.alpha_rad) || !std::isfinite(row.d_m) ||
-      !std::isfinite(row.theta_rad)) {
+      !std::isfinite(row.theta_rad) || std::abs(row.a_m) > kMaxPositionM || std::abs(row.d_m) > kMaxPositionM) {
     const std::string field = prefix + name + (index >= 0 ? "[" + std::to_string(index) + "]" : "");
-    out->push_back({field, Describe("DH parameters must be finite, got a = ", row.a_m, " m, alpha = ", row.alpha_rad,
-                                    " rad, d = ", row.d_m, " m, theta = ", row.theta_rad, " rad")});
+    out->push_back({field, Describe("DH parameters must be finite, lengths at most ", kMaxPositionM,
+                                    " m, got a = ", row.a_m, " m, alpha = ", row.alpha_rad, " rad, d = ", row.d_m,
+                                    " m, theta = ", row.theta_rad, " rad")});
   }
 }
 

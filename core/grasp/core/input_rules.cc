@@ -16,6 +16,24 @@ void CheckRigidTransform(const RigidTransform& X, const std::string& field, Rule
   }
 }
 
+void CheckForce(const Vector3& f_n, const std::string& field, RuleViolations* out) {
+  if (!f_n.allFinite()) {
+    out->push_back({field, Describe("must be finite, got (", f_n.x(), ", ", f_n.y(), ", ", f_n.z(), ")")});
+  } else if (f_n.norm() > kMaxForceN) {
+    out->push_back({field, Describe("magnitude must be at most ", kMaxForceN, " N, got (", f_n.x(), ", ", f_n.y(),
+                                    ", ", f_n.z(), ")")});
+  }
+}
+
+void CheckTorque(const Vector3& tau_nm, const std::string& field, RuleViolations* out) {
+  if (!tau_nm.allFinite()) {
+    out->push_back({field, Describe("must be finite, got (", tau_nm.x(), ", ", tau_nm.y(), ", ", tau_nm.z(), ")")});
+  } else if (tau_nm.norm() > kMaxTorqueNm) {
+    out->push_back({field, Describe("magnitude must be at most ", kMaxTorqueNm, " N m, got (", tau_nm.x(), ", ",
+                                    tau_nm.y(), ", ", tau_nm.z(), ")")});
+  }
+}
+
 void CheckGripForce(double grip_force_n, const std::string& field, RuleViolations* out) {
   if (!std::isfinite(grip_force_n) || grip_force_n <= 0.0) {
     out->push_back({field, Describe("must be finite and > 0 N, got ", grip_force_n)});

@@ -14,8 +14,14 @@ namespace grasp {
 
 /// Largest accepted force, grip force or object weight, N (absurd beyond: a unit mix-up).
 inline constexpr double kMaxForceN = 1e5;
-/// Largest accepted distance of a point from O's origin, m (absurd beyond: a unit mix-up).
+/// Largest accepted distance of a point from O's origin, m (absurd beyond: a unit mix-up). Also
+/// the largest DH link length or offset and the largest focus-grid coordinate.
 inline constexpr double kMaxPositionM = 10.0;
+/// Largest accepted torque, N m: the largest force at the largest distance (an object's weight at
+/// its largest makes no more). At these bounds, with kMaxJointWeight and kMaxFrictionCoefficient,
+/// every model's answer is finite (test: FinitePredictions.EveryModelIsFiniteAtTheLargest...);
+/// a torque of 1e308 N m made 31 of a prediction's numbers NaN or Inf.
+inline constexpr double kMaxTorqueNm = kMaxForceN * kMaxPositionM;
 /// Largest accepted weight of the torque-stability trade-off, N m per rad.
 inline constexpr double kMaxStabilityWeightNmPerRad = 1e6;
 
@@ -23,6 +29,16 @@ inline constexpr double kMaxStabilityWeightNmPerRad = 1e6;
 /// @param X the pose (4x4 homogeneous, m).
 /// @param field its path, for the violation.
 void CheckRigidTransform(const RigidTransform& X, const std::string& field, RuleViolations* out);
+
+/// A force: finite, magnitude at most kMaxForceN.
+/// @param f_n the force, N.
+/// @param field its path, for the violation.
+void CheckForce(const Vector3& f_n, const std::string& field, RuleViolations* out);
+
+/// A torque: finite, magnitude at most kMaxTorqueNm.
+/// @param tau_nm the torque, N m.
+/// @param field its path, for the violation.
+void CheckTorque(const Vector3& tau_nm, const std::string& field, RuleViolations* out);
 
 /// The grip-force rule: finite, > 0 and at most kMaxForceN.
 /// @param grip_force_n the grip force, N.

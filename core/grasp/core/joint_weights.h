@@ -21,7 +21,12 @@ enum class WeightPreset {
 /// middle 1..4.
 JointWeights PresetWeights(WeightPreset preset);
 
-/// Appends a violation named `field_prefix` + "[j]" to `out` for each entry not finite and > 0.
+/// Largest accepted joint weight (dimensionless; the presets' are below 10). The scale of K does
+/// not change a prediction, but its cost ||K tau|| overflows for weights near 1e308.
+inline constexpr double kMaxJointWeight = 1e6;
+
+/// Appends a violation named `field_prefix` + "[j]" to `out` for each entry not finite, > 0 and at
+/// most kMaxJointWeight.
 void CheckWeights(const JointWeights& k, const std::string& field_prefix, RuleViolations* out);
 
 /// CheckWeights, then @throws GraspError with every violation.

@@ -26,6 +26,24 @@ Matrix12x3 UnweightedTorqueMap(const MinTorqueProblem& problem) {
   return problem.J.transpose() * problem.E;
 }
 
+// The rank rule on the singular values s of a weighted torque map (descending): rank 3, the
+// smallest above 1e-12 of the largest. `which` says which weights, for the message.
+void CheckRank(const Vector3& s, const char* which) {
+  if (!(s[2] > 1e-12 * s[0])) {
+    throw GraspError("", Describe("K J^T E has rank below 3", which, " (singular values ", s.transpose(),
+                                  "): an internal force costs no torque in this posture, so the "
+                                  "minimum-torque forces are not unique"));
+  }
+}
+
+// The rule for the smaller of the sign-dependent weights (the first check being K's own).
+void CheckLighterRank(const MinTorqueProblem& problem) {
+  if (!problem.sign_dependent) return;
+  const JointWeights lighter = problem.k.cwiseMin(problem.k_negative);
+  CheckRank(Eigen::JacobiSVD<Matrix12x3>(lighter.asDiagonal() * UnweightedTorqueMap(problem)).singularValues(),
+            " for the smaller of the sign-dependent weights");
+}
+
 // The sign-dependent minimum from y (piecewise_quadratic.h).
 InternalForceCoordinates SolvePiecewiseUnconstrained(const MinTorqueProblem& problem, const Vector3& y) {
   return MinimizePiecewiseQuadratic(UnweightedTorqueMap(problem), JointTorques(problem.J.transpose() * problem.t_v),
@@ -72,22 +90,10 @@ InternalForceCoordinates SolveMinTorqueUnconstrained(const MinTorqueProblem& pro
   const Matrix12x3 A = WeightedTorqueMap(problem);
   const JointTorques b = WeightedTorqueOffset(problem);
   const Eigen::JacobiSVD<Matrix12x3> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Vector3 s = svd.singularValues();
-  if (!(s[2] > 1e-12 * s[0])) {
-    throw GraspError("", Describe("K J^T E has rank below 3 (singular values ", s.transpose(),
-                                  "): an internal force costs no torque in this posture, so the "
-                                  "minimum-torque forces are not unique"));
-  }
+  CheckRank(svd.singularValues(), "");
   const Vector3 y = svd.solve(-b);
   if (!problem.sign_dependent) return y;
-  const JointWeights lighter = problem.k.cwiseMin(problem.k_negative);
-  const Matrix12x3 B = UnweightedTorqueMap(problem);
-  const Eigen::JacobiSVD<Matrix12x3> lighter_svd(lighter.asDiagonal() * B);
-  const Vector3 sl = lighter_svd.singularValues();
-  if (!(sl[2] > 1e-12 * sl[0])) {
-    throw GraspError("", Describe("K J^T E has rank below 3 for the smaller of the sign-dependent "
-                                  "weights (singular values ", sl.transpose(), ")"));
-  }
+  CheckLighterRank(problem);
   return SolvePiecewiseUnconstrained(problem, y);
 }
 
@@ -103,8 +109,16 @@ GripForceSurface MinTorqueSurface(const MinTorqueProblem& problem) {
   return surface;
 }
 
+void ValidateTorqueMapRank(const MinTorqueProblem& problem) {
+  CheckRank(Eigen::JacobiSVD<Matrix12x3>(WeightedTorqueMap(problem)).singularValues(), "");
+  CheckLighterRank(problem);
+}
+
 GripForceSolution SolveMinTorqueAtGripForce(const MinTorqueProblem& problem, double grip_force_n,
                                             const GripForceSearchOptions& options) {
+  // With a grip force as without one: on a rank-deficient map (a zero hand Jacobian at the
+  // contacts, say) the search would return one of many equally cheap answers.
+  ValidateTorqueMapRank(problem);
   const GripForceSearchResult found = SearchGripForceSurface(MinTorqueSurface(problem), grip_force_n, options);
   GripForceSolution solution;
   solution.y = found.z;

@@ -61,6 +61,12 @@ double MinTorqueCost(const MinTorqueProblem& problem, const InternalForceCoordin
 /// force then costs no torque and the minimum is not unique.
 InternalForceCoordinates SolveMinTorqueUnconstrained(const MinTorqueProblem& problem);
 
+/// The rule of every minimum-torque solve, free or at a grip force: A = K J^T E has rank 3
+/// (relative singular value above 1e-12), and so has it for the smaller of sign-dependent weights.
+/// @throws GraspError (field "") otherwise: some internal force costs no torque (every one does
+/// when the hand Jacobian is zero at the contacts) and the minimum is not unique.
+void ValidateTorqueMapRank(const MinTorqueProblem& problem);
+
 /// The problem on the grip-force surface (grip_force_search.h): z = y, B = J^T E, a = J^T t_v,
 /// Phi = E, the weights and the contact points.
 GripForceSurface MinTorqueSurface(const MinTorqueProblem& problem);
@@ -79,7 +85,8 @@ struct GripForceSolution {
 /// C(y) = C(-y); of the two the squeezing one is returned, the one with sum_i F_i . (centroid -
 /// p_OC_i) > 0 (fingers pushing towards the contacts' centroid). With sign-dependent weights the
 /// two differ and the cheaper one is returned. The overall scale of K does not change the answer.
-/// @throws GraspError naming "grip_force" unless c is finite and > 0.
+/// @throws GraspError naming "grip_force" unless c is finite and > 0, and as
+/// ValidateTorqueMapRank.
 GripForceSolution SolveMinTorqueAtGripForce(const MinTorqueProblem& problem, double grip_force_n,
                                             const GripForceSearchOptions& options = {});
 

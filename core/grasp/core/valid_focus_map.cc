@@ -1,8 +1,10 @@
 #include "grasp/core/valid_focus_map.h"
 
 #include <cmath>
+#include <utility>
 
 #include "grasp/core/grasp_error.h"
+#include "grasp/core/input_rules.h"
 
 namespace grasp {
 namespace {
@@ -48,24 +50,51 @@ FocusValidity ClassifyFocus(const TripodContacts& contacts, const ContactPlane& 
   return FocusValidity::kNeither;
 }
 
+void CheckFocusGrid(const FocusGrid& grid, const std::string& prefix, RuleViolations* out) {
+  const auto check_range = [&](const char* axis, double min_m, double max_m) {
+    if (!std::isfinite(min_m) || !std::isfinite(max_m) || !(min_m < max_m)) {
+      out->push_back({Describe(prefix, ".", axis, "_max_m"),
+                      Describe(axis, " range must be finite with ", axis, "_min_m < ", axis, "_max_m, got [", min_m,
+                               ", ", max_m, "] m")});
+      return;
+    }
+    for (const auto& [bound, value] : {std::pair{"_min_m", min_m}, std::pair{"_max_m", max_m}}) {
+      if (std::abs(value) > kMaxPositionM) {
+        out->push_back({Describe(prefix, ".", axis, bound),
+                        Describe("must lie within ", kMaxPositionM, " m of the contact plane's origin, got ", value,
+                                 " m (a unit mix-up? grid coordinates are in metres)")});
+      }
+    }
+  };
+  check_range("u", grid.u_min_m, grid.u_max_m);
+  check_range("v", grid.v_min_m, grid.v_max_m);
+  for (const auto& [name, count] : {std::pair{".u_count", grid.u_count}, std::pair{".v_count", grid.v_count}}) {
+    if (count < 1 || count > kMaxFocusGridCount) {
+      out->push_back({prefix + name, Describe("must lie in 1..", kMaxFocusGridCount, ", got ", count)});
+    }
+  }
+  const long cells = static_cast<long>(grid.u_count) * grid.v_count;
+  if (cells > kMaxFocusGridCells) {
+    out->push_back({prefix, Describe("at most ", kMaxFocusGridCells, " cells, got ", cells)});
+  }
+}
+
 ValidFocusMap ComputeValidFocusMap(const TripodContacts& contacts, const FocusGrid& grid) {
-  ValidateContacts(contacts);
-  const bool finite = std::isfinite(grid.u_min_m) && std::isfinite(grid.u_max_m) &&
-                      std::isfinite(grid.v_min_m) && std::isfinite(grid.v_max_m);
-  if (!finite || !(grid.u_min_m < grid.u_max_m) || !(grid.v_min_m < grid.v_max_m)) {
-    throw GraspError("grid", Describe("ranges must be finite with min < max, got u [", grid.u_min_m,
-                                      ", ", grid.u_max_m, "] m, v [", grid.v_min_m, ", ",
-                                      grid.v_max_m, "] m"));
-  }
-  if (grid.u_count < 1 || grid.u_count > 4096 || grid.v_count < 1 || grid.v_count > 4096) {
-    throw GraspError("grid", Describe("counts must lie in 1..4096, got ", grid.u_count, " x ",
-                                      grid.v_count));
-  }
+  return *ComputeValidFocusMap(contacts, grid, {});
+}
+
+std::optional<ValidFocusMap> ComputeValidFocusMap(const TripodContacts& contacts, const FocusGrid& grid,
+                                                  const std::function<bool()>& should_stop) {
+  RuleViolations violations;
+  CheckContacts(contacts, &violations);
+  CheckFocusGrid(grid, "grid", &violations);
+  ThrowIfAny(std::move(violations));
   ValidFocusMap map;
   map.plane = ComputeContactPlane(contacts);
   map.grid = grid;
   map.cells.resize(static_cast<size_t>(grid.u_count) * grid.v_count);
   for (int iv = 0; iv < grid.v_count; ++iv) {
+    if (should_stop && should_stop()) return std::nullopt;
     for (int iu = 0; iu < grid.u_count; ++iu) {
       map.cells[iv * grid.u_count + iu] =
           ClassifyFocus(contacts, map.plane, map.plane.PointAt(grid.CellCentre(iu, iv)));

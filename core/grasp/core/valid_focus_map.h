@@ -3,6 +3,9 @@
 /// Where the force focus may lie for the internal forces to satisfy the contact constraints, with
 /// no external force (paper 2.4, Fig. 3).
 
+#include <functional>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "grasp/core/contact.h"
@@ -47,8 +50,25 @@ struct ValidFocusMap {
   FocusValidity at(int iu, int iv) const { return cells[iv * grid.u_count + iu]; }
 };
 
-/// @throws GraspError for invalid contacts, a degenerate layout, or a grid with non-finite or
-/// empty ranges or counts outside 1..4096.
+/// Most cells along one side of a grid.
+inline constexpr int kMaxFocusGridCount = 4096;
+/// Most cells of a grid (0.2 s of work in the dev build, a 1 MB answer).
+inline constexpr long kMaxFocusGridCells = 1000000;
+
+/// The grid rules: each range finite with min < max (violation named `prefix` + ".u_max_m" or
+/// ".v_max_m"), each bound within kMaxPositionM of the plane's origin (named by the bound, ".u_min_m"
+/// ...: beyond it a cell's centre can overflow, and a focus that far is a unit mix-up), counts in
+/// 1..kMaxFocusGridCount (".u_count", ".v_count") and at most kMaxFocusGridCells cells (`prefix`).
+void CheckFocusGrid(const FocusGrid& grid, const std::string& prefix, RuleViolations* out);
+
+/// The map of `grid` for `contacts`.
+/// @throws GraspError for invalid contacts, a degenerate layout, or a grid that breaks
+/// CheckFocusGrid (fields below "grid").
 ValidFocusMap ComputeValidFocusMap(const TripodContacts& contacts, const FocusGrid& grid);
+
+/// The same, polling `should_stop` before each row of cells (up to 4,096 of them): nullopt once it
+/// returns true.
+std::optional<ValidFocusMap> ComputeValidFocusMap(const TripodContacts& contacts, const FocusGrid& grid,
+                                                  const std::function<bool()>& should_stop);
 
 }  // namespace grasp

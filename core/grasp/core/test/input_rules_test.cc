@@ -48,7 +48,7 @@ TEST(InputRules, AConditionReportsEveryBrokenRuleAtOnce) {
                                             "palm_pose",
                                             "weights[3]",
                                             "weights[7]",
-                                            "external_wrench",
+                                            "external_wrench.torque_nm",
                                             "grip_force",
                                             "stability.margin_rad"};
     EXPECT_EQ(Fields(e.violations()), expected) << e.what();

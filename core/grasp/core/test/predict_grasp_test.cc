@@ -102,7 +102,7 @@ TEST(PredictGrasp, InvalidInputReportsEveryViolationAtOnce) {
   } catch (const GraspError& e) {
     std::vector<std::string> fields;
     for (const RuleViolation& v : e.violations()) fields.push_back(v.field);
-    EXPECT_EQ(fields, (std::vector<std::string>{"contacts[2].friction_coefficient", "weights[4]", "external_wrench",
+    EXPECT_EQ(fields, (std::vector<std::string>{"contacts[2].friction_coefficient", "weights[4]", "external_wrench.force_n",
                                                 "grip_force", "stability.margin_rad"}))
         << e.what();
     EXPECT_EQ(e.field(), "contacts[2].friction_coefficient");  // the first, for callers that want one
