@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cctype>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <cstdlib>
@@ -22,6 +23,7 @@
 #include "client/cpp/load_generator.h"
 #include "client/cpp/model_names.h"
 #include "client/cpp/output_formats.h"
+#include "client/cpp/progress_bar.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "client/cpp/report.h"
 #include "client/cpp/rotation_vector.h"
@@ -85,12 +87,15 @@ std::string ParseContact(const std::string& text, grasp::v1::Contact* contact) {
   return "";
 }
 
+/// When the batch being evaluated began, for the progress bar's ETA.
+std::chrono::steady_clock::time_point g_evaluate_start = std::chrono::steady_clock::now();
+
+/// The chunks' progress bar with its ETA (progress_bar.h), on stderr and only when it is a TTY.
 void ShowProgress(int done, int total) {
   if (total < 2 || !isatty(STDERR_FILENO)) return;
-  constexpr int kWidth = 30;
-  const int filled = kWidth * done / total;
-  std::fprintf(stderr, "\r[%s%s] %d/%d chunks", std::string(filled, '#').c_str(),
-               std::string(kWidth - filled, ' ').c_str(), done, total);
+  const double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - g_evaluate_start).count();
+  // padded so that a shorter line overwrites the longer one before it
+  std::fprintf(stderr, "\r%-60s", grasp::client::ProgressLine(done, total, elapsed_s).c_str());
   if (done == total) std::fprintf(stderr, "\n");
 }
 
@@ -194,6 +199,7 @@ int Evaluate(GraspClient& client, const CommandLine& args) {
     (void)client.CheckHealth("", &serving);
   }
   const auto start = std::chrono::steady_clock::now();
+  g_evaluate_start = start;
   grasp::client::BatchSpread spread;
   const grpc::Status status = client.EvaluateConditions(request, &response, ShowProgress, &spread);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -1,28 +1,78 @@
-"""python -m grasp_client: evaluate a batch, predict one condition, plot, check health.
+"""python -m grasp_client: predict, sweep, evaluate, fit, plot, check health (grasp-client's commands and flags).
 
-  python -m grasp_client [--address HOST:PORT] evaluate BATCH.json [--format table|json|csv] [--plot OUT.png]
-                         [--allow-partial]
-  python -m grasp_client predict CONDITION.json [--format table|json|csv] [--plot OUT.png]
+  python -m grasp_client [common flags] predict [CONDITION.json] [--contact px,py,pz,nx,ny,nz,mu[,gamma]]x3
+                         [--weights PRESET] [--weight-n N] [--grip-force N] [--model NAME] [--margin-rad R]
+                         [--stability-weight W] [--grip-forces G1,G2,...] [--palm-pose x,y,z,rx,ry,rz]
+                         [--thumb-ip-rad A] [--format table|json|csv] [--plot OUT.png]
+  python -m grasp_client evaluate BATCH.json [--format table|json|csv] [--per-condition] [--allow-partial]
+                         [--timing] [--plot OUT.png]
+  python -m grasp_client fit BATCH.json [--free J1,J2,...] [--evaluations N] [--format table|json|csv]
+  python -m grasp_client health [--service NAME]
   python -m grasp_client focus-map BATCH.json OUT.png [--condition N]
   python -m grasp_client csv-to-json BATCH.csv OUT.json [--options OPTIONS.json]
-  python -m grasp_client health
-The address also comes from GRASP_ADDRESS. Exit codes: 0 ok, 1 the call failed, 2 usage,
-3 unreadable input, 4 some conditions of a batch failed (the others' results are printed;
---allow-partial exits 0 then), as grasp-client's. --format csv prints grasp-client's CSV
-(docs/output-formats.md); --json is --format json.
+Common flags (before the command): --address, --deadline, --retries, --chunk-size, --in-flight, --tls,
+--ca, --cert, --key, --token-file, as grasp-client's. The address also comes from GRASP_ADDRESS, the
+token from GRASP_TOKEN. Exit codes: 0 ok, 1 the call failed, 2 usage, 3 unreadable input, 4 some
+conditions of a batch failed (the others' results are printed; --allow-partial exits 0 then), as
+grasp-client's. --format csv prints grasp-client's CSV (docs/output-formats.md); --json is --format json.
+A batch of several chunks draws a progress bar with its ETA on stderr when stderr is a terminal.
 """
 import argparse
 import json
+import math
 import os
 import sys
+import time
 
 EXIT_SOME_CONDITIONS_FAILED = 4  # as grasp-client's
 
 from . import plots
+from ._stubs import grasp_service_pb2 as pb, types_pb2
 from .batch import batch_from_csv, load_batch, load_condition, to_json
-from .client import GraspClient, GraspError
-from .output_formats import json_with_defaults
+from .client import GraspClient, GraspError, TlsOptions
+from .enum_names import enum_names, parse_enum_name
+from .output_formats import RESULT_COLUMNS, json_with_defaults, prediction_record, write_csv
 from .results import format_warnings
+
+BAR_WIDTH = 30  # cells, as grasp-client's
+
+
+def eta_seconds(elapsed_s: float, done: int, total: int) -> float:
+    """Seconds still to go when `done` of `total` chunks took `elapsed_s`: elapsed/done*(total-done);
+    negative (unknown) before the first chunk, 0 when all are done (grasp-client's EtaSeconds)."""
+    if done <= 0 or total <= 0:
+        return -1.0
+    if done >= total:
+        return 0.0
+    return elapsed_s / done * (total - done)
+
+
+def progress_line(done: int, total: int, elapsed_s: float) -> str:
+    """The bar's text, as grasp-client's ProgressLine: 30 cells, done/total chunks, "  ETA N s"."""
+    filled = BAR_WIDTH * done // total if total > 0 else 0
+    line = f"[{'#' * filled}{' ' * (BAR_WIDTH - filled)}] {done}/{total} chunks"
+    eta = eta_seconds(elapsed_s, done, total)
+    if eta >= 0 and done < total:
+        line += f"  ETA {math.ceil(eta)} s"
+    return line
+
+
+def progress_bar(stream=None, clock=time.monotonic):
+    """A progress(done, total) callback for GraspClient.evaluate drawing the bar on `stream`
+    (stderr), or None when it is no terminal."""
+    stream = stream or sys.stderr
+    if not stream.isatty():
+        return None
+    start = clock()
+
+    def show(done, total):
+        if total < 2:
+            return
+        stream.write(f"\r{progress_line(done, total, clock() - start):<60}")
+        if done == total:
+            stream.write("\n")
+        stream.flush()
+    return show
 
 
 def _add_format(command):
@@ -32,23 +82,190 @@ def _add_format(command):
     command.add_argument("--json", action="store_true", help="--format json")
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m grasp_client", description=__doc__.split("\n")[0])
-    parser.add_argument("--address", default=os.environ.get("GRASP_ADDRESS", "127.0.0.1:50051"))
+def _numbers(text: str, flag: str):
+    try:
+        return [float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{flag}: not a list of numbers: {text!r}")
+
+
+def _contact(text: str) -> dict:
+    """--contact px,py,pz,nx,ny,nz,mu[,gamma] as a Contact's proto3-JSON dict (grasp-client's ParseContact)."""
+    v = []
+    for part in text.split(","):
+        try:
+            v.append(float(part))
+        except ValueError:
+            raise ValueError(f'--contact: not a number: "{part}"')
+    if len(v) not in (7, 8):
+        raise ValueError(f"--contact needs px,py,pz,nx,ny,nz,mu[,gamma] (7 numbers, or 8 for a soft finger), "
+                         f"got {len(v)}")
+    contact = {"positionM": {"x": v[0], "y": v[1], "z": v[2]}, "normal": {"x": v[3], "y": v[4], "z": v[5]},
+               "frictionCoefficient": v[6]}
+    if len(v) == 8:
+        contact.update(model="CONTACT_MODEL_SOFT_FINGER", torsionalFrictionM=v[7])
+    return contact
+
+
+def quaternion_from_rotation_vector(rx: float, ry: float, rz: float):
+    """(w, x, y, z) of the rotation vector (axis times angle, rad), as grasp-client's."""
+    angle = math.sqrt(rx * rx + ry * ry + rz * rz)
+    s = math.sin(angle / 2) / angle if angle > 1e-12 else 0.5
+    return math.cos(angle / 2), s * rx, s * ry, s * rz
+
+
+def predict_request(args) -> pb.PredictGraspRequest:
+    """The PredictGraspRequest of `predict`: the FILE's, then what the flags set (as grasp-client's
+    main.cc builds it). ValueError on a usage error."""
+    request = load_condition(args.condition) if args.condition else pb.PredictGraspRequest()
+    c = request.condition
+    if args.contact:
+        del c.contacts[:]
+        for text in args.contact:
+            c.contacts.add().CopyFrom(load_condition({"condition": {"contacts": [_contact(text)]}})
+                                      .condition.contacts[0])
+    if not args.condition and not args.contact:
+        raise ValueError("predict needs a FILE or three --contact flags (see --help)")
+    if args.weights is not None:
+        c.weights.preset = parse_enum_name(types_pb2.WeightPreset, args.weights, "--weights")
+    if args.palm_pose is not None:
+        if len(args.palm_pose) != 6:
+            raise ValueError(f"--palm-pose needs 6 numbers x,y,z,rx,ry,rz (m, rad), got {len(args.palm_pose)}")
+        pose = c.palm_pose.pose
+        pose.position_m.x, pose.position_m.y, pose.position_m.z = args.palm_pose[:3]
+        q = quaternion_from_rotation_vector(*args.palm_pose[3:])
+        pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z = q
+    if args.thumb_ip_rad is not None:
+        if args.palm_pose is None:
+            raise ValueError("--thumb-ip-rad needs --palm-pose")
+        c.palm_pose.thumb_ip_angle_rad = args.thumb_ip_rad
+    if args.weight_n is not None:
+        c.object_weight.weight_n = args.weight_n
+    if args.grip_force is not None:
+        c.grip_force_n = args.grip_force
+    if args.model is not None:
+        c.model = parse_enum_name(types_pb2.Model, args.model, "--model")
+    if args.margin_rad is not None:
+        c.stability.margin_rad = args.margin_rad
+    if args.stability_weight is not None:
+        c.stability.weight_nm_per_rad = args.stability_weight
+    return request
+
+
+def _print_prediction_table(prediction):
+    for name, F, c in zip(("thumb", "index", "middle"), prediction.forces, prediction.constraints):
+        print(f"{name:<7} force ({F[0]:7.3f}, {F[1]:7.3f}, {F[2]:7.3f}) N   push "
+              f"{'yes' if c['unilateral_holds'] else 'NO'}   cone {'yes' if c['friction_holds'] else 'NO'}")
+    print(f"grip force {prediction.grip_force:.4f} N   cost {prediction.cost:.6f} N m   "
+          f"stable {'yes' if prediction.stable else 'no'}   solver {prediction.solver_status}")
+    for line in format_warnings(prediction):
+        print(line)
+
+
+def _print_sweep(grip_forces_n, predictions, fmt):
+    if fmt == "csv":
+        write_csv([prediction_record(p.message) for p in predictions], RESULT_COLUMNS, sys.stdout)
+    elif fmt == "json":
+        print(json_with_defaults(pb.SweepGripForceResponse(predictions=[p.message for p in predictions])))
+    else:
+        print(f"{'grip (N)':>10} {'cost (Nm)':>10} {'stable':>7} {'focus x mm':>10} {'focus y mm':>10}"
+              f"   thumb / index / middle force (N, x y z)")
+        for g, p in zip(grip_forces_n, predictions):
+            m = p.message
+            forces = "".join(f" ({F[0]:.3f} {F[1]:.3f} {F[2]:.3f})" for F in p.forces)
+            print(f"{g:10.3f} {m.cost_nm:10.5f} {'yes' if m.stable else 'no':>7} "
+                  f"{1e3 * m.focus.position_m.x:10.2f} {1e3 * m.focus.position_m.y:10.2f}  {forces}")
+
+
+def _print_per_condition(result):
+    """A row per condition before the summary, as grasp-client's evaluate --per-condition."""
+    print(f"{'id':<14} {'stable':<6} {'grip N':>9} {'focus (mm)':>22} {'thumb':>8} {'index':>8} {'middle':>8}")
+    for r in result.results:
+        if not r.ok:
+            print(f"{r.id:<14} error: {r.status_message}")
+            continue
+        p = r.prediction
+        focus = f"({1e3 * p.focus[0]:.1f}, {1e3 * p.focus[1]:.1f})" if p.focus is not None else "undefined"
+        angles = [f"{math.degrees(e):7.1f}" if not math.isnan(e) else "      -" for e in r.angular_errors]
+        print(f"{r.id:<14} {'yes' if p.stable else 'no':<6} {p.grip_force:9.3f} {focus:>22} "
+              f"{angles[0]:>8} {angles[1]:>8} {angles[2]:>8}")
+        for line in format_warnings(p, "    "):
+            print(line)
+    print()
+
+
+def _print_fit(fit, fmt):
+    if fmt == "csv":
+        fit.to_csv(sys.stdout)
+        return
+    if fmt == "json":
+        print(json_with_defaults(fit.message))
+        return
+    deg = 180.0 / math.pi
+    r = fit.message
+    values = "".join(f"{' |' if j % 4 == 0 and j > 0 else ''} {v:.4g}" for j, v in enumerate(r.weights.values))
+    print(f"fitted K (thumb 1..4 | index 1..4 | middle 1..4):{values}")
+    per = [deg * f.mean_rad for f in r.per_finger]
+    print(f"mean angular error {deg * r.mean_error_rad:.3f} deg over {r.overall.count} finger forces "
+          f"(thumb {per[0]:.3f}, index {per[1]:.3f}, middle {per[2]:.3f} deg)")
+    print(f"{'start':<10} {'start (deg)':>14} {'fitted (deg)':>14} {'evaluations':>11}  status")
+    for k, run in enumerate(r.runs):
+        print(f"{run.name:<10} {deg * run.initial_mean_error_rad:14.3f} {deg * run.final_mean_error_rad:14.3f} "
+              f"{run.evaluations:11d}  {types_pb2.SolverStatus.Name(run.status)}{'  (best)' if k == r.best_run else ''}")
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m grasp_client", description=__doc__.split("\n")[0],
+                                     epilog="exit codes: 0 ok, 1 the call failed (or NOT_SERVING), 2 usage, "
+                                            "3 unreadable input, 4 some conditions of a batch failed")
+    parser.add_argument("--address", default=os.environ.get("GRASP_ADDRESS", "127.0.0.1:50051"),
+                        help="HOST:PORT, dns:///NAME:PORT, or several separated by commas (env GRASP_ADDRESS)")
     parser.add_argument("--deadline", type=float, default=60.0, help="seconds per call")
-    parser.add_argument("--chunk-size", type=int, default=1000)
-    parser.add_argument("--in-flight", type=int, default=4)
-    sub = parser.add_subparsers(dest="command", required=True)
-    ev = sub.add_parser("evaluate", help="evaluate a batch file (proto3 JSON)")
-    ev.add_argument("batch")
-    _add_format(ev)
-    ev.add_argument("--plot", help="write a panel per condition to this PNG or SVG")
-    ev.add_argument("--allow-partial", action="store_true",
-                    help=f"exit 0 when some conditions failed (else exit {EXIT_SOME_CONDITIONS_FAILED})")
-    pr = sub.add_parser("predict", help="predict one condition (a PredictGraspRequest in JSON)")
-    pr.add_argument("condition")
+    parser.add_argument("--retries", type=int, default=5, help="attempts per call while UNAVAILABLE")
+    parser.add_argument("--chunk-size", type=int, default=1000, help="conditions per call")
+    parser.add_argument("--in-flight", type=int, default=4, help="chunks in flight at once")
+    parser.add_argument("--tls", action="store_true", help="TLS (with the system's CAs unless --ca)")
+    parser.add_argument("--ca", help="PEM CA of the server's certificate (TLS)")
+    parser.add_argument("--cert", help="PEM client certificate for mutual TLS")
+    parser.add_argument("--key", help="PEM private key of --cert")
+    parser.add_argument("--token-file", help="send 'authorization: Bearer <token>' with the token in this file "
+                                             "(env GRASP_TOKEN: the token)")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    pr = sub.add_parser("predict", help="one condition: FILE is a PredictGraspRequest in proto3 JSON, or give it "
+                                        "by flags; --grip-forces predicts at each grip force (SweepGripForce)")
+    pr.add_argument("condition", nargs="?", metavar="FILE", help="PredictGraspRequest in proto3 JSON")
+    pr.add_argument("--contact", action="append",
+                    help="px,py,pz,nx,ny,nz,mu three times (thumb, index, middle; m); an 8th value gamma (m) "
+                         "makes it a soft finger")
+    pr.add_argument("--weights", choices=enum_names(types_pb2.WeightPreset), help="weight preset")
+    pr.add_argument("--weight-n", type=float, help="object weight (gravity), N")
+    pr.add_argument("--grip-force", type=float, help="grip force, N")
+    pr.add_argument("--model", choices=enum_names(types_pb2.Model), help="all but min-torque need --grip-force")
+    pr.add_argument("--margin-rad", type=float, help="stable-min-torque: each force this far inside its cone, rad")
+    pr.add_argument("--stability-weight", type=float, help="tradeoff: N m per rad")
+    pr.add_argument("--grip-forces", type=lambda t: _numbers(t, "--grip-forces"),
+                    help="G1,G2,...: grip forces to predict at, N")
+    pr.add_argument("--palm-pose", type=lambda t: _numbers(t, "--palm-pose"),
+                    help="x,y,z,rx,ry,rz: the palm's origin in the object frame (m) and a rotation vector (rad)")
+    pr.add_argument("--thumb-ip-rad", type=float, help="the thumb's IP angle for inverse kinematics, rad")
     _add_format(pr)
     pr.add_argument("--plot", help="write the forces and force triangle to this PNG or SVG")
+    ev = sub.add_parser("evaluate", help="a batch: an EvaluateConditionsRequest in proto3 JSON; prints a summary")
+    ev.add_argument("batch", metavar="FILE")
+    _add_format(ev)
+    ev.add_argument("--per-condition", action="store_true", help="a row per condition")
+    ev.add_argument("--allow-partial", action="store_true",
+                    help=f"exit 0 when some conditions failed (else exit {EXIT_SOME_CONDITIONS_FAILED})")
+    ev.add_argument("--timing", action="store_true", help="the call's time on stderr")
+    ev.add_argument("--plot", help="write a panel per condition to this PNG or SVG")
+    fi = sub.add_parser("fit", help="fits K to a batch's observed forces (FitWeights)")
+    fi.add_argument("batch", metavar="FILE")
+    fi.add_argument("--free", type=lambda t: [int(v) for v in t.split(",")],
+                    help="J1,J2,...: the joints (0..11) to fit (default all)")
+    fi.add_argument("--evaluations", type=int, default=0, help="evaluations per start")
+    _add_format(fi)
+    he = sub.add_parser("health", help="grpc.health.v1 Check; exit 0 when SERVING")
+    he.add_argument("--service", default="", help="the service to ask for (default: the server)")
     fm = sub.add_parser("focus-map", help="plot the valid-focus map of one condition of a batch")
     fm.add_argument("batch")
     fm.add_argument("out")
@@ -57,14 +274,40 @@ def main(argv=None) -> int:
     cj.add_argument("csv")
     cj.add_argument("out")
     cj.add_argument("--options", help="a JSON file of BatchOptions")
-    sub.add_parser("health", help="grpc.health.v1 Check")
-    args = parser.parse_args(argv)
-    if hasattr(args, "format"):  # evaluate, predict: --json is --format json
+    return parser
+
+
+# Flags whose values may begin with '-' (a negative first number), which argparse takes for a flag.
+_LIST_FLAGS = ("--contact", "--palm-pose", "--grip-forces", "--free", "--weight-n", "--grip-force",
+               "--margin-rad", "--stability-weight", "--thumb-ip-rad")
+
+
+def _join_list_values(argv):
+    """--contact -0.02,... as --contact=-0.02,..., so that argparse reads it as grasp-client does."""
+    out, i = [], 0
+    while i < len(argv):
+        if argv[i] in _LIST_FLAGS and i + 1 < len(argv):
+            out.append(f"{argv[i]}={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(argv[i])
+            i += 1
+    return out
+
+
+def main(argv=None) -> int:
+    parser = _parser()
+    args = parser.parse_args(_join_list_values(sys.argv[1:] if argv is None else list(argv)))
+    if hasattr(args, "format"):  # predict, evaluate, fit: --json is --format json
         if args.json and args.format not in (None, "json"):
             parser.error(f"--json is --format json; it conflicts with --format {args.format}")
         args.format = "json" if args.json else args.format or "table"
 
+    token = os.environ.get("GRASP_TOKEN")
     try:
+        if args.token_file:
+            with open(args.token_file, encoding="utf-8") as f:
+                token = f.readline().rstrip()
         if args.command == "csv-to-json":
             options = None
             if args.options:
@@ -76,31 +319,52 @@ def main(argv=None) -> int:
             print(f"wrote {args.out} ({len(request.conditions)} conditions)")
             return 0
         request = None
-        if args.command in ("evaluate", "focus-map"):
+        if args.command in ("evaluate", "focus-map", "fit"):
             request = load_batch(args.batch)
-        elif args.command == "predict":
-            request = load_condition(args.condition)
+        elif args.command == "predict" and args.condition:
+            load_condition(args.condition)  # an unreadable file is exit 3, before the flags
     except (OSError, ValueError) as e:
         print(f"grasp_client: {e}", file=sys.stderr)
         return 3
+    if args.command == "predict":
+        try:
+            request = predict_request(args)
+        except ValueError as e:
+            print(f"grasp_client: {e}", file=sys.stderr)
+            return 2
 
+    tls = None
+    if args.tls or args.ca or args.cert:
+        tls = TlsOptions(ca_file=args.ca, cert_file=args.cert, key_file=args.key)
     try:
-        client = GraspClient(args.address, deadline_s=args.deadline, chunk_size=args.chunk_size,
-                             max_in_flight=args.in_flight)
+        client = GraspClient(args.address, deadline_s=args.deadline, max_attempts=args.retries,
+                             chunk_size=args.chunk_size, max_in_flight=args.in_flight, tls=tls, token=token)
     except ValueError as e:  # a malformed address
         print(f"grasp_client: --address (or GRASP_ADDRESS): {e}", file=sys.stderr)
         return 2
     try:
         if args.command == "health":
-            serving = client.health()
+            serving = client.health(args.service)
             print("SERVING" if serving else "NOT_SERVING")
             return 0 if serving else 1
         if args.command == "evaluate":
-            result = client.evaluate(request)
+            if args.timing:  # warm the channel so that the timing is the batch's, not the connection's
+                client.health()
+            start = time.monotonic()
+            result = client.evaluate(request, progress=progress_bar())
+            seconds = time.monotonic() - start
+            if args.timing:
+                n = len(request.conditions)
+                print(f"evaluate: {n} conditions in {seconds:.3f} s ({1e6 * seconds / max(1, n):.1f} us per "
+                      f"condition; chunks of {args.chunk_size}, {args.in_flight} in flight)", file=sys.stderr)
             if args.format == "csv":
                 result.to_csv(sys.stdout)
+            elif args.format == "json":
+                print(json_with_defaults(result.response))
             else:
-                print(json_with_defaults(result.response) if args.format == "json" else result.summary_table())
+                if args.per_condition:
+                    _print_per_condition(result)
+                print(result.summary_table())
             if args.plot:
                 plots.save(plots.batch_overview(request, result), args.plot)
             if result.failed_count and not args.allow_partial:
@@ -108,20 +372,22 @@ def main(argv=None) -> int:
                       f"(exit {EXIT_SOME_CONDITIONS_FAILED}; --allow-partial exits 0)", file=sys.stderr)
                 return EXIT_SOME_CONDITIONS_FAILED
             return 0
+        if args.command == "fit":
+            fit = client.fit_weights(request, free_joints=args.free, max_evaluations_per_start=args.evaluations)
+            _print_fit(fit, args.format)
+            return 0
         if args.command == "predict":
+            if args.grip_forces is not None:
+                _print_sweep(args.grip_forces, client.sweep_grip_force(request.condition, args.grip_forces),
+                             args.format)
+                return 0
             prediction = client.predict(request)
             if args.format == "csv":
                 prediction.to_csv(sys.stdout)
             elif args.format == "json":
                 print(json_with_defaults(prediction.message))
             else:
-                for name, F, c in zip(("thumb", "index", "middle"), prediction.forces, prediction.constraints):
-                    print(f"{name:<7} force ({F[0]:7.3f}, {F[1]:7.3f}, {F[2]:7.3f}) N   push "
-                          f"{'yes' if c['unilateral_holds'] else 'NO'}   cone {'yes' if c['friction_holds'] else 'NO'}")
-                print(f"grip force {prediction.grip_force:.4f} N   cost {prediction.cost:.6f} N m   "
-                      f"stable {'yes' if prediction.stable else 'no'}   solver {prediction.solver_status}")
-                for line in format_warnings(prediction):
-                    print(line)
+                _print_prediction_table(prediction)
             if args.plot:
                 plots.save(plots.prediction_figure(request.condition.contacts, prediction), args.plot)
             return 0

@@ -1,0 +1,158 @@
+"""The Python CLI is grasp-client's (issue 16 item 10): the same commands and flags, the same CSV
+byte for byte, against a real server; and the progress bar's ETA arithmetic."""
+import io
+import json
+import re
+
+import pytest
+
+from conftest import example_batch_dict
+from test_formats import run_cpp_cli, run_python_cli
+
+from grasp_client.__main__ import eta_seconds, progress_bar, progress_line, quaternion_from_rotation_vector
+
+CONTACTS = ["0,-0.035,0,0,1,0,1", "-0.021,0.02,0,0.6,-0.8,0,1", "0.021,0.02,0,0,-1,0,1"]  # m, as docs' example
+
+
+def contact_flags():
+    return [a for c in CONTACTS for a in ("--contact", c)]
+
+
+def both(address, *args):
+    python, cpp = run_python_cli(address, *args), run_cpp_cli(address, *args)
+    assert cpp.returncode == 0, cpp.stderr
+    assert python.returncode == 0, python.stderr
+    return python.stdout, cpp.stdout
+
+
+# The ETA ---------------------------------------------------------------------------------------
+def test_eta_is_the_elapsed_time_per_chunk_times_the_chunks_left():
+    assert eta_seconds(4.0, 2, 10) == 16.0  # 2 s a chunk, 8 left
+    assert eta_seconds(3.0, 3, 4) == 1.0
+
+
+def test_eta_is_unknown_before_the_first_chunk_and_zero_at_the_end():
+    assert eta_seconds(1.0, 0, 10) < 0
+    assert eta_seconds(7.0, 10, 10) == 0.0
+
+
+def test_the_line_is_grasp_clients():  # the same cases as tests/client/progress_bar_test.cc
+    assert progress_line(1, 3, 5.5) == "[##########                    ] 1/3 chunks  ETA 11 s"
+    assert progress_line(2, 10, 4.1) == "[######                        ] 2/10 chunks  ETA 17 s"
+    assert progress_line(3, 3, 9.0) == "[##############################] 3/3 chunks"
+
+
+class _Stream(io.StringIO):
+    def __init__(self, tty):
+        super().__init__()
+        self.tty = tty
+
+    def isatty(self):
+        return self.tty
+
+
+def test_the_bar_is_drawn_only_on_a_terminal_with_the_eta():
+    assert progress_bar(_Stream(False)) is None
+    stream = _Stream(True)
+    now = iter([0.0, 2.0, 4.0])
+    show = progress_bar(stream, clock=lambda: next(now))
+    show(1, 2)
+    show(2, 2)
+    text = stream.getvalue()
+    assert "1/2 chunks  ETA 2 s" in text and text.endswith("2/2 chunks".ljust(60 - 33) + "\n")
+
+
+def test_evaluate_draws_no_bar_when_stderr_is_no_terminal(shared_server, tmp_path):
+    path = tmp_path / "batch.json"
+    path.write_text(json.dumps(example_batch_dict()))
+    out = run_python_cli(shared_server.address, "--chunk-size", "4", "evaluate", str(path), "--format", "csv")
+    assert out.returncode == 0, out.stderr
+    assert "chunks" not in out.stderr
+
+
+# The same commands and the same CSV --------------------------------------------------------------
+def test_help_lists_the_same_commands():
+    cpp = run_cpp_cli("127.0.0.1:1", "--help").stdout
+    cpp_commands = set(re.findall(r"^  ([a-z-]+) {2,}", cpp.split("Subcommands:")[1], re.M))
+    python = run_python_cli("127.0.0.1:1", "--help").stdout
+    python_commands = set(re.search(r"\{([a-z,-]+)\}", python).group(1).split(",")) if "{" in python else \
+        set(re.findall(r"^    ([a-z-]+) {2,}", python, re.M))
+    assert {"predict", "evaluate", "fit", "health"} <= cpp_commands
+    # grasp-client's load test is its own; the Python CLI adds its plots and the CSV import
+    assert python_commands == (cpp_commands - {"load"}) | {"focus-map", "csv-to-json"}
+
+
+def flags_in_help(run, *command):
+    """The --flags a CLI's help names (the footer's mention of evaluate --allow-partial aside)."""
+    return set(re.findall(r"--[a-z][a-z-]+", run("127.0.0.1:1", *command, "--help").stdout)) - {"--allow-partial"}
+
+
+@pytest.mark.parametrize("command", ["predict", "evaluate", "fit", "health"])
+def test_each_commands_flags_are_grasp_clients(command):
+    cpp = flags_in_help(run_cpp_cli, command)
+    python = flags_in_help(run_python_cli, command) | flags_in_help(run_python_cli)
+    assert len(cpp) > 1 and cpp <= python, cpp - python
+
+
+def test_the_common_flags_are_grasp_clients():
+    cpp = flags_in_help(run_cpp_cli) - {"--format", "--json"}  # these are each command's in the Python CLI
+    assert cpp <= flags_in_help(run_python_cli), cpp - flags_in_help(run_python_cli)
+
+
+def test_predict_by_flags_prints_grasp_clients_csv(shared_server):
+    python, cpp = both(shared_server.address, "predict", *contact_flags(), "--weights", "kh", "--weight-n", "2",
+                       "--grip-force", "6", "--model", "min-torque", "--format", "csv")
+    assert python == cpp and python.count("\n") == 2
+
+
+def test_predict_by_flags_with_the_palm_pose_and_a_stable_model(shared_server):
+    args = ["predict", *contact_flags(), "--weight-n", "2", "--grip-force", "6", "--model", "stable-min-torque",
+            "--margin-rad", "0.05", "--palm-pose", "0,-0.06,0.02,0.1,0,0", "--format", "csv"]
+    python, cpp = run_python_cli(shared_server.address, *args), run_cpp_cli(shared_server.address, *args)
+    assert (python.returncode, python.stdout) == (cpp.returncode, cpp.stdout), (python.stderr, cpp.stderr)
+
+
+def test_predict_grip_forces_is_grasp_clients_sweep(shared_server):
+    python, cpp = both(shared_server.address, "predict", *contact_flags(), "--weight-n", "2",
+                       "--grip-forces", "2,4,8", "--format", "csv")
+    assert python == cpp and python.count("\n") == 4
+
+
+def test_evaluate_prints_grasp_clients_csv(shared_server, tmp_path):
+    path = tmp_path / "batch.json"
+    path.write_text(json.dumps(example_batch_dict()))
+    python, cpp = both(shared_server.address, "--chunk-size", "4", "evaluate", str(path), "--format", "csv")
+    assert python == cpp and python.count("\n") == 1 + len(example_batch_dict()["conditions"])
+
+
+def test_fit_prints_grasp_clients_csv(shared_server, tmp_path):
+    batch = example_batch_dict()
+    batch["conditions"] = batch["conditions"][:3]
+    path = tmp_path / "batch.json"
+    path.write_text(json.dumps(batch))
+    python, cpp = both(shared_server.address, "fit", str(path), "--evaluations", "5", "--free", "4,5,6,7",
+                       "--format", "csv")
+    assert python == cpp and python.count("\n") >= 2
+
+
+def test_predict_without_a_file_or_contacts_is_a_usage_error():
+    out = run_python_cli("127.0.0.1:1", "predict")
+    assert out.returncode == 2 and "three --contact" in out.stderr
+
+
+def test_the_rotation_vector_is_grasp_clients():
+    w, x, y, z = quaternion_from_rotation_vector(0, 0, 3.141592653589793)
+    assert abs(w) < 1e-15 and (x, y) == (0, 0) and z == pytest.approx(1.0)
+    assert quaternion_from_rotation_vector(0, 0, 0) == (1.0, 0.0, 0.0, 0.0)
+
+
+def test_the_sweep_fit_and_per_condition_tables_are_grasp_clients(shared_server, tmp_path):
+    batch = example_batch_dict()
+    batch["conditions"] = batch["conditions"][:3]
+    path = tmp_path / "batch.json"
+    path.write_text(json.dumps(batch))
+    for args in (["predict", *contact_flags(), "--weight-n", "2", "--grip-forces", "2,4,8"],
+                 ["evaluate", str(path), "--per-condition"],
+                 ["fit", str(path), "--evaluations", "5"]):
+        python, cpp = both(shared_server.address, *args)
+        assert python == cpp, args
