@@ -10,7 +10,7 @@
   python -m grasp_client health [--service NAME]
   python -m grasp_client focus-map BATCH.json OUT.png [--condition N]
   python -m grasp_client csv-to-json BATCH.csv OUT.json [--options OPTIONS.json]
-Common flags (before the command): --address, --deadline, --retries, --chunk-size, --in-flight, --tls,
+Common flags (before or after the command): --address, --deadline, --retries, --chunk-size, --in-flight, --tls,
 --ca, --cert, --key, --token-file, as grasp-client's. The address also comes from GRASP_ADDRESS, the
 token from GRASP_TOKEN. Exit codes: 0 ok, 1 the call failed, 2 usage, 3 unreadable input, 4 some
 conditions of a batch failed (the others' results are printed; --allow-partial exits 0 then), as
@@ -152,14 +152,75 @@ def predict_request(args) -> pb.PredictGraspRequest:
     return request
 
 
+DEG = 180.0 / math.pi
+FINGERS = ("thumb", "index", "middle")
+_SOLVER_NAMES = {  # as grasp-client's SolverName
+    types_pb2.SOLVER_STATUS_CONVERGED: "converged",
+    types_pb2.SOLVER_STATUS_ITERATION_LIMIT: "iteration limit",
+    types_pb2.SOLVER_STATUS_FAILURE: "FAILURE",
+    types_pb2.SOLVER_STATUS_INFEASIBLE: "INFEASIBLE (no solution meets the constraints; the closest shown)",
+}
+
+
+def rotation_vector_from_quaternion(w: float, x: float, y: float, z: float):
+    """The rotation vector (axis times angle in [0, pi], rad) of a quaternion, as grasp-client's
+    RotationVectorFromQuaternion (the inverse of quaternion_from_rotation_vector)."""
+    norm = math.sqrt(w * w + x * x + y * y + z * z)
+    if norm == 0.0:
+        return 0.0, 0.0, 0.0
+    w, x, y, z = w / norm, x / norm, y / norm, z / norm
+    if w < 0:  # the same rotation, angle in [0, pi]
+        w, x, y, z = -w, -x, -y, -z
+    v = math.sqrt(x * x + y * y + z * z)
+    if v < 1e-15:
+        return 2 * x, 2 * y, 2 * z
+    angle = 2 * math.atan2(v, w)
+    return angle * x / v, angle * y / v, angle * z / v
+
+
+def prediction_table(prediction) -> str:
+    """grasp-client's table of one prediction (its FormatPrediction, the same printf formats) of the
+    server's values: forces with their constraints, focus, grip force, cost, stability, solver, the
+    normal torques of soft fingers, the palm pose, joint torques and angles, warnings."""
+    p = prediction.message
+    yes = lambda holds: "yes" if holds else "NO"  # noqa: E731
+    out = "%-7s %27s %8s %9s %9s %5s %5s\n" % ("finger", "force (N, in O)", "|F| N", "normal N", "margin N",
+                                              "push", "cone")
+    for name, f in zip(FINGERS, p.fingers):
+        F, c = f.force_n, f.constraints
+        norm = math.sqrt(F.x * F.x + F.y * F.y + F.z * F.z)  # the length of the force sent, as grasp-client's
+        out += "%-7s (%7.3f, %7.3f, %7.3f) %8.3f %9.3f %9.3f %5s %5s\n" % (
+            name, F.x, F.y, F.z, norm, c.normal_force_n, c.friction_margin_n, yes(c.unilateral_holds),
+            yes(c.friction_holds))
+    if p.focus.defined:
+        out += "force focus (mm, in O): (%.1f, %.1f, %.1f), residual %.2g mm\n" % (
+            1e3 * p.focus.position_m.x, 1e3 * p.focus.position_m.y, 1e3 * p.focus.position_m.z,
+            1e3 * p.focus.residual_m)
+    else:
+        out += "force focus: undefined\n"
+    out += "grip force %.4f N   cost %.6f N m   stable %s   solver %s (%d evaluations)\n" % (
+        p.grip_force_n, p.cost_nm, "yes" if p.stable else "no", _SOLVER_NAMES.get(p.solver_status, "unspecified"),
+        p.evaluations)
+    if p.solver_status == types_pb2.SOLVER_STATUS_INFEASIBLE:
+        out += "solver: " + p.solver_message + "\n"
+    if any(f.normal_torque_nm != 0.0 for f in p.fingers) and len(p.fingers) == 3:
+        out += ("normal torques (N m): thumb %.5f, index %.5f, middle %.5f; within torsional friction: %s %s %s\n"
+                % (*(f.normal_torque_nm for f in p.fingers), *(yes(f.constraints.torsional_holds) for f in p.fingers)))
+    if p.HasField("posture") and p.posture.HasField("palm_pose"):
+        palm = p.posture.palm_pose
+        q = palm.orientation
+        r = rotation_vector_from_quaternion(q.w, q.x, q.y, q.z)
+        out += "palm pose (--palm-pose, m and rad): %.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n" % (
+            palm.position_m.x, palm.position_m.y, palm.position_m.z, *r)
+    out += "joint torques (N m) / angles (deg), joints 1..4\n"
+    for name, f in zip(FINGERS, p.fingers):
+        out += "  %-7s" % name + "".join(" %8.4f" % t for t in f.joint_torques_nm) + "  /" \
+            + "".join(" %7.2f" % (DEG * q) for q in f.joint_angles_rad) + "\n"
+    return out + "".join(line + "\n" for line in format_warnings(prediction))
+
+
 def _print_prediction_table(prediction):
-    for name, F, c in zip(("thumb", "index", "middle"), prediction.forces, prediction.constraints):
-        print(f"{name:<7} force ({F[0]:7.3f}, {F[1]:7.3f}, {F[2]:7.3f}) N   push "
-              f"{'yes' if c['unilateral_holds'] else 'NO'}   cone {'yes' if c['friction_holds'] else 'NO'}")
-    print(f"grip force {prediction.grip_force:.4f} N   cost {prediction.cost:.6f} N m   "
-          f"stable {'yes' if prediction.stable else 'no'}   solver {prediction.solver_status}")
-    for line in format_warnings(prediction):
-        print(line)
+    sys.stdout.write(prediction_table(prediction))
 
 
 def _print_sweep(grip_forces_n, predictions, fmt):
@@ -214,25 +275,38 @@ def _print_fit(fit, fmt):
               f"{run.evaluations:11d}  {types_pb2.SolverStatus.Name(run.status)}{'  (best)' if k == r.best_run else ''}")
 
 
+def _add_common(parser, suppress: bool):
+    """The connection flags, before the command (with their defaults) and, `suppress`ed, after it: a
+    subcommand's parser sets only those given after it, which override those given before."""
+    def default(value):
+        return argparse.SUPPRESS if suppress else value
+    parser.add_argument("--address", default=default(os.environ.get("GRASP_ADDRESS", "127.0.0.1:50051")),
+                        help="HOST:PORT, dns:///NAME:PORT, or several separated by commas (env GRASP_ADDRESS)")
+    parser.add_argument("--deadline", type=float, default=default(60.0), help="seconds per call")
+    parser.add_argument("--retries", type=int, default=default(5), help="attempts per call while UNAVAILABLE")
+    parser.add_argument("--chunk-size", type=int, default=default(1000), help="conditions per call")
+    parser.add_argument("--in-flight", type=int, default=default(4), help="chunks in flight at once")
+    parser.add_argument("--tls", action="store_true", default=default(False),
+                        help="TLS (with the system's CAs unless --ca)")
+    parser.add_argument("--ca", default=default(None), help="PEM CA of the server's certificate (TLS)")
+    parser.add_argument("--cert", default=default(None), help="PEM client certificate for mutual TLS")
+    parser.add_argument("--key", default=default(None), help="PEM private key of --cert")
+    parser.add_argument("--token-file", default=default(None),
+                        help="send 'authorization: Bearer <token>' with the token in this file "
+                             "(env GRASP_TOKEN: the token)")
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m grasp_client", description=__doc__.split("\n")[0],
                                      epilog="exit codes: 0 ok, 1 the call failed (or NOT_SERVING), 2 usage, "
                                             "3 unreadable input, 4 some conditions of a batch failed")
-    parser.add_argument("--address", default=os.environ.get("GRASP_ADDRESS", "127.0.0.1:50051"),
-                        help="HOST:PORT, dns:///NAME:PORT, or several separated by commas (env GRASP_ADDRESS)")
-    parser.add_argument("--deadline", type=float, default=60.0, help="seconds per call")
-    parser.add_argument("--retries", type=int, default=5, help="attempts per call while UNAVAILABLE")
-    parser.add_argument("--chunk-size", type=int, default=1000, help="conditions per call")
-    parser.add_argument("--in-flight", type=int, default=4, help="chunks in flight at once")
-    parser.add_argument("--tls", action="store_true", help="TLS (with the system's CAs unless --ca)")
-    parser.add_argument("--ca", help="PEM CA of the server's certificate (TLS)")
-    parser.add_argument("--cert", help="PEM client certificate for mutual TLS")
-    parser.add_argument("--key", help="PEM private key of --cert")
-    parser.add_argument("--token-file", help="send 'authorization: Bearer <token>' with the token in this file "
-                                             "(env GRASP_TOKEN: the token)")
+    _add_common(parser, suppress=False)
+    common = argparse.ArgumentParser(add_help=False)  # the same flags after the command, as grasp-client's
+    _add_common(common, suppress=True)
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    pr = sub.add_parser("predict", help="one condition: FILE is a PredictGraspRequest in proto3 JSON, or give it "
-                                        "by flags; --grip-forces predicts at each grip force (SweepGripForce)")
+    pr = sub.add_parser("predict", parents=[common],
+                        help="one condition: FILE is a PredictGraspRequest in proto3 JSON, or give it by flags; "
+                             "--grip-forces predicts at each grip force (SweepGripForce)")
     pr.add_argument("condition", nargs="?", metavar="FILE", help="PredictGraspRequest in proto3 JSON")
     pr.add_argument("--contact", action="append",
                     help="px,py,pz,nx,ny,nz,mu three times (thumb, index, middle; m); an 8th value gamma (m) "
@@ -250,7 +324,8 @@ def _parser() -> argparse.ArgumentParser:
     pr.add_argument("--thumb-ip-rad", type=float, help="the thumb's IP angle for inverse kinematics, rad")
     _add_format(pr)
     pr.add_argument("--plot", help="write the forces and force triangle to this PNG or SVG")
-    ev = sub.add_parser("evaluate", help="a batch: an EvaluateConditionsRequest in proto3 JSON; prints a summary")
+    ev = sub.add_parser("evaluate", parents=[common],
+                        help="a batch: an EvaluateConditionsRequest in proto3 JSON; prints a summary")
     ev.add_argument("batch", metavar="FILE")
     _add_format(ev)
     ev.add_argument("--per-condition", action="store_true", help="a row per condition")
@@ -258,19 +333,20 @@ def _parser() -> argparse.ArgumentParser:
                     help=f"exit 0 when some conditions failed (else exit {EXIT_SOME_CONDITIONS_FAILED})")
     ev.add_argument("--timing", action="store_true", help="the call's time on stderr")
     ev.add_argument("--plot", help="write a panel per condition to this PNG or SVG")
-    fi = sub.add_parser("fit", help="fits K to a batch's observed forces (FitWeights)")
+    fi = sub.add_parser("fit", parents=[common], help="fits K to a batch's observed forces (FitWeights)")
     fi.add_argument("batch", metavar="FILE")
     fi.add_argument("--free", type=lambda t: [int(v) for v in t.split(",")],
                     help="J1,J2,...: the joints (0..11) to fit (default all)")
     fi.add_argument("--evaluations", type=int, default=0, help="evaluations per start")
     _add_format(fi)
-    he = sub.add_parser("health", help="grpc.health.v1 Check; exit 0 when SERVING")
+    he = sub.add_parser("health", parents=[common], help="grpc.health.v1 Check; exit 0 when SERVING")
     he.add_argument("--service", default="", help="the service to ask for (default: the server)")
-    fm = sub.add_parser("focus-map", help="plot the valid-focus map of one condition of a batch")
+    fm = sub.add_parser("focus-map", parents=[common],
+                        help="plot the valid-focus map of one condition of a batch")
     fm.add_argument("batch")
     fm.add_argument("out")
     fm.add_argument("--condition", type=int, default=0, help="index of the condition")
-    cj = sub.add_parser("csv-to-json", help="convert a CSV batch to proto3 JSON")
+    cj = sub.add_parser("csv-to-json", parents=[common], help="convert a CSV batch to proto3 JSON")
     cj.add_argument("csv")
     cj.add_argument("out")
     cj.add_argument("--options", help="a JSON file of BatchOptions")

@@ -1,5 +1,6 @@
-"""The Python CLI is grasp-client's (issue 16 item 10): the same commands and flags, the same CSV
-byte for byte, against a real server; and the progress bar's ETA arithmetic."""
+"""The Python CLI is grasp-client's (issue 16 item 10): the same commands and flags (the common ones
+before or after the command), the same CSV and tables byte for byte, against a real server; and the
+progress bar's ETA arithmetic."""
 import io
 import json
 import re
@@ -9,13 +10,15 @@ import pytest
 from conftest import example_batch_dict
 from test_formats import run_cpp_cli, run_python_cli
 
-from grasp_client.__main__ import eta_seconds, progress_bar, progress_line, quaternion_from_rotation_vector
+from grasp_client.__main__ import (_parser, eta_seconds, progress_bar, progress_line, quaternion_from_rotation_vector,
+                                   rotation_vector_from_quaternion)
 
 CONTACTS = ["0,-0.035,0,0,1,0,1", "-0.021,0.02,0,0.6,-0.8,0,1", "0.021,0.02,0,0,-1,0,1"]  # m, as docs' example
 
 
-def contact_flags():
-    return [a for c in CONTACTS for a in ("--contact", c)]
+def contact_flags(gamma_m=None):
+    """The three --contact flags; with `gamma_m` an 8th value each, soft fingers."""
+    return [a for c in CONTACTS for a in ("--contact", c if gamma_m is None else f"{c},{gamma_m}")]
 
 
 def both(address, *args):
@@ -156,3 +159,56 @@ def test_the_sweep_fit_and_per_condition_tables_are_grasp_clients(shared_server,
                  ["fit", str(path), "--evaluations", "5"]):
         python, cpp = both(shared_server.address, *args)
         assert python == cpp, args
+
+
+def test_the_rotation_vector_comes_back_from_its_quaternion():
+    for r in ((0.0, 0.0, 0.0), (0.02, -0.01, 1.55), (0.0, 0.0, -3.0), (1e-9, 0.0, 0.0)):
+        assert rotation_vector_from_quaternion(*quaternion_from_rotation_vector(*r)) == pytest.approx(r, abs=1e-15)
+    # -q is the same rotation: its vector has the angle in [0, pi]
+    w, x, y, z = quaternion_from_rotation_vector(0, 0, 1.0)
+    assert rotation_vector_from_quaternion(-w, -x, -y, -z) == pytest.approx((0, 0, 1.0))
+
+
+# The table of one prediction: each line of grasp-client's FormatPrediction
+PREDICT_TABLES = {
+    "hard fingers": (["--weight-n", "2"], ["|F| N", "force focus (mm, in O)", "joint torques"]),
+    "soft fingers": (["--grip-force", "5"], ["normal torques (N m): thumb", "within torsional friction"]),
+    "no load": ([], ["force focus: undefined", "warning (no load): "]),
+    "palm pose": (["--weight-n", "2", "--palm-pose", "0.012,-0.098,0.066,0.02,-0.01,1.55"],
+                  ["palm pose (--palm-pose, m and rad): 0.012,-0.098,0.066,0.02,-0.01,1.55\n"]),
+    "infeasible": (["--weight-n", "2", "--grip-force", "6", "--model", "stable-min-torque", "--margin-rad", "0.3"],
+                   ["solver INFEASIBLE", "\nsolver: no stable solution"]),
+}
+
+
+@pytest.mark.parametrize("case", PREDICT_TABLES)
+def test_predict_prints_grasp_clients_table(shared_server, case):
+    flags, expected = PREDICT_TABLES[case]
+    python, cpp = both(shared_server.address, "predict", *contact_flags(0.005 if case == "soft fingers" else None),
+                       *flags)
+    assert python == cpp
+    for text in expected:
+        assert text in python, (text, python)
+    assert python.count("\n") >= 9  # header, 3 fingers, focus, grip, joints header, 3 joint rows
+
+
+# The common flags before or after the command
+def test_common_flags_after_the_command_override_those_before():
+    args = _parser().parse_args(["--deadline", "7", "--address", "a:1", "health", "--retries", "3",
+                                 "--address", "b:2", "--tls"])
+    assert (args.deadline, args.retries, args.address, args.tls, args.chunk_size) == (7.0, 3, "b:2", True, 1000)
+    args = _parser().parse_args(["--retries", "2", "--token-file", "t", "predict", "--weight-n", "1"])
+    assert (args.retries, args.token_file, args.deadline, args.ca) == (2, "t", 60.0, None)
+
+
+def test_common_flags_work_on_either_side_of_the_command(shared_server):
+    command = ["predict", *contact_flags(), "--weight-n", "2"]
+    common = ["--deadline", "30", "--retries", "2", "--chunk-size", "10", "--in-flight", "2"]
+    before = run_python_cli(shared_server.address, *common, *command)
+    # the address before the command is nobody's: the one after it is used
+    after = run_python_cli("127.0.0.1:1", *command, "--address", shared_server.address, *common)
+    cpp = run_cpp_cli("127.0.0.1:1", *command, "--address", shared_server.address, *common)
+    assert before.returncode == after.returncode == cpp.returncode == 0, (before.stderr, after.stderr, cpp.stderr)
+    assert before.stdout == after.stdout == cpp.stdout and "joint torques" in before.stdout
+    health = run_python_cli("127.0.0.1:1", "health", "--address", shared_server.address, "--deadline", "5")
+    assert (health.returncode, health.stdout) == (0, "SERVING\n"), health.stderr
