@@ -21,6 +21,7 @@ COPY client client
 COPY tests tests
 COPY scripts scripts
 COPY data data
+COPY fuzz/corpus fuzz/corpus
 # Warnings as errors are the dev preset's job: GCC 12 at -O2 warns falsely (-Wrestrict) in
 # libstdc++'s string code.
 RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release -DGRASP_BUILD_TESTS=ON \

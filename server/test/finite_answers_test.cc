@@ -110,9 +110,9 @@ void Check(const std::string& what, const grpc::Status& status, const Message& r
   }
 }
 
-std::filesystem::path CorpusDirectory() {
-  return std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "fuzz" / "corpus";
-}
+// The seed corpus, by the absolute path CMake gives (a build outside the source tree, as the
+// container's, cannot find it from __FILE__).
+std::filesystem::path CorpusDirectory() { return GRASP_FUZZ_CORPUS_DIR; }
 
 TEST(FiniteAnswers, EveryOkAnswerToTheFuzzCorpusIsFinite) {
   test::InProcessServer server;
