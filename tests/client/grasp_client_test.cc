@@ -207,12 +207,18 @@ TEST(GraspClient, ABusyRefusalIsRetriedNoSoonerThanTheServerAsked) {
   client::ClientOptions probe_options = server.ClientOptionsFor();
   probe_options.max_attempts = 1;
   client::GraspClient probe(probe_options);
+  // (Under the sanitizers sending and validating them takes tens of seconds: wait for as long as
+  // the long batch has not ended.)
   v1::EvaluateConditionsResponse probed;
   bool refused = false;
-  for (int i = 0; i < 500 && !refused; ++i) {
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(100);
+  while (!refused && std::chrono::steady_clock::now() < give_up &&
+         occupying.wait_for(std::chrono::milliseconds(10)) == std::future_status::timeout) {
     refused = probe.EvaluateConditions(test::ExampleBatch(10), &probed).error_code() ==
               grpc::StatusCode::RESOURCE_EXHAUSTED;
-    if (!refused) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  if (!refused && occupying.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+    FAIL() << "the long batch ended before it was seen admitted: " << occupying.get().error_message();
   }
   ASSERT_TRUE(refused) << "the long batch was never admitted";
   client::ClientOptions options = server.ClientOptionsFor();

@@ -37,7 +37,9 @@ TEST(RestartUnderLoad, EveryCallIsRightOrCleanlyRetryableAndBatchesLoseNothing) 
   client::ClientOptions batch_options = options;
   batch_options.chunk_size = 200;
   batch_options.max_in_flight = 2;
-  batch_options.max_attempts = 12;  // 50 ms doubling: retries span about 200 s, far more than a restart
+  // 50 ms doubling up to the 5 s cap: 20 attempts span about 66 s, far more than a restart (under
+  // the sanitizers a drain took 9.6 s, and 12 attempts, 26 s, once ran out)
+  batch_options.max_attempts = 20;
   batch_options.initial_backoff = std::chrono::milliseconds(50);
   v1::EvaluateConditionsResponse expected_batch;
   ASSERT_TRUE(client::GraspClient(batch_options).EvaluateConditions(batch, &expected_batch).ok());
