@@ -52,8 +52,9 @@ void FocusMap(const std::string& bytes) {
       static_cast<long>(request.grid().u_count()) * request.grid().v_count() > kMaxFocusCells) {
     return;
   }
-  grasp::TripodContacts contacts;
-  for (int i = 0; i < 3; ++i) contacts[i] = grasp::server::ToCore(request.contacts(i));
+  // As the handler converts them: near-unit normals made unit (validation accepted them so).
+  grasp::Warnings normalised;
+  const grasp::TripodContacts contacts = grasp::server::ToCore(request.contacts(), &normalised);
   grasp::v1::ComputeValidFocusMapResponse out;
   grasp::server::ToProto(grasp::ComputeValidFocusMap(
       contacts, grasp::server::ToCore(request.grid(), request.has_grid())), &out);
