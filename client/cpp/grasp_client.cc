@@ -5,6 +5,7 @@
 #include <cctype>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string_view>
@@ -37,11 +38,11 @@ int MaxMessageBytes(int chunk_size) {
 // itself (it never cancels), so it comes from a server going away with the call received but not
 // yet started; and RESOURCE_EXHAUSTED when the server says it is busy (it then asks for a wait:
 // RetryHint). gRPC's own RESOURCE_EXHAUSTED, for a message too large, is final.
-bool IsRetryable(const grpc::Status& status, const grpc::ClientContext& context) {
+// `hint`: the status's RetryHint.
+bool IsRetryable(const grpc::Status& status, const std::optional<std::chrono::milliseconds>& hint) {
   if (status.error_code() == grpc::StatusCode::UNAVAILABLE) return true;
   if (status.error_code() == grpc::StatusCode::CANCELLED) return true;
-  return status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED &&
-         RetryHint(status, context.GetServerTrailingMetadata()).has_value();
+  return status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED && hint.has_value();
 }
 
 // A call's final failure, said as "no grasp-server answering" (naming the address, gRPC's detail
@@ -213,9 +214,10 @@ grpc::Status GraspClient::WithRetries(int first,
     status = call(&context, replica);
     // Another replica is tried at once; a full round of failures waits before the next round, the
     // backoff and at least as long as the server asked (RetryInfo, grpc-retry-pushback-ms).
-    const auto hint = RetryHint(status, context.GetServerTrailingMetadata()).value_or(std::chrono::milliseconds(0));
-    const auto wait = attempt % replicas == 0 ? std::max(backoff, hint) : std::chrono::milliseconds(0);
-    if (!IsRetryable(status, context) || attempt >= options_.max_attempts ||
+    const std::optional<std::chrono::milliseconds> hint = RetryHint(status, context.GetServerTrailingMetadata());
+    const auto wait = attempt % replicas == 0 ? std::max(backoff, hint.value_or(std::chrono::milliseconds(0)))
+                                              : std::chrono::milliseconds(0);
+    if (!IsRetryable(status, hint) || attempt >= options_.max_attempts ||
         std::chrono::system_clock::now() + wait >= deadline) {
       if (served_by != nullptr) *served_by = replica;
       return SayWhenUnanswered(status, *channels_[replica], targets_[replica]);

@@ -1,12 +1,14 @@
 #include "client/cpp/report.h"
 
+#include <algorithm>
 #include <array>
-#include <cctype>
 #include <cmath>
 #include <map>
 #include <cstdio>
 #include <numbers>
+#include <set>
 
+#include "client/cpp/enum_names.h"
 #include "client/cpp/rotation_vector.h"
 
 namespace grasp::client {
@@ -32,12 +34,10 @@ const char* SolverName(v1::SolverStatus s) {
   }
 }
 
-// "no load" for WARNING_REASON_NO_LOAD: the proto's name, for humans.
+// "no load" for WARNING_REASON_NO_LOAD: the typed name (enum_names.h), with spaces for humans.
 std::string WarningName(v1::WarningReason reason) {
-  std::string name = v1::WarningReason_Name(reason);
-  const std::string prefix = "WARNING_REASON_";
-  if (name.rfind(prefix, 0) == 0) name.erase(0, prefix.size());
-  for (char& ch : name) ch = ch == '_' ? ' ' : static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  std::string name = CommandLineName(reason);
+  std::replace(name.begin(), name.end(), '-', ' ');
   return name;
 }
 
@@ -134,9 +134,9 @@ std::string FormatBatch(const v1::EvaluateConditionsResponse& r, bool per_condit
   std::map<std::string, int> warned;  // reason -> conditions with it
   int conditions_warned = 0;
   for (const v1::ConditionResult& c : r.results()) {
-    std::map<std::string, bool> reasons;
-    for (const v1::Warning& w : c.prediction().warnings()) reasons[WarningName(w.reason())] = true;
-    for (const auto& [reason, _] : reasons) ++warned[reason];
+    std::set<std::string> reasons;
+    for (const v1::Warning& w : c.prediction().warnings()) reasons.insert(WarningName(w.reason()));
+    for (const std::string& reason : reasons) ++warned[reason];
     conditions_warned += reasons.empty() ? 0 : 1;
   }
   if (conditions_warned > 0) {

@@ -7,6 +7,7 @@ import numpy as np
 
 from ._stubs import grasp_service_pb2 as pb
 from ._stubs import types_pb2
+from .enum_names import enum_name
 from .output_formats import BatchTable, FitTable, PredictionTable
 
 FINGERS = ("thumb", "index", "middle")
@@ -245,8 +246,8 @@ class BatchResult(BatchTable):
 
 
 def warning_name(reason: str) -> str:
-    """"no load" for WARNING_REASON_NO_LOAD: the proto's name, for humans."""
-    return reason.removeprefix("WARNING_REASON_").replace("_", " ").lower()
+    """"no load" for WARNING_REASON_NO_LOAD: the typed name (enum_names), with spaces for humans."""
+    return enum_name(types_pb2.WarningReason, types_pb2.WarningReason.Value(reason)).replace("-", " ")
 
 
 def format_warnings(prediction: Prediction, indent: str = "") -> List[str]:

@@ -94,10 +94,6 @@ Attempt DampedLeastSquares(const FingerModel& model, const PostureRule& rule,
   return {u, e.norm(), e};
 }
 
-}  // namespace
-
-namespace {
-
 // (x, y, z) in mm to 0.1 mm: short enough for a status line, fine enough to type back.
 std::string Millimetres(const Vector3& p_m) {
   char text[96];
