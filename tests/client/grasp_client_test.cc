@@ -197,6 +197,11 @@ TEST(GraspClient, ABusyRefusalIsRetriedNoSoonerThanTheServerAsked) {
   test::ServerProcess server({"--threads", "1", "--max-batch", "20000", "--max-in-flight", "20005"});
   client::ClientOptions filler_options = server.ClientOptionsFor();
   filler_options.chunk_size = 20000;  // one call holding 20,000 of the 20,005 conditions admitted at once
+  // A probe in flight refuses the long batch as the long batch refuses a probe: the long batch
+  // retries (after the server's 100 ms) until it finds the server free.
+  filler_options.max_attempts = 30;  // (each a few per cent likely to meet a probe; after the kill, ~3 s of retries)
+  filler_options.max_backoff = std::chrono::milliseconds(100);
+  filler_options.deadline = std::chrono::seconds(300);
   client::GraspClient filler(filler_options);
   ASSERT_TRUE(test::WaitHealthy(filler));
   v1::EvaluateConditionsRequest long_batch = test::ExampleBatch(20000);  // seconds on one thread
@@ -213,7 +218,7 @@ TEST(GraspClient, ABusyRefusalIsRetriedNoSoonerThanTheServerAsked) {
   bool refused = false;
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(100);
   while (!refused && std::chrono::steady_clock::now() < give_up &&
-         occupying.wait_for(std::chrono::milliseconds(10)) == std::future_status::timeout) {
+         occupying.wait_for(std::chrono::milliseconds(30)) == std::future_status::timeout) {
     refused = probe.EvaluateConditions(test::ExampleBatch(10), &probed).error_code() ==
               grpc::StatusCode::RESOURCE_EXHAUSTED;
   }
