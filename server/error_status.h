@@ -33,6 +33,8 @@ inline constexpr std::string_view kErrorDomain = "grasp.v1";
 namespace error_reason {
 /// INVALID_ARGUMENT: the request broke rules; the BadRequest lists them.
 inline constexpr std::string_view kInvalidFields = "INVALID_FIELDS";
+/// INVALID_ARGUMENT: the request's bytes are not a message of the method's request type.
+inline constexpr std::string_view kMalformedRequest = "MALFORMED_REQUEST";
 /// RESOURCE_EXHAUSTED: admitting the call would pass the in-flight limit; retry after RetryInfo.
 inline constexpr std::string_view kServerBusy = "SERVER_BUSY";
 /// RESOURCE_EXHAUSTED: the response would pass the send limit; send fewer conditions per call.

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <exception>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,6 +23,20 @@
 
 namespace grasp::server {
 namespace {
+
+// The request's bytes parsed into `request`; false when they are not a message of its type.
+bool ParseRequest(const grpc::ByteBuffer& raw, google::protobuf::Message* request) {
+  grpc::ByteBuffer bytes(raw);  // shares the slices; Deserialize consumes its buffer
+  return grpc::SerializationTraits<google::protobuf::Message>::Deserialize(&bytes, request).ok();
+}
+
+grpc::Status SerializeResponse(const google::protobuf::Message& response, grpc::ByteBuffer* raw) {
+  bool own_buffer = false;
+  const grpc::Status status = grpc::SerializationTraits<google::protobuf::Message>::Serialize(response, raw, &own_buffer);
+  if (status.ok()) return status;
+  return ErrorStatus(grpc::StatusCode::INTERNAL, "internal error: the response did not serialise: " +
+                     status.error_message(), error_reason::kInternalError);
+}
 
 double NowSeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -111,18 +126,22 @@ UnaryMethod<v1::ComputeValidFocusMapRequest, v1::ComputeValidFocusMapResponse> F
 
 // One call in flight: the reactor gRPC drives. It holds the call's admission ticket until gRPC is
 // done with the call (the response sent, or the call cancelled), then deletes itself.
+// It owns the parsed request and the response until then.
 class GraspServiceImpl::Call final : public grpc::ServerUnaryReactor {
  public:
-  Call(grpc::CallbackServerContext* call_context, const char* method_name, long work_units)
-      : context(call_context), method(method_name), units(work_units), started_s(NowSeconds()), stop(call_context) {}
+  Call(grpc::CallbackServerContext* call_context, const char* method_name)
+      : context(call_context), method(method_name), started_s(NowSeconds()), stop(call_context) {}
   void OnDone() override { delete this; }
 
   grpc::CallbackServerContext* const context;
   const char* const method;
-  const long units;
+  // The work it claims, known once the request is parsed (0 until then, in the log).
+  long units{0};
   const double started_s;
   CallStop stop;
   std::optional<AdmissionControl::Ticket> ticket;
+  std::unique_ptr<google::protobuf::Message> request;
+  std::unique_ptr<google::protobuf::Message> response;
 };
 
 GraspServiceImpl::GraspServiceImpl(Options options, ThreadPool& pool, ServiceMetrics* metrics)
@@ -139,12 +158,27 @@ GraspServiceImpl::GraspServiceImpl(Options options, ThreadPool& pool, ServiceMet
 template <typename Request, typename Response>
 grpc::ServerUnaryReactor* GraspServiceImpl::Serve(const UnaryMethod<Request, Response>& method,
                                                   grpc::CallbackServerContext* context,
-                                                  const Request* request, Response* response) {
-  auto* call = new Call(context, method.name, method.units(*request));
+                                                  const grpc::ByteBuffer* raw_request, grpc::ByteBuffer* raw_response) {
+  auto* call = new Call(context, method.name);
   if (std::optional<grpc::Status> rejected = CheckBearerToken(context->client_metadata(), options_.auth_token)) {
     Finish(call, *rejected, 0);
     return call;
   }
+  call->request = std::make_unique<Request>();
+  call->response = std::make_unique<Response>();
+  auto* request = static_cast<Request*>(call->request.get());
+  auto* response = static_cast<Response*>(call->response.get());
+  if (!ParseRequest(*raw_request, request)) {
+    const std::string type = Request::descriptor()->full_name();
+    Finish(call,
+           ErrorStatus(grpc::StatusCode::INVALID_ARGUMENT,
+                       "the request is not a valid " + type + ": its " + std::to_string(raw_request->Length()) +
+                           " bytes do not parse as one",
+                       error_reason::kMalformedRequest, {{"type", type}}),
+           0);
+    return call;
+  }
+  call->units = method.units(*request);
   // A large request can take longer to arrive and parse than its deadline: nothing more to do.
   if (call->stop()) {
     Finish(call, call->stop.Status(method.done_what), 0);
@@ -174,7 +208,7 @@ grpc::ServerUnaryReactor* GraspServiceImpl::Serve(const UnaryMethod<Request, Res
            0);
     return call;
   }
-  auto work = [this, &method, call, request, response] {
+  auto work = [this, &method, call, request, response, raw_response] {
     MethodOutcome outcome;
     grpc::Status status;
     try {
@@ -195,6 +229,7 @@ grpc::ServerUnaryReactor* GraspServiceImpl::Serve(const UnaryMethod<Request, Res
                            error_reason::kInternalError);
     }
     if (status.ok()) status = CheckResponseSize(*response);
+    if (status.ok()) status = SerializeResponse(*response, raw_response);
     Finish(call, status, status.ok() ? outcome.solved : 0);
   };
   if (method.on_pool) {
@@ -228,32 +263,27 @@ void GraspServiceImpl::Finish(Call* call, const grpc::Status& status, int solved
 }
 
 grpc::ServerUnaryReactor* GraspServiceImpl::PredictGrasp(grpc::CallbackServerContext* context,
-                                                         const v1::PredictGraspRequest* request,
-                                                         v1::PredictGraspResponse* response) {
+                                         const grpc::ByteBuffer* request, grpc::ByteBuffer* response) {
   return Serve(predict_, context, request, response);
 }
 
 grpc::ServerUnaryReactor* GraspServiceImpl::EvaluateConditions(grpc::CallbackServerContext* context,
-                                                               const v1::EvaluateConditionsRequest* request,
-                                                               v1::EvaluateConditionsResponse* response) {
+                                         const grpc::ByteBuffer* request, grpc::ByteBuffer* response) {
   return Serve(evaluate_, context, request, response);
 }
 
 grpc::ServerUnaryReactor* GraspServiceImpl::SweepGripForce(grpc::CallbackServerContext* context,
-                                                           const v1::SweepGripForceRequest* request,
-                                                           v1::SweepGripForceResponse* response) {
+                                         const grpc::ByteBuffer* request, grpc::ByteBuffer* response) {
   return Serve(sweep_, context, request, response);
 }
 
 grpc::ServerUnaryReactor* GraspServiceImpl::FitWeights(grpc::CallbackServerContext* context,
-                                                       const v1::FitWeightsRequest* request,
-                                                       v1::FitWeightsResponse* response) {
+                                         const grpc::ByteBuffer* request, grpc::ByteBuffer* response) {
   return Serve(fit_, context, request, response);
 }
 
 grpc::ServerUnaryReactor* GraspServiceImpl::ComputeValidFocusMap(grpc::CallbackServerContext* context,
-                                                                 const v1::ComputeValidFocusMapRequest* request,
-                                                                 v1::ComputeValidFocusMapResponse* response) {
+                                         const grpc::ByteBuffer* request, grpc::ByteBuffer* response) {
   return Serve(focus_map_, context, request, response);
 }
 

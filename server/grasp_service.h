@@ -17,7 +17,16 @@
 #include "server/unary_method.h"
 namespace grasp::server {
 
-class GraspServiceImpl final : public v1::GraspService::CallbackService {
+// Every method raw (the request and response as bytes): the handler parses the request itself, so
+// that bytes that do not parse get INVALID_ARGUMENT (gRPC 1.51's callback API answers them
+// UNIMPLEMENTED on its own, with no details) and an unauthenticated call is never parsed.
+using RawGraspService = v1::GraspService::WithRawCallbackMethod_PredictGrasp<
+    v1::GraspService::WithRawCallbackMethod_EvaluateConditions<
+        v1::GraspService::WithRawCallbackMethod_ComputeValidFocusMap<
+            v1::GraspService::WithRawCallbackMethod_SweepGripForce<
+                v1::GraspService::WithRawCallbackMethod_FitWeights<v1::GraspService::Service>>>>>;
+
+class GraspServiceImpl final : public RawGraspService {
  public:
   struct Options {
     /// Largest accepted batch, conditions.
@@ -42,35 +51,30 @@ class GraspServiceImpl final : public v1::GraspService::CallbackService {
   /// @param metrics may be null.
   GraspServiceImpl(Options options, ThreadPool& pool, ServiceMetrics* metrics);
 
-  grpc::ServerUnaryReactor* PredictGrasp(grpc::CallbackServerContext* context,
-                                         const v1::PredictGraspRequest* request,
-                                         v1::PredictGraspResponse* response) override;
+  grpc::ServerUnaryReactor* PredictGrasp(grpc::CallbackServerContext* context, const grpc::ByteBuffer* request,
+                                         grpc::ByteBuffer* response) override;
 
-  grpc::ServerUnaryReactor* EvaluateConditions(grpc::CallbackServerContext* context,
-                                               const v1::EvaluateConditionsRequest* request,
-                                               v1::EvaluateConditionsResponse* response) override;
+  grpc::ServerUnaryReactor* EvaluateConditions(grpc::CallbackServerContext* context, const grpc::ByteBuffer* request,
+                                         grpc::ByteBuffer* response) override;
 
-  grpc::ServerUnaryReactor* SweepGripForce(grpc::CallbackServerContext* context,
-                                           const v1::SweepGripForceRequest* request,
-                                           v1::SweepGripForceResponse* response) override;
+  grpc::ServerUnaryReactor* SweepGripForce(grpc::CallbackServerContext* context, const grpc::ByteBuffer* request,
+                                         grpc::ByteBuffer* response) override;
 
-  grpc::ServerUnaryReactor* FitWeights(grpc::CallbackServerContext* context,
-                                       const v1::FitWeightsRequest* request,
-                                       v1::FitWeightsResponse* response) override;
+  grpc::ServerUnaryReactor* FitWeights(grpc::CallbackServerContext* context, const grpc::ByteBuffer* request,
+                                         grpc::ByteBuffer* response) override;
 
-  grpc::ServerUnaryReactor* ComputeValidFocusMap(grpc::CallbackServerContext* context,
-                                                 const v1::ComputeValidFocusMapRequest* request,
-                                                 v1::ComputeValidFocusMapResponse* response) override;
+  grpc::ServerUnaryReactor* ComputeValidFocusMap(grpc::CallbackServerContext* context, const grpc::ByteBuffer* request,
+                                         grpc::ByteBuffer* response) override;
 
  private:
   class Call;
 
-  // The one handler shape: authenticate, admit, validate, run `method` (on the pool or here),
-  // finish. Every RPC above is this with its own UnaryMethod.
+  // The one handler shape: authenticate, parse, validate, admit, run `method` (on the pool or
+  // here), serialise, finish. Every RPC above is this with its own UnaryMethod.
   template <typename Request, typename Response>
   grpc::ServerUnaryReactor* Serve(const UnaryMethod<Request, Response>& method,
-                                  grpc::CallbackServerContext* context, const Request* request,
-                                  Response* response);
+                                  grpc::CallbackServerContext* context, const grpc::ByteBuffer* raw_request,
+                                  grpc::ByteBuffer* raw_response);
   // OK, or RESOURCE_EXHAUSTED (reason RESPONSE_TOO_LARGE, `response` cleared) when the response
   // would pass the send limit (MaxMessageBytes(max_batch)).
   grpc::Status CheckResponseSize(google::protobuf::Message& response) const;

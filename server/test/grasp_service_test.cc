@@ -1,10 +1,12 @@
 // The service in process, through a real channel: each RPC and each error path.
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <numbers>
 #include <thread>
 
 #include <google/protobuf/util/message_differencer.h>
+#include <grpcpp/generic/generic_stub.h>
 #include <gtest/gtest.h>
 
 #include "grasp/core/predict_grasp.h"
@@ -411,6 +413,38 @@ TEST(GraspService, InvalidRequestGetsInvalidArgumentWithEveryViolation) {
   EXPECT_EQ(details.field_violations(1).field(), "condition.contacts[2].friction_coefficient");
   EXPECT_EQ(Predict(server, v1::PredictGraspRequest(), &response).error_code(),
             grpc::StatusCode::INVALID_ARGUMENT);
+}
+
+// Bytes that are not a request message get INVALID_ARGUMENT naming the type (reason
+// MALFORMED_REQUEST), on every method: the handlers parse the request themselves, where gRPC
+// 1.51's callback API answered UNIMPLEMENTED with no details.
+TEST(GraspService, BytesThatDoNotParseAreInvalidArgumentNamingTheRequestType) {
+  test::InProcessServer server;
+  grpc::GenericStub generic(server.channel());
+  const std::string garbage("\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\x01", 12);  // a tag past the varint limit
+  for (const std::string method : {"PredictGrasp", "EvaluateConditions", "SweepGripForce", "FitWeights",
+                                   "ComputeValidFocusMap"}) {
+    SCOPED_TRACE(method);
+    grpc::Slice slice(garbage);
+    const grpc::ByteBuffer request(&slice, 1);
+    grpc::ByteBuffer response;
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+    std::promise<grpc::Status> done;
+    generic.UnaryCall(&context, "/grasp.v1.GraspService/" + method, grpc::StubOptions(), &request, &response,
+                      [&done](grpc::Status status) { done.set_value(status); });
+    const grpc::Status status = done.get_future().get();
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << status.error_message();
+    EXPECT_NE(status.error_message().find("not a valid grasp.v1." + method + "Request"), std::string::npos)
+        << status.error_message();
+    ASSERT_TRUE(ErrorInfoOf(status).has_value());
+    EXPECT_EQ(ErrorInfoOf(status)->reason(), "MALFORMED_REQUEST");
+  }
+  // The same channel then serves a well-formed request.
+  v1::PredictGraspRequest valid;
+  *valid.mutable_condition() = test::ExampleConditionMessage();
+  v1::PredictGraspResponse answer;
+  EXPECT_TRUE(Predict(server, valid, &answer).ok());
 }
 
 TEST(GraspService, UnreachableContactIsInvalidArgumentNamingTheContact) {

@@ -33,6 +33,7 @@ class InProcessServer {
 
   std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
   v1::GraspService::Stub& stub() { return *stub_; }
+  std::shared_ptr<grpc::Channel> channel() { return channel_; }
 
  private:
   server::ThreadPool pool_;
