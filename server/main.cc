@@ -14,7 +14,6 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpc/support/log.h>
 #include <grpcpp/grpcpp.h>
-#include <grpcpp/health_check_service_interface.h>
 #include <grpcpp/impl/server_builder_option.h>
 #include <grpcpp/impl/server_builder_plugin.h>
 #include <prometheus/exposer.h>
@@ -30,6 +29,7 @@
 #include "server/call_log.h"
 #include "server/request_validation.h"
 #include "server/grasp_service.h"
+#include "server/health_service.h"
 #include "server/metrics_exposer.h"
 #include "server/server_config.h"
 #include "server/service_metrics.h"
@@ -196,7 +196,9 @@ int Run(const grasp::server::ServerConfig& config) {
   }
   const bool reflection = config.reflection && auth_token.empty();
   grasp::server::GraspServiceImpl service({config.max_batch, auth_token, config.max_in_flight}, pool, &metrics);
-  grpc::EnableDefaultHealthCheckService(true);
+  // Our own grpc.health.v1 service: gRPC's default one keeps every Watch stream a client opens.
+  grpc::EnableDefaultHealthCheckService(false);
+  grasp::server::HealthService health(static_cast<std::size_t>(config.max_health_watches));
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   if (!reflection) builder.SetOption(std::make_unique<WithoutReflection>());
@@ -229,6 +231,7 @@ int Run(const grasp::server::ServerConfig& config) {
   builder.SetMaxReceiveMessageSize(grasp::server::MaxMessageBytes(config.max_batch));
   builder.SetMaxSendMessageSize(grasp::server::MaxMessageBytes(config.max_batch));
   builder.RegisterService(&service);
+  builder.RegisterService(&health);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
     if (port_file.is_open()) std::remove(port_file_tmp.c_str());
@@ -238,9 +241,8 @@ int Run(const grasp::server::ServerConfig& config) {
                                        "an address of this host)"}});
     return 1;
   }
-  grpc::HealthCheckServiceInterface* health = server->GetHealthCheckService();
-  health->SetServingStatus(true);
-  health->SetServingStatus(kServiceName, true);
+  health.SetServingStatus("", true);
+  health.SetServingStatus(kServiceName, true);
   if (port_file.is_open()) {
     port_file << port << "\n";
     port_file.close();
@@ -265,11 +267,11 @@ int Run(const grasp::server::ServerConfig& config) {
     sigwait(&signals, &signal);
     grasp::server::LogInfo("draining", {{"signal", signal == SIGTERM ? "SIGTERM" : "SIGINT"},
                                         {"grace_period_s", std::to_string(config.grace_period_s), false}});
-    health->SetServingStatus(false);
-    health->SetServingStatus(kServiceName, false);
+    health.SetServingStatus(false);
     if (config.shutdown_delay_s > 0) {
       std::this_thread::sleep_for(std::chrono::duration<double>(config.shutdown_delay_s));
     }
+    health.FinishWatches();  // (Shutdown would wait for the open Watch streams to its deadline)
     // Refuses new calls at once, lets calls in flight finish until the deadline, then cancels them.
     server->Shutdown(std::chrono::system_clock::now() +
                      std::chrono::duration_cast<std::chrono::system_clock::duration>(

@@ -24,6 +24,9 @@ struct ServerConfig {
   /// with RESOURCE_EXHAUSTED. At least max_batch. The default, two full batches, is about 1 s of
   /// work on 2 cores.
   long max_in_flight{20000};
+  /// grpc.health.v1 Watch streams open at once (about 18 kB each); more are refused with
+  /// RESOURCE_EXHAUSTED. Check is never limited.
+  int max_health_watches{100};
   /// trace, debug, info, warn, error, critical or off.
   std::string log_level{"info"};
   LogFormat log_format{LogFormat::kText};
