@@ -6,6 +6,8 @@
         print(result.summary_table())
         result.forces          # (N, 3, 3) numpy array, N, in the object frame
         result.angular_errors  # (N, 3) radians, NaN where undefined
+
+Installing it, and grasp_client.testing (a grasp-server of your own for your tests): docs/python.md.
 """
 from .batch import batch_from_csv, load_batch, load_condition, to_json
 from .client import BatchSpread, GraspClient, GraspError, TlsOptions, split_addresses

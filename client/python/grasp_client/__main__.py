@@ -26,6 +26,8 @@ import time
 
 EXIT_SOME_CONDITIONS_FAILED = 4  # as grasp-client's
 
+import matplotlib
+
 from . import plots
 from ._stubs import grasp_service_pb2 as pb, types_pb2
 from .batch import batch_from_csv, load_batch, load_condition, to_json
@@ -372,6 +374,9 @@ def _join_list_values(argv):
 
 
 def main(argv=None) -> int:
+    # The command line writes figures to files and shows none: Agg, whatever the environment's
+    # default (importing plots leaves the backend alone, for notebooks).
+    matplotlib.use("Agg")
     parser = _parser()
     args = parser.parse_args(_join_list_values(sys.argv[1:] if argv is None else list(argv)))
     if hasattr(args, "format"):  # predict, evaluate, fit: --json is --format json

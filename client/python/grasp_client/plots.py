@@ -2,17 +2,17 @@
 
 All plots are top views of the object frame's x-y plane (the contact plane is horizontal in the
 paper's experiment), in millimetres.
+
+Importing it leaves matplotlib's backend as it is (a notebook's inline one, a GUI, or Agg where
+there is no display): the figures are returned to show or save; the command line chooses Agg.
 """
 import math
 from typing import Dict, Optional
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .results import FocusMap, Prediction  # noqa: E402
+from .results import FocusMap, Prediction
 
 FINGERS = ("thumb", "index", "middle")
 COLOURS = ("tab:red", "tab:blue", "tab:green")

@@ -19,23 +19,44 @@ def _vec(v) -> np.ndarray:
 
 @dataclass
 class Prediction(PredictionTable):
-    """One prediction. Forces are what each finger applies to the object, N, in the object frame O,
-    rows thumb, index, middle."""
-    forces: np.ndarray                 # (3, 3) N
-    manipulating_forces: np.ndarray    # (3, 3) N, from -G^+ w_ext
-    internal_forces: np.ndarray        # (3, 3) N, from E y
-    normal_torques: np.ndarray         # (3,) N m about each surface normal (0 at hard fingers)
-    joint_torques: np.ndarray          # (12,) N m, thumb 1..4, index 1..4, middle 1..4
-    joint_angles: np.ndarray           # (12,) rad
-    cost: float                        # ||K tau||, N m
-    grip_force: float                  # perimeter of the internal-force triangle, N
-    focus: Optional[np.ndarray]        # (3,) m in O, None when undefined
-    focus_residual: float              # m
+    """One prediction. SI units; vectors in the object frame O (docs/model.md); the rows of the
+    (3, ...) arrays are the fingers thumb, index, middle.
+
+    forces               (3, 3) N: the force each finger applies to the object, in O
+    manipulating_forces  (3, 3) N, in O: its part -G^+ w_ext that balances the load
+    internal_forces      (3, 3) N, in O: its part E y that squeezes
+    normal_torques       (3,) N m: the torque about each surface normal (0 at hard fingers)
+    joint_torques        (12,) N m: J^T t, thumb joints 1..4, index 1..4, middle 1..4
+    joint_angles         (12,) rad, in the same order
+    cost                 float, N m: ||K tau|| (K dimensionless)
+    grip_force           float, N: the perimeter of the internal-force triangle
+    focus                (3,) m, in O: the force focus; None when undefined
+    focus_residual       float, m: RMS distance of the focus to the force lines
+    stable               bool: every finger pushes, inside its friction cone (and torsional limit)
+    solver_status        str, e.g. "SOLVER_STATUS_CONVERGED"
+    constraints          a dict per finger: normal_force_n (N, > 0 pushing), tangential_force_n (N),
+                         friction_margin_n (N, >= 0 inside the cone), friction_angle_margin_rad
+                         (rad, None for a zero force), unilateral_holds, friction_holds,
+                         torsional_margin_nm (N m), torsional_holds
+    hand_jacobian        (9, 12) m/rad when requested (include_hand_jacobian), else None: contact
+                         velocity in O (rows thumb x y z, index x y z, middle x y z) per joint rate
+    warnings             a dict each: reason ("WARNING_REASON_..."), field, message
+    message              the grasp.v1 Prediction it was made from
+    """
+    forces: np.ndarray
+    manipulating_forces: np.ndarray
+    internal_forces: np.ndarray
+    normal_torques: np.ndarray
+    joint_torques: np.ndarray
+    joint_angles: np.ndarray
+    cost: float
+    grip_force: float
+    focus: Optional[np.ndarray]
+    focus_residual: float
     stable: bool
     solver_status: str
-    constraints: List[dict]            # per finger: normal_force_n, tangential_force_n, ...
-    hand_jacobian: Optional[np.ndarray]  # (9, 12) m/rad when sent
-    # what the reader should know: {"reason": "WARNING_REASON_NO_LOAD", "field": ..., "message": ...}
+    constraints: List[dict]
+    hand_jacobian: Optional[np.ndarray]
     warnings: List[dict]
     message: types_pb2.Prediction = field(repr=False)
 
@@ -70,13 +91,24 @@ class Prediction(PredictionTable):
 
 @dataclass
 class WeightFit(FitTable):
-    """A FitWeights response: the fitted K, its errors, and each start's run."""
-    weights: np.ndarray                # (12,) thumb 1..4, index 1..4, middle 1..4
-    mean_error: float                  # rad, over every defined finger error
-    per_finger_mean_error: np.ndarray  # (3,) rad, thumb, index, middle
+    """A FitWeights response: the fitted K, its errors, and each start's run.
+
+    weights                (12,) dimensionless: the diagonal of K, thumb joints 1..4, index 1..4,
+                           middle 1..4
+    mean_error             float, rad: the mean angular error over every defined finger error
+    per_finger_mean_error  (3,) rad: thumb, index, middle (NaN where a finger has no error)
+    evaluations            int: objective evaluations over all runs
+    best_run               int: index into runs of the best
+    runs                   a dict per start: name ("Kb", "Kh", "uniform", "extra[i]"), initial and
+                           fitted ((12,) K), initial_error and final_error (rad), evaluations, status
+    message                the grasp.v1 FitWeightsResponse
+    """
+    weights: np.ndarray
+    mean_error: float
+    per_finger_mean_error: np.ndarray
     evaluations: int
     best_run: int
-    runs: List[dict]                   # name, initial, fitted (12,), initial_error, final_error (rad), evaluations, status
+    runs: List[dict]
     message: pb.FitWeightsResponse = field(repr=False)
 
     @classmethod
@@ -93,26 +125,43 @@ class WeightFit(FitTable):
 
 @dataclass
 class ConditionResult:
+    """One condition of a batch: its prediction or why it failed, and its angular errors.
+
+    id              str: the condition's id
+    ok              bool: status_code is 0 (OK)
+    status_code     int: a google.rpc.Code; status_message and violations (field, description) say why
+    prediction      Prediction, None when not ok
+    angular_errors  (3,) rad in [0, pi] (eq. 15), thumb, index, middle: predicted against observed
+                    forces; NaN where undefined or not observed
+    """
     id: str
     ok: bool
     status_code: int
     status_message: str
-    violations: List[tuple]            # (field, description)
+    violations: List[tuple]
     prediction: Optional[Prediction]
-    angular_errors: np.ndarray         # (3,) rad, NaN where undefined or not observed
+    angular_errors: np.ndarray
 
 
 @dataclass
 class FocusMap:
-    """The valid-focus map (Fig. 3). cells[iv, iu] is one of BOTH, FRICTION_ONLY,
-    UNILATERAL_ONLY, NEITHER; cell centres at origin + u x_axis + v y_axis."""
+    """The valid-focus map (Fig. 3): which constraints hold when the force focus lies in each cell
+    of a grid over the contact plane. Cell (iv, iu) is centred at origin + u[iu] x_axis + v[iv] y_axis.
+
+    cells   (v_count, u_count) int: BOTH, FRICTION_ONLY, UNILATERAL_ONLY or NEITHER
+    u       (u_count,) m: the cell centres along x_axis
+    v       (v_count,) m: the cell centres along y_axis
+    origin  (3,) m, in O: the contacts' centroid, the plane frame's origin
+    x_axis  (3,) unit, in O: the plane's x (O's x projected onto the plane)
+    y_axis  (3,) unit, in O: the plane's y (z is the plane's normal, non-negative z in O)
+    """
     BOTH = 1
     FRICTION_ONLY = 2
     UNILATERAL_ONLY = 3
     NEITHER = 4
-    cells: np.ndarray       # (v_count, u_count) ints
-    u: np.ndarray           # (u_count,) cell centres, m
-    v: np.ndarray           # (v_count,) cell centres, m
+    cells: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
     origin: np.ndarray
     x_axis: np.ndarray
     y_axis: np.ndarray
@@ -184,7 +233,20 @@ def merge_summaries(summaries) -> pb.BatchSummary:
 
 
 class BatchResult(BatchTable):
-    """The result of EvaluateConditions, as objects and numpy arrays (one row per condition)."""
+    """The result of EvaluateConditions, as objects and numpy arrays, a row per condition in the
+    batch's order (N conditions); SI units, vectors in the object frame O, fingers thumb, index, middle.
+
+    results         list of N ConditionResult
+    ids             list of N str
+    ok              (N,) bool: the condition was solved (a failed one's forces, grip_force, focus: NaN)
+    stable          (N,) bool: solved and stable
+    forces          (N, 3, 3) N, in O: [condition, finger, x y z]
+    grip_force      (N,) N
+    focus           (N, 3) m, in O: NaN where undefined
+    angular_errors  (N, 3) rad: NaN where undefined or not observed
+    summary         the grasp.v1 BatchSummary (counts; angle statistics in rad); response, the
+                    EvaluateConditionsResponse
+    """
 
     def __init__(self, response: pb.EvaluateConditionsResponse):
         self.response = response

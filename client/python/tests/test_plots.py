@@ -1,4 +1,5 @@
-"""Plots are produced and are real, non-empty images."""
+"""Plots are produced and are real, non-empty images; importing them leaves matplotlib's backend alone."""
+import os
 import subprocess
 import sys
 
@@ -51,3 +52,26 @@ def test_command_line_evaluates_and_plots(shared_server, tmp_path):
     run = subprocess.run([sys.executable, "-m", "grasp_client", "evaluate", "/nonexistent.json"],
                          capture_output=True, text=True, cwd=str(ROOT / "client" / "python"))
     assert run.returncode == 3
+
+
+def test_importing_plots_leaves_the_backend_alone():
+    """A notebook's or a GUI's backend stays the user's: importing plots chooses none (the
+    backend asked for by matplotlib.use or MPLBACKEND stays); the command line chooses Agg."""
+    code = ("import matplotlib\n"
+            "matplotlib.use('svg')\n"
+            "import grasp_client.plots\n"
+            "assert matplotlib.get_backend() == 'svg', matplotlib.get_backend()\n"
+            "from grasp_client.__main__ import main\n"
+            "try:\n"
+            "    main(['--help'])\n"
+            "except SystemExit:\n"
+            "    pass\n"
+            "assert matplotlib.get_backend().lower() == 'agg', matplotlib.get_backend()\n")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         cwd=str(ROOT / "client" / "python"))
+    assert run.returncode == 0, run.stderr
+    run = subprocess.run([sys.executable, "-c", "import matplotlib, grasp_client.plots\n"
+                          "assert matplotlib.get_backend() == 'pdf', matplotlib.get_backend()"],
+                         capture_output=True, text=True, cwd=str(ROOT / "client" / "python"),
+                         env=dict(os.environ, MPLBACKEND="pdf"))
+    assert run.returncode == 0, run.stderr
