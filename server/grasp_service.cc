@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "grasp/core/grasp_error.h"
@@ -24,10 +25,9 @@
 namespace grasp::server {
 namespace {
 
-// The request's bytes parsed into `request`; false when they are not a message of its type.
-bool ParseRequest(const grpc::ByteBuffer& raw, google::protobuf::Message* request) {
-  grpc::ByteBuffer bytes(raw);  // shares the slices; Deserialize consumes its buffer
-  return grpc::SerializationTraits<google::protobuf::Message>::Deserialize(&bytes, request).ok();
+// The request's bytes (consumed) parsed into `request`; false when they are not a message of its type.
+bool ParseRequest(grpc::ByteBuffer* raw, google::protobuf::Message* request) {
+  return grpc::SerializationTraits<google::protobuf::Message>::Deserialize(raw, request).ok();
 }
 
 grpc::Status SerializeResponse(const google::protobuf::Message& response, grpc::ByteBuffer* raw) {
@@ -125,12 +125,17 @@ UnaryMethod<v1::ComputeValidFocusMapRequest, v1::ComputeValidFocusMapResponse> F
 }  // namespace
 
 // One call in flight: the reactor gRPC drives. It holds the call's admission ticket until gRPC is
-// done with the call (the response sent, or the call cancelled), then deletes itself.
-// It owns the parsed request and the response until then.
-class GraspServiceImpl::Call final : public grpc::ServerUnaryReactor {
+// done with the call (the response sent, or the call cancelled), then deletes itself. It owns the
+// request's bytes until they are parsed, and the parsed request and the response until then.
+class GraspServiceImpl::Call final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer> {
  public:
-  Call(grpc::CallbackServerContext* call_context, const char* method_name)
-      : context(call_context), method(method_name), started_s(NowSeconds()), stop(call_context) {}
+  // `on_request` runs once the request's bytes have arrived (true) or the call ended without
+  // them (false).
+  Call(grpc::CallbackServerContext* call_context, const char* method_name, std::function<void(Call*, bool)> on_request)
+      : context(call_context), method(method_name), started_s(NowSeconds()), stop(call_context),
+        on_request_(std::move(on_request)) {}
+  void ReadRequest() { StartRead(&request_bytes); }
+  void OnReadDone(bool ok) override { on_request_(this, ok); }
   void OnDone() override { delete this; }
 
   grpc::CallbackServerContext* const context;
@@ -140,8 +145,13 @@ class GraspServiceImpl::Call final : public grpc::ServerUnaryReactor {
   const double started_s;
   CallStop stop;
   std::optional<AdmissionControl::Ticket> ticket;
+  grpc::ByteBuffer request_bytes;
+  grpc::ByteBuffer response_bytes;
   std::unique_ptr<google::protobuf::Message> request;
   std::unique_ptr<google::protobuf::Message> response;
+
+ private:
+  std::function<void(Call*, bool)> on_request_;
 };
 
 GraspServiceImpl::GraspServiceImpl(Options options, ThreadPool& pool, ServiceMetrics* metrics)
@@ -153,46 +163,83 @@ GraspServiceImpl::GraspServiceImpl(Options options, ThreadPool& pool, ServiceMet
       evaluate_(EvaluateMethod(options.max_batch, pool)),
       sweep_(SweepMethod()),
       fit_(FitMethod(options.max_batch, pool)),
-      focus_map_(FocusMapMethod()) {}
+      focus_map_(FocusMapMethod()) {
+  AddUnaryMethod(predict_);
+  AddUnaryMethod(evaluate_);
+  AddUnaryMethod(sweep_);
+  AddUnaryMethod(fit_);
+  AddUnaryMethod(focus_map_);
+}
 
 template <typename Request, typename Response>
-grpc::ServerUnaryReactor* GraspServiceImpl::Serve(const UnaryMethod<Request, Response>& method,
-                                                  grpc::CallbackServerContext* context,
-                                                  const grpc::ByteBuffer* raw_request, grpc::ByteBuffer* raw_response) {
-  auto* call = new Call(context, method.name);
+void GraspServiceImpl::AddUnaryMethod(const UnaryMethod<Request, Response>& method) {
+  method_paths_.push_back(std::string("/") + v1::GraspService::service_full_name() + "/" + method.name);
+  const int index = static_cast<int>(method_paths_.size()) - 1;
+  // Registered as a stream: gRPC reads no message of a stream before the handler asks for it.
+  AddMethod(new grpc::internal::RpcServiceMethod(method_paths_.back().c_str(),
+                                                 grpc::internal::RpcMethod::BIDI_STREAMING, nullptr));
+  MarkMethodRawCallback(index, new grpc::internal::CallbackBidiHandler<grpc::ByteBuffer, grpc::ByteBuffer>(
+                                   [this, &method](grpc::CallbackServerContext* context) {
+                                     return Start(method, context);
+                                   }));
+}
+
+template <typename Request, typename Response>
+GraspServiceImpl::Call* GraspServiceImpl::Start(const UnaryMethod<Request, Response>& method,
+                                                grpc::CallbackServerContext* context) {
+  auto* call = new Call(context, method.name, [this, &method](Call* c, bool arrived) {
+    if (!arrived) {
+      Finish(c, ErrorStatus(grpc::StatusCode::INVALID_ARGUMENT, "the call ended before its request message arrived",
+                            error_reason::kMalformedRequest, {{"type", Request::descriptor()->full_name()}}),
+             0);
+      return;
+    }
+    Serve(method, c);
+  });
+  // On the metadata alone: an unauthenticated call's body is never read.
   if (std::optional<grpc::Status> rejected = CheckBearerToken(context->client_metadata(), options_.auth_token)) {
     Finish(call, *rejected, 0);
     return call;
   }
+  call->ReadRequest();
+  return call;
+}
+
+template <typename Request, typename Response>
+void GraspServiceImpl::Serve(const UnaryMethod<Request, Response>& method, Call* call) {
   call->request = std::make_unique<Request>();
   call->response = std::make_unique<Response>();
   auto* request = static_cast<Request*>(call->request.get());
   auto* response = static_cast<Response*>(call->response.get());
-  if (!ParseRequest(*raw_request, request)) {
+  const size_t request_bytes = call->request_bytes.Length();
+  const bool parsed = ParseRequest(&call->request_bytes, request);
+  call->request_bytes.Clear();  // the parsed request holds it from here
+  if (!parsed) {
     const std::string type = Request::descriptor()->full_name();
     Finish(call,
            ErrorStatus(grpc::StatusCode::INVALID_ARGUMENT,
-                       "the request is not a valid " + type + ": its " + std::to_string(raw_request->Length()) +
+                       "the request is not a valid " + type + ": its " + std::to_string(request_bytes) +
                            " bytes do not parse as one",
                        error_reason::kMalformedRequest, {{"type", type}}),
            0);
-    return call;
+    return;
   }
   call->units = method.units(*request);
   // A large request can take longer to arrive and parse than its deadline: nothing more to do.
   if (call->stop()) {
     Finish(call, call->stop.Status(method.done_what), 0);
-    return call;
+    return;
   }
   // Before admission: a request over a limit is INVALID_ARGUMENT (never worth retrying), not busy.
   if (const FieldViolations violations = method.validate(*request); !violations.empty()) {
     Finish(call, InvalidArgumentStatus(violations), 0);
-    return call;
+    return;
   }
   std::optional<AdmissionControl::Ticket> admitted = admission_.TryAdmit(call->units);
   if (admitted) {
     call->ticket.emplace(std::move(*admitted));
   } else {
+    grpc::CallbackServerContext* context = call->context;
     const std::string delay_ms = std::to_string(kBusyRetryDelay.count());
     context->AddTrailingMetadata(kRetryAfterKey, delay_ms);
     context->AddTrailingMetadata(kRetryPushbackKey, delay_ms);
@@ -206,9 +253,9 @@ grpc::ServerUnaryReactor* GraspServiceImpl::Serve(const UnaryMethod<Request, Res
                        error_reason::kServerBusy, {{"in_flight", in_flight}, {"requested", units}, {"limit", limit}},
                        kBusyRetryDelay),
            0);
-    return call;
+    return;
   }
-  auto work = [this, &method, call, request, response, raw_response] {
+  auto work = [this, &method, call, request, response] {
     MethodOutcome outcome;
     grpc::Status status;
     try {
@@ -229,7 +276,7 @@ grpc::ServerUnaryReactor* GraspServiceImpl::Serve(const UnaryMethod<Request, Res
                            error_reason::kInternalError);
     }
     if (status.ok()) status = CheckResponseSize(*response);
-    if (status.ok()) status = SerializeResponse(*response, raw_response);
+    if (status.ok()) status = SerializeResponse(*response, &call->response_bytes);
     Finish(call, status, status.ok() ? outcome.solved : 0);
   };
   if (method.on_pool) {
@@ -237,7 +284,6 @@ grpc::ServerUnaryReactor* GraspServiceImpl::Serve(const UnaryMethod<Request, Res
   } else {
     work();
   }
-  return call;
 }
 
 grpc::Status GraspServiceImpl::CheckResponseSize(google::protobuf::Message& response) const {
@@ -259,32 +305,11 @@ void GraspServiceImpl::Finish(Call* call, const grpc::Status& status, int solved
   const int code = static_cast<int>(status.error_code());
   if (metrics_ != nullptr) metrics_->RecordCall(call->method, code, latency, status.ok() ? solved : 0);
   LogCall(call->method, static_cast<int>(call->units), latency, code, status.error_message());
-  call->Finish(status);
-}
-
-grpc::ServerUnaryReactor* GraspServiceImpl::PredictGrasp(grpc::CallbackServerContext* context,
-                                         const grpc::ByteBuffer* request, grpc::ByteBuffer* response) {
-  return Serve(predict_, context, request, response);
-}
-
-grpc::ServerUnaryReactor* GraspServiceImpl::EvaluateConditions(grpc::CallbackServerContext* context,
-                                         const grpc::ByteBuffer* request, grpc::ByteBuffer* response) {
-  return Serve(evaluate_, context, request, response);
-}
-
-grpc::ServerUnaryReactor* GraspServiceImpl::SweepGripForce(grpc::CallbackServerContext* context,
-                                         const grpc::ByteBuffer* request, grpc::ByteBuffer* response) {
-  return Serve(sweep_, context, request, response);
-}
-
-grpc::ServerUnaryReactor* GraspServiceImpl::FitWeights(grpc::CallbackServerContext* context,
-                                         const grpc::ByteBuffer* request, grpc::ByteBuffer* response) {
-  return Serve(fit_, context, request, response);
-}
-
-grpc::ServerUnaryReactor* GraspServiceImpl::ComputeValidFocusMap(grpc::CallbackServerContext* context,
-                                         const grpc::ByteBuffer* request, grpc::ByteBuffer* response) {
-  return Serve(focus_map_, context, request, response);
+  if (status.ok()) {
+    call->StartWriteAndFinish(&call->response_bytes, grpc::WriteOptions(), status);
+  } else {
+    call->Finish(status);
+  }
 }
 
 }  // namespace grasp::server

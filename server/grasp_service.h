@@ -5,6 +5,7 @@
 /// admission, metrics and call logs happen and where exceptions become status codes.
 
 #include <chrono>
+#include <deque>
 #include <string>
 
 #include <grpcpp/grpcpp.h>
@@ -17,16 +18,13 @@
 #include "server/unary_method.h"
 namespace grasp::server {
 
-// Every method raw (the request and response as bytes): the handler parses the request itself, so
-// that bytes that do not parse get INVALID_ARGUMENT (gRPC 1.51's callback API answers them
-// UNIMPLEMENTED on its own, with no details) and an unauthenticated call is never parsed.
-using RawGraspService = v1::GraspService::WithRawCallbackMethod_PredictGrasp<
-    v1::GraspService::WithRawCallbackMethod_EvaluateConditions<
-        v1::GraspService::WithRawCallbackMethod_ComputeValidFocusMap<
-            v1::GraspService::WithRawCallbackMethod_SweepGripForce<
-                v1::GraspService::WithRawCallbackMethod_FitWeights<v1::GraspService::Service>>>>>;
-
-class GraspServiceImpl final : public RawGraspService {
+// The methods of grasp.v1.GraspService, unary on the wire, are registered here as streams of raw
+// bytes: gRPC then hands the handler the call on its metadata alone, before it reads the request.
+// So an unauthenticated call is refused without its body ever being read (a unary method's
+// message is read in full before any handler runs), and the handler parses the request itself:
+// bytes that do not parse get INVALID_ARGUMENT (gRPC 1.51's callback API answers them
+// UNIMPLEMENTED on its own, with no details). Clients see ordinary unary RPCs.
+class GraspServiceImpl final : public grpc::Service {
  public:
   struct Options {
     /// Largest accepted batch, conditions.
@@ -51,34 +49,24 @@ class GraspServiceImpl final : public RawGraspService {
   /// @param metrics may be null.
   GraspServiceImpl(Options options, ThreadPool& pool, ServiceMetrics* metrics);
 
-  grpc::ServerUnaryReactor* PredictGrasp(grpc::CallbackServerContext* context, const grpc::ByteBuffer* request,
-                                         grpc::ByteBuffer* response) override;
-
-  grpc::ServerUnaryReactor* EvaluateConditions(grpc::CallbackServerContext* context, const grpc::ByteBuffer* request,
-                                         grpc::ByteBuffer* response) override;
-
-  grpc::ServerUnaryReactor* SweepGripForce(grpc::CallbackServerContext* context, const grpc::ByteBuffer* request,
-                                         grpc::ByteBuffer* response) override;
-
-  grpc::ServerUnaryReactor* FitWeights(grpc::CallbackServerContext* context, const grpc::ByteBuffer* request,
-                                         grpc::ByteBuffer* response) override;
-
-  grpc::ServerUnaryReactor* ComputeValidFocusMap(grpc::CallbackServerContext* context, const grpc::ByteBuffer* request,
-                                         grpc::ByteBuffer* response) override;
-
  private:
   class Call;
 
-  // The one handler shape: authenticate, parse, validate, admit, run `method` (on the pool or
-  // here), serialise, finish. Every RPC above is this with its own UnaryMethod.
+  // Registers `method` under /grasp.v1.GraspService/<name>.
   template <typename Request, typename Response>
-  grpc::ServerUnaryReactor* Serve(const UnaryMethod<Request, Response>& method,
-                                  grpc::CallbackServerContext* context, const grpc::ByteBuffer* raw_request,
-                                  grpc::ByteBuffer* raw_response);
+  void AddUnaryMethod(const UnaryMethod<Request, Response>& method);
+  // The one handler shape: authenticate (on the metadata alone), read and parse the request,
+  // validate, admit, run `method` (on the pool or here), serialise, finish. Every RPC is this with
+  // its own UnaryMethod.
+  template <typename Request, typename Response>
+  Call* Start(const UnaryMethod<Request, Response>& method, grpc::CallbackServerContext* context);
+  template <typename Request, typename Response>
+  void Serve(const UnaryMethod<Request, Response>& method, Call* call);
   // OK, or RESOURCE_EXHAUSTED (reason RESPONSE_TOO_LARGE, `response` cleared) when the response
   // would pass the send limit (MaxMessageBytes(max_batch)).
   grpc::Status CheckResponseSize(google::protobuf::Message& response) const;
-  // Records the call's metrics and log line, then finishes it with `status`.
+  // Records the call's metrics and log line, then finishes it with `status` (and, when OK, the
+  // serialised response).
   void Finish(Call* call, const grpc::Status& status, int solved);
 
   Options options_;
@@ -90,6 +78,9 @@ class GraspServiceImpl final : public RawGraspService {
   const UnaryMethod<v1::SweepGripForceRequest, v1::SweepGripForceResponse> sweep_;
   const UnaryMethod<v1::FitWeightsRequest, v1::FitWeightsResponse> fit_;
   const UnaryMethod<v1::ComputeValidFocusMapRequest, v1::ComputeValidFocusMapResponse> focus_map_;
+  // "/grasp.v1.GraspService/<name>" of each method, for gRPC (which keeps the pointer): a deque
+  // never moves its strings.
+  std::deque<std::string> method_paths_;
 };
 
 }  // namespace grasp::server
