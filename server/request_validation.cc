@@ -149,7 +149,8 @@ void CheckFullHand(Collector& c, const std::string& field, const v1::FullHand& h
       CheckCount(c, path + ".joint_angles_rad", f.joint_angles_rad_size(), kJointsPerFinger,
                  "joint angles");
     }
-    for (int j = 0; j < f.joint_angles_rad_size(); ++j) {
+    // Each angle only in a list of the right length: a list of a million is one violation, its count.
+    for (int j = 0; j < f.joint_angles_rad_size() && f.joint_angles_rad_size() == kJointsPerFinger; ++j) {
       if (!std::isfinite(f.joint_angles_rad(j))) {
         c.Add(Describe(path, ".joint_angles_rad[", j, "]"),
               Describe("must be finite, got ", f.joint_angles_rad(j)));
@@ -333,7 +334,12 @@ FieldViolations ValidateFitWeightsRequest(const v1::FitWeightsRequest& request, 
     }
   }
   std::unordered_set<int> free;
-  for (int i = 0; i < request.free_joints_size(); ++i) {
+  // Each entry only in a list that could be right: a million entries are one violation, not a million.
+  if (request.free_joints_size() > kNumJoints) {
+    c.Add("free_joints", Describe("at most ", kNumJoints, " joints, each once, got ", request.free_joints_size(),
+                                  " entries"));
+  }
+  for (int i = 0; i < request.free_joints_size() && request.free_joints_size() <= kNumJoints; ++i) {
     const int j = request.free_joints(i);
     const std::string path = Describe("free_joints[", i, "]");
     if (j < 0 || j >= kNumJoints) {

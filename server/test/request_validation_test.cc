@@ -132,6 +132,38 @@ TEST(RequestValidation, FullHandWhoseFingertipsMissTheContacts) {
   EXPECT_NE(v[0].description.find("fingertip lies"), std::string::npos);
 }
 
+// A repeated field far too long is one violation with its count, not one per entry (a million
+// free_joints made a million violations: ~480 MB of them before the status was capped).
+TEST(RequestValidation, AListFarTooLongIsOneViolationWithItsCount) {
+  v1::FitWeightsRequest fit;
+  v1::BatchCondition* bc = fit.add_conditions();
+  *bc->mutable_condition() = test::ExampleConditionMessage();
+  for (int i = 0; i < 1000000; ++i) fit.add_free_joints(99);
+  FieldViolations v = ValidateFitWeightsRequest(fit, 10000);
+  std::vector<std::string> on_free_joints;
+  for (const FieldViolation& one : v) {
+    if (one.field.rfind("free_joints", 0) == 0) on_free_joints.push_back(one.field + ": " + one.description);
+  }
+  ASSERT_EQ(on_free_joints.size(), 1u);
+  EXPECT_EQ(on_free_joints[0], "free_joints: at most 12 joints, each once, got 1000000 entries");
+  // Twelve entries or fewer are checked one by one.
+  fit.clear_free_joints();
+  fit.add_free_joints(3);
+  fit.add_free_joints(3);
+  fit.add_free_joints(12);
+  on_free_joints.clear();
+  for (const FieldViolation& one : ValidateFitWeightsRequest(fit, 10000)) {
+    if (one.field.rfind("free_joints", 0) == 0) on_free_joints.push_back(one.field);
+  }
+  EXPECT_EQ(on_free_joints, (std::vector<std::string>{"free_joints[1]", "free_joints[2]"}));
+
+  v1::GraspCondition c = test::ExampleConditionMessage();
+  v1::FingerSpec* finger = c.mutable_full_hand()->add_fingers();
+  for (int j = 0; j < 100000; ++j) finger->add_joint_angles_rad(kNan);
+  v = ValidateCondition(c, "condition");
+  EXPECT_LE(v.size(), 3u) << "one count per list, not one per non-finite angle";
+}
+
 TEST(RequestValidation, BatchRules) {
   v1::EvaluateConditionsRequest request = test::ExampleBatch(3);
   EXPECT_TRUE(ValidateBatchRequest(request, 10).empty());
