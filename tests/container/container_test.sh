@@ -3,7 +3,8 @@
 # published loopback port, waits until its HEALTHCHECK passes, sends the bundled batch from the
 # host with the C++ client, compares the result with a grasp-server run outside the container,
 # then stops the container (SIGTERM to the server as PID 1) and checks that it exits promptly with
-# status 0. Fails on anything else; never skips.
+# status 0; then plays deploy/kubernetes from the same image with tests/container/kube_play_test.sh
+# (podman only: under docker it says it did not run it). Fails on anything else.
 #   tests/container/container_test.sh BUILD_DIR      (BUILD_DIR: a host build, e.g. build/dev)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -87,4 +88,11 @@ code=$("$engine" inspect --format '{{.State.ExitCode}}' "$name")
 "$engine" logs "$name" >"$work/server.log" 2>&1 || fail "cannot read the container's log"
 grep -q "draining signal=SIGTERM" "$work/server.log" || fail "no draining line in the server's log"
 echo "container test: stopped by SIGTERM in $stop_ms ms with exit status 0"
+
+# The Kubernetes manifests from the same image, played by podman (it prints its own failure).
+if [[ $engine == podman ]]; then
+  tests/container/kube_play_test.sh "$image" "$build" || { echo "container test: FAILED: the kube play test" >&2; exit 1; }
+else
+  echo "container test: NOT RUN: the kube play test needs podman, and the image is in $engine's store"
+fi
 echo "container test: passed"
