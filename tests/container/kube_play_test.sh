@@ -9,7 +9,7 @@
 # field podman cannot do it prints one line "kube play: not supported by podman X.Y: FIELD ..."
 # with what showed it; tests/deploy/test_manifests.py checks those fields statically. Everything it
 # played is torn down in a trap, on failure too, after printing the pod's log. Needs podman (as
-# root: it installs catatonit, which podman builds the pods' pause image from, when it is missing).
+# root: scripts/container-engine has installed catatonit, which podman builds the pods' pause image from).
 # Never skips; exit 1 on any failure.
 #   tests/container/kube_play_test.sh IMAGE BUILD_DIR   (IMAGE: in podman's store, e.g. grasp-server:test)
 # shellcheck disable=SC2154  # the manifest's figures are variables set by kube_render.py's output
@@ -66,13 +66,9 @@ version=${version%.*}
 [[ -x $client && -x $server ]] || fail "no grasp-client or grasp-server in $build"
 podman image exists "$image" || fail "podman has no image $image (scripts/container-image builds it)"
 # podman builds its pause image (the pod's infra container) from catatonit, which Debian's podman
-# only recommends; without it every kube play fails ("finding pause binary").
-if ! command -v catatonit >/dev/null && [[ ! -x /usr/libexec/podman/catatonit ]]; then
-  [[ $(id -u) -eq 0 ]] || fail "catatonit is missing (apt-get install catatonit, as root)"
-  say "installing catatonit from Debian (podman's pause image is built from it)"
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends catatonit >/dev/null \
-    || fail "cannot install catatonit"
-fi
+# only recommends (scripts/container-engine installs it); without it every kube play fails.
+command -v catatonit >/dev/null || [[ -x /usr/libexec/podman/catatonit ]] \
+  || fail "catatonit is missing: scripts/container-engine installs it (as root)"
 
 grpc_port=$(free_port)
 metrics_port=$(free_port)
