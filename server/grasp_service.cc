@@ -1,6 +1,8 @@
 #include "server/grasp_service.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <exception>
 #include <functional>
 #include <memory>
@@ -13,6 +15,7 @@
 #include "grasp/core/grip_force_sweep.h"
 #include "grasp/core/predict_grasp.h"
 #include "grasp/core/valid_focus_map.h"
+#include "grasp/core/work_estimate.h"
 #include "server/batch_evaluation.h"
 #include "server/bearer_token.h"
 #include "server/call_log.h"
@@ -45,6 +48,7 @@ double NowSeconds() {
 UnaryMethod<v1::PredictGraspRequest, v1::PredictGraspResponse> PredictMethod() {
   return {"PredictGrasp",
           [](const v1::PredictGraspRequest&) { return 1L; },
+          nullptr,  // (on gRPC's thread)
           ValidatePredictGraspRequest,
           "condition",
           "the prediction was made",
@@ -59,6 +63,14 @@ UnaryMethod<v1::EvaluateConditionsRequest, v1::EvaluateConditionsResponse> Evalu
                                                                                          ThreadPool& pool) {
   return {"EvaluateConditions",
           [](const v1::EvaluateConditionsRequest& request) { return static_cast<long>(request.conditions_size()); },
+          [](const v1::EvaluateConditionsRequest& request) {
+            const ConditionDefaults defaults = DefaultsOf(request.options());
+            double seconds = 0.0;
+            for (const v1::BatchCondition& c : request.conditions()) {
+              seconds += EstimatedSolveSeconds(SolveShapeOf(c.condition(), defaults));
+            }
+            return seconds;
+          },
           [max_batch](const v1::EvaluateConditionsRequest& request) { return ValidateBatchRequest(request, max_batch); },
           "",
           "the batch was solved",
@@ -75,6 +87,11 @@ UnaryMethod<v1::EvaluateConditionsRequest, v1::EvaluateConditionsResponse> Evalu
 UnaryMethod<v1::SweepGripForceRequest, v1::SweepGripForceResponse> SweepMethod() {
   return {"SweepGripForce",
           [](const v1::SweepGripForceRequest& request) { return static_cast<long>(request.grip_forces_n_size()); },
+          [](const v1::SweepGripForceRequest& request) {
+            ConditionDefaults at_a_grip_force;  // every point of a sweep is at one
+            at_a_grip_force.grip_force_n = 1.0;
+            return request.grip_forces_n_size() * EstimatedSolveSeconds(SolveShapeOf(request.condition(), at_a_grip_force));
+          },
           ValidateSweepRequest,
           "condition",
           "the sweep was solved",
@@ -92,6 +109,15 @@ UnaryMethod<v1::SweepGripForceRequest, v1::SweepGripForceResponse> SweepMethod()
 UnaryMethod<v1::FitWeightsRequest, v1::FitWeightsResponse> FitMethod(int max_batch, ThreadPool& pool) {
   return {"FitWeights",
           [](const v1::FitWeightsRequest& request) { return static_cast<long>(request.conditions_size()); },
+          [](const v1::FitWeightsRequest& request) {
+            // Every evaluation of every start predicts every condition (minimum torque).
+            const ConditionDefaults defaults = DefaultsOf(request.options());
+            double per_evaluation_s = 0.0;
+            for (const v1::BatchCondition& c : request.conditions()) {
+              per_evaluation_s += EstimatedSolveSeconds(SolveShapeOf(c.condition(), defaults));
+            }
+            return per_evaluation_s * static_cast<double>(FitStarts(request) * (FitEvaluationsPerStart(request) + 1));
+          },
           [max_batch](const v1::FitWeightsRequest& request) { return ValidateFitWeightsRequest(request, max_batch); },
           "",  // FitWeightsFromRequest names the whole path ("conditions[3].condition...")
           "the fit finished",
@@ -105,7 +131,12 @@ UnaryMethod<v1::FitWeightsRequest, v1::FitWeightsResponse> FitMethod(int max_bat
 
 UnaryMethod<v1::ComputeValidFocusMapRequest, v1::ComputeValidFocusMapResponse> FocusMapMethod() {
   return {"ComputeValidFocusMap",
-          [](const v1::ComputeValidFocusMapRequest&) { return 1L; },
+          // Its response holds a byte or so per cell: a thousand cells count as one condition.
+          [](const v1::ComputeValidFocusMapRequest& request) {
+            const FocusGrid grid = ToCore(request.grid(), request.has_grid());
+            return std::max(1L, static_cast<long>(grid.u_count) * grid.v_count / 1000);
+          },
+          nullptr,  // (on gRPC's thread)
           ValidateFocusMapRequest,
           "",
           "the map was computed",
@@ -145,6 +176,8 @@ class GraspServiceImpl::Call final : public grpc::ServerBidiReactor<grpc::ByteBu
   const double started_s;
   CallStop stop;
   std::optional<AdmissionControl::Ticket> ticket;
+  // Its place in the pool's backlog, from admission until its work is done (pool methods only).
+  std::optional<PoolBacklog::Ticket> backlog;
   grpc::ByteBuffer request_bytes;
   grpc::ByteBuffer response_bytes;
   std::unique_ptr<google::protobuf::Message> request;
@@ -159,6 +192,7 @@ GraspServiceImpl::GraspServiceImpl(Options options, ThreadPool& pool, ServiceMet
       pool_(pool),
       metrics_(metrics),
       admission_(options.max_in_flight),
+      backlog_(pool.size()),
       predict_(PredictMethod()),
       evaluate_(EvaluateMethod(options.max_batch, pool)),
       sweep_(SweepMethod()),
@@ -236,26 +270,37 @@ void GraspServiceImpl::Serve(const UnaryMethod<Request, Response>& method, Call*
     return;
   }
   std::optional<AdmissionControl::Ticket> admitted = admission_.TryAdmit(call->units);
-  if (admitted) {
-    call->ticket.emplace(std::move(*admitted));
-  } else {
-    grpc::CallbackServerContext* context = call->context;
-    const std::string delay_ms = std::to_string(kBusyRetryDelay.count());
-    context->AddTrailingMetadata(kRetryAfterKey, delay_ms);
-    context->AddTrailingMetadata(kRetryPushbackKey, delay_ms);
+  if (!admitted) {
     const std::string in_flight = std::to_string(admission_.in_flight());
     const std::string units = std::to_string(call->units);
     const std::string limit = std::to_string(admission_.limit());
-    Finish(call,
-           ErrorStatus(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                       "server busy: " + in_flight + " conditions in flight, " + units +
-                           " more would pass the limit of " + limit + "; retry after a backoff or on another replica",
-                       error_reason::kServerBusy, {{"in_flight", in_flight}, {"requested", units}, {"limit", limit}},
-                       kBusyRetryDelay),
-           0);
+    RefuseBusy(call, in_flight + " conditions in flight, " + units + " more would pass the limit of " + limit,
+               {{"in_flight", in_flight}, {"requested", units}, {"limit", limit}});
     return;
   }
+  call->ticket.emplace(std::move(*admitted));
+  if (method.on_pool) {
+    // Work that could not start soon is refused now, not left to wait (perhaps to its deadline)
+    // behind long calls.
+    const double to_deadline_s =
+        std::chrono::duration<double>(call->context->deadline() - std::chrono::system_clock::now()).count();
+    const double max_wait_s = std::min(options_.max_queue_wait_s, to_deadline_s);
+    double wait_s = 0.0;
+    std::optional<PoolBacklog::Ticket> entered = backlog_.TryEnter(method.estimated_seconds(*request), max_wait_s, &wait_s);
+    if (!entered) {
+      char wait[32], most[32];
+      std::snprintf(wait, sizeof wait, "%.2f", wait_s);
+      std::snprintf(most, sizeof most, "%.2f", max_wait_s);
+      RefuseBusy(call,
+                 std::string("the workers have an estimated ") + wait + " s of work ahead, longer than the " + most +
+                     " s this call may wait" + (max_wait_s < options_.max_queue_wait_s ? " (its deadline)" : ""),
+                 {{"wait_s", wait}, {"max_wait_s", most}});
+      return;
+    }
+    call->backlog.emplace(std::move(*entered));
+  }
   auto work = [this, &method, call, request, response] {
+    if (call->backlog) call->backlog->Start();
     MethodOutcome outcome;
     grpc::Status status;
     try {
@@ -277,6 +322,7 @@ void GraspServiceImpl::Serve(const UnaryMethod<Request, Response>& method, Call*
     }
     if (status.ok()) status = CheckResponseSize(*response);
     if (status.ok()) status = SerializeResponse(*response, &call->response_bytes);
+    call->backlog.reset();  // the workers are done with it
     Finish(call, status, status.ok() ? outcome.solved : 0);
   };
   if (method.on_pool) {
@@ -284,6 +330,18 @@ void GraspServiceImpl::Serve(const UnaryMethod<Request, Response>& method, Call*
   } else {
     work();
   }
+}
+
+void GraspServiceImpl::RefuseBusy(Call* call, const std::string& why,
+                                  const std::map<std::string, std::string>& metadata) {
+  const std::string delay_ms = std::to_string(kBusyRetryDelay.count());
+  call->context->AddTrailingMetadata(kRetryAfterKey, delay_ms);
+  call->context->AddTrailingMetadata(kRetryPushbackKey, delay_ms);
+  Finish(call,
+         ErrorStatus(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                     "server busy: " + why + "; retry after a backoff or on another replica", error_reason::kServerBusy,
+                     metadata, kBusyRetryDelay),
+         0);
 }
 
 grpc::Status GraspServiceImpl::CheckResponseSize(google::protobuf::Message& response) const {

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <deque>
+#include <map>
 #include <string>
 
 #include <grpcpp/grpcpp.h>
@@ -13,6 +14,7 @@
 #include "grasp/v1/grasp_service.grpc.pb.h"
 #include "server/admission_control.h"
 #include "server/error_status.h"
+#include "server/pool_backlog.h"
 #include "server/service_metrics.h"
 #include "server/thread_pool.h"
 #include "server/unary_method.h"
@@ -34,6 +36,9 @@ class GraspServiceImpl final : public grpc::Service {
     /// Conditions admitted at once over all calls (a prediction or a focus map counts 1, a batch
     /// its size); calls beyond get RESOURCE_EXHAUSTED at once.
     long max_in_flight{20000};
+    /// Longest a call for the pool may wait before it starts, s (estimated from the work ahead of
+    /// it, PoolBacklog); one that would wait longer, or past its deadline, is refused at once as busy.
+    double max_queue_wait_s{2.0};
   };
 
   /// Trailing metadata key on a RESOURCE_EXHAUSTED refusal for being busy: a hint, in ms, of
@@ -65,6 +70,9 @@ class GraspServiceImpl final : public grpc::Service {
   // OK, or RESOURCE_EXHAUSTED (reason RESPONSE_TOO_LARGE, `response` cleared) when the response
   // would pass the send limit (MaxMessageBytes(max_batch)).
   grpc::Status CheckResponseSize(google::protobuf::Message& response) const;
+  // Finishes `call` with RESOURCE_EXHAUSTED, reason SERVER_BUSY, the retry hint (RetryInfo and
+  // both trailers) and `why`.
+  void RefuseBusy(Call* call, const std::string& why, const std::map<std::string, std::string>& metadata);
   // Records the call's metrics and log line, then finishes it with `status` (and, when OK, the
   // serialised response).
   void Finish(Call* call, const grpc::Status& status, int solved);
@@ -73,6 +81,7 @@ class GraspServiceImpl final : public grpc::Service {
   ThreadPool& pool_;
   ServiceMetrics* metrics_;
   AdmissionControl admission_;
+  PoolBacklog backlog_;
   const UnaryMethod<v1::PredictGraspRequest, v1::PredictGraspResponse> predict_;
   const UnaryMethod<v1::EvaluateConditionsRequest, v1::EvaluateConditionsResponse> evaluate_;
   const UnaryMethod<v1::SweepGripForceRequest, v1::SweepGripForceResponse> sweep_;

@@ -195,7 +195,8 @@ int Run(const grasp::server::ServerConfig& config) {
     }
   }
   const bool reflection = config.reflection && auth_token.empty();
-  grasp::server::GraspServiceImpl service({config.max_batch, auth_token, config.max_in_flight}, pool, &metrics);
+  grasp::server::GraspServiceImpl service({config.max_batch, auth_token, config.max_in_flight, config.max_queue_wait_s},
+                                          pool, &metrics);
   // Our own grpc.health.v1 service: gRPC's default one keeps every Watch stream a client opens.
   grpc::EnableDefaultHealthCheckService(false);
   grasp::server::HealthService health(static_cast<std::size_t>(config.max_health_watches));

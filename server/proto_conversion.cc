@@ -353,6 +353,16 @@ ConditionDefaults DefaultsOf(const v1::BatchOptions& options) {
   return defaults;
 }
 
+SolveShape SolveShapeOf(const v1::GraspCondition& condition, const ConditionDefaults& defaults) {
+  SolveShape shape;
+  shape.model = ToCore(condition.model(), defaults.model);
+  for (const v1::Contact& contact : condition.contacts()) {
+    if (contact.model() == v1::CONTACT_MODEL_SOFT_FINGER) ++shape.soft_contacts;
+  }
+  shape.at_grip_force = condition.has_grip_force_n() || defaults.grip_force_n.has_value();
+  return shape;
+}
+
 ExperimentCondition ToCore(const v1::BatchCondition& condition, const ConditionDefaults& defaults) {
   ExperimentCondition out;
   out.condition = ToCore(condition.condition(), defaults);

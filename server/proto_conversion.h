@@ -8,6 +8,7 @@
 #include "grasp/core/experiment.h"
 #include "grasp/core/predict_grasp.h"
 #include "grasp/core/valid_focus_map.h"
+#include "grasp/core/work_estimate.h"
 #include "grasp/v1/grasp_service.pb.h"
 
 namespace grasp::server {
@@ -57,6 +58,10 @@ struct ConditionDefaults {
 
 /// What the conditions of a batch inherit from its options.
 ConditionDefaults DefaultsOf(const v1::BatchOptions& options);
+
+/// What decides a condition's solve time (its model, soft contacts and grip force, with the
+/// defaults for what it leaves unset), without converting the rest of it.
+SolveShape SolveShapeOf(const v1::GraspCondition& condition, const ConditionDefaults& defaults);
 
 /// A batch condition as an experiment's: its condition with the batch's defaults, whether it
 /// brings its own hand (a full hand), its observed forces when it has them.

@@ -367,8 +367,8 @@ FieldViolations ValidateFitWeightsRequest(const v1::FitWeightsRequest& request, 
     c.Add("max_evaluations_per_start", Describe("must lie in 0..", kMaxFitEvaluations, " (0: the default), got ",
                                                 budget));
   } else {
-    const long starts = 3 + std::min(request.extra_starts_size(), kMaxExtraFitStarts);
-    const long predictions = static_cast<long>(n) * starts * ((budget == 0 ? kDefaultFitEvaluations : budget) + 1);
+    const long starts = FitStarts(request);
+    const long predictions = static_cast<long>(n) * starts * (FitEvaluationsPerStart(request) + 1);
     if (predictions > kMaxFitPredictions) {
       c.Add("max_evaluations_per_start",
             Describe("the fit would need up to ", predictions, " predictions (", n, " conditions x ", starts,
@@ -377,6 +377,15 @@ FieldViolations ValidateFitWeightsRequest(const v1::FitWeightsRequest& request, 
     }
   }
   return violations;
+}
+
+long FitEvaluationsPerStart(const v1::FitWeightsRequest& request) {
+  const int budget = request.max_evaluations_per_start();
+  return budget == 0 ? kDefaultFitEvaluations : budget;
+}
+
+long FitStarts(const v1::FitWeightsRequest& request) {
+  return 3 + std::min(request.extra_starts_size(), kMaxExtraFitStarts);
 }
 
 FieldViolations ValidateSweepRequest(const v1::SweepGripForceRequest& request) {

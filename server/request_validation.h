@@ -51,6 +51,11 @@ inline constexpr long kMaxFitPredictions = 20000000;
 /// The evaluation budget per start when a request leaves it 0.
 inline constexpr int kDefaultFitEvaluations = 3000;
 
+/// The most evaluations per start a FitWeights request asks for and the starts it makes (3 + its
+/// extra starts, at most kMaxExtraFitStarts): each evaluation predicts every condition once.
+long FitEvaluationsPerStart(const v1::FitWeightsRequest& request);
+long FitStarts(const v1::FitWeightsRequest& request);
+
 /// The rules of a FitWeights request: those of a batch, every condition's own (a fit cannot leave
 /// one out), observed forces everywhere, the minimum-torque model, symmetric weights in the
 /// options, free joints in 0..11 listed once, extra starts of 12 positive values (at most 16), a

@@ -24,6 +24,10 @@ struct ServerConfig {
   /// with RESOURCE_EXHAUSTED. At least max_batch. The default, two full batches, is about 1 s of
   /// work on 2 cores.
   long max_in_flight{20000};
+  /// Longest a call for the worker pool (a batch, sweep or fit) may wait to start, s, estimated
+  /// from the work ahead of it; one that would wait longer (or past its deadline) is refused at
+  /// once with RESOURCE_EXHAUSTED.
+  double max_queue_wait_s{2.0};
   /// grpc.health.v1 Watch streams open at once (about 18 kB each); more are refused with
   /// RESOURCE_EXHAUSTED. Check is never limited.
   int max_health_watches{100};

@@ -38,8 +38,7 @@ WeightFitOptions FitOptionsOf(const v1::FitWeightsRequest& request) {
     fit.extra_starts.push_back(start);
   }
   fit.angle_mode = ExperimentOptionsOf(options).angle_mode;
-  fit.max_evaluations_per_start =
-      request.max_evaluations_per_start() > 0 ? request.max_evaluations_per_start() : kDefaultFitEvaluations;
+  fit.max_evaluations_per_start = static_cast<int>(FitEvaluationsPerStart(request));
   return fit;
 }
 

@@ -1,6 +1,7 @@
 // The service in process, through a real channel: each RPC and each error path.
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <future>
 #include <numbers>
 #include <thread>
@@ -631,6 +632,59 @@ void ExpectServerFreeSoonAfter(test::InProcessServer& server, double seconds_per
   const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_LT(waited, 0.2 * seconds_per_condition * abandoned_conditions)
       << "the server seems to have kept working on the abandoned batch";
+}
+
+// Work that could not start soon is refused at once as busy, not left to wait: a fit with a
+// budget of minutes holds the pool's backlog, so a second fit and a 100-condition batch are
+// refused within moments (before, they waited behind it, a batch to its deadline); once the fit
+// is cancelled the batch is served.
+TEST(GraspService, WorkThatCouldNotStartSoonIsRefusedAtOnceAsBusy) {
+  test::InProcessServer server(2);
+  // 30 conditions x 3 starts x 100,001 evaluations, every weight free: minutes of work.
+  v1::FitWeightsRequest long_fit = FitRequestGeneratedWith(PresetWeights(WeightPreset::kHeuristic), 30);
+  long_fit.set_max_evaluations_per_start(100000);
+  for (auto& c : *long_fit.mutable_conditions()) c.mutable_observed()->mutable_forces_n(0)->set_z(0.3);  // no exact fit
+  grpc::ClientContext fit_context;
+  fit_context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(300));
+  v1::FitWeightsResponse fit_response;
+  auto fit = std::async(std::launch::async,
+                        [&] { return server.stub().FitWeights(&fit_context, long_fit, &fit_response); });
+  const v1::EvaluateConditionsRequest batch = test::ExampleBatch(100);
+  v1::EvaluateConditionsResponse response;
+  grpc::Status refused;
+  double refused_after_s = 0.0;
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < give_up &&
+         fit.wait_for(std::chrono::milliseconds(20)) == std::future_status::timeout) {
+    const auto start = std::chrono::steady_clock::now();
+    refused = Evaluate(server, batch, &response, std::chrono::seconds(60));
+    refused_after_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (refused.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) break;
+  }
+  ASSERT_EQ(fit.wait_for(std::chrono::seconds(0)), std::future_status::timeout)
+      << "the fit ended before the batch was refused: " << fit.get().error_message();
+  ASSERT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << refused.error_message();
+  std::printf("behind a long fit, a 100-condition batch refused after %.1f ms: %s\n", 1e3 * refused_after_s,
+              refused.error_message().c_str());
+  EXPECT_LT(refused_after_s, 1.0) << "refused at once, not after waiting";
+  EXPECT_NE(refused.error_message().find("of work ahead"), std::string::npos) << refused.error_message();
+  ASSERT_TRUE(ErrorInfoOf(refused).has_value());
+  EXPECT_EQ(ErrorInfoOf(refused)->reason(), "SERVER_BUSY");
+  EXPECT_TRUE(RetryDelayOf(refused).has_value()) << "a busy refusal says when to retry";
+  // A second long fit as well.
+  grpc::ClientContext second_context;
+  v1::FitWeightsResponse second_response;
+  EXPECT_EQ(server.stub().FitWeights(&second_context, long_fit, &second_response).error_code(),
+            grpc::StatusCode::RESOURCE_EXHAUSTED);
+  // The fit cancelled, the workers are free again and the batch is served.
+  fit_context.TryCancel();
+  EXPECT_EQ(fit.get().error_code(), grpc::StatusCode::CANCELLED);
+  grpc::Status served;
+  for (int i = 0; i < 100 && !served.ok(); ++i) {
+    served = Evaluate(server, batch, &response);
+    if (!served.ok()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_TRUE(served.ok()) << served.error_message();
 }
 
 TEST(GraspService, ExpiredDeadlineStopsTheWork) {
