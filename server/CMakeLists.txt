@@ -12,7 +12,10 @@ target_link_libraries(grasp_service
   PUBLIC grasp::core grasp::proto gRPC::grpc++ prometheus-cpp::core spdlog::spdlog
   PRIVATE CLI11::CLI11 OpenSSL::Crypto grasp::compile_options)
 
-add_executable(grasp-server main.cc metrics_exposer.cc)
+add_executable(grasp-server main.cc accept_guard.cc metrics_exposer.cc)
+# accept_guard.cc's accept4 must be in the executable's dynamic symbols to interpose libc's for
+# libgrpc (accept_guard.h).
+target_link_options(grasp-server PRIVATE "LINKER:--export-dynamic-symbol=accept4")
 target_link_libraries(grasp-server PRIVATE grasp::service gRPC::grpc++_reflection
                       prometheus-cpp::pull grasp::compile_options)
 install(TARGETS grasp-server RUNTIME DESTINATION bin)

@@ -24,6 +24,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "server/accept_guard.h"
 #include "server/batch_evaluation.h"
 #include "server/bearer_token.h"
 #include "server/call_log.h"
@@ -129,7 +130,8 @@ int EvaluateFile(const grasp::server::ServerConfig& config, int threads) {
 }
 
 // gRPC 1.51 stops accepting for good once accept() fails with EMFILE (grpc#20418): take every
-// descriptor the hard limit allows, so that it takes far more connections to get there.
+// descriptor the hard limit allows, so that it takes far more connections to get there (and the
+// accept guard, accept_guard.h, refuses those that would take the last ones).
 void RaiseDescriptorLimit() {
   rlimit limit{};
   if (getrlimit(RLIMIT_NOFILE, &limit) == 0 && limit.rlim_cur < limit.rlim_max) {
@@ -166,6 +168,11 @@ int Run(const grasp::server::ServerConfig& config) {
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   RaiseDescriptorLimit();
+  if (!grasp::server::InstallAcceptGuard()) {
+    grasp::server::LogWarn("accept_guard_missing",
+                           {{"error", "accept4 is not this executable's: running out of descriptors would stop "
+                                      "gRPC accepting for good (grpc#20418)"}});
+  }
   grasp::server::ThreadPool pool(threads);
 
   auto registry = std::make_shared<prometheus::Registry>();
@@ -228,6 +235,14 @@ int Run(const grasp::server::ServerConfig& config) {
   // gRPC sets SO_REUSEPORT by default: a second server on the same port would then start and the
   // kernel would split the connections between the two. Without it the second fails to listen.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  // Connections cost descriptors and memory only while they are used: one that never finishes its
+  // handshake is closed after 20 s (gRPC's default: 120 s), one without calls after
+  // --max-connection-idle (clients reconnect on their next call), and a peer that is gone is found
+  // by a keepalive ping every 2 min (answered within 20 s).
+  builder.AddChannelArgument(GRPC_ARG_SERVER_HANDSHAKE_TIMEOUT_MS, 20000);
+  builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_IDLE_MS, static_cast<int>(config.max_connection_idle_s * 1000));
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, 120000);
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 20000);
   builder.AddListeningPort(config.address, credentials, &port);
   builder.SetMaxReceiveMessageSize(grasp::server::MaxMessageBytes(config.max_batch));
   builder.SetMaxSendMessageSize(grasp::server::MaxMessageBytes(config.max_batch));
@@ -280,7 +295,9 @@ int Run(const grasp::server::ServerConfig& config) {
   });
   server->Wait();
   drainer.join();
-  grasp::server::LogInfo("stopped", {});
+  grasp::server::LogInfo(
+      "stopped",
+      {{"connections_refused_for_descriptors", std::to_string(grasp::server::ConnectionsRefusedForDescriptors()), false}});
   return 0;
 }
 

@@ -81,6 +81,9 @@ std::unique_ptr<ServerFlags> DefineFlags(ServerConfig& c) {
   add("max-queue-wait", "GRASP_MAX_QUEUE_WAIT", c.max_queue_wait_s,
       "longest a batch, sweep or fit may wait for the workers, s (estimated); beyond: RESOURCE_EXHAUSTED")
       ->check(CLI::Range(0.0, 3600.0))->capture_default_str();
+  add("max-connection-idle", "GRASP_MAX_CONNECTION_IDLE", c.max_connection_idle_s,
+      "seconds a connection may go without calls before the server closes it")
+      ->check(CLI::Range(1.0, 86400.0))->capture_default_str();
   add("max-health-watches", "GRASP_MAX_HEALTH_WATCHES", c.max_health_watches,
       "grpc.health.v1 Watch streams open at once; beyond: RESOURCE_EXHAUSTED (Check is never limited)")
       ->check(CLI::Range(0, 100000))->capture_default_str();

@@ -28,6 +28,9 @@ struct ServerConfig {
   /// from the work ahead of it; one that would wait longer (or past its deadline) is refused at
   /// once with RESOURCE_EXHAUSTED.
   double max_queue_wait_s{2.0};
+  /// Seconds a connection may go without calls before the server closes it (clients reconnect
+  /// on their next call): idle connections hold descriptors and memory.
+  double max_connection_idle_s{300.0};
   /// grpc.health.v1 Watch streams open at once (about 18 kB each); more are refused with
   /// RESOURCE_EXHAUSTED. Check is never limited.
   int max_health_watches{100};

@@ -24,7 +24,7 @@ gtest_discover_tests(grasp_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIM
 
 # Load and fault tests: they measure a server's capacity, latency and CPU and compare them, so
 # each runs alone (RUN_SERIAL), with no other test taking the cores.
-add_executable(grasp_load_tests integration/overload_test.cc integration/restart_under_load_test.cc integration/unauthenticated_load_test.cc
+add_executable(grasp_load_tests integration/overload_test.cc integration/restart_under_load_test.cc integration/unauthenticated_load_test.cc integration/descriptor_burst_test.cc
   integration/deadline_test.cc)
 target_link_libraries(grasp_load_tests PRIVATE grasp::service grasp::client grasp::compile_options GTest::gtest_main)
 target_include_directories(grasp_load_tests PRIVATE ${PROJECT_SOURCE_DIR})
