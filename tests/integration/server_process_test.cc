@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <future>
@@ -95,6 +96,35 @@ TEST(ServerProcess, StartupMistakesAreRefusedNamingTheFile) {
 
   EXPECT_EQ(RunServerToExit({"--address", "127.0.0.1:99999"}, &text), 2);
   EXPECT_NE(text.find("0..65535"), std::string::npos) << text;
+}
+
+// A connection without calls is closed after --max-connection-idle (it holds a descriptor and
+// memory); the client reconnects on its next call.
+TEST(ServerProcess, AnIdleConnectionIsClosedAndTheNextCallReconnects) {
+  test::ServerProcess server({"--max-connection-idle", "1"});
+  auto channel = grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials());
+  auto stub = v1::GraspService::NewStub(channel);
+  auto predict = [&] {
+    v1::PredictGraspRequest request;
+    *request.mutable_condition() = test::ExampleConditionMessage();
+    v1::PredictGraspResponse response;
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(20));
+    context.set_wait_for_ready(true);
+    return stub->PredictGrasp(&context, request, &response);
+  };
+  ASSERT_TRUE(predict().ok());
+  EXPECT_EQ(channel->GetState(false), GRPC_CHANNEL_READY);
+  bool closed = false;
+  const auto idle_since = std::chrono::steady_clock::now();
+  for (int i = 0; i < 200 && !closed; ++i) {  // 1 s idle, then the server's GOAWAY
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    closed = channel->GetState(false) != GRPC_CHANNEL_READY;
+  }
+  std::printf("an idle connection closed by the server %.2f s after its last call\n",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - idle_since).count());
+  EXPECT_TRUE(closed) << "the connection was still open 10 s after its last call";
+  EXPECT_TRUE(predict().ok()) << "the next call reconnects";
 }
 
 TEST(ServerProcess, ServesBothRpcsAndFinishesABatchInFlightOnSigterm) {
