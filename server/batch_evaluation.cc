@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "grasp/core/experiment.h"
+#include "server/error_status.h"
 #include "server/proto_conversion.h"
 #include "server/request_validation.h"
 
@@ -15,11 +16,13 @@ constexpr int kCancelled = 1;
 constexpr int kInvalidArgument = 3;
 constexpr int kInternal = 13;
 
+// A condition's status: its violations bounded as a call's are (error_status.h), so that one
+// condition cannot make a response of megabytes.
 void SetStatus(v1::ConditionStatus* status, int code, const std::string& message,
                const FieldViolations& violations = {}) {
   status->set_code(code);
   status->set_message(message);
-  for (const FieldViolation& v : violations) {
+  for (const FieldViolation& v : ListedViolations(violations)) {
     v1::FieldViolation* out = status->add_field_violations();
     out->set_field(v.field);
     out->set_description(v.description);
@@ -47,7 +50,7 @@ void FillResult(const ConditionOutcome& outcome, int i, bool include_hand_jacobi
     case ConditionFailure::Kind::kInvalid: {
       FieldViolations v;
       for (const RuleViolation& r : failure.violations) v.push_back({JoinFieldPath(ConditionPath(i), r.field), r.rule});
-      SetStatus(out->mutable_status(), kInvalidArgument, SummariseViolations(v), v);
+      SetStatus(out->mutable_status(), kInvalidArgument, ViolationsMessage(v), v);
       return;
     }
     case ConditionFailure::Kind::kInternal:
@@ -84,7 +87,7 @@ BatchOutcome EvaluateBatch(const v1::EvaluateConditionsRequest& request, ThreadP
     result->set_id(in.id());
     const FieldViolations violations = ValidateBatchCondition(in, i);
     if (!violations.empty()) {
-      SetStatus(result->mutable_status(), kInvalidArgument, SummariseViolations(violations), violations);
+      SetStatus(result->mutable_status(), kInvalidArgument, ViolationsMessage(violations), violations);
       ++rejected;
       continue;
     }

@@ -79,9 +79,7 @@ std::optional<std::chrono::milliseconds> RetryDelayOf(const grpc::Status& status
   return std::chrono::milliseconds(retry->retry_delay().seconds() * 1000 + retry->retry_delay().nanos() / 1000000);
 }
 
-grpc::Status InvalidArgumentStatus(const FieldViolations& violations) {
-  // The message names the first few violations; the details list up to kMaxDetailedViolations,
-  // each cut to kMaxViolationBytes, then one entry counting the rest.
+std::string ViolationsMessage(const FieldViolations& violations) {
   constexpr size_t kShown = 5;
   std::string message;
   for (size_t i = 0; i < violations.size() && i < kShown; ++i) {
@@ -91,22 +89,37 @@ grpc::Status InvalidArgumentStatus(const FieldViolations& violations) {
   if (violations.size() > kShown) {
     message += "; and " + std::to_string(violations.size() - kShown) + " more (see details)";
   }
-  message = Truncated(message, kMaxStatusMessageBytes);
+  return Truncated(message, kMaxStatusMessageBytes);
+}
 
+FieldViolations ListedViolations(const FieldViolations& violations, size_t max_listed) {
+  const size_t listed = std::min(violations.size(), max_listed);
+  FieldViolations out;
+  out.reserve(listed + 1);
+  for (size_t i = 0; i < listed; ++i) {
+    out.push_back({Truncated(violations[i].field, kMaxViolationBytes / 2),
+                   Truncated(violations[i].description, kMaxViolationBytes)});
+  }
+  if (listed < violations.size()) {
+    out.push_back({"", "and " + std::to_string(violations.size() - listed) + " more violations, not listed"});
+  }
+  return out;
+}
+
+grpc::Status InvalidArgumentStatus(const FieldViolations& violations) {
+  // The message names the first few violations; the details list up to kMaxDetailedViolations,
+  // then one entry counting the rest.
+  const std::string message = ViolationsMessage(violations);
   v1::RpcStatus details;
   details.set_code(grpc::StatusCode::INVALID_ARGUMENT);
   details.set_message(message);
   size_t detailed = std::min(violations.size(), kMaxDetailedViolations);
   while (true) {
     v1::BadRequest bad_request;
-    for (size_t i = 0; i < detailed; ++i) {
+    for (const FieldViolation& v : ListedViolations(violations, detailed)) {
       v1::FieldViolation* out = bad_request.add_field_violations();
-      out->set_field(Truncated(violations[i].field, kMaxViolationBytes / 2));
-      out->set_description(Truncated(violations[i].description, kMaxViolationBytes));
-    }
-    if (detailed < violations.size()) {
-      bad_request.add_field_violations()->set_description("and " + std::to_string(violations.size() - detailed) +
-                                                          " more violations, not listed");
+      out->set_field(v.field);
+      out->set_description(v.description);
     }
     details.clear_details();
     PackAs(MakeErrorInfo(error_reason::kInvalidFields, {{"violations", std::to_string(violations.size())}}),

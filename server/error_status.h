@@ -64,6 +64,14 @@ std::optional<v1::ErrorInfo> ErrorInfoOf(const grpc::Status& status);
 /// The RetryInfo delay of a status made here; nullopt if there is none.
 std::optional<std::chrono::milliseconds> RetryDelayOf(const grpc::Status& status);
 
+/// The message for `violations`: the first 5, each cut to kMaxViolationBytes, then "and N more
+/// (see details)"; at most kMaxStatusMessageBytes.
+std::string ViolationsMessage(const FieldViolations& violations);
+
+/// `violations` as listed in details: at most `max_listed`, fields and descriptions cut to
+/// kMaxViolationBytes, then (when some are left out) one entry "and N more violations, not listed".
+FieldViolations ListedViolations(const FieldViolations& violations, size_t max_listed = kMaxDetailedViolations);
+
 /// INVALID_ARGUMENT whose message names the first violations and whose binary details
 /// (grpc-status-details-bin) are a grasp.v1.RpcStatus holding an ErrorInfo (INVALID_FIELDS, with
 /// the count in metadata "violations") and a grasp.v1.BadRequest: at most

@@ -8,13 +8,4 @@ std::string JoinFieldPath(const std::string& prefix, const std::string& field) {
   return prefix + "." + field;
 }
 
-std::string SummariseViolations(const FieldViolations& violations) {
-  std::string out;
-  for (const FieldViolation& v : violations) {
-    if (!out.empty()) out += "; ";
-    out += v.field.empty() ? v.description : v.field + ": " + v.description;
-  }
-  return out;
-}
-
 }  // namespace grasp::server

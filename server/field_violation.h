@@ -19,7 +19,4 @@ using FieldViolations = std::vector<FieldViolation>;
 /// "a.b" from "a" and "b"; either may be empty.
 std::string JoinFieldPath(const std::string& prefix, const std::string& field);
 
-/// One line listing every violation: "field: rule; field: rule".
-std::string SummariseViolations(const FieldViolations& violations);
-
 }  // namespace grasp::server

@@ -28,6 +28,7 @@
 #include "server/batch_evaluation.h"
 #include "server/bearer_token.h"
 #include "server/call_log.h"
+#include "server/error_status.h"
 #include "server/request_validation.h"
 #include "server/grasp_service.h"
 #include "server/health_service.h"
@@ -114,7 +115,7 @@ int EvaluateFile(const grasp::server::ServerConfig& config, int threads) {
   }
   const auto violations = grasp::server::ValidateBatchRequest(request, config.max_batch);
   if (!violations.empty()) {
-    std::fprintf(stderr, "grasp-server: %s\n", grasp::server::SummariseViolations(violations).c_str());
+    std::fprintf(stderr, "grasp-server: %s\n", grasp::server::ViolationsMessage(violations).c_str());
     return 3;
   }
   grasp::server::ThreadPool pool(threads);

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <future>
+#include <limits>
 #include <numbers>
 #include <thread>
 
@@ -506,6 +507,43 @@ TEST(GraspService, OneBadConditionDoesNotFailTheBatch) {
   EXPECT_EQ(response.summary().failed_count(), 2);
   EXPECT_EQ(response.summary().overall().count(), 6);  // two conditions x three fingers observed
   for (int i = 0; i < response.results_size(); ++i) EXPECT_EQ(response.results(i).id(), "c" + std::to_string(i));
+}
+
+// A condition breaking dozens of rules gets a bounded status, as a call does: the first few in
+// its message, at most 20 listed, then one entry counting the rest.
+TEST(GraspService, ABatchConditionsViolationsAreBoundedAsACallsAre) {
+  test::InProcessServer server;
+  v1::EvaluateConditionsRequest request = test::ExampleBatch(2);
+  v1::GraspCondition* bad = request.mutable_conditions(1)->mutable_condition();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (int i = 0; i < 3; ++i) {
+    v1::Contact* c = bad->mutable_contacts(i);
+    c->mutable_position_m()->set_x(nan);
+    c->mutable_position_m()->set_y(nan);
+    c->mutable_position_m()->set_z(nan);
+    c->set_friction_coefficient(nan);
+    c->mutable_normal()->set_x(nan);
+    c->mutable_normal()->set_y(nan);
+    c->mutable_normal()->set_z(nan);
+  }
+  v1::Weights* w = bad->mutable_weights();
+  for (int j = 0; j < 12; ++j) w->mutable_custom()->add_values(nan);
+  for (int f = 0; f < 3; ++f) {  // a full hand with every joint angle NaN: 12 more
+    v1::FingerSpec* finger = bad->mutable_full_hand()->add_fingers();
+    for (int j = 0; j < 4; ++j) {
+      finger->add_joint_rows()->set_a_m(0.02);
+      finger->add_joint_angles_rad(nan);
+    }
+  }
+  v1::EvaluateConditionsResponse response;
+  ASSERT_TRUE(Evaluate(server, request, &response).ok());
+  const v1::ConditionStatus& status = response.results(1).status();
+  ASSERT_EQ(status.code(), grpc::StatusCode::INVALID_ARGUMENT);
+  ASSERT_EQ(status.field_violations_size(), 21) << status.DebugString();
+  EXPECT_NE(status.field_violations(20).description().find("more violations, not listed"), std::string::npos);
+  EXPECT_NE(status.message().find("more (see details)"), std::string::npos) << status.message();
+  EXPECT_LE(status.message().size(), 1024u);
+  EXPECT_EQ(response.results(0).status().code(), 0) << "the good condition is solved";
 }
 
 TEST(GraspService, BatchPredictionsEqualSinglePredictionsAndErrorsAreTheAngles) {
