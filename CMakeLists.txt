@@ -46,9 +46,11 @@ if(GRASP_BUILD_SERVICE)
   find_package(spdlog REQUIRED)
   find_package(prometheus-cpp CONFIG REQUIRED)
   find_package(CLI11 CONFIG REQUIRED)  # Debian libcli11-dev, header-only: both command lines
+  include(GNUInstallDirs)
   add_subdirectory(proto)
   add_subdirectory(server)
   add_subdirectory(client)
+  include(cmake/packaging.cmake)  # cmake --install, find_package(grasp), cpack -G DEB
   if(GRASP_BUILD_TESTS)
     add_subdirectory(tests)
   endif()

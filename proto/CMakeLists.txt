@@ -55,6 +55,13 @@ target_link_libraries(grasp_reflection_proto PUBLIC protobuf::libprotobuf gRPC::
 
 add_library(grasp_proto ${generated_sources})
 add_library(grasp::proto ALIAS grasp_proto)
-target_include_directories(grasp_proto PUBLIC ${generated_dir})
+target_include_directories(grasp_proto PUBLIC $<BUILD_INTERFACE:${generated_dir}>)
 target_link_libraries(grasp_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
-set_target_properties(grasp_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(grasp_proto PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME proto)
+# Installed with grasp::client, whose headers include grasp/v1's (grpc/health/v1's code is inside
+# the library, and no public header includes it).
+install(TARGETS grasp_proto EXPORT grasp-targets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY ${generated_dir}/grasp/v1 DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/grasp
+        COMPONENT development FILES_MATCHING PATTERN "*.h")

@@ -18,7 +18,7 @@ add_executable(grasp-server main.cc accept_guard.cc metrics_exposer.cc)
 target_link_options(grasp-server PRIVATE "LINKER:--export-dynamic-symbol=accept4")
 target_link_libraries(grasp-server PRIVATE grasp::service gRPC::grpc++_reflection
                       prometheus-cpp::pull grasp::compile_options)
-install(TARGETS grasp-server RUNTIME DESTINATION bin)
+install(TARGETS grasp-server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
 
 if(GRASP_BUILD_TESTS)
   # The adapter's unit tests and the service served in process, beside the server as the core's

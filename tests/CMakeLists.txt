@@ -42,3 +42,11 @@ set_tests_properties(deploy_manifests PROPERTIES
 add_test(NAME demo_setup
          COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/scripts)
 set_tests_properties(demo_setup PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1" TIMEOUT 120)
+
+# What `cmake --install` and `cpack -G DEB` make (cmake/packaging.cmake, docs/cpp.md): a pipeline's
+# CMake project built against the installed package and run against the installed server; the .deb.
+add_test(NAME cpp_package
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/cpp_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(cpp_package PROPERTIES TIMEOUT 300)
+add_test(NAME deb_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/deb_package_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(deb_package PROPERTIES TIMEOUT 300)
