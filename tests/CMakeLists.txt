@@ -45,8 +45,12 @@ set_tests_properties(demo_setup PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=
 
 # What `cmake --install` and `cpack -G DEB` make (cmake/packaging.cmake, docs/cpp.md): a pipeline's
 # CMake project built against the installed package and run against the installed server; the .deb.
-add_test(NAME cpp_package
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/cpp_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(cpp_package PROPERTIES TIMEOUT 300)
-add_test(NAME deb_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/deb_package_test.sh ${PROJECT_BINARY_DIR})
-set_tests_properties(deb_package PROPERTIES TIMEOUT 300)
+# Not in the sanitize build: its libraries are instrumented, and a consumer built without the
+# sanitizers cannot link them (what is shipped is a normal build; these tests run in dev).
+if(NOT GRASP_SANITIZE)
+  add_test(NAME cpp_package
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/cpp_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cpp_package PROPERTIES TIMEOUT 300)
+  add_test(NAME deb_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/deb_package_test.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(deb_package PROPERTIES TIMEOUT 300)
+endif()
