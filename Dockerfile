@@ -15,6 +15,7 @@ RUN apt-get update -qq \
 WORKDIR /src
 COPY CMakeLists.txt CMakePresets.json ./
 COPY core core
+COPY cmake cmake
 COPY proto proto
 COPY server server
 COPY client client
