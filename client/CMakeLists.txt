@@ -12,6 +12,25 @@ add_custom_command(
   COMMENT "Python stubs of grasp.v1")
 add_custom_target(python_stubs ALL DEPENDS ${python_stamp})
 
+# grasp_client._engine, behind grasp_client.LocalEngine: the service's own methods in the Python
+# process (server/local_engine.h), a pybind11 module (Debian pybind11-dev) for /usr/bin/python3,
+# built into client/python/grasp_client (ignored by git) beside the stubs, where the clone's
+# package finds it (the last build of any preset wins). Without pybind11 it is not built, and
+# LocalEngine() says it is unavailable. Nor under the sanitizers: an instrumented module cannot load
+# into an uninstrumented Python (their python_client run skips the LocalEngine tests).
+set(PYTHON_EXECUTABLE /usr/bin/python3)
+if(NOT GRASP_SANITIZE AND NOT GRASP_FUZZ)
+  find_package(pybind11 CONFIG QUIET)
+endif()
+if(pybind11_FOUND)
+  pybind11_add_module(grasp_python_engine MODULE python/engine_module.cc)
+  set_target_properties(grasp_python_engine PROPERTIES OUTPUT_NAME _engine
+                        LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python/grasp_client)
+  target_link_libraries(grasp_python_engine PRIVATE grasp::service grasp::compile_options)
+elseif(NOT GRASP_SANITIZE AND NOT GRASP_FUZZ)
+  message(STATUS "pybind11 not found: grasp_client.LocalEngine is not built (scripts/install-deps installs it)")
+endif()
+
 if(GRASP_BUILD_TESTS)
   # Debian's python3-grpcio and friends live under /usr/bin/python3, not the first python3 on PATH.
   add_test(NAME python_client

@@ -4,10 +4,13 @@ find_package(OpenSSL REQUIRED)
 
 # The adapter logic, without main, so that tests can serve it in process.
 add_library(grasp_service
-  admission_control.cc batch_evaluation.cc bearer_token.cc call_log.cc error_status.cc field_violation.cc grasp_service.cc health_service.cc pool_backlog.cc weight_fitting.cc
-  proto_conversion.cc request_validation.cc server_config.cc service_metrics.cc thread_pool.cc tls_certificate.cc)
+  admission_control.cc batch_evaluation.cc bearer_token.cc call_log.cc error_status.cc field_violation.cc grasp_service.cc health_service.cc local_engine.cc pool_backlog.cc weight_fitting.cc
+  proto_conversion.cc request_validation.cc server_config.cc service_metrics.cc thread_pool.cc tls_certificate.cc unary_methods.cc)
 add_library(grasp::service ALIAS grasp_service)
 target_include_directories(grasp_service PUBLIC ${PROJECT_SOURCE_DIR})
+# Position-independent, as grasp::core and grasp::proto are: the Python client's in-process engine
+# (client/python/engine_module.cc) is a shared module that links it.
+set_target_properties(grasp_service PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(grasp_service
   PUBLIC grasp::core grasp::proto gRPC::grpc++ prometheus-cpp::core spdlog::spdlog
   PRIVATE CLI11::CLI11 OpenSSL::Crypto grasp::compile_options)

@@ -11,19 +11,12 @@
 #include <utility>
 #include <vector>
 
-#include "grasp/core/grasp_error.h"
-#include "grasp/core/grip_force_sweep.h"
-#include "grasp/core/predict_grasp.h"
-#include "grasp/core/valid_focus_map.h"
-#include "grasp/core/work_estimate.h"
-#include "server/batch_evaluation.h"
 #include "server/bearer_token.h"
 #include "server/call_log.h"
+#include "server/call_stop.h"
 #include "server/error_status.h"
-#include "server/proto_conversion.h"
-#include "server/request_validation.h"
 #include "server/server_config.h"
-#include "server/weight_fitting.h"
+#include "server/unary_methods.h"
 
 namespace grasp::server {
 namespace {
@@ -43,114 +36,6 @@ grpc::Status SerializeResponse(const google::protobuf::Message& response, grpc::
 
 double NowSeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-UnaryMethod<v1::PredictGraspRequest, v1::PredictGraspResponse> PredictMethod() {
-  return {"PredictGrasp",
-          [](const v1::PredictGraspRequest&) { return 1L; },
-          nullptr,  // (on gRPC's thread)
-          ValidatePredictGraspRequest,
-          "condition",
-          "the prediction was made",
-          /*on_pool=*/false,
-          [](const v1::PredictGraspRequest& request, v1::PredictGraspResponse* response, CallStop&) {
-            ToProto(grasp::PredictGrasp(ToCore(request.condition(), {})), true, response->mutable_prediction());
-            return MethodOutcome{1, false};
-          }};
-}
-
-UnaryMethod<v1::EvaluateConditionsRequest, v1::EvaluateConditionsResponse> EvaluateMethod(int max_batch,
-                                                                                         ThreadPool& pool) {
-  return {"EvaluateConditions",
-          [](const v1::EvaluateConditionsRequest& request) { return static_cast<long>(request.conditions_size()); },
-          [](const v1::EvaluateConditionsRequest& request) {
-            const ConditionDefaults defaults = DefaultsOf(request.options());
-            double seconds = 0.0;
-            for (const v1::BatchCondition& c : request.conditions()) {
-              seconds += EstimatedSolveSeconds(SolveShapeOf(c.condition(), defaults));
-            }
-            return seconds;
-          },
-          [max_batch](const v1::EvaluateConditionsRequest& request) { return ValidateBatchRequest(request, max_batch); },
-          "",
-          "the batch was solved",
-          /*on_pool=*/true,
-          [&pool](const v1::EvaluateConditionsRequest& request, v1::EvaluateConditionsResponse* response,
-                  CallStop& stop) {
-            // The pool's thread that runs this takes part in the batch's parallel loop.
-            BatchOutcome outcome = EvaluateBatch(request, pool, std::ref(stop));
-            if (!outcome.stopped) response->Swap(&outcome.response);
-            return MethodOutcome{outcome.solved, outcome.stopped};
-          }};
-}
-
-UnaryMethod<v1::SweepGripForceRequest, v1::SweepGripForceResponse> SweepMethod() {
-  return {"SweepGripForce",
-          [](const v1::SweepGripForceRequest& request) { return static_cast<long>(request.grip_forces_n_size()); },
-          [](const v1::SweepGripForceRequest& request) {
-            ConditionDefaults at_a_grip_force;  // every point of a sweep is at one
-            at_a_grip_force.grip_force_n = 1.0;
-            return request.grip_forces_n_size() * EstimatedSolveSeconds(SolveShapeOf(request.condition(), at_a_grip_force));
-          },
-          ValidateSweepRequest,
-          "condition",
-          "the sweep was solved",
-          /*on_pool=*/true,  // up to 1,000 constrained solves (a soft-finger sweep: over a second)
-          [](const v1::SweepGripForceRequest& request, v1::SweepGripForceResponse* response, CallStop& stop) {
-            const std::vector<double> grips(request.grip_forces_n().begin(), request.grip_forces_n().end());
-            const std::optional<std::vector<Prediction>> sweep =
-                grasp::SweepGripForce(ToCore(request.condition(), {}), grips, std::ref(stop));
-            if (!sweep) return MethodOutcome{0, true};
-            for (const Prediction& p : *sweep) ToProto(p, true, response->add_predictions());
-            return MethodOutcome{request.grip_forces_n_size(), false};
-          }};
-}
-
-UnaryMethod<v1::FitWeightsRequest, v1::FitWeightsResponse> FitMethod(int max_batch, ThreadPool& pool) {
-  return {"FitWeights",
-          [](const v1::FitWeightsRequest& request) { return static_cast<long>(request.conditions_size()); },
-          [](const v1::FitWeightsRequest& request) {
-            // Every evaluation of every start predicts every condition (minimum torque).
-            const ConditionDefaults defaults = DefaultsOf(request.options());
-            double per_evaluation_s = 0.0;
-            for (const v1::BatchCondition& c : request.conditions()) {
-              per_evaluation_s += EstimatedSolveSeconds(SolveShapeOf(c.condition(), defaults));
-            }
-            return per_evaluation_s * static_cast<double>(FitStarts(request) * (FitEvaluationsPerStart(request) + 1));
-          },
-          [max_batch](const v1::FitWeightsRequest& request) { return ValidateFitWeightsRequest(request, max_batch); },
-          "",  // FitWeightsFromRequest names the whole path ("conditions[3].condition...")
-          "the fit finished",
-          /*on_pool=*/true,  // seconds of work; each evaluation's predictions spread over the pool
-          [&pool](const v1::FitWeightsRequest& request, v1::FitWeightsResponse* response, CallStop& stop) {
-            FitOutcome outcome = FitWeightsFromRequest(request, pool, std::ref(stop));
-            if (!outcome.stopped) response->Swap(&outcome.response);
-            return MethodOutcome{outcome.stopped ? 0 : request.conditions_size(), outcome.stopped};
-          }};
-}
-
-UnaryMethod<v1::ComputeValidFocusMapRequest, v1::ComputeValidFocusMapResponse> FocusMapMethod() {
-  return {"ComputeValidFocusMap",
-          // Its response holds a byte or so per cell: a thousand cells count as one condition.
-          [](const v1::ComputeValidFocusMapRequest& request) {
-            const FocusGrid grid = ToCore(request.grid(), request.has_grid());
-            return std::max(1L, static_cast<long>(grid.u_count) * grid.v_count / 1000);
-          },
-          nullptr,  // (on gRPC's thread)
-          ValidateFocusMapRequest,
-          "",
-          "the map was computed",
-          /*on_pool=*/false,
-          [](const v1::ComputeValidFocusMapRequest& request, v1::ComputeValidFocusMapResponse* response,
-             CallStop& stop) {
-            Warnings normalised;  // the map has no warnings: a normal made unit changes nothing it shows
-            const TripodContacts contacts = ToCore(request.contacts(), &normalised);
-            const std::optional<ValidFocusMap> map =
-                grasp::ComputeValidFocusMap(contacts, ToCore(request.grid(), request.has_grid()), std::ref(stop));
-            if (!map) return MethodOutcome{0, true};
-            ToProto(*map, response);
-            return MethodOutcome{0, false};
-          }};
 }
 
 }  // namespace
@@ -249,13 +134,7 @@ void GraspServiceImpl::Serve(const UnaryMethod<Request, Response>& method, Call*
   const bool parsed = ParseRequest(&call->request_bytes, request);
   call->request_bytes.Clear();  // the parsed request holds it from here
   if (!parsed) {
-    const std::string type = Request::descriptor()->full_name();
-    Finish(call,
-           ErrorStatus(grpc::StatusCode::INVALID_ARGUMENT,
-                       "the request is not a valid " + type + ": its " + std::to_string(request_bytes) +
-                           " bytes do not parse as one",
-                       error_reason::kMalformedRequest, {{"type", type}}),
-           0);
+    Finish(call, MalformedRequestStatus(Request::descriptor()->full_name(), request_bytes), 0);
     return;
   }
   call->units = method.units(*request);
@@ -303,23 +182,12 @@ void GraspServiceImpl::Serve(const UnaryMethod<Request, Response>& method, Call*
     if (call->backlog) call->backlog->Start();
     MethodOutcome outcome;
     grpc::Status status;
-    try {
-      if (call->stop()) {
-        outcome.stopped = true;
-      } else {
-        outcome = method.run(*request, response, call->stop);
-      }
-      if (outcome.stopped) status = call->stop.Status(method.done_what);
-    } catch (const GraspError& e) {
-      FieldViolations violations;
-      for (const RuleViolation& v : e.violations()) {
-        violations.push_back({JoinFieldPath(method.core_field_prefix, v.field), v.rule});
-      }
-      status = InvalidArgumentStatus(violations);
-    } catch (const std::exception& e) {
-      status = ErrorStatus(grpc::StatusCode::INTERNAL, std::string("internal error: ") + e.what(),
-                           error_reason::kInternalError);
+    if (call->stop()) {
+      outcome.stopped = true;
+    } else {
+      status = RunUnaryMethod(method, *request, response, std::ref(call->stop), &outcome);
     }
+    if (outcome.stopped) status = call->stop.Status(method.done_what);
     if (status.ok()) status = CheckResponseSize(*response);
     if (status.ok()) status = SerializeResponse(*response, &call->response_bytes);
     call->backlog.reset();  // the workers are done with it

@@ -6,7 +6,6 @@
 
 #include <functional>
 
-#include "server/call_stop.h"
 #include "server/field_violation.h"
 
 namespace grasp::server {
@@ -40,8 +39,9 @@ struct UnaryMethod {
   /// callback threads. False runs it on the callback thread.
   bool on_pool;
   /// The domain call: converts the request, calls the core, converts the result into `response`.
-  /// Polls `stop` where it can take long. May throw GraspError for input the core refuses.
-  std::function<MethodOutcome(const Request&, Response*, CallStop&)> run;
+  /// Polls `stop` (true: the call is cancelled or past its deadline, CallStop) where it can take
+  /// long. May throw GraspError for input the core refuses.
+  std::function<MethodOutcome(const Request&, Response*, const std::function<bool()>&)> run;
 };
 
 }  // namespace grasp::server

@@ -42,17 +42,30 @@ class GraspError(Exception):
     def from_rpc_error(cls, error: grpc.RpcError, context: str = "", unanswered_at: str = "") -> "GraspError":
         """The failure of a call; `unanswered_at` (an address) when no server answered it, said as
         "no grasp-server answering at ADDRESS (is it running?)" before gRPC's own detail."""
-        violations, info = [], None
+        details_bin = b""
         for key, value in (error.trailing_metadata() or ()):
             if key == "grpc-status-details-bin":
-                bad = _detail(value, "BadRequest", errors_pb2.BadRequest)
-                if bad is not None:
-                    violations = [(v.field, v.description) for v in bad.field_violations]
-                info = _detail(value, "ErrorInfo", errors_pb2.ErrorInfo)
+                details_bin = value
         message = error.details() or ""
         if unanswered_at:
             message = f"no grasp-server answering at {unanswered_at} (is it running?): {message}"
-        return cls(error.code(), (context + ": " if context else "") + message, violations,
+        return cls.from_status(error.code(), message, details_bin, context)
+
+    @classmethod
+    def from_status(cls, code: Union[grpc.StatusCode, int], message: str, details_bin: bytes = b"",
+                    context: str = "") -> "GraspError":
+        """The failure with status `code` (a grpc.StatusCode or its number) and `message`, its field
+        violations and ErrorInfo read from `details_bin` (a grpc-status-details-bin value: a
+        serialised google.rpc.Status), as a server's call or LocalEngine answers it."""
+        if not isinstance(code, grpc.StatusCode):
+            code = next((c for c in grpc.StatusCode if c.value[0] == code), grpc.StatusCode.UNKNOWN)
+        violations, info = [], None
+        if details_bin:
+            bad = _detail(details_bin, "BadRequest", errors_pb2.BadRequest)
+            if bad is not None:
+                violations = [(v.field, v.description) for v in bad.field_violations]
+            info = _detail(details_bin, "ErrorInfo", errors_pb2.ErrorInfo)
+        return cls(code, (context + ": " if context else "") + message, violations,
                    info.reason if info else "", info.metadata if info else None)
 
 
@@ -183,7 +196,162 @@ class BatchSpread:
     chunks_retried: List[int] = field(default_factory=list)
 
 
-class GraspClient:
+class _GraspMethods:
+    """The public methods of GraspClient and LocalEngine: each builds its grasp.v1 request and
+    wraps the response in the result types; the subclass answers `_call(method, request)` (a
+    grasp.v1 method's name and request message: its response message, or GraspError) and
+    `evaluate_message`."""
+
+    def _call(self, method: str, request, context: str = ""):
+        raise NotImplementedError
+
+    def evaluate_message(self, request: pb.EvaluateConditionsRequest,
+                         progress: Optional[Callable[[int, int], None]] = None
+                         ) -> pb.EvaluateConditionsResponse:
+        raise NotImplementedError
+
+    # Single predictions ------------------------------------------------------------------------
+    def predict_message(self, request: pb.PredictGraspRequest) -> pb.PredictGraspResponse:
+        return self._call("PredictGrasp", request)
+
+    def predict(self, condition: Union[types_pb2.GraspCondition, pb.BatchCondition, dict, pb.PredictGraspRequest],
+                options: Union[pb.BatchOptions, dict, None] = None) -> Prediction:
+        """One prediction. `condition` is a GraspCondition, a batch's BatchCondition, its proto3-JSON
+        dict, or a PredictGraspRequest.
+
+        A condition taken from a batch means what the batch's options make of it (the weights, the
+        load from gravity, the grip force, the model, the stability settings it does not give
+        itself): pass them as `options` (`batch.options`, a BatchOptions or its proto3-JSON dict).
+        Without them the condition is predicted alone, which for a batch's condition that relies on
+        its options is another question (without a load or a grip force the forces are all zero).
+        With `options`, the server applies them exactly as in EvaluateConditions (a one-condition
+        batch). The average posture (POSTURE_MODE_AVERAGE) depends on every condition of the
+        batch: that raises ValueError; use predict_batch_condition(batch, ...) instead."""
+        if isinstance(condition, pb.BatchCondition):
+            condition = condition.condition
+        if options is not None:
+            if isinstance(condition, pb.PredictGraspRequest):
+                raise ValueError("predict: options apply to a condition, not to a PredictGraspRequest")
+            batch = pb.EvaluateConditionsRequest()
+            if isinstance(condition, dict):
+                batch_io.json_format.ParseDict(condition, batch.conditions.add().condition)
+            else:
+                batch.conditions.add().condition.CopyFrom(condition)
+            if isinstance(options, dict):
+                batch_io.json_format.ParseDict(options, batch.options)
+            else:
+                batch.options.CopyFrom(options)
+            if batch.options.posture_mode == pb.POSTURE_MODE_AVERAGE:
+                raise ValueError("predict: the average posture (POSTURE_MODE_AVERAGE) is the whole batch's; "
+                                 "use predict_batch_condition(batch, index) or evaluate(batch)")
+            return self._prediction_of(self.evaluate_message(batch).results[0], "predict")
+        if isinstance(condition, pb.PredictGraspRequest):
+            request = condition
+        elif isinstance(condition, dict):
+            request = batch_io.load_condition({"condition": condition})
+        else:
+            request = pb.PredictGraspRequest(condition=condition)
+        return Prediction.from_message(self.predict_message(request).prediction)
+
+    def predict_batch_condition(self, batch: Union[pb.EvaluateConditionsRequest, dict, str],
+                                which: Union[int, str]) -> Prediction:
+        """The prediction of one condition of a batch (request, proto3-JSON dict or JSON file path),
+        with the batch's options, as EvaluateConditions gives it: `which` is its index or its id.
+        One condition is sent, except with the average posture, which needs the whole batch."""
+        request = batch if isinstance(batch, pb.EvaluateConditionsRequest) else batch_io.load_batch(batch)
+        if isinstance(which, str):
+            ids = [c.id for c in request.conditions]
+            if which not in ids:
+                raise ValueError(f"predict_batch_condition: no condition with id {which!r}")
+            index = ids.index(which)
+        else:
+            index = int(which)
+            if not 0 <= index < len(request.conditions):
+                raise ValueError(f"predict_batch_condition: index {index} outside 0..{len(request.conditions) - 1}")
+        if request.options.posture_mode != pb.POSTURE_MODE_AVERAGE:
+            return self.predict(request.conditions[index], options=request.options)
+        return self._prediction_of(self.evaluate_message(request).results[index], "predict_batch_condition")
+
+    @staticmethod
+    def _prediction_of(result: pb.ConditionResult, context: str) -> Prediction:
+        """The prediction of one batch result, or its failure as a GraspError."""
+        if result.status.code != 0:
+            code = next((c for c in grpc.StatusCode if c.value[0] == result.status.code), grpc.StatusCode.UNKNOWN)
+            raise GraspError(code, f"{context}: {result.status.message}",
+                             [(v.field, v.description) for v in result.status.field_violations])
+        return Prediction.from_message(result.prediction)
+
+    def sweep_grip_force(self, condition: Union[types_pb2.GraspCondition, dict], grip_forces_n) -> List[Prediction]:
+        """The condition (a GraspCondition or its proto3-JSON dict) predicted at each grip force in
+        `grip_forces_n` (N), the posture solved once (SweepGripForce): the convergence of Fig. 8."""
+        if isinstance(condition, dict):
+            condition = batch_io.load_condition({"condition": condition}).condition
+        request = pb.SweepGripForceRequest(condition=condition, grip_forces_n=[float(g) for g in grip_forces_n])
+        return [Prediction.from_message(p) for p in self._call("SweepGripForce", request).predictions]
+
+    def evaluate(self, batch: Union[pb.EvaluateConditionsRequest, dict, str],
+                 progress: Optional[Callable[[int, int], None]] = None) -> BatchResult:
+        """A batch (request message, proto3-JSON dict, or path of a JSON file) evaluated."""
+        request = batch if isinstance(batch, pb.EvaluateConditionsRequest) else batch_io.load_batch(batch)
+        return BatchResult(self.evaluate_message(request, progress))
+
+    # Fitting K --------------------------------------------------------------------------------
+    def fit_weights(self, batch: Union[pb.EvaluateConditionsRequest, dict, str],
+                    free_joints: Optional[Sequence[int]] = None, extra_starts: Sequence[Sequence[float]] = (),
+                    max_evaluations_per_start: int = 0) -> WeightFit:
+        """The diagonal K whose minimum-torque predictions best match the batch's observed forces
+        (FitWeights; one call, no chunks). `batch` as for evaluate, every condition with observed
+        forces; its options.weights give the weights that stay fixed. `free_joints`: indices 0..11
+        of the weights to fit (default all); `extra_starts`: more starting K's (12 values each)."""
+        source = batch if isinstance(batch, pb.EvaluateConditionsRequest) else batch_io.load_batch(batch)
+        request = pb.FitWeightsRequest(max_evaluations_per_start=int(max_evaluations_per_start))
+        request.conditions.extend(source.conditions)
+        request.options.CopyFrom(source.options)
+        request.free_joints.extend(int(j) for j in (free_joints or []))
+        for start in extra_starts:
+            request.extra_starts.add().values.extend(float(v) for v in start)
+        return WeightFit.from_message(self._call("FitWeights", request))
+
+    # The valid-focus map -----------------------------------------------------------------------
+    def valid_focus_map(self, contacts, grid: Optional[dict] = None) -> FocusMap:
+        """Fig. 3 for three contacts (Contact messages or proto3-JSON dicts). grid: dict with
+        u_min_m, u_max_m, v_min_m, v_max_m, u_count, v_count (default: 100 x 100 over +-60 mm)."""
+        request = pb.ComputeValidFocusMapRequest()
+        for c in contacts:
+            if isinstance(c, dict):
+                batch_io.json_format.ParseDict(c, request.contacts.add())
+            else:
+                request.contacts.add().CopyFrom(c)
+        if grid:
+            for key, value in grid.items():
+                setattr(request.grid, key, value)
+        return FocusMap.from_message(self._call("ComputeValidFocusMap", request))
+
+
+
+def split_batch(request: pb.EvaluateConditionsRequest, chunk_size: int) -> List[pb.EvaluateConditionsRequest]:
+    """The batch in chunks of chunk_size conditions (at least one chunk), each with its options."""
+    chunks = []
+    for start in list(range(0, len(request.conditions), chunk_size)) or [0]:
+        chunk = pb.EvaluateConditionsRequest()
+        chunk.options.CopyFrom(request.options)
+        chunk.conditions.extend(request.conditions[start:start + chunk_size])
+        chunks.append(chunk)
+    return chunks
+
+
+def merge_responses(responses: Sequence[pb.EvaluateConditionsResponse]) -> pb.EvaluateConditionsResponse:
+    """The chunks' responses as the whole batch's: the results in order, the summary recomputed."""
+    if len(responses) == 1:
+        return responses[0]
+    merged = pb.EvaluateConditionsResponse()
+    for r in responses:
+        merged.results.extend(r.results)
+    merged.summary.CopyFrom(merge_summaries(r.summary for r in responses))
+    return merged
+
+
+class GraspClient(_GraspMethods):
     """A client of grasp.v1.GraspService.
 
     address: host:port, any gRPC target such as dns:///name:port (per-call round robin over every
@@ -299,85 +467,6 @@ class GraspClient:
         return state in (grpc.ChannelConnectivity.CONNECTING.value[0],
                          grpc.ChannelConnectivity.TRANSIENT_FAILURE.value[0])
 
-    # Single predictions ------------------------------------------------------------------------
-    def predict_message(self, request: pb.PredictGraspRequest) -> pb.PredictGraspResponse:
-        return self._call("PredictGrasp", request)
-
-    def predict(self, condition: Union[types_pb2.GraspCondition, pb.BatchCondition, dict, pb.PredictGraspRequest],
-                options: Union[pb.BatchOptions, dict, None] = None) -> Prediction:
-        """One prediction. `condition` is a GraspCondition, a batch's BatchCondition, its proto3-JSON
-        dict, or a PredictGraspRequest.
-
-        A condition taken from a batch means what the batch's options make of it (the weights, the
-        load from gravity, the grip force, the model, the stability settings it does not give
-        itself): pass them as `options` (`batch.options`, a BatchOptions or its proto3-JSON dict).
-        Without them the condition is predicted alone, which for a batch's condition that relies on
-        its options is another question (without a load or a grip force the forces are all zero).
-        With `options`, the server applies them exactly as in EvaluateConditions (a one-condition
-        batch). The average posture (POSTURE_MODE_AVERAGE) depends on every condition of the
-        batch: that raises ValueError; use predict_batch_condition(batch, ...) instead."""
-        if isinstance(condition, pb.BatchCondition):
-            condition = condition.condition
-        if options is not None:
-            if isinstance(condition, pb.PredictGraspRequest):
-                raise ValueError("predict: options apply to a condition, not to a PredictGraspRequest")
-            batch = pb.EvaluateConditionsRequest()
-            if isinstance(condition, dict):
-                batch_io.json_format.ParseDict(condition, batch.conditions.add().condition)
-            else:
-                batch.conditions.add().condition.CopyFrom(condition)
-            if isinstance(options, dict):
-                batch_io.json_format.ParseDict(options, batch.options)
-            else:
-                batch.options.CopyFrom(options)
-            if batch.options.posture_mode == pb.POSTURE_MODE_AVERAGE:
-                raise ValueError("predict: the average posture (POSTURE_MODE_AVERAGE) is the whole batch's; "
-                                 "use predict_batch_condition(batch, index) or evaluate(batch)")
-            return self._prediction_of(self.evaluate_message(batch).results[0], "predict")
-        if isinstance(condition, pb.PredictGraspRequest):
-            request = condition
-        elif isinstance(condition, dict):
-            request = batch_io.load_condition({"condition": condition})
-        else:
-            request = pb.PredictGraspRequest(condition=condition)
-        return Prediction.from_message(self.predict_message(request).prediction)
-
-    def predict_batch_condition(self, batch: Union[pb.EvaluateConditionsRequest, dict, str],
-                                which: Union[int, str]) -> Prediction:
-        """The prediction of one condition of a batch (request, proto3-JSON dict or JSON file path),
-        with the batch's options, as EvaluateConditions gives it: `which` is its index or its id.
-        One condition is sent, except with the average posture, which needs the whole batch."""
-        request = batch if isinstance(batch, pb.EvaluateConditionsRequest) else batch_io.load_batch(batch)
-        if isinstance(which, str):
-            ids = [c.id for c in request.conditions]
-            if which not in ids:
-                raise ValueError(f"predict_batch_condition: no condition with id {which!r}")
-            index = ids.index(which)
-        else:
-            index = int(which)
-            if not 0 <= index < len(request.conditions):
-                raise ValueError(f"predict_batch_condition: index {index} outside 0..{len(request.conditions) - 1}")
-        if request.options.posture_mode != pb.POSTURE_MODE_AVERAGE:
-            return self.predict(request.conditions[index], options=request.options)
-        return self._prediction_of(self.evaluate_message(request).results[index], "predict_batch_condition")
-
-    @staticmethod
-    def _prediction_of(result: pb.ConditionResult, context: str) -> Prediction:
-        """The prediction of one batch result, or its failure as a GraspError."""
-        if result.status.code != 0:
-            code = next((c for c in grpc.StatusCode if c.value[0] == result.status.code), grpc.StatusCode.UNKNOWN)
-            raise GraspError(code, f"{context}: {result.status.message}",
-                             [(v.field, v.description) for v in result.status.field_violations])
-        return Prediction.from_message(result.prediction)
-
-    def sweep_grip_force(self, condition: Union[types_pb2.GraspCondition, dict], grip_forces_n) -> List[Prediction]:
-        """The condition (a GraspCondition or its proto3-JSON dict) predicted at each grip force in
-        `grip_forces_n` (N), the posture solved once (SweepGripForce): the convergence of Fig. 8."""
-        if isinstance(condition, dict):
-            condition = batch_io.load_condition({"condition": condition}).condition
-        request = pb.SweepGripForceRequest(condition=condition, grip_forces_n=[float(g) for g in grip_forces_n])
-        return [Prediction.from_message(p) for p in self._call("SweepGripForce", request).predictions]
-
     # Batches -----------------------------------------------------------------------------------
     def evaluate_message(self, request: pb.EvaluateConditionsRequest,
                          progress: Optional[Callable[[int, int], None]] = None
@@ -385,14 +474,7 @@ class GraspClient:
         """The batch in chunks of chunk_size, up to max_in_flight at once, merged in input order;
         the summary is recomputed over the whole batch exactly as the server computes it. Chunk k
         goes first to replica k mod n (see the class); last_spread then says who served what."""
-        n = len(request.conditions)
-        starts = list(range(0, n, self.chunk_size)) or [0]
-        chunks = []
-        for start in starts:
-            chunk = pb.EvaluateConditionsRequest()
-            chunk.options.CopyFrom(request.options)
-            chunk.conditions.extend(request.conditions[start:start + self.chunk_size])
-            chunks.append(chunk)
+        chunks = split_batch(request, self.chunk_size)
         replicas = len(self._stubs)
         spread = BatchSpread(list(self.addresses), [0] * replicas, [0] * replicas)
         self.last_spread = spread
@@ -427,49 +509,7 @@ class GraspClient:
                 for f in futures:
                     f.cancel()
                 raise
-        merged = pb.EvaluateConditionsResponse()
-        for r in responses:
-            merged.results.extend(r.results)
-        merged.summary.CopyFrom(merge_summaries(r.summary for r in responses))
-        return merged
-
-    def evaluate(self, batch: Union[pb.EvaluateConditionsRequest, dict, str],
-                 progress: Optional[Callable[[int, int], None]] = None) -> BatchResult:
-        """A batch (request message, proto3-JSON dict, or path of a JSON file) evaluated."""
-        request = batch if isinstance(batch, pb.EvaluateConditionsRequest) else batch_io.load_batch(batch)
-        return BatchResult(self.evaluate_message(request, progress))
-
-    # Fitting K --------------------------------------------------------------------------------
-    def fit_weights(self, batch: Union[pb.EvaluateConditionsRequest, dict, str],
-                    free_joints: Optional[Sequence[int]] = None, extra_starts: Sequence[Sequence[float]] = (),
-                    max_evaluations_per_start: int = 0) -> WeightFit:
-        """The diagonal K whose minimum-torque predictions best match the batch's observed forces
-        (FitWeights; one call, no chunks). `batch` as for evaluate, every condition with observed
-        forces; its options.weights give the weights that stay fixed. `free_joints`: indices 0..11
-        of the weights to fit (default all); `extra_starts`: more starting K's (12 values each)."""
-        source = batch if isinstance(batch, pb.EvaluateConditionsRequest) else batch_io.load_batch(batch)
-        request = pb.FitWeightsRequest(max_evaluations_per_start=int(max_evaluations_per_start))
-        request.conditions.extend(source.conditions)
-        request.options.CopyFrom(source.options)
-        request.free_joints.extend(int(j) for j in (free_joints or []))
-        for start in extra_starts:
-            request.extra_starts.add().values.extend(float(v) for v in start)
-        return WeightFit.from_message(self._call("FitWeights", request))
-
-    # The valid-focus map -----------------------------------------------------------------------
-    def valid_focus_map(self, contacts, grid: Optional[dict] = None) -> FocusMap:
-        """Fig. 3 for three contacts (Contact messages or proto3-JSON dicts). grid: dict with
-        u_min_m, u_max_m, v_min_m, v_max_m, u_count, v_count (default: 100 x 100 over +-60 mm)."""
-        request = pb.ComputeValidFocusMapRequest()
-        for c in contacts:
-            if isinstance(c, dict):
-                batch_io.json_format.ParseDict(c, request.contacts.add())
-            else:
-                request.contacts.add().CopyFrom(c)
-        if grid:
-            for key, value in grid.items():
-                setattr(request.grid, key, value)
-        return FocusMap.from_message(self._call("ComputeValidFocusMap", request))
+        return merge_responses(responses)
 
     def health(self, service: str = "") -> bool:
         """True when grpc.health.v1 answers SERVING on every replica."""

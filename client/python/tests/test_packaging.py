@@ -17,7 +17,7 @@ import pytest
 
 from conftest import ROOT, SERVER_BIN
 
-SKIPPED = shutil.ignore_patterns("_generated", "build", "*.egg-info", "tests", "__pycache__")
+SKIPPED = shutil.ignore_patterns("_generated", "_engine*", "build", "*.egg-info", "tests", "__pycache__")
 
 
 def fresh_clone(where: pathlib.Path, with_proto: bool = True) -> pathlib.Path:
@@ -81,6 +81,21 @@ def test_installed_package_imports_and_predicts_from_outside_the_clone(venv):
     assert "(N, 3, 3) N, in O" in out.stdout, "help() does not show the arrays' shapes, units and frames"
     cli = run([python, "-m", "grasp_client", "--help"], home)
     assert cli.returncode == 0 and "evaluate" in cli.stdout, cli.stderr
+
+
+def test_an_installed_package_says_local_engine_is_unavailable(venv):
+    """pip install builds no C++: the wheel has no grasp_client._engine, and LocalEngine() says so
+    and what to use instead (docs/python.md)."""
+    python, home = venv
+    code = ("import grasp_client\n"
+            "assert not grasp_client.local_engine_available()\n"
+            "try:\n"
+            "    grasp_client.LocalEngine()\n"
+            "except RuntimeError as e:\n"
+            "    print(e)\n")
+    out = run([python, "-c", code], home)
+    assert out.returncode == 0, out.stderr
+    assert "LocalEngine is unavailable in this install" in out.stdout and "use GraspClient" in out.stdout
 
 
 def test_the_example_project_tests_against_its_own_server(venv):

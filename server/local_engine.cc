@@ -1,0 +1,63 @@
+#include "server/local_engine.h"
+
+#include <algorithm>
+#include <functional>
+#include <thread>
+
+#include "server/error_status.h"
+#include "server/unary_methods.h"
+
+namespace grasp::server {
+namespace {
+
+int PoolThreads(int threads) {
+  return threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+LocalAnswer AnswerOf(const grpc::Status& status) {
+  return {static_cast<int>(status.error_code()), status.error_message(), status.error_details(), {}};
+}
+
+}  // namespace
+
+LocalEngine::LocalEngine(int threads, int max_batch)
+    : pool_(PoolThreads(threads)),
+      predict_(PredictMethod()),
+      evaluate_(EvaluateMethod(max_batch, pool_)),
+      sweep_(SweepMethod()),
+      fit_(FitMethod(max_batch, pool_)),
+      focus_map_(FocusMapMethod()) {}
+
+LocalAnswer LocalEngine::Call(std::string_view method, const std::string& request) {
+  if (method == predict_.name) return Serve(predict_, request);
+  if (method == evaluate_.name) return Serve(evaluate_, request);
+  if (method == sweep_.name) return Serve(sweep_, request);
+  if (method == fit_.name) return Serve(fit_, request);
+  if (method == focus_map_.name) return Serve(focus_map_, request);
+  return AnswerOf(grpc::Status(grpc::StatusCode::UNIMPLEMENTED,
+                               "grasp.v1.GraspService has no method \"" + std::string(method) + "\""));
+}
+
+template <typename Request, typename Response>
+LocalAnswer LocalEngine::Serve(const UnaryMethod<Request, Response>& method, const std::string& request_bytes) {
+  Request request;
+  if (!request.ParseFromString(request_bytes)) {
+    return AnswerOf(MalformedRequestStatus(Request::descriptor()->full_name(), request_bytes.size()));
+  }
+  if (const FieldViolations violations = method.validate(request); !violations.empty()) {
+    return AnswerOf(InvalidArgumentStatus(violations));
+  }
+  Response response;
+  MethodOutcome outcome;
+  // Nothing stops a call in process: the caller waits for it (as a server's call without a deadline).
+  const grpc::Status status = RunUnaryMethod(method, request, &response, [] { return false; }, &outcome);
+  if (!status.ok()) return AnswerOf(status);
+  LocalAnswer answer;
+  if (!response.SerializeToString(&answer.response)) {
+    return AnswerOf(ErrorStatus(grpc::StatusCode::INTERNAL, "internal error: the response did not serialise",
+                                error_reason::kInternalError));
+  }
+  return answer;
+}
+
+}  // namespace grasp::server

@@ -1,0 +1,56 @@
+#pragma once
+/// @file
+/// The UnaryMethods of grasp.v1.GraspService (what each RPC claims, validates and runs), and how
+/// a method's run becomes a status. Served over gRPC by GraspServiceImpl (grasp_service.cc) and in
+/// process by LocalEngine (local_engine.h), so both validate and compute exactly alike.
+
+#include <cstddef>
+#include <exception>
+#include <functional>
+#include <string>
+
+#include <grpcpp/support/status.h>
+
+#include "grasp/core/grasp_error.h"
+#include "grasp/v1/grasp_service.pb.h"
+#include "server/error_status.h"
+#include "server/field_violation.h"
+#include "server/thread_pool.h"
+#include "server/unary_method.h"
+
+namespace grasp::server {
+
+UnaryMethod<v1::PredictGraspRequest, v1::PredictGraspResponse> PredictMethod();
+/// Batches of at most `max_batch` conditions, solved on `pool` (which must outlive the method).
+UnaryMethod<v1::EvaluateConditionsRequest, v1::EvaluateConditionsResponse> EvaluateMethod(int max_batch,
+                                                                                         ThreadPool& pool);
+UnaryMethod<v1::SweepGripForceRequest, v1::SweepGripForceResponse> SweepMethod();
+/// Fits of at most `max_batch` conditions, their predictions spread over `pool`.
+UnaryMethod<v1::FitWeightsRequest, v1::FitWeightsResponse> FitMethod(int max_batch, ThreadPool& pool);
+UnaryMethod<v1::ComputeValidFocusMapRequest, v1::ComputeValidFocusMapResponse> FocusMapMethod();
+
+/// INVALID_ARGUMENT (MALFORMED_REQUEST) for `request_bytes` bytes that do not parse as a `type`.
+grpc::Status MalformedRequestStatus(const std::string& type, size_t request_bytes);
+
+/// Runs `method` on a validated request into `outcome`: OK (also when it stopped: the caller says
+/// why), INVALID_ARGUMENT for a GraspError (each field below method.core_field_prefix), INTERNAL
+/// for any other exception.
+template <typename Request, typename Response>
+grpc::Status RunUnaryMethod(const UnaryMethod<Request, Response>& method, const Request& request, Response* response,
+                            const std::function<bool()>& stop, MethodOutcome* outcome) {
+  try {
+    *outcome = method.run(request, response, stop);
+    return grpc::Status::OK;
+  } catch (const GraspError& e) {
+    FieldViolations violations;
+    for (const RuleViolation& v : e.violations()) {
+      violations.push_back({JoinFieldPath(method.core_field_prefix, v.field), v.rule});
+    }
+    return InvalidArgumentStatus(violations);
+  } catch (const std::exception& e) {
+    return ErrorStatus(grpc::StatusCode::INTERNAL, std::string("internal error: ") + e.what(),
+                       error_reason::kInternalError);
+  }
+}
+
+}  // namespace grasp::server
