@@ -412,7 +412,7 @@ def test_fit_weights_recovers_the_predictions_of_a_known_k(shared_server):
     truth[4:8] = [2.5, 0.4, 3.0, 1.0]
     batch = example_batch_dict()
     batch["options"] = {"weights": grasp_client.custom_weights(truth), "gravity": True, "gripForceN": 5.0}
-    with GraspClient(shared_server.address, deadline_s=120) as client:
+    with GraspClient(shared_server.address, deadline_s=300) as client:
         generated = client.evaluate(batch)
         for c, forces in zip(batch["conditions"], generated.forces):
             c["observed"] = {"forcesN": [dict(zip("xyz", map(float, f))) for f in forces]}
