@@ -111,6 +111,20 @@ def test_the_example_project_tests_against_its_own_server(venv):
     assert "2 passed" in out.stdout
 
 
+def test_the_walkthrough_runs_with_the_installed_package(venv, shared_server, tmp_path):
+    """examples/walkthrough.py run by the venv's python from outside the clone takes the installed
+    grasp_client (nothing of the clone on its path; the data file is read from the clone) and,
+    with no LocalEngine in a pip install, a server."""
+    python, home = venv
+    out = run([python, ROOT / "examples" / "walkthrough.py"], home,
+              user_env(GRASP_ADDRESS=shared_server.address, GRASP_WALKTHROUGH_OUT=str(tmp_path)), timeout=300)
+    assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
+    installed_at = pathlib.Path(python).parents[1].resolve()  # the venv (its python links to /usr/bin)
+    used = out.stdout.split("grasp_client from ", 1)[1].splitlines()[0]
+    assert pathlib.Path(used).is_relative_to(installed_at), used
+    assert (tmp_path / "fitted.csv").is_file() and (tmp_path / "summary.json").is_file()
+
+
 def test_the_build_finds_the_clone_or_says_where_to_look(venv, tmp_path):
     """client/python away from its clone: a clear error; GRASP_SOURCE_DIR names the clone."""
     python, _ = venv
