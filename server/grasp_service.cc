@@ -78,16 +78,8 @@ GraspServiceImpl::GraspServiceImpl(Options options, ThreadPool& pool, ServiceMet
       metrics_(metrics),
       admission_(options.max_in_flight),
       backlog_(pool.size()),
-      predict_(PredictMethod()),
-      evaluate_(EvaluateMethod(options.max_batch, pool)),
-      sweep_(SweepMethod()),
-      fit_(FitMethod(options.max_batch, pool)),
-      focus_map_(FocusMapMethod()) {
-  AddUnaryMethod(predict_);
-  AddUnaryMethod(evaluate_);
-  AddUnaryMethod(sweep_);
-  AddUnaryMethod(fit_);
-  AddUnaryMethod(focus_map_);
+      methods_(options.max_batch, pool) {
+  methods_.ForEach([this](const auto& method) { AddUnaryMethod(method); });
 }
 
 template <typename Request, typename Response>

@@ -17,7 +17,7 @@
 #include "server/pool_backlog.h"
 #include "server/service_metrics.h"
 #include "server/thread_pool.h"
-#include "server/unary_method.h"
+#include "server/unary_methods.h"
 namespace grasp::server {
 
 // The methods of grasp.v1.GraspService, unary on the wire, are registered here as streams of raw
@@ -82,11 +82,7 @@ class GraspServiceImpl final : public grpc::Service {
   ServiceMetrics* metrics_;
   AdmissionControl admission_;
   PoolBacklog backlog_;
-  const UnaryMethod<v1::PredictGraspRequest, v1::PredictGraspResponse> predict_;
-  const UnaryMethod<v1::EvaluateConditionsRequest, v1::EvaluateConditionsResponse> evaluate_;
-  const UnaryMethod<v1::SweepGripForceRequest, v1::SweepGripForceResponse> sweep_;
-  const UnaryMethod<v1::FitWeightsRequest, v1::FitWeightsResponse> fit_;
-  const UnaryMethod<v1::ComputeValidFocusMapRequest, v1::ComputeValidFocusMapResponse> focus_map_;
+  const GraspMethods methods_;
   // "/grasp.v1.GraspService/<name>" of each method, for gRPC (which keeps the pointer): a deque
   // never moves its strings.
   std::deque<std::string> method_paths_;

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <functional>
+#include <optional>
 #include <thread>
+#include <utility>
 
 #include "server/error_status.h"
 #include "server/unary_methods.h"
@@ -22,18 +24,14 @@ LocalAnswer AnswerOf(const grpc::Status& status) {
 
 LocalEngine::LocalEngine(int threads, int max_batch)
     : pool_(PoolThreads(threads)),
-      predict_(PredictMethod()),
-      evaluate_(EvaluateMethod(max_batch, pool_)),
-      sweep_(SweepMethod()),
-      fit_(FitMethod(max_batch, pool_)),
-      focus_map_(FocusMapMethod()) {}
+      methods_(max_batch, pool_) {}
 
 LocalAnswer LocalEngine::Call(std::string_view method, const std::string& request) {
-  if (method == predict_.name) return Serve(predict_, request);
-  if (method == evaluate_.name) return Serve(evaluate_, request);
-  if (method == sweep_.name) return Serve(sweep_, request);
-  if (method == fit_.name) return Serve(fit_, request);
-  if (method == focus_map_.name) return Serve(focus_map_, request);
+  std::optional<LocalAnswer> answer;
+  methods_.ForEach([&](const auto& m) {
+    if (!answer && method == m.name) answer = Serve(m, request);
+  });
+  if (answer) return std::move(*answer);
   return AnswerOf(grpc::Status(grpc::StatusCode::UNIMPLEMENTED,
                                "grasp.v1.GraspService has no method \"" + std::string(method) + "\""));
 }

@@ -12,7 +12,7 @@
 #include "grasp/v1/grasp_service.pb.h"
 #include "server/server_config.h"
 #include "server/thread_pool.h"
-#include "server/unary_method.h"
+#include "server/unary_methods.h"
 
 namespace grasp::server {
 
@@ -44,11 +44,7 @@ class LocalEngine {
   LocalAnswer Serve(const UnaryMethod<Request, Response>& method, const std::string& request_bytes);
 
   ThreadPool pool_;
-  const UnaryMethod<v1::PredictGraspRequest, v1::PredictGraspResponse> predict_;
-  const UnaryMethod<v1::EvaluateConditionsRequest, v1::EvaluateConditionsResponse> evaluate_;
-  const UnaryMethod<v1::SweepGripForceRequest, v1::SweepGripForceResponse> sweep_;
-  const UnaryMethod<v1::FitWeightsRequest, v1::FitWeightsResponse> fit_;
-  const UnaryMethod<v1::ComputeValidFocusMapRequest, v1::ComputeValidFocusMapResponse> focus_map_;
+  const GraspMethods methods_;
 };
 
 }  // namespace grasp::server

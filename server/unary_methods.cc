@@ -38,17 +38,25 @@ UnaryMethod<v1::PredictGraspRequest, v1::PredictGraspResponse> PredictMethod() {
           }};
 }
 
+namespace {
+
+// CPU seconds to solve every condition of a batch once, with the batch's options.
+double EstimatedBatchSeconds(const google::protobuf::RepeatedPtrField<v1::BatchCondition>& conditions,
+                             const v1::BatchOptions& options) {
+  const ConditionDefaults defaults = DefaultsOf(options);
+  double seconds = 0.0;
+  for (const v1::BatchCondition& c : conditions) seconds += EstimatedSolveSeconds(SolveShapeOf(c.condition(), defaults));
+  return seconds;
+}
+
+}  // namespace
+
 UnaryMethod<v1::EvaluateConditionsRequest, v1::EvaluateConditionsResponse> EvaluateMethod(int max_batch,
                                                                                          ThreadPool& pool) {
   return {"EvaluateConditions",
           [](const v1::EvaluateConditionsRequest& request) { return static_cast<long>(request.conditions_size()); },
           [](const v1::EvaluateConditionsRequest& request) {
-            const ConditionDefaults defaults = DefaultsOf(request.options());
-            double seconds = 0.0;
-            for (const v1::BatchCondition& c : request.conditions()) {
-              seconds += EstimatedSolveSeconds(SolveShapeOf(c.condition(), defaults));
-            }
-            return seconds;
+            return EstimatedBatchSeconds(request.conditions(), request.options());
           },
           [max_batch](const v1::EvaluateConditionsRequest& request) { return ValidateBatchRequest(request, max_batch); },
           "",
@@ -90,12 +98,8 @@ UnaryMethod<v1::FitWeightsRequest, v1::FitWeightsResponse> FitMethod(int max_bat
           [](const v1::FitWeightsRequest& request) { return static_cast<long>(request.conditions_size()); },
           [](const v1::FitWeightsRequest& request) {
             // Every evaluation of every start predicts every condition (minimum torque).
-            const ConditionDefaults defaults = DefaultsOf(request.options());
-            double per_evaluation_s = 0.0;
-            for (const v1::BatchCondition& c : request.conditions()) {
-              per_evaluation_s += EstimatedSolveSeconds(SolveShapeOf(c.condition(), defaults));
-            }
-            return per_evaluation_s * static_cast<double>(FitStarts(request) * (FitEvaluationsPerStart(request) + 1));
+            return EstimatedBatchSeconds(request.conditions(), request.options()) *
+                   static_cast<double>(FitStarts(request) * (FitEvaluationsPerStart(request) + 1));
           },
           [max_batch](const v1::FitWeightsRequest& request) { return ValidateFitWeightsRequest(request, max_batch); },
           "",  // FitWeightsFromRequest names the whole path ("conditions[3].condition...")

@@ -29,6 +29,35 @@ UnaryMethod<v1::SweepGripForceRequest, v1::SweepGripForceResponse> SweepMethod()
 UnaryMethod<v1::FitWeightsRequest, v1::FitWeightsResponse> FitMethod(int max_batch, ThreadPool& pool);
 UnaryMethod<v1::ComputeValidFocusMapRequest, v1::ComputeValidFocusMapResponse> FocusMapMethod();
 
+/// The methods of grasp.v1.GraspService, each once: what the server registers and the in-process
+/// engine dispatches to.
+struct GraspMethods {
+  /// @param max_batch the largest batch or fit, conditions.
+  /// @param pool solves batches and fits; must outlive the methods.
+  GraspMethods(int max_batch, ThreadPool& pool)
+      : predict(PredictMethod()),
+        evaluate(EvaluateMethod(max_batch, pool)),
+        sweep(SweepMethod()),
+        fit(FitMethod(max_batch, pool)),
+        focus_map(FocusMapMethod()) {}
+
+  /// Calls `f` with each method, in the service's order.
+  template <typename F>
+  void ForEach(F&& f) const {
+    f(predict);
+    f(evaluate);
+    f(sweep);
+    f(fit);
+    f(focus_map);
+  }
+
+  const UnaryMethod<v1::PredictGraspRequest, v1::PredictGraspResponse> predict;
+  const UnaryMethod<v1::EvaluateConditionsRequest, v1::EvaluateConditionsResponse> evaluate;
+  const UnaryMethod<v1::SweepGripForceRequest, v1::SweepGripForceResponse> sweep;
+  const UnaryMethod<v1::FitWeightsRequest, v1::FitWeightsResponse> fit;
+  const UnaryMethod<v1::ComputeValidFocusMapRequest, v1::ComputeValidFocusMapResponse> focus_map;
+};
+
 /// INVALID_ARGUMENT (MALFORMED_REQUEST) for `request_bytes` bytes that do not parse as a `type`.
 grpc::Status MalformedRequestStatus(const std::string& type, size_t request_bytes);
 
