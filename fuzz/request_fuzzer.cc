@@ -30,7 +30,7 @@ void Predict(const std::string& bytes) {
   try {
     const grasp::Prediction p = grasp::PredictGrasp(grasp::server::ToCore(request.condition(), {}));
     grasp::v1::Prediction out;
-    grasp::server::ToProto(p, true, &out);
+    grasp::server::ToProto(p, grasp::server::kEveryPredictionField, &out);
   } catch (const grasp::GraspError&) {
     // an unreachable contact: INVALID_ARGUMENT
   }

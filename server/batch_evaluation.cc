@@ -38,9 +38,9 @@ void FillAngularErrors(const FingerAngularErrors& errors, v1::AngularErrors* out
 }
 
 // One condition's outcome from the core into its result; `i` is its index in the request.
-void FillResult(const ConditionOutcome& outcome, int i, bool include_hand_jacobian, v1::ConditionResult* out) {
+void FillResult(const ConditionOutcome& outcome, int i, OptionalPredictionFields fields, v1::ConditionResult* out) {
   if (outcome.prediction) {
-    ToProto(*outcome.prediction, include_hand_jacobian, out->mutable_prediction());
+    ToProto(*outcome.prediction, fields, out->mutable_prediction());
     if (outcome.angular_errors) FillAngularErrors(*outcome.angular_errors, out->mutable_angular_errors());
     SetStatus(out->mutable_status(), kOk, "");
     return;
@@ -102,9 +102,10 @@ BatchOutcome EvaluateBatch(const v1::EvaluateConditionsRequest& request, ThreadP
   run.should_stop = stop;
   const ExperimentResult evaluated = EvaluateExperiment(experiment, run);
 
+  const OptionalPredictionFields fields{options.include_hand_jacobian(), options.include_joint_positions()};
   for (size_t k = 0; k < experiment.size(); ++k) {
     const int i = request_index[k];
-    FillResult(evaluated.conditions[k], i, options.include_hand_jacobian(), results->Mutable(i));
+    FillResult(evaluated.conditions[k], i, fields, results->Mutable(i));
   }
   outcome.stopped = evaluated.stopped;
   outcome.solved = evaluated.summary.solved;

@@ -240,7 +240,7 @@ v1::WarningReason ToProto(WarningReason reason) {
   return v1::WARNING_REASON_UNSPECIFIED;
 }
 
-void ToProto(const Prediction& prediction, bool include_hand_jacobian, v1::Prediction* out) {
+void ToProto(const Prediction& prediction, OptionalPredictionFields fields, v1::Prediction* out) {
   const GraspSolution& s = prediction.solution;
   out->set_model(ToProto(prediction.model));
   for (Finger f : kAllFingers) {
@@ -265,6 +265,9 @@ void ToProto(const Prediction& prediction, bool include_hand_jacobian, v1::Predi
       finger->add_joint_torques_nm(s.joint_torques[4 * i + j]);
       finger->add_joint_angles_rad(prediction.posture.q[4 * i + j]);
     }
+    if (fields.joint_positions) {
+      for (const Vector3& p_OJ : prediction.joint_positions[i]) ToProto(p_OJ, finger->add_joint_positions_m());
+    }
   }
   for (int k = 0; k < 3; ++k) out->add_internal_force_coordinates_n(s.y[k]);
   out->set_cost_nm(Canonical(s.cost));
@@ -288,7 +291,7 @@ void ToProto(const Prediction& prediction, bool include_hand_jacobian, v1::Predi
   v1::Posture* posture = out->mutable_posture();
   ToProto(prediction.posture.X_OP, posture->mutable_palm_pose());
   for (int j = 0; j < kNumJoints; ++j) posture->add_joint_angles_rad(prediction.posture.q[j]);
-  if (include_hand_jacobian) {
+  if (fields.hand_jacobian) {
     v1::Matrix* J = posture->mutable_hand_jacobian();
     J->set_rows(kNumForceComponents);
     J->set_cols(kNumJoints);

@@ -96,8 +96,20 @@ GraspCondition ToCore(const v1::GraspCondition& condition, const ConditionDefaul
 /// The external wrench of a condition's load; nullopt when the condition sets none.
 std::optional<Wrench> LoadOf(const v1::GraspCondition& condition);
 
+/// The fields of a Prediction message sent only when asked for (BatchOptions.include_*): they
+/// cost more bytes than the rest of the prediction.
+struct OptionalPredictionFields {
+  /// Posture.hand_jacobian: 108 doubles.
+  bool hand_jacobian{false};
+  /// FingerPrediction.joint_positions_m: 15 points.
+  bool joint_positions{false};
+};
+
+/// Every optional field: what a single prediction or a sweep sends.
+inline constexpr OptionalPredictionFields kEveryPredictionField{true, true};
+
 /// Fills a Prediction message.
-void ToProto(const Prediction& prediction, bool include_hand_jacobian, v1::Prediction* out);
+void ToProto(const Prediction& prediction, OptionalPredictionFields fields, v1::Prediction* out);
 
 v1::SolverStatus ToProto(SolverStatus status);
 v1::WarningReason ToProto(WarningReason reason);

@@ -33,7 +33,7 @@ UnaryMethod<v1::PredictGraspRequest, v1::PredictGraspResponse> PredictMethod() {
           "the prediction was made",
           /*on_pool=*/false,
           [](const v1::PredictGraspRequest& request, v1::PredictGraspResponse* response, const std::function<bool()>&) {
-            ToProto(grasp::PredictGrasp(ToCore(request.condition(), {})), true, response->mutable_prediction());
+            ToProto(grasp::PredictGrasp(ToCore(request.condition(), {})), kEveryPredictionField, response->mutable_prediction());
             return MethodOutcome{1, false};
           }};
 }
@@ -88,7 +88,7 @@ UnaryMethod<v1::SweepGripForceRequest, v1::SweepGripForceResponse> SweepMethod()
             const std::optional<std::vector<Prediction>> sweep =
                 grasp::SweepGripForce(ToCore(request.condition(), {}), grips, stop);
             if (!sweep) return MethodOutcome{0, true};
-            for (const Prediction& p : *sweep) ToProto(p, true, response->add_predictions());
+            for (const Prediction& p : *sweep) ToProto(p, kEveryPredictionField, response->add_predictions());
             return MethodOutcome{request.grip_forces_n_size(), false};
           }};
 }

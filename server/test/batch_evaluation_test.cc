@@ -1,5 +1,7 @@
 #include "server/batch_evaluation.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "grasp/core/predict_grasp.h"
@@ -14,6 +16,7 @@ TEST(BatchEvaluation, AveragePostureUsesOneJacobianForEveryCondition) {
   v1::EvaluateConditionsRequest request = test::ExampleBatch(5);
   request.mutable_options()->set_posture_mode(v1::POSTURE_MODE_AVERAGE);
   request.mutable_options()->set_include_hand_jacobian(true);
+  request.mutable_options()->set_include_joint_positions(true);
   const BatchOutcome outcome = EvaluateBatch(request, pool, [] { return false; });
   ASSERT_EQ(outcome.solved, 5);
   const auto& first = outcome.response.results(0).prediction().posture();
@@ -27,6 +30,15 @@ TEST(BatchEvaluation, AveragePostureUsesOneJacobianForEveryCondition) {
   GraspCondition middle;
   const Prediction expected = PredictGrasp(middle);
   for (int k = 0; k < 12; ++k) EXPECT_NEAR(first.joint_angles_rad(k), expected.posture.q[k], 1e-9);
+  // Its joint positions are the average posture's: the fingertips at the mean contacts.
+  for (const auto& r : outcome.response.results()) {
+    for (int f = 0; f < 3; ++f) {
+      ASSERT_EQ(r.prediction().fingers(f).joint_positions_m_size(), 5);
+      const v1::Vector3& tip = r.prediction().fingers(f).joint_positions_m(4);
+      const Vector3& mean = middle.contacts[f].p_OC;
+      EXPECT_LT(std::hypot(tip.x() - mean.x(), tip.y() - mean.y(), tip.z() - mean.z()), 1e-9) << "finger " << f;
+    }
+  }
 }
 
 TEST(BatchEvaluation, GravityOptionLoadsConditionsWithoutTheirOwnLoad) {

@@ -50,11 +50,39 @@ TEST(GraspService, PredictGraspReturnsTheCoresPrediction) {
   core.w_ext = GravityWrench(2.0);
   core.grip_force_n = 4.0;
   v1::Prediction expected;
-  ToProto(grasp::PredictGrasp(core), true, &expected);
+  ToProto(grasp::PredictGrasp(core), kEveryPredictionField, &expected);
   EXPECT_TRUE(MessageDifferencer::Equals(response.prediction(), expected))
       << response.prediction().DebugString();
   EXPECT_EQ(response.prediction().posture().hand_jacobian().values_size(), 9 * 12);
   EXPECT_EQ(response.prediction().fingers_size(), 3);
+}
+
+// A prediction carries the hand's joint positions (5 a finger, its fingertip at its contact); a
+// batch only when asked, then the same as the single prediction's.
+TEST(GraspService, JointPositionsComeWithAPredictionAndWithABatchThatAsks) {
+  test::InProcessServer server;
+  v1::PredictGraspRequest request;
+  *request.mutable_condition() = test::ExampleConditionMessage();
+  v1::PredictGraspResponse single;
+  ASSERT_TRUE(Predict(server, request, &single).ok());
+  for (int f = 0; f < 3; ++f) {
+    const v1::FingerPrediction& finger = single.prediction().fingers(f);
+    ASSERT_EQ(finger.joint_positions_m_size(), 5);
+    const v1::Vector3& tip = finger.joint_positions_m(4);
+    const v1::Vector3& contact = request.condition().contacts(f).position_m();
+    EXPECT_LT(std::hypot(tip.x() - contact.x(), tip.y() - contact.y(), tip.z() - contact.z()), 1e-9) << "finger " << f;
+  }
+  v1::EvaluateConditionsRequest batch;
+  *batch.add_conditions()->mutable_condition() = request.condition();
+  v1::EvaluateConditionsResponse without, with;
+  ASSERT_TRUE(Evaluate(server, batch, &without).ok());
+  EXPECT_EQ(without.results(0).prediction().fingers(0).joint_positions_m_size(), 0);
+  batch.mutable_options()->set_include_joint_positions(true);
+  ASSERT_TRUE(Evaluate(server, batch, &with).ok());
+  for (int f = 0; f < 3; ++f) {
+    EXPECT_TRUE(MessageDifferencer::Equals(with.results(0).prediction().fingers(f), single.prediction().fingers(f)))
+        << "finger " << f;
+  }
 }
 
 // The core's warnings reach the wire: no load, and a near-unit normal made unit (a normal further
@@ -122,7 +150,7 @@ TEST(GraspService, TheVirtualFingerModelIsOfferedPerConditionAndPerBatch) {
   GraspCondition core = server::ToCore(request.condition(), {});
   ASSERT_EQ(core.model, GraspModel::kVirtualFinger);
   v1::Prediction expected;
-  server::ToProto(grasp::PredictGrasp(core), true, &expected);
+  server::ToProto(grasp::PredictGrasp(core), kEveryPredictionField, &expected);
   EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(response.prediction(), expected));
 
   // A batch's model applies to conditions that name none; a condition's own wins.
@@ -151,7 +179,7 @@ TEST(GraspService, SweepGripForceReturnsTheCoresPredictionAtEachGripForce) {
     GraspCondition core = server::ToCore(request.condition(), {});
     core.grip_force_n = request.grip_forces_n(i);
     v1::Prediction expected;
-    server::ToProto(grasp::PredictGrasp(core), true, &expected);
+    server::ToProto(grasp::PredictGrasp(core), kEveryPredictionField, &expected);
     EXPECT_TRUE(MessageDifferencer::Equals(response.predictions(i), expected)) << i;
   }
   // Bad lists name the offending entry.
@@ -180,12 +208,12 @@ TEST(GraspService, SignDependentWeightsReachTheCoreFromConditionsAndBatchOptions
   core.weights = positive;
   core.weights_negative = negative;
   v1::Prediction expected;
-  ToProto(grasp::PredictGrasp(core), true, &expected);
+  ToProto(grasp::PredictGrasp(core), kEveryPredictionField, &expected);
   EXPECT_TRUE(MessageDifferencer::Equals(response.prediction(), expected));
   // Not the symmetric answer.
   core.weights_negative.reset();
   v1::Prediction symmetric;
-  ToProto(grasp::PredictGrasp(core), true, &symmetric);
+  ToProto(grasp::PredictGrasp(core), kEveryPredictionField, &symmetric);
   EXPECT_GT(std::abs(symmetric.cost_nm() - response.prediction().cost_nm()), 1e-6);
 
   // As a batch option, for conditions without weights of their own.
@@ -322,7 +350,7 @@ TEST(GraspService, TheStabilityModelsAreOfferedAndReportInfeasibility) {
   GraspCondition core = ToCore(request.condition(), {});
   ASSERT_EQ(core.stability.margin_rad, 0.15);
   v1::Prediction expected;
-  ToProto(grasp::PredictGrasp(core), true, &expected);
+  ToProto(grasp::PredictGrasp(core), kEveryPredictionField, &expected);
   EXPECT_TRUE(MessageDifferencer::Equals(response.prediction(), expected));
   for (const auto& f : response.prediction().fingers()) EXPECT_GE(f.constraints().friction_angle_margin_rad(), 0.15 - 1e-12);
 
@@ -371,7 +399,7 @@ TEST(GraspService, SoftFingerContactsCarryNormalTorquesWithinTheirTorsionalLimit
   ASSERT_EQ(core.contacts[0].model, ContactModel::kSoftFinger);
   ASSERT_EQ(core.contacts[1].model, ContactModel::kHardFinger);
   v1::Prediction expected;
-  ToProto(grasp::PredictGrasp(core), true, &expected);
+  ToProto(grasp::PredictGrasp(core), kEveryPredictionField, &expected);
   EXPECT_TRUE(MessageDifferencer::Equals(response.prediction(), expected));
   const auto& fingers = response.prediction().fingers();
   EXPECT_EQ(fingers[1].normal_torque_nm(), 0.0);
@@ -559,7 +587,8 @@ TEST(GraspService, BatchPredictionsEqualSinglePredictionsAndErrorsAreTheAngles) 
     v1::PredictGraspResponse one;
     ASSERT_TRUE(Predict(server, single, &one).ok());
     v1::Prediction expected = one.prediction();
-    expected.mutable_posture()->clear_hand_jacobian();  // batches omit J unless asked
+    expected.mutable_posture()->clear_hand_jacobian();  // batches omit J and the joints unless asked
+    for (v1::FingerPrediction& f : *expected.mutable_fingers()) f.clear_joint_positions_m();
     EXPECT_TRUE(MessageDifferencer::Equals(response.results(i).prediction(), expected));
     // The thumb's error is the in-plane angle between the observed and predicted forces.
     const v1::Vector3& F = one.prediction().fingers(0).force_n();
@@ -773,10 +802,11 @@ TEST(GraspService, AMaximalBatchFitsTheMessageLimits) {
   const size_t per_condition = request.conditions(0).ByteSizeLong() + 4;
   EXPECT_LT(per_condition * 10000 + request.options().ByteSizeLong(),
             static_cast<size_t>(MaxMessageBytes(10000)));
-  // And a response condition with its Jacobian.
+  // And a response condition with its Jacobian and joint positions.
   test::InProcessServer server;
   v1::EvaluateConditionsRequest example = test::ExampleBatch(1);
   example.mutable_options()->set_include_hand_jacobian(true);
+  example.mutable_options()->set_include_joint_positions(true);
   v1::EvaluateConditionsResponse response;
   ASSERT_TRUE(Evaluate(server, example, &response).ok());
   v1::ConditionResult result = response.results(0);

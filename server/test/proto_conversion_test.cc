@@ -13,7 +13,7 @@ TEST(ProtoConversion, AZeroForceLeavesItsFrictionAngleMarginUnset) {
   GraspCondition condition;
   const Prediction zero = PredictGrasp(condition);
   v1::Prediction out;
-  ToProto(zero, false, &out);
+  ToProto(zero, {}, &out);
   ASSERT_EQ(out.fingers_size(), 3);
   for (const v1::FingerPrediction& f : out.fingers()) {
     EXPECT_FALSE(f.constraints().has_friction_angle_margin_rad());
@@ -24,7 +24,7 @@ TEST(ProtoConversion, AZeroForceLeavesItsFrictionAngleMarginUnset) {
   condition.grip_force_n = 5.0;
   const Prediction gripped = PredictGrasp(condition);
   out.Clear();
-  ToProto(gripped, false, &out);
+  ToProto(gripped, {}, &out);
   for (int i = 0; i < 3; ++i) {
     ASSERT_TRUE(out.fingers(i).constraints().has_friction_angle_margin_rad());
     EXPECT_EQ(out.fingers(i).constraints().friction_angle_margin_rad(),

@@ -40,6 +40,11 @@ class Prediction(PredictionTable):
                          torsional_margin_nm (N m), torsional_holds
     hand_jacobian        (9, 12) m/rad when requested (include_hand_jacobian), else None: contact
                          velocity in O (rows thumb x y z, index x y z, middle x y z) per joint rate
+    joint_positions      (3, 5, 3) m, in O, else None (a batch sends them when asked,
+                         include_joint_positions): per finger the origins of its joints 1..4 (joint
+                         1 at its base in the palm) and its fingertip, the posture's segments; with a
+                         posture by inverse kinematics the fingertip is the contact (the average
+                         posture's: the mean contact)
     warnings             a dict each: reason ("WARNING_REASON_..."), field, message
     message              the grasp.v1 Prediction it was made from
     """
@@ -57,6 +62,7 @@ class Prediction(PredictionTable):
     solver_status: str
     constraints: List[dict]
     hand_jacobian: Optional[np.ndarray]
+    joint_positions: Optional[np.ndarray]
     warnings: List[dict]
     message: types_pb2.Prediction = field(repr=False)
 
@@ -84,6 +90,8 @@ class Prediction(PredictionTable):
             focus_residual=p.focus.residual_m, stable=p.stable,
             solver_status=types_pb2.SolverStatus.Name(p.solver_status), constraints=c,
             hand_jacobian=(np.array(jac.values).reshape(jac.rows, jac.cols) if jac.values else None),
+            joint_positions=(np.array([[_vec(v) for v in f.joint_positions_m] for f in p.fingers])
+                             if all(len(f.joint_positions_m) == 5 for f in p.fingers) and p.fingers else None),
             warnings=[{"reason": types_pb2.WarningReason.Name(w.reason), "field": w.field, "message": w.message}
                       for w in p.warnings],
             message=p)

@@ -36,6 +36,15 @@ def test_predict_matches_the_batch_prediction(shared_server):
         result = client.evaluate(batch)
     assert np.array_equal(single.forces, result.results[0].prediction.forces)
     assert single.hand_jacobian.shape == (9, 12)
+    # The hand's joints for drawing it, its fingertips at the contacts; a batch sends them when asked.
+    contacts = np.array([[c["positionM"][a] for a in "xyz"] for c in condition["contacts"]])
+    assert single.joint_positions.shape == (3, 5, 3)
+    assert np.max(np.abs(single.joint_positions[:, 4, :] - contacts)) < 1e-9
+    assert result.results[0].prediction.joint_positions is None
+    asked = dict(batch, options=dict(batch.get("options", {}), includeJointPositions=True))
+    with GraspClient(shared_server.address) as client:
+        drawn = client.evaluate(asked)
+    assert np.array_equal(drawn.results[0].prediction.joint_positions, single.joint_positions)
     assert math.isclose(single.grip_force, 5.0, rel_tol=1e-9)
     assert single.solver_status == "SOLVER_STATUS_CONVERGED"
     # Equilibrium without gravity: the forces sum to zero.

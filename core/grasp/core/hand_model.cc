@@ -36,6 +36,17 @@ std::array<Vector3, kNumFingers> ComputeFingertipPositions(const HandModel& hand
   return {kin[0].X_OT.translation(), kin[1].X_OT.translation(), kin[2].X_OT.translation()};
 }
 
+std::array<FingerJointPositions, kNumFingers> ComputeJointPositions(const HandModel& hand,
+                                                                    const HandPosture& posture) {
+  const auto kin = ComputeHandKinematics(hand, posture);
+  std::array<FingerJointPositions, kNumFingers> positions;
+  for (int i = 0; i < kNumFingers; ++i) {
+    for (int j = 0; j < kJointsPerFinger; ++j) positions[i][j] = kin[i].p_OJ[j];
+    positions[i][kJointsPerFinger] = kin[i].X_OT.translation();
+  }
+  return positions;
+}
+
 HandJacobian ComputeHandJacobian(const HandModel& hand, const HandPosture& posture,
                                  const TripodContacts& contacts) {
   HandJacobian J = HandJacobian::Zero();

@@ -45,6 +45,14 @@ std::array<FingerKinematics, kNumFingers> ComputeHandKinematics(const HandModel&
 std::array<Vector3, kNumFingers> ComputeFingertipPositions(const HandModel& hand,
                                                            const HandPosture& posture);
 
+/// Where a finger is: the origins of its joints 1..4 (p_OJ, joint 1 at the finger's base in the
+/// palm) and then its fingertip p_OT, m, in O; 5 points from base to tip, the segments of a drawing.
+using FingerJointPositions = std::array<Vector3, kJointsPerFinger + 1>;
+
+/// Every finger's joint positions at `posture` (forward kinematics), thumb, index, middle.
+std::array<FingerJointPositions, kNumFingers> ComputeJointPositions(const HandModel& hand,
+                                                                    const HandPosture& posture);
+
 /// The hand Jacobian J (9x12), block diagonal: block (f, f) is the Jacobian of contact point f,
 /// taken as rigidly attached to finger f's distal phalanx. tau = J^T t gives the joint torques that
 /// produce contact forces t.

@@ -59,6 +59,7 @@ Prediction PredictGraspWithJacobian(const GraspCondition& condition, const HandP
   prediction.model = condition.model;
   prediction.posture = posture;
   prediction.J = J;
+  prediction.joint_positions = ComputeJointPositions(condition.hand, posture);
   const MinTorqueProblem problem =
       MakeMinTorqueProblem(condition.contacts, prediction.J, condition.weights,
                            condition.weights_negative.value_or(condition.weights), condition.w_ext);

@@ -58,6 +58,8 @@ struct Prediction {
   HandPosture posture;
   /// The hand Jacobian at that posture (9x12).
   HandJacobian J{HandJacobian::Zero()};
+  /// Each finger's joint and fingertip positions at that posture (m, in O), for drawing the hand.
+  std::array<FingerJointPositions, kNumFingers> joint_positions{};
   GraspSolution solution;
   /// The condition's input warnings, then what the reader should know of this result
   /// (prediction_warnings.h).

@@ -109,5 +109,40 @@ TEST(HandJacobian, TransposeMapsForcesToTorquesByVirtualWork) {
   EXPECT_NEAR((J.transpose() * t).dot(qdot), t.dot(J * qdot), 1e-12);
 }
 
+// The joint positions are the skeleton of a rigid hand: every segment keeps its length whatever
+// the posture, joint 1 sits at the finger's base whatever the angles, the last point is the
+// fingertip, and each joint's point lies on the axis it turns about (moving only joint j keeps
+// the points up to j still).
+TEST(JointPositions, AreARigidChainFromTheBaseToTheFingertip) {
+  const HandModel hand = DefaultHandModel();
+  HandPosture rest;
+  rest.X_OP = DefaultPalmPose();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> angle(-0.3, 1.2);
+  const auto at_rest = ComputeJointPositions(hand, rest);
+  for (int trial = 0; trial < 20; ++trial) {
+    HandPosture posture = rest;
+    for (int j = 0; j < kNumJoints; ++j) posture.q[j] = angle(rng);
+    const auto points = ComputeJointPositions(hand, posture);
+    const auto tips = ComputeFingertipPositions(hand, posture);
+    for (int f = 0; f < kNumFingers; ++f) {
+      EXPECT_LT((points[f][0] - at_rest[f][0]).norm(), 1e-12) << "finger " << f;
+      EXPECT_LT((points[f][kJointsPerFinger] - tips[f]).norm(), 1e-12) << "finger " << f;
+      for (int k = 0; k < kJointsPerFinger; ++k) {
+        EXPECT_NEAR((points[f][k + 1] - points[f][k]).norm(), (at_rest[f][k + 1] - at_rest[f][k]).norm(), 1e-12)
+            << "finger " << f << " segment " << k;
+      }
+      for (int j = 0; j < kJointsPerFinger; ++j) {
+        HandPosture moved = posture;
+        moved.q[4 * f + j] += 0.2;
+        const auto after = ComputeJointPositions(hand, moved);
+        for (int k = 0; k <= j; ++k) {
+          EXPECT_LT((after[f][k] - points[f][k]).norm(), 1e-12) << "finger " << f << " joint " << j << " point " << k;
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace grasp

@@ -35,6 +35,18 @@ TEST(PredictGrasp, SolutionIsInEquilibriumAndConsistent) {
   }
 }
 
+// What a drawing of the hand needs: the posture's joint positions, whose fingertips are the
+// contacts the inverse kinematics reached.
+TEST(PredictGrasp, CarriesThePosturesJointPositionsWithTheFingertipsAtTheContacts) {
+  GraspCondition condition;
+  const Prediction p = PredictGrasp(condition);
+  const auto expected = ComputeJointPositions(condition.hand, p.posture);
+  for (int f = 0; f < kNumFingers; ++f) {
+    for (int k = 0; k <= kJointsPerFinger; ++k) EXPECT_EQ(p.joint_positions[f][k], expected[f][k]);
+    EXPECT_LT((p.joint_positions[f][kJointsPerFinger] - condition.contacts[f].p_OC).norm(), 1e-9) << "finger " << f;
+  }
+}
+
 TEST(PredictGrasp, WithAFixedPostureNormalsDoNotChangeThePrediction) {
   // The cost ignores the surfaces (paper 2.6): only the constraint report may change.
   GraspCondition condition;
