@@ -1,6 +1,6 @@
 # grasp-server and grasp-client in a small Debian 12 image.
 #   docker build -t grasp-server:dev .            (or scripts/container-image, docker or podman)
-#   docker run --rm -p 127.0.0.1:50051:50051 grasp-server:dev
+#   docker run --rm -p 127.0.0.1:50051:50051 -p 127.0.0.1:8080:8080 grasp-server:dev
 # Stage 1 builds with the -dev packages and runs the unit tests; the image fails to build if any
 # fails. Stage 2 carries only the runtime libraries, the two binaries and the default data.
 
@@ -10,7 +10,7 @@ RUN apt-get update -qq \
       g++ make cmake pkg-config ca-certificates \
       libeigen3-dev libnlopt-cxx-dev libnlopt-dev libgtest-dev libgmock-dev \
       libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc grpc-proto \
-      libspdlog-dev libfmt-dev prometheus-cpp-dev libcli11-dev libssl-dev \
+      libspdlog-dev libfmt-dev prometheus-cpp-dev libcli11-dev libssl-dev libcpp-httplib-dev \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY CMakeLists.txt CMakePresets.json ./
@@ -37,7 +37,7 @@ FROM debian:bookworm-slim AS runtime
 RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
       libgrpc++1.51 libprotobuf32 libspdlog1.10 libfmt9 libnlopt0 libssl3 \
-      libprometheus-cpp-core1.0 libprometheus-cpp-pull1.0 \
+      libprometheus-cpp-core1.0 libprometheus-cpp-pull1.0 libcpp-httplib0.11 libjs-three \
  && apt-get clean \
  && rm -rf /var/lib/apt/lists/* /var/cache/apt/* /var/log/apt /var/log/dpkg.log \
            /usr/share/doc/* /usr/share/man/* /usr/share/locale/* \
@@ -45,10 +45,11 @@ RUN apt-get update -qq \
 COPY --from=build /build/server/grasp-server /build/client/cpp/grasp-client /usr/local/bin/
 COPY --from=build /src/data /usr/share/grasp/data
 USER 10001:10001
-# 50051: gRPC (grasp.v1, grpc.health.v1); 9464: Prometheus metrics.
-EXPOSE 50051 9464
+# 50051: gRPC (grasp.v1, grpc.health.v1); 8080: HTTP/JSON API and the viewer; 9464: Prometheus.
+EXPOSE 50051 8080 9464
 # The server listens on loopback unless told otherwise; in a container it must be 0.0.0.0.
 ENV GRASP_ADDRESS=0.0.0.0:50051 \
+    GRASP_HTTP_ADDRESS=0.0.0.0:8080 \
     GRASP_METRICS_ADDRESS=0.0.0.0:9464
 HEALTHCHECK --interval=10s --timeout=3s --start-period=5s --retries=3 \
   CMD ["grasp-client", "health", "--address", "127.0.0.1:50051", "--deadline", "2", "--retries", "1"]

@@ -43,6 +43,9 @@ if(GRASP_DPKG_SHLIBDEPS AND GRASP_FILE_COMMAND)
 else()
   set(CPACK_DEBIAN_PACKAGE_DEPENDS
       "libgrpc++1.51, libgrpc29, libprotobuf32, libabsl20220623, libre2-9, libc-ares2, libspdlog1.10, libfmt9,\
- libprometheus-cpp-core1.0, libprometheus-cpp-pull1.0, libcivetweb1, libnlopt0, libssl3, libstdc++6, libgcc-s1, libc6")
+ libprometheus-cpp-core1.0, libprometheus-cpp-pull1.0, libcivetweb1, libcpp-httplib0.11, libnlopt0, libssl3, libstdc++6, libgcc-s1, libc6")
 endif()
+# The browser viewer's three.js is Debian's, read at start from /usr/share/javascript/three: not a
+# library the binaries link, so named here (without it the viewer's page says three.js is missing).
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_RECOMMENDS "libjs-three")
 include(CPack)

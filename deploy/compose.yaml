@@ -1,6 +1,7 @@
 # grasp-server with Docker Compose (or podman-compose):
 #   docker compose -f deploy/compose.yaml up -d --build
-# gRPC on 127.0.0.1:50051 and Prometheus metrics on 127.0.0.1:9464 of the host; publish on other
+# gRPC on 127.0.0.1:50051, the HTTP/JSON API and viewer on 127.0.0.1:8080 and Prometheus metrics
+# on 127.0.0.1:9464 of the host; publish on other
 # interfaces only behind TLS and tokens (docs/security.md).
 name: grasp
 services:
@@ -10,12 +11,13 @@ services:
       context: ..
       dockerfile: Dockerfile
     environment:
-      # The image listens on 0.0.0.0:50051 and 0.0.0.0:9464 inside the container.
+      # The image listens on 0.0.0.0:50051, 0.0.0.0:8080 and 0.0.0.0:9464 inside the container.
       GRASP_THREADS: "2"            # = the CPU limit below; 0 would count the host's cores
       GRASP_GRACE_PERIOD_S: "20"    # calls in flight get 20 s to finish after SIGTERM
       GRASP_LOG_FORMAT: json
     ports:
       - "127.0.0.1:50051:50051"
+      - "127.0.0.1:8080:8080"
       - "127.0.0.1:9464:9464"
     healthcheck:
       test: ["CMD", "grasp-client", "health", "--address", "127.0.0.1:50051", "--deadline", "2", "--retries", "1"]

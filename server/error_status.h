@@ -39,6 +39,9 @@ inline constexpr std::string_view kMalformedRequest = "MALFORMED_REQUEST";
 inline constexpr std::string_view kServerBusy = "SERVER_BUSY";
 /// RESOURCE_EXHAUSTED: the response would pass the send limit; send fewer conditions per call.
 inline constexpr std::string_view kResponseTooLarge = "RESPONSE_TOO_LARGE";
+/// RESOURCE_EXHAUSTED (HTTP 413): an HTTP request body over the gateway's limit; send fewer
+/// conditions per call.
+inline constexpr std::string_view kRequestTooLarge = "REQUEST_TOO_LARGE";
 /// UNAUTHENTICATED: no "authorization: Bearer <token>" metadata.
 inline constexpr std::string_view kTokenMissing = "TOKEN_MISSING";
 /// UNAUTHENTICATED: a token that is not the server's.

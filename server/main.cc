@@ -32,6 +32,8 @@
 #include "server/request_validation.h"
 #include "server/grasp_service.h"
 #include "server/health_service.h"
+#include "server/http_gateway.h"
+#include "server/http_mapping.h"
 #include "server/metrics_exposer.h"
 #include "server/server_config.h"
 #include "server/service_metrics.h"
@@ -258,6 +260,33 @@ int Run(const grasp::server::ServerConfig& config) {
                                        "an address of this host)"}});
     return 1;
   }
+  // The HTTP/JSON API calls this very server in process: the same authentication, limits,
+  // admission, deadlines, metrics and logs as a gRPC call.
+  std::unique_ptr<grasp::server::HttpGateway> http;
+  int http_port = 0;
+  if (!config.http_address.empty()) {
+    grpc::ChannelArguments arguments;
+    arguments.SetMaxReceiveMessageSize(grasp::server::MaxMessageBytes(config.max_batch));
+    arguments.SetMaxSendMessageSize(grasp::server::MaxMessageBytes(config.max_batch));
+    grasp::server::HttpGateway::Options http_options;
+    http_options.address = config.http_address;
+    http_options.tls_cert_file = config.tls_cert_file;
+    http_options.tls_key_file = config.tls_key_file;
+    http_options.tls_client_ca_file = config.tls_client_ca_file;
+    http_options.auth_token = auth_token;
+    http_options.max_body_bytes = grasp::server::HttpMaxBodyBytes(config.max_batch);
+    http_options.threads = config.http_threads;
+    http = std::make_unique<grasp::server::HttpGateway>(http_options, server->InProcessChannel(arguments));
+    try {
+      http_port = http->Bind();
+    } catch (const std::exception& e) {
+      if (port_file.is_open()) std::remove(port_file_tmp.c_str());
+      grasp::server::LogError("http_failed", {{"address", config.http_address}, {"error", e.what()}});
+      server->Shutdown();
+      return 1;
+    }
+    http->Start();
+  }
   health.SetServingStatus("", true);
   health.SetServingStatus(kServiceName, true);
   if (port_file.is_open()) {
@@ -273,6 +302,8 @@ int Run(const grasp::server::ServerConfig& config) {
                                        {"threads", std::to_string(threads), false},
                                        {"max_batch", std::to_string(config.max_batch), false},
                                        {"max_in_flight", std::to_string(config.max_in_flight), false},
+                                       {"http", config.http_address},
+                                       {"http_port", std::to_string(http_port), false},
                                        {"metrics", config.metrics_address},
                                        {"reflection", reflection ? "true" : "false"},
                                        {"auth", auth_token.empty() ? "none" : "bearer token"},
@@ -296,6 +327,9 @@ int Run(const grasp::server::ServerConfig& config) {
   });
   server->Wait();
   drainer.join();
+  // After the gRPC server: its calls are done or cancelled, so the HTTP requests waiting on them
+  // have their answers (a request in between got UNAVAILABLE, 503).
+  if (http) http->Stop();
   grasp::server::LogInfo(
       "stopped",
       {{"connections_refused_for_descriptors", std::to_string(grasp::server::ConnectionsRefusedForDescriptors()), false}});
@@ -321,6 +355,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   const auto& config = std::get<grasp::server::ServerConfig>(parsed);
+  if (config.print_http_rules) {
+    std::fputs(grasp::server::HttpRulesYaml().c_str(), stdout);
+    return 0;
+  }
   grasp::server::ConfigureLogging(config.log_level, config.log_format, config.log_queue_lines);
   gpr_set_log_function(&LogGrpc);
   const int code = Run(config);

@@ -96,6 +96,14 @@ std::unique_ptr<ServerFlags> DefineFlags(ServerConfig& c) {
   add("log-queue-lines", "GRASP_LOG_QUEUE_LINES", c.log_queue_lines,
       "log lines queued for stderr; when full the oldest are dropped (and counted), never waited for")
       ->check(CLI::Range(16, 65536))->capture_default_str();  // spdlog allocates ~400 B per line up front
+  add("http-address", "GRASP_HTTP_ADDRESS", c.http_address,
+      "host:port of the HTTP/JSON API and the browser viewer, empty to disable")
+      ->check(HostPort(true))->capture_default_str();
+  add("http-threads", "GRASP_HTTP_THREADS", c.http_threads,
+      "threads serving HTTP connections (each waits on its call)")
+      ->check(CLI::Range(1, 256))->capture_default_str();
+  app.add_flag("--print-http-rules", c.print_http_rules,
+               "print the HTTP routes as google.api.http rules (YAML, for grpc-gateway) and exit");
   add("metrics-address", "GRASP_METRICS_ADDRESS", c.metrics_address,
       "host:port of the Prometheus endpoint, empty to disable")
       ->check(HostPort(true))->capture_default_str();
@@ -187,8 +195,11 @@ std::string ServerUsage() {
     if (!o.get_default_str().empty()) text += " (default " + o.get_default_str() + ")";
     text += "\n";
   }
+  text += "  --print-http-rules\n      print the HTTP routes as google.api.http rules (YAML, for grpc-gateway) and exit\n";
   return text;
 }
+
+size_t HttpMaxBodyBytes(int max_batch) { return 4 * static_cast<size_t>(MaxMessageBytes(max_batch)); }
 
 int MaxMessageBytes(int max_batch) {
   const long bytes = 4096L * max_batch + (1L << 20);

@@ -3,6 +3,7 @@
 /// The server's settings from command-line flags and environment variables (flags win). Pure: the
 /// environment comes in as a function, so parsing is testable.
 
+#include <cstddef>
 #include <functional>
 #include <optional>
 #include <string>
@@ -41,6 +42,12 @@ struct ServerConfig {
   /// the oldest queued lines are dropped and counted (grasp_log_lines_dropped_total), so that a
   /// stalled reader never stalls a call.
   int log_queue_lines{8192};
+  /// host:port of the HTTP/JSON API and the browser viewer (http_gateway.h); empty disables it.
+  std::string http_address{"127.0.0.1:8080"};
+  /// Threads serving HTTP connections (each waits on its call while the workers solve it).
+  int http_threads{8};
+  /// Print the HTTP routes as google.api.http rules (YAML, for grpc-gateway) and exit.
+  bool print_http_rules{false};
   /// host:port of the Prometheus metrics endpoint; empty disables it.
   std::string metrics_address{"127.0.0.1:9464"};
   /// Seconds that calls in flight get to finish after SIGTERM or SIGINT.
@@ -74,6 +81,7 @@ using ParsedConfig = std::variant<ServerConfig, HelpRequested, std::string /* er
 
 /// Parses flags (`--name value` or `--name=value`, with CLI11) over the environment (GRASP_ADDRESS,
 /// GRASP_THREADS, GRASP_MAX_BATCH, GRASP_MAX_IN_FLIGHT, GRASP_LOG_LEVEL, GRASP_LOG_FORMAT, GRASP_METRICS_ADDRESS,
+/// GRASP_HTTP_ADDRESS, GRASP_HTTP_THREADS,
 /// GRASP_GRACE_PERIOD_S, GRASP_SHUTDOWN_DELAY_S, GRASP_REFLECTION, GRASP_PORT_FILE, GRASP_TLS_CERT, GRASP_TLS_KEY,
 /// GRASP_TLS_CLIENT_CA, GRASP_AUTH_TOKEN_FILE, GRASP_EVALUATE; GRASP_AUTH_TOKEN is the token itself).
 /// An environment value goes through its flag's own validator; an error names the variable.
@@ -87,5 +95,11 @@ std::string ServerUsage();
 /// condition (a full-hand condition is about 1.3 KB, a response with its Jacobian about 2.5 KB)
 /// plus 1 MiB.
 int MaxMessageBytes(int max_batch);
+
+/// Largest HTTP request body for a batch limit, bytes: 4 x MaxMessageBytes. proto3 JSON takes 2.0
+/// to 2.7 times the bytes of the binary message written compactly, 3.6 to 5.3 times pretty-printed
+/// (data/example-batch.json and data/paper-experiment.json), and MaxMessageBytes allows 4 KiB a
+/// condition where a condition takes 0.1 to 1.3 KB.
+size_t HttpMaxBodyBytes(int max_batch);
 
 }  // namespace grasp::server

@@ -32,6 +32,20 @@ target_compile_definitions(grasp_load_tests PRIVATE GRASP_SERVER_PATH="$<TARGET_
 add_dependencies(grasp_load_tests grasp-server)
 gtest_discover_tests(grasp_load_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 
+# The HTTP/JSON API (server/http_gateway.h) against the gRPC port of the same server processes:
+# the same answers, errors, authentication, limits, admission and deadlines (curl among them).
+add_test(NAME http_api
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/http)
+set_tests_properties(http_api PROPERTIES
+  ENVIRONMENT "GRASP_SERVER_BIN=$<TARGET_FILE:grasp-server>;PYTHONDONTWRITEBYTECODE=1" TIMEOUT 300)
+
+# The browser viewer (server/viewer/, GET / of the HTTP port) in Debian's headless chromium through
+# chromedriver and python3-selenium: drawn, and showing the gRPC answer's numbers to 1e-9.
+add_test(NAME browser_viewer
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/browser)
+set_tests_properties(browser_viewer PROPERTIES
+  ENVIRONMENT "GRASP_SERVER_BIN=$<TARGET_FILE:grasp-server>;PYTHONDONTWRITEBYTECODE=1" TIMEOUT 300)
+
 # deploy/ (compose, Kubernetes) parsed and checked against the Dockerfile and the server's flags.
 add_test(NAME deploy_manifests
          COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/deploy)

@@ -38,14 +38,17 @@ spec:
         - name: grasp-server
           image: grasp-server
           imagePullPolicy: IfNotPresent
-          args: ["--address", "0.0.0.0:50051", "--metrics-address", "0.0.0.0:9464",
-                 "--grace-period", "20", "--log-format", "json"]
+          args: ["--address", "0.0.0.0:50051", "--http-address", "0.0.0.0:8080",
+                 "--metrics-address", "0.0.0.0:9464", "--grace-period", "20", "--log-format", "json"]
           env:
             - name: GRASP_THREADS    # = the CPU limit; 0 would count the node's cores
               value: "2"
           ports:
             - name: grpc
               containerPort: 50051
+              protocol: TCP
+            - name: http         # the HTTP/JSON API and the browser viewer
+              containerPort: 8080
               protocol: TCP
             - name: metrics
               containerPort: 9464

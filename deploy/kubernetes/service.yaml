@@ -16,6 +16,10 @@ spec:
       port: 50051
       targetPort: grpc
       appProtocol: grpc
+    - name: http
+      port: 8080
+      targetPort: http
+      appProtocol: http
     - name: metrics
       port: 9464
       targetPort: metrics

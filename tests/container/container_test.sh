@@ -39,8 +39,11 @@ size=$("$engine" image inspect --format '{{.Size}}' "$image")
 echo "container test: image size $((size / 1000000)) MB"
 
 port=$(free_port)
+http_port=$(free_port)
+while [[ $http_port == "$port" ]]; do http_port=$(free_port); done
 # (podman without systemd says it cannot schedule health checks; they are run below instead)
-"$engine" run -d --name "$name" -p "127.0.0.1:$port:50051" "$image" >/dev/null 2>"$work/run.log" \
+"$engine" run -d --name "$name" -p "127.0.0.1:$port:50051" -p "127.0.0.1:$http_port:8080" "$image" \
+  >/dev/null 2>"$work/run.log" \
   || { cat "$work/run.log" >&2; fail "the container did not start"; }
 
 # Healthy: the image's own HEALTHCHECK (grasp-client health inside the container) passes.
@@ -63,9 +66,20 @@ echo "container test: healthy on 127.0.0.1:$port, running as uid $("$engine" exe
 "$client" evaluate data/example-batch.json --json --address "127.0.0.1:$port" >"$work/container.json" \
   || fail "the batch through the published port failed"
 
+# The HTTP/JSON API and the viewer through the published HTTP port (three.js from the image's
+# libjs-three): the batch's answer is the gRPC port's.
+curl -sf -m 60 -X POST "http://127.0.0.1:$http_port/v1/grasp:evaluate" -H "Content-Type: application/json" \
+  --data-binary @data/example-batch.json >"$work/container-http.json" || fail "the JSON API through the published port failed"
+/usr/bin/python3 tests/container/compare_results.py "$work/container-http.json" "$work/container.json" \
+  || fail "the JSON API's results differ from the gRPC port's"
+[[ $(curl -sf -m 5 "http://127.0.0.1:$http_port/healthz") == *'"SERVING"'* ]] || fail "/healthz is not SERVING"
+curl -sf -m 5 "http://127.0.0.1:$http_port/" | grep -qi "<html" || fail "no viewer page at /"
+curl -sf -m 5 -o /dev/null "http://127.0.0.1:$http_port/vendor/three/three.min.js" || fail "the image serves no three.js"
+echo "container test: the HTTP/JSON API and the viewer answer on 127.0.0.1:$http_port"
+
 # The same batch through a server outside the container.
 host_port=$(free_port)
-"$server" --address "127.0.0.1:$host_port" --metrics-address "" --log-level warn 2>"$work/host.log" &
+"$server" --address "127.0.0.1:$host_port" --metrics-address "" --http-address "" --log-level warn 2>"$work/host.log" &
 host_server=$!
 for _ in $(seq 100); do
   "$client" health --address "127.0.0.1:$host_port" --retries 1 >/dev/null 2>&1 && break

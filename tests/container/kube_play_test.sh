@@ -73,8 +73,10 @@ command -v catatonit >/dev/null || [[ -x /usr/libexec/podman/catatonit ]] \
 grpc_port=$(free_port)
 metrics_port=$(free_port)
 while [[ $metrics_port == "$grpc_port" ]]; do metrics_port=$(free_port); done
+http_port=$(free_port)
+while [[ $http_port == "$grpc_port" || $http_port == "$metrics_port" ]]; do http_port=$(free_port); done
 /usr/bin/python3 tests/container/kube_render.py deploy/kubernetes "$image" "$name" \
-  "$grpc_port" "$metrics_port" "$work/kube.yaml" >"$work/expected.sh" || fail "cannot render the manifests"
+  "$grpc_port" "$metrics_port" "$http_port" "$work/kube.yaml" >"$work/expected.sh" || fail "cannot render the manifests"
 sed -n 's/^# /kube play test: /p' "$work/expected.sh"
 # shellcheck source=/dev/null
 source "$work/expected.sh"
@@ -127,7 +129,7 @@ fi
 "$client" evaluate data/example-batch.json --json --address "127.0.0.1:$grpc_port" >"$work/pod.json" \
   || fail "the batch through the pod failed"
 host_port=$(free_port)
-"$server" --address "127.0.0.1:$host_port" --metrics-address "" --log-level warn 2>"$work/host.log" &
+"$server" --address "127.0.0.1:$host_port" --metrics-address "" --http-address "" --log-level warn 2>"$work/host.log" &
 host_server=$!
 for _ in $(seq 100); do
   "$client" health --address "127.0.0.1:$host_port" --retries 1 >/dev/null 2>&1 && break
@@ -158,6 +160,12 @@ EOF
 say "uid $run_as_user gid $run_as_group (runAsUser, runAsGroup), args \"$args\", GRASP_THREADS=$threads, every log line JSON (--log-format $log_format)"
 curl -sf -m 5 "http://127.0.0.1:$metrics_port/metrics" | grep -q '^# TYPE ' \
   || fail "no Prometheus metrics through the published metrics port"
+# The Service's http port: the JSON API answers the bundled batch as the gRPC port did.
+curl -sf -m 60 -X POST "http://127.0.0.1:$http_port/v1/grasp:evaluate" -H "Content-Type: application/json" \
+  --data-binary @data/example-batch.json >"$work/pod-http.json" || fail "the JSON API through the published http port failed"
+/usr/bin/python3 tests/container/compare_results.py "$work/pod-http.json" "$work/pod.json" \
+  || fail "the JSON API's results differ from the gRPC port's"
+say "the HTTP/JSON API on the Service's http port answers the batch as the gRPC port does"
 
 cgroup_memory=$(podman exec "$container" sh -c \
   'cat /sys/fs/cgroup/memory.max 2>/dev/null || cat /sys/fs/cgroup/memory/memory.limit_in_bytes')
@@ -190,7 +198,7 @@ say "read-only root, no capabilities (drop ALL), no new privileges, a seccomp fi
 
 # runAsNonRoot: the kubelet refuses to start a container that would run as uid 0. A copy of the
 # Deployment with runAsUser 0 (and no ports) shows whether podman does.
-/usr/bin/python3 tests/container/kube_render.py deploy/kubernetes "$image" "$root_name" 0 0 \
+/usr/bin/python3 tests/container/kube_render.py deploy/kubernetes "$image" "$root_name" 0 0 0 \
   "$work/root.yaml" --root-variant >/dev/null || fail "cannot render the root variant"
 played+=("$work/root.yaml")
 if timeout 120 podman kube play --build=false "$work/root.yaml" >"$work/root.log" 2>&1; then

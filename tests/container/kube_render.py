@@ -15,7 +15,7 @@ comment line ("# changed in the copy: ..."):
 With --root-variant the copy is the Deployment alone, run as uid 0 with no ports: the test plays it to see whether
 podman enforces runAsNonRoot, as the kubelet does by refusing to start such a container.
 
-  kube_render.py MANIFEST_DIR IMAGE NAME GRPC_HOST_PORT METRICS_HOST_PORT OUT.yaml [--root-variant]
+  kube_render.py MANIFEST_DIR IMAGE NAME GRPC_HOST_PORT METRICS_HOST_PORT HTTP_HOST_PORT OUT.yaml [--root-variant]
 """
 import re
 import shlex
@@ -35,8 +35,8 @@ def quantity(text):
 
 
 def main(argv):
-    manifests, image, name, grpc_port, metrics_port, out = argv[:6]
-    root_variant = "--root-variant" in argv[6:]
+    manifests, image, name, grpc_port, metrics_port, http_port, out = argv[:7]
+    root_variant = "--root-variant" in argv[7:]
     with open(f"{manifests}/deployment.yaml") as f:
         deployment = yaml.safe_load(f)
     with open(f"{manifests}/service.yaml") as f:
@@ -90,7 +90,7 @@ def main(argv):
         pod["securityContext"]["runAsUser"] = 0
         del container["ports"]
     else:
-        host_ports = {"grpc": int(grpc_port), "metrics": int(metrics_port)}
+        host_ports = {"grpc": int(grpc_port), "metrics": int(metrics_port), "http": int(http_port)}
         for port in container["ports"]:
             port["hostPort"] = host_ports[port["name"]]
             port["hostIP"] = "127.0.0.1"
@@ -107,6 +107,6 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 7:
+    if len(sys.argv) < 8:
         sys.exit(__doc__)
     sys.exit(main(sys.argv[1:]))

@@ -49,7 +49,7 @@ def server_flags():
     for match in re.finditer(r"^  --([a-z-]+) \((GRASP_[A-Z_]+)\)\n((?:      .*\n)+)", usage, re.M):
         default = re.search(r"\(default ([^)]*)\)", match.group(3))
         flags[match.group(1)] = (match.group(2), default.group(1) if default else None)
-    assert {"address", "grace-period", "shutdown-delay", "threads", "metrics-address"} <= flags.keys()
+    assert {"address", "grace-period", "shutdown-delay", "threads", "metrics-address", "http-address"} <= flags.keys()
     return flags
 
 
@@ -79,12 +79,15 @@ def test_dockerfile_serves_on_all_interfaces_as_non_root(dockerfile, server_flag
     assert port_of(dockerfile["env"]["GRASP_ADDRESS"]) in dockerfile["expose"]
     assert dockerfile["env"]["GRASP_ADDRESS"].startswith("0.0.0.0:")
     assert port_of(dockerfile["env"]["GRASP_METRICS_ADDRESS"]) in dockerfile["expose"]
+    assert dockerfile["env"]["GRASP_HTTP_ADDRESS"].startswith("0.0.0.0:")
+    assert port_of(dockerfile["env"]["GRASP_HTTP_ADDRESS"]) in dockerfile["expose"]
     assert int(dockerfile["user"][0]) != 0
     assert "grasp-client" in dockerfile["healthcheck"] and "health" in dockerfile["healthcheck"]
     check = json.loads(dockerfile["healthcheck"])
     assert port_of(check[check.index("--address") + 1]) == port_of(dockerfile["env"]["GRASP_ADDRESS"])
     assert "grasp-server" in dockerfile["entrypoint"]
     assert server_flags["address"][1].startswith("127.0.0.1:"), "the binary's own default stays loopback"
+    assert server_flags["http-address"][1].startswith("127.0.0.1:"), "the binary's own default stays loopback"
 
 
 def test_every_manifest_parses_with_the_expected_kinds(k8s):
@@ -103,7 +106,8 @@ def test_deployment_ports_and_probes_agree_with_the_server(k8s, dockerfile, serv
     ports = {p["name"]: p["containerPort"] for p in container["ports"]}
     assert ports["grpc"] == port_of(settings["address"])
     assert ports["metrics"] == port_of(settings["metrics-address"])
-    assert settings["address"].startswith("0.0.0.0:")
+    assert ports["http"] == port_of(settings["http-address"])
+    assert settings["address"].startswith("0.0.0.0:") and settings["http-address"].startswith("0.0.0.0:")
     for probe in ("startupProbe", "readinessProbe", "livenessProbe"):
         grpc_probe = container[probe]["grpc"]
         assert grpc_probe["port"] == ports["grpc"], probe
@@ -154,7 +158,7 @@ def test_service_is_headless_and_selects_the_pods(k8s):
     assert service["selector"].items() <= labels.items()
     (container,) = k8s["Deployment"]["spec"]["template"]["spec"]["containers"]
     names = {p["name"] for p in container["ports"]}
-    assert {p["targetPort"] for p in service["ports"]} <= names
+    assert {p["targetPort"] for p in service["ports"]} == names, "every port of the pod is the Service's"
     assert k8s["Deployment"]["spec"]["selector"]["matchLabels"].items() <= labels.items()
 
 

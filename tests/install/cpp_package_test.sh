@@ -46,7 +46,7 @@ while read -r dir; do
 done <<<"$includes"
 grep -q -- "$prefix/include" <<<"$includes" || fail "the consumer does not include $prefix/include"
 
-"$prefix/bin/grasp-server" --address 127.0.0.1:0 --port-file "$work/port" --metrics-address "" \
+"$prefix/bin/grasp-server" --address 127.0.0.1:0 --port-file "$work/port" --metrics-address "" --http-address "" \
   --log-level warn &
 server_pid=$!
 for _ in $(seq 100); do

@@ -30,9 +30,10 @@ description=$(dpkg-deb -f "$deb" Description)
 depends=$(dpkg-deb -f "$deb" Depends)
 echo "Depends: $depends"
 [[ -n $depends ]] || fail "no Depends"
-for lib in 'libgrpc++1.51' libprotobuf libc6; do
+for lib in 'libgrpc++1.51' libprotobuf libcpp-httplib libc6; do
   grep -q "$lib" <<<"$depends" || fail "Depends does not name $lib"
 done
+[[ $(dpkg-deb -f "$deb" Recommends) == *libjs-three* ]] || fail "Recommends does not name libjs-three (the viewer's three.js)"
 
 dpkg-deb -x "$deb" "$work/root"
 if command -v file >/dev/null; then

@@ -32,7 +32,7 @@ class ServerProcess {
     std::filesystem::create_directories(dir_);
     const std::string port_file = (dir_ / "port").string();
     std::vector<std::string> args = {GRASP_SERVER_PATH, "--address", "127.0.0.1:" + std::to_string(port), "--port-file",
-                                     port_file, "--metrics-address", "", "--log-level", "warn"};
+                                     port_file, "--metrics-address", "", "--http-address", "", "--log-level", "warn"};
     args.insert(args.end(), extra_args.begin(), extra_args.end());
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());

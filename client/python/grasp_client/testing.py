@@ -56,7 +56,7 @@ class LocalServer:
         # would make a server other than the one asked for. Its settings are the arguments alone.
         env = {k: v for k, v in os.environ.items() if not k.startswith("GRASP_")}
         self.process = subprocess.Popen(
-            [binary, "--address", "127.0.0.1:0", "--port-file", port_file, "--metrics-address", "",
+            [binary, "--address", "127.0.0.1:0", "--port-file", port_file, "--metrics-address", "", "--http-address", "",
              "--log-level", log_level, *args], env=env, stdin=subprocess.DEVNULL)
         self.port = 0
         self.address = ""
@@ -116,7 +116,7 @@ class LocalServer:
 def local_server(binary: Optional[str] = None, *, args: Sequence[str] = (), timeout_s: float = 30.0,
                  log_level: str = "warn") -> Iterator[LocalServer]:
     """Starts grasp-server on 127.0.0.1 at a port the system picks (--address 127.0.0.1:0
-    --port-file), without metrics, yields it once its health says SERVING, and stops it on exit.
+    --port-file), without metrics or the HTTP port, yields it once its health says SERVING, and stops it on exit.
 
     binary: its path (default: GRASP_SERVER_BIN, else grasp-server on PATH; ServerNotFound when
     none). args: more flags, e.g. ("--threads", "1"). timeout_s: to start, and to exit after SIGTERM

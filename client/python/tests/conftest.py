@@ -23,7 +23,7 @@ class Server:
         self.dir = tempfile.mkdtemp(prefix="grasp-pytest-")
         port_file = os.path.join(self.dir, "port")
         self.process = subprocess.Popen(
-            [SERVER_BIN, "--address", "127.0.0.1:0", "--port-file", port_file, "--metrics-address", "",
+            [SERVER_BIN, "--address", "127.0.0.1:0", "--port-file", port_file, "--metrics-address", "", "--http-address", "",
              "--log-level", "warn", *extra])
         deadline = time.time() + 20
         self.port = 0

@@ -50,6 +50,8 @@ def blocks(path):
 
 
 ALL_BLOCKS = [(doc, *b) for doc in DOCUMENTS for b in blocks(doc)]
+# Languages of the analysis tools the HTTP/JSON API serves, with no interpreter on this machine.
+FOREIGN = ("matlab", "r")
 RUNNABLE = [b for b in ALL_BLOCKS if b[4] is None and (b[1] in SHELLS or b[1] == "python")]
 
 
@@ -61,8 +63,10 @@ def test_every_block_is_run_or_skipped_with_a_reason():
     assert RUNNABLE, "no runnable block found: the extraction is broken"
     for doc, language, line, _, reason in ALL_BLOCKS:
         assert reason is None or reason.strip(), f"{doc.relative_to(ROOT)}:{line}: a skip must say why"
-        assert language in SHELLS or language in ("python", "json", "text", "proto", "yaml"), \
+        assert language in SHELLS or language in ("python", "json", "text", "proto", "yaml") + FOREIGN, \
             f"{doc.relative_to(ROOT)}:{line}: unknown block language {language!r}"
+        # MATLAB and R have no interpreter here: their examples must say they are not run.
+        assert language not in FOREIGN or reason, f"{doc.relative_to(ROOT)}:{line}: a {language} block needs a skip"
     # The README's own examples of both clients are among those run.
     readme = [b for b in RUNNABLE if b[0].name == "README.md"]
     assert any(b[1] == "python" and "predict" in b[3] for b in readme)
