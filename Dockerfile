@@ -23,6 +23,8 @@ COPY tests tests
 COPY scripts scripts
 COPY data data
 COPY fuzz/corpus fuzz/corpus
+# (the service tests check the HTTP rules for grpc-gateway against the server's routes)
+COPY deploy/grpc-gateway deploy/grpc-gateway
 # Warnings as errors are the dev preset's job: GCC 12 at -O2 warns falsely (-Wrestrict) in
 # libstdc++'s string code.
 RUN cmake -S . -B /build -DCMAKE_BUILD_TYPE=Release -DGRASP_BUILD_TESTS=ON \

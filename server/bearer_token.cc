@@ -1,5 +1,7 @@
 #include "server/bearer_token.h"
 
+#include <algorithm>
+#include <cctype>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -28,8 +30,13 @@ std::optional<grpc::Status> CheckBearerToken(
                        error_reason::kTokenMissing);
   }
   const std::string_view value(it->second.data(), it->second.size());
-  constexpr std::string_view kPrefix = "Bearer ";
-  if (value.substr(0, kPrefix.size()) != kPrefix || !ConstantTimeEquals(value.substr(kPrefix.size()), expected)) {
+  // The scheme is case-insensitive (RFC 7235: "bearer" is "Bearer"); the token is not.
+  constexpr std::string_view kPrefix = "bearer ";
+  const bool scheme = value.size() >= kPrefix.size() &&
+                      std::equal(kPrefix.begin(), kPrefix.end(), value.begin(), [](char a, char b) {
+                        return a == std::tolower(static_cast<unsigned char>(b));
+                      });
+  if (!scheme || !ConstantTimeEquals(value.substr(kPrefix.size()), expected)) {
     return ErrorStatus(grpc::StatusCode::UNAUTHENTICATED, "invalid bearer token", error_reason::kTokenInvalid);
   }
   return std::nullopt;

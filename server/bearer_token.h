@@ -11,8 +11,9 @@
 
 namespace grasp::server {
 
-/// UNAUTHENTICATED unless `metadata` carries "authorization: Bearer <expected>" (compared in time
-/// independent of where the tokens differ); nullopt when it does. An empty `expected` accepts all.
+/// UNAUTHENTICATED unless `metadata` carries "authorization: Bearer <expected>" (the scheme in any
+/// case, the token compared in time independent of where the tokens differ); nullopt when it does.
+/// An empty `expected` accepts all.
 std::optional<grpc::Status> CheckBearerToken(
     const std::multimap<grpc::string_ref, grpc::string_ref>& metadata, const std::string& expected);
 

@@ -42,6 +42,11 @@ inline constexpr std::string_view kResponseTooLarge = "RESPONSE_TOO_LARGE";
 /// RESOURCE_EXHAUSTED (HTTP 413): an HTTP request body over the gateway's limit; send fewer
 /// conditions per call.
 inline constexpr std::string_view kRequestTooLarge = "REQUEST_TOO_LARGE";
+/// PERMISSION_DENIED (HTTP 403): an HTTP request to a server on loopback whose Host is not a
+/// loopback name (a page of another site reaching it through DNS rebinding).
+inline constexpr std::string_view kHostNotAllowed = "HOST_NOT_ALLOWED";
+/// UNAVAILABLE (HTTP 503): the HTTP/JSON gateway is draining (SIGTERM); retry on another replica.
+inline constexpr std::string_view kDraining = "DRAINING";
 /// UNAUTHENTICATED: no "authorization: Bearer <token>" metadata.
 inline constexpr std::string_view kTokenMissing = "TOKEN_MISSING";
 /// UNAUTHENTICATED: a token that is not the server's.

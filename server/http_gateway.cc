@@ -4,7 +4,10 @@
 
 #include <condition_variable>
 #include <deque>
+#include <algorithm>
+#include <cctype>
 #include <fstream>
+#include <future>
 #include <functional>
 #include <map>
 #include <mutex>
@@ -38,7 +41,21 @@ constexpr const char* kJson = "application/json";
 
 void SendError(httplib::Response& res, const grpc::Status& status) {
   res.status = HttpStatusOf(status.error_code());
+  if (status.error_code() == grpc::StatusCode::UNAUTHENTICATED) res.set_header("WWW-Authenticate", "Bearer realm=\"grasp\"");
   res.set_content(ErrorBodyJson(status), kJson);
+}
+
+// A host name of the loopback interface: "localhost", "127.x.y.z", "::1" (brackets and port
+// removed).
+bool IsLoopbackName(std::string host) {
+  if (!host.empty() && host.front() == '[') {
+    const size_t close = host.find(']');
+    host = host.substr(1, close == std::string::npos ? std::string::npos : close - 1);
+  } else if (const size_t colon = host.rfind(':'); colon != std::string::npos && host.find(':') == colon) {
+    host = host.substr(0, colon);
+  }
+  std::transform(host.begin(), host.end(), host.begin(), [](unsigned char c) { return std::tolower(c); });
+  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
 }
 
 // Connections for `threads` workers, and as many again waiting; when both are taken the acceptor
@@ -113,11 +130,96 @@ struct HttpGateway::Impl {
       : options(std::move(o)), channel(std::move(c)), stub(v1::GraspService::NewStub(channel)),
         health(grpc::health::v1::Health::NewStub(channel)) {}
 
+  // A request that will use the channel counts itself in flight first; none is let in once the
+  // gateway drains, so that nothing touches the channel while the server shuts down.
+  bool Enter() {
+    std::lock_guard lock(mutex);
+    if (draining) return false;
+    ++in_flight;
+    return true;
+  }
+  void Leave() {
+    std::lock_guard lock(mutex);
+    if (--in_flight == 0) idle.notify_all();
+  }
+  // httplib's stop(), once (a second call while it runs fails its assertion).
+  void StopListening() {
+    std::lock_guard lock(mutex);
+    if (listener_stopped || !server) return;
+    listener_stopped = true;
+    server->stop();
+  }
+  static grpc::Status DrainingStatus() {
+    return ErrorStatus(grpc::StatusCode::UNAVAILABLE, "the server is shutting down: retry on another replica",
+                       error_reason::kDraining);
+  }
+
+  // What is refused on the headers alone, before the body is read (also before a client waiting
+  // on "Expect: 100-continue" sends it): a Host that is not this loopback server's, and for the
+  // API a missing or wrong token, a body that is not JSON, or an announced length over the limit
+  // or not a number.
+  std::optional<grpc::Status> RefusedOnHeaders(const httplib::Request& req, int* http_status) const {
+    *http_status = 0;
+    if (loopback_only && req.has_header("Host") && !IsLoopbackName(req.get_header_value("Host"))) {
+      return ErrorStatus(grpc::StatusCode::PERMISSION_DENIED,
+                         "Host " + req.get_header_value("Host") + " is not this server's (it listens on loopback: "
+                         "use localhost or 127.0.0.1)",
+                         error_reason::kHostNotAllowed);
+    }
+    if (req.path.rfind("/v1/", 0) != 0) return std::nullopt;
+    if (!options.auth_token.empty()) {
+      std::multimap<grpc::string_ref, grpc::string_ref> metadata;
+      const std::string header = req.get_header_value("Authorization");
+      if (req.has_header("Authorization")) metadata.emplace("authorization", header);
+      if (std::optional<grpc::Status> rejected = CheckBearerToken(metadata, options.auth_token)) return rejected;
+    }
+    if (req.method != "POST") return std::nullopt;  // answered 405 by its route
+    std::string type = req.get_header_value("Content-Type");
+    std::transform(type.begin(), type.end(), type.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (type.substr(0, type.find(';')) != "application/json") {
+      // (A browser sends a form or text/plain across origins without asking first; JSON it asks.)
+      *http_status = 415;
+      return ErrorStatus(grpc::StatusCode::INVALID_ARGUMENT,
+                         "send the request as Content-Type: application/json, not \"" +
+                             req.get_header_value("Content-Type") + "\"",
+                         error_reason::kMalformedRequest, {{"content_type", req.get_header_value("Content-Type")}});
+    }
+    const size_t lengths = req.get_header_value_count("Content-Length");
+    if (lengths == 0 && req.get_header_value("Transfer-Encoding").find("chunked") == std::string::npos) {
+      // (httplib would wait for such a body until the client closes the connection.)
+      *http_status = 411;
+      return ErrorStatus(grpc::StatusCode::INVALID_ARGUMENT,
+                         "a POST needs its body, with a Content-Length (or chunked Transfer-Encoding)",
+                         error_reason::kMalformedRequest);
+    }
+    if (lengths > 0) {
+      const std::string length = req.get_header_value("Content-Length");
+      if (lengths > 1 || length.empty() || length.size() > 19 ||
+          length.find_first_not_of("0123456789") != std::string::npos) {
+        return ErrorStatus(grpc::StatusCode::INVALID_ARGUMENT,
+                           "Content-Length must be given once, as a number of bytes", error_reason::kMalformedRequest);
+      }
+      if (std::stoull(length) > options.max_body_bytes) {
+        *http_status = 413;
+        return TooLarge(std::stoull(length));
+      }
+    }
+    return std::nullopt;
+  }
+
   // The call of `method` for a JSON body: parse, forward with the caller's token and deadline,
   // answer the response as JSON or the status as the JSON error body.
   template <typename Request, typename Response>
   void Forward(grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&, Response*),
                const httplib::Request& req, const std::string& body_json, httplib::Response& res) {
+    if (!Enter()) {
+      SendError(res, DrainingStatus());
+      return;
+    }
+    struct Left {
+      Impl* impl;
+      ~Left() { impl->Leave(); }
+    } left{this};
     grpc::ClientContext context;
     try {
       if (const auto timeout = RequestTimeout(req.get_header_value("grpc-timeout"), req.get_param_value("timeout"))) {
@@ -167,6 +269,15 @@ struct HttpGateway::Impl {
   }
 
   void Health(httplib::Response& res) {
+    if (!Enter()) {
+      res.status = 503;
+      res.set_content(R"({"status": "NOT_SERVING"})", kJson);
+      return;
+    }
+    struct Left {
+      Impl* impl;
+      ~Left() { impl->Leave(); }
+    } left{this};
     grpc::ClientContext context;
     context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(2));
     grpc::health::v1::HealthCheckRequest request;
@@ -224,13 +335,20 @@ struct HttpGateway::Impl {
         }
         call(req, body, res);
       });
-      server->Get(path, [](const httplib::Request&, httplib::Response& res) {
+      // Any other method: 405, code UNIMPLEMENTED (as grpc-gateway answers it).
+      const httplib::Server::Handler not_allowed = [](const httplib::Request& req, httplib::Response& res) {
         res.set_header("Allow", "POST");
         res.status = 405;
-        res.set_content(ErrorBodyJson(ErrorStatus(StatusCode::UNIMPLEMENTED, "use POST with the request as JSON",
+        res.set_content(ErrorBodyJson(ErrorStatus(StatusCode::UNIMPLEMENTED,
+                                                  req.method + " is not served here: POST the request as JSON",
                                                   error_reason::kMalformedRequest)),
                         kJson);
-      });
+      };
+      server->Get(path, not_allowed);
+      server->Put(path, not_allowed);
+      server->Patch(path, not_allowed);
+      server->Delete(path, not_allowed);
+      server->Options(path, not_allowed);
     }
     listing += ", GET " + std::string(kHealthPath) + ", GET / (the viewer)";
     server->Get(std::string(kHealthPath), [this](const httplib::Request&, httplib::Response& res) { Health(res); });
@@ -257,25 +375,25 @@ struct HttpGateway::Impl {
       });
     }
 
-    // Before the body is read: the token, so that an unauthenticated caller's body is never read.
+    // Before the body is read: the token, the type and the length, so that a refused caller's body
+    // is never read; the same when the client waits for "100 Continue" before sending it.
     server->set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
-      if (req.path.rfind("/v1/", 0) != 0) return httplib::Server::HandlerResponse::Unhandled;
-      if (!options.auth_token.empty()) {
-        const std::string header = req.get_header_value("Authorization");
-        std::multimap<grpc::string_ref, grpc::string_ref> metadata;
-        if (req.has_header("Authorization")) metadata.emplace("authorization", header);
-        if (std::optional<grpc::Status> rejected = CheckBearerToken(metadata, options.auth_token)) {
-          Refuse(res, *rejected);
-          return httplib::Server::HandlerResponse::Handled;
-        }
-      }
-      // httplib would read (and drop) a body over its limit before answering: refuse it unread.
-      if (const uint64_t length = req.get_header_value<uint64_t>("Content-Length"); length > options.max_body_bytes) {
-        Refuse(res, TooLarge(length));
-        res.status = 413;
+      int http_status = 0;
+      if (std::optional<grpc::Status> refused = RefusedOnHeaders(req, &http_status)) {
+        Refuse(res, *refused);
+        if (http_status != 0) res.status = http_status;
         return httplib::Server::HandlerResponse::Handled;
       }
       return httplib::Server::HandlerResponse::Unhandled;
+    });
+    server->set_expect_100_continue_handler([this](const httplib::Request& req, httplib::Response& res) {
+      int http_status = 0;
+      if (std::optional<grpc::Status> refused = RefusedOnHeaders(req, &http_status)) {
+        Refuse(res, *refused);
+        if (http_status != 0) res.status = http_status;
+        return res.status;
+      }
+      return 100;
     });
     // What httplib answers itself (no such path, a body over the limit) as JSON errors too.
     server->set_error_handler(httplib::Server::HandlerWithResponse([this, listing](const httplib::Request& req,
@@ -286,6 +404,12 @@ struct HttpGateway::Impl {
         status = TooLarge(0);
       } else if (res.status == 404) {
         status = ErrorStatus(StatusCode::NOT_FOUND, "no " + req.method + " " + req.path + " here; the API: " + listing,
+                             error_reason::kMalformedRequest);
+      } else if (res.status == 400 || res.status == 414 || res.status == 431) {
+        status = ErrorStatus(StatusCode::INVALID_ARGUMENT,
+                             res.status == 400 ? "not a request this server can read (a POST needs its body, with a "
+                                                 "Content-Length or chunked)"
+                                               : "the request line or its headers are too long",
                              error_reason::kMalformedRequest);
       } else {
         status = ErrorStatus(StatusCode::UNKNOWN, "HTTP " + std::to_string(res.status), error_reason::kMalformedRequest);
@@ -313,12 +437,21 @@ struct HttpGateway::Impl {
   std::unique_ptr<grpc::health::v1::Health::Stub> health;
   std::unique_ptr<httplib::Server> server;
   std::thread thread;
+  // Set when the listening thread is done (its connections closed).
+  std::promise<void> finished;
+  // Listening on loopback: only loopback Host names are served (no DNS rebinding).
+  bool loopback_only{false};
+  std::mutex mutex;
+  std::condition_variable idle;
+  bool draining{false};
+  bool listener_stopped{false};
+  int in_flight{0};
 };
 
 HttpGateway::HttpGateway(Options options, std::shared_ptr<grpc::Channel> channel)
     : impl_(std::make_unique<Impl>(std::move(options), std::move(channel))) {}
 
-HttpGateway::~HttpGateway() { Stop(); }
+HttpGateway::~HttpGateway() { Stop(std::chrono::milliseconds(1000)); }
 
 int HttpGateway::Bind() {
   const Options& o = impl_->options;
@@ -348,6 +481,7 @@ int HttpGateway::Bind() {
   server.set_keep_alive_max_count(o.keep_alive_max_requests);
   impl_->Routes();
   const auto [host, port] = SplitAddress(o.address);
+  impl_->loopback_only = IsLoopbackName(host);
   const int bound = port == 0 ? server.bind_to_any_port(host) : (server.bind_to_port(host, port) ? port : -1);
   if (bound <= 0) {
     throw std::runtime_error("cannot listen on " + o.address + " (in use by another process, or not an address of this host)");
@@ -356,13 +490,38 @@ int HttpGateway::Bind() {
 }
 
 void HttpGateway::Start() {
-  impl_->thread = std::thread([this] { impl_->server->listen_after_bind(); });
+  impl_->thread = std::thread([impl = impl_.get()] {
+    impl->server->listen_after_bind();
+    impl->finished.set_value();
+  });
 }
 
-void HttpGateway::Stop() {
-  if (!impl_->thread.joinable()) return;
-  impl_->server->stop();
+bool HttpGateway::Drain(std::chrono::system_clock::time_point deadline) {
+  {
+    std::lock_guard lock(impl_->mutex);
+    impl_->draining = true;
+  }
+  impl_->StopListening();  // no new connections; kept-alive ones end after their request
+  std::unique_lock lock(impl_->mutex);
+  return impl_->idle.wait_until(lock, deadline, [this] { return impl_->in_flight == 0; });
+}
+
+bool HttpGateway::Stop(std::chrono::milliseconds wait) {
+  if (!impl_ || !impl_->thread.joinable()) return true;
+  {
+    std::lock_guard lock(impl_->mutex);
+    impl_->draining = true;
+  }
+  impl_->StopListening();
+  // Connections idle in keep-alive or sending slowly hold their worker up to the read timeout:
+  // the process does not wait for them.
+  if (impl_->finished.get_future().wait_for(wait) != std::future_status::ready) {
+    impl_->thread.detach();
+    (void)impl_.release();  // still used by the detached thread until the process exits
+    return false;
+  }
   impl_->thread.join();
+  return true;
 }
 
 }  // namespace grasp::server

@@ -59,8 +59,16 @@ class HttpGateway {
   int Bind();
   /// Serves on its own thread until Stop().
   void Start();
-  /// Stops accepting, lets the requests being served finish, and joins the thread.
-  void Stop();
+  /// The first step of a drain (SIGTERM): from now on the gateway answers every request itself
+  /// (503 UNAVAILABLE, reason DRAINING; /healthz NOT_SERVING) without touching the channel, and it
+  /// stops accepting connections. Waits until the requests already forwarded have their answers,
+  /// or `deadline`; true when none is left. Call it before the gRPC server's Shutdown: the
+  /// in-process channel's calls do not survive that (and a call made during it can crash gRPC 1.51).
+  bool Drain(std::chrono::system_clock::time_point deadline);
+  /// Stops serving and waits up to `wait` for the serving thread; connections that still hold
+  /// their workers then (idle in keep-alive, or a client sending slowly, up to the read timeout)
+  /// are left to the process's exit. True when everything stopped.
+  bool Stop(std::chrono::milliseconds wait);
 
  private:
   struct Impl;

@@ -15,13 +15,12 @@ namespace grasp::server {
 namespace {
 
 namespace json = google::protobuf::util;
-using google::protobuf::Struct;
 using google::protobuf::Value;
 
 // A detail packed with google.rpc's (or grasp.v1's) type URL of `Message`, as a JSON object with
-// its "@type"; nullopt when it is another type or does not parse.
+// its "@type" first; nullopt when it is another type or does not parse.
 template <typename Message>
-std::optional<Struct> DetailAs(const google::protobuf::Any& any, std::string_view name) {
+std::optional<std::string> DetailAs(const google::protobuf::Any& any, std::string_view name) {
   const std::string_view url = any.type_url();
   if (url != "type.googleapis.com/google.rpc." + std::string(name) && url != "type.googleapis.com/grasp.v1." + std::string(name)) {
     return std::nullopt;
@@ -29,15 +28,12 @@ std::optional<Struct> DetailAs(const google::protobuf::Any& any, std::string_vie
   Message message;
   if (!message.ParseFromString(any.value())) return std::nullopt;
   std::string text;
-  Struct object;
-  if (!json::MessageToJsonString(message, &text).ok() || !json::JsonStringToMessage(text, &object).ok()) {
-    return std::nullopt;
-  }
-  (*object.mutable_fields())["@type"].set_string_value(std::string(url));
-  return object;
+  if (!json::MessageToJsonString(message, &text).ok() || text.size() < 2 || text.front() != '{') return std::nullopt;
+  std::string type = "{\"@type\": \"" + std::string(url) + "\"";
+  return type + (text == "{}" ? "}" : ", " + text.substr(1));
 }
 
-std::optional<Struct> DetailJson(const google::protobuf::Any& any) {
+std::optional<std::string> DetailJson(const google::protobuf::Any& any) {
   if (auto d = DetailAs<v1::ErrorInfo>(any, "ErrorInfo")) return d;
   if (auto d = DetailAs<v1::BadRequest>(any, "BadRequest")) return d;
   if (auto d = DetailAs<v1::RetryInfo>(any, "RetryInfo")) return d;
@@ -121,22 +117,25 @@ int HttpStatusOf(grpc::StatusCode code) {
 }
 
 std::string ErrorBodyJson(const grpc::Status& status) {
-  Struct body;
-  auto& fields = *body.mutable_fields();
-  fields["code"].set_number_value(static_cast<int>(status.error_code()));
-  fields["message"].set_string_value(status.error_message());
-  google::protobuf::ListValue* details = fields["details"].mutable_list_value();
+  // Written in a fixed order (code, message, details; each detail's @type first), as
+  // google.rpc.Status prints, so that a reader finds the code first.
+  Value message;
+  message.set_string_value(status.error_message());
+  std::string message_json;
+  if (!json::MessageToJsonString(message, &message_json).ok()) message_json = "\"\"";
+  std::string body = "{\"code\": " + std::to_string(static_cast<int>(status.error_code())) +
+                     ", \"message\": " + message_json + ", \"details\": [";
   v1::RpcStatus packed;
   if (!status.error_details().empty() && packed.ParseFromString(status.error_details())) {
+    bool first = true;
     for (const google::protobuf::Any& any : packed.details()) {
-      if (std::optional<Struct> detail = DetailJson(any)) *details->add_values()->mutable_struct_value() = *detail;
+      const std::optional<std::string> detail = DetailJson(any);
+      if (!detail) continue;
+      body += (first ? "" : ", ") + *detail;
+      first = false;
     }
   }
-  std::string text;
-  if (!json::MessageToJsonString(body, &text).ok()) {
-    return R"({"code": 13, "message": "internal error: the error did not print as JSON", "details": []})";
-  }
-  return text;
+  return body + "]}";
 }
 
 std::optional<std::chrono::nanoseconds> RequestTimeout(std::string_view header, std::string_view param) {

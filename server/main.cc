@@ -320,16 +320,23 @@ int Run(const grasp::server::ServerConfig& config) {
       std::this_thread::sleep_for(std::chrono::duration<double>(config.shutdown_delay_s));
     }
     health.FinishWatches();  // (Shutdown would wait for the open Watch streams to its deadline)
+    const auto deadline = std::chrono::system_clock::now() +
+                          std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                              std::chrono::duration<double>(config.grace_period_s));
+    // The HTTP calls first: the gateway answers new requests 503 itself and its calls in flight
+    // finish (the in-process channel's calls would not survive Shutdown), within the same grace.
+    if (http && !http->Drain(deadline)) {
+      grasp::server::LogWarn("http_drain_incomplete", {{"error", "HTTP calls still in flight at the grace period's end"}});
+    }
     // Refuses new calls at once, lets calls in flight finish until the deadline, then cancels them.
-    server->Shutdown(std::chrono::system_clock::now() +
-                     std::chrono::duration_cast<std::chrono::system_clock::duration>(
-                         std::chrono::duration<double>(config.grace_period_s)));
+    server->Shutdown(deadline);
   });
   server->Wait();
   drainer.join();
-  // After the gRPC server: its calls are done or cancelled, so the HTTP requests waiting on them
-  // have their answers (a request in between got UNAVAILABLE, 503).
-  if (http) http->Stop();
+  // Connections still open (idle in keep-alive, or sending slowly) are not waited for past 1 s.
+  if (http && !http->Stop(std::chrono::milliseconds(1000))) {
+    grasp::server::LogInfo("http_connections_left", {{"note", "idle or slow HTTP connections closed by the exit"}});
+  }
   grasp::server::LogInfo(
       "stopped",
       {{"connections_refused_for_descriptors", std::to_string(grasp::server::ConnectionsRefusedForDescriptors()), false}});

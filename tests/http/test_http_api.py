@@ -109,10 +109,15 @@ def raw_answer(raw):
     while b"\r\n\r\n" not in data:
         data += raw.recv(65536)
     head, body = data.split(b"\r\n\r\n", 1)
-    length = int([line.split(b":")[1] for line in head.split(b"\r\n") if line.lower().startswith(b"content-length")][0])
-    while len(body) < length:
-        body += raw.recv(65536)
-    return head.split(b"\r\n")[0].decode(), json.loads(body[:length])
+    lengths = [int(line.split(b":")[1]) for line in head.split(b"\r\n") if line.lower().startswith(b"content-length")]
+    if lengths:
+        while len(body) < lengths[0]:
+            body += raw.recv(65536)
+        body = body[:lengths[0]]
+    else:  # no length: the body runs to the connection's end
+        while chunk := raw.recv(65536):
+            body += chunk
+    return head.split(b"\r\n")[0].decode(), json.loads(body)
 
 
 def condition():
@@ -206,15 +211,47 @@ def test_errors_are_google_rpc_status_with_the_standard_http_status(shared):
         assert status == 400 and body["code"] == 3, body
         assert body["details"][0]["reason"] == "MALFORMED_REQUEST"
         assert "grasp.v1.PredictGraspRequest" in body["message"]
-    # A body sent as curl sends it by default (a form's Content-Type) is read as JSON all the same.
-    status, _, body = shared.post("/v1/grasp:evaluate", EXAMPLE, {"Content-Type": "application/x-www-form-urlencoded"})
-    assert status == 200 and len(body["results"]) == len(EXAMPLE["conditions"]), body
+    # Only JSON is read: a form or text/plain (what a browser sends across origins without asking
+    # first) is 415, unread.
+    for media_type in ("application/x-www-form-urlencoded", "text/plain"):
+        status, _, body = shared.post("/v1/grasp:evaluate", EXAMPLE, {"Content-Type": media_type})
+        assert status == 415 and body["code"] == 3 and media_type in body["message"], body
+    status, _, body = shared.post("/v1/grasp:evaluate", EXAMPLE, {"Content-Type": "Application/JSON; charset=utf-8"})
+    assert status == 200, body
+    # The error body is google.rpc.Status in its own order: the code first.
+    connection = http.client.HTTPConnection("127.0.0.1", shared.http_port, timeout=30)
+    connection.request("POST", "/v1/grasp:predict", b"{}", {"Content-Type": "application/json"})
+    assert connection.getresponse().read().startswith(b'{"code": 3, "message": ')
+    connection.close()
+    # Content-Length twice, or not a number: refused (a proxy in front might read it otherwise).
+    with socket.create_connection(("127.0.0.1", shared.http_port), timeout=5) as raw:
+        raw.sendall(b"POST /v1/grasp:predict HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
+                    b"Content-Length: 2\r\nContent-Length: 5\r\n\r\n{}")
+        status_line, body = raw_answer(raw)
+    assert status_line.startswith("HTTP/1.1 400") and "Content-Length" in body["message"], (status_line, body)
+    # A Host that is not loopback's, on a server listening on loopback (DNS rebinding): 403.
+    connection = http.client.HTTPConnection("127.0.0.1", shared.http_port, timeout=30)
+    connection.request("GET", "/healthz", headers={"Host": "evil.example.org"})
+    answer = connection.getresponse()
+    assert answer.status == 403 and json.loads(answer.read())["details"][0]["reason"] == "HOST_NOT_ALLOWED"
+    connection.close()
+    # A POST without a body says what is missing.
+    with socket.create_connection(("127.0.0.1", shared.http_port), timeout=5) as raw:
+        raw.sendall(b"POST /v1/grasp:predict HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n\r\n")
+        status_line, body = raw_answer(raw)
+    assert status_line.startswith("HTTP/1.1 411") and body["code"] == 3, (status_line, body)
+    assert "Content-Length" in body["message"]
     # No such path, and GET on a method's path.
     status, _, body = shared.get("/v1/grasp:nothing")
     assert status == 404 and json.loads(body)["code"] == 5
     assert "/v1/grasp:predict" in json.loads(body)["message"]
-    status, headers, body = shared.get("/v1/grasp:predict")
-    assert status == 405 and headers["Allow"] == "POST"
+    for method in ("GET", "PUT", "DELETE", "PATCH", "OPTIONS"):
+        connection = http.client.HTTPConnection("127.0.0.1", shared.http_port, timeout=30)
+        connection.request(method, "/v1/grasp:predict")
+        answer = connection.getresponse()
+        assert answer.status == 405 and answer.getheader("Allow") == "POST", method
+        assert json.loads(answer.read())["code"] == 12, method
+        connection.close()
 
 
 def test_health_and_the_viewer_page(shared):
@@ -246,11 +283,22 @@ def test_authentication_is_the_grpc_ports_and_checked_before_the_body():
         assert status == 401 and body["details"][0]["reason"] == "TOKEN_INVALID"
         status, _, body = s.post("/v1/grasp:predict", {"condition": condition()}, {"Authorization": "Bearer s3cret"})
         assert status == 200
+        # The scheme in any case (RFC 7235); a 401 says how to authenticate.
+        status, headers, body = s.post("/v1/grasp:predict", {"condition": condition()}, {"Authorization": "bearer s3cret"})
+        assert status == 200, body
+        status, headers, _ = s.post("/v1/grasp:predict", {"condition": condition()})
+        assert headers.get("WWW-Authenticate", "").startswith("Bearer")
+        # A client that waits for "100 Continue" is refused without being asked for its body.
+        with socket.create_connection(("127.0.0.1", s.http_port), timeout=5) as raw:
+            raw.sendall(b"POST /v1/grasp:evaluate HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
+                        b"Content-Length: 5000000\r\nExpect: 100-continue\r\n\r\n")
+            status_line, body = raw_answer(raw)
+            assert status_line.startswith("HTTP/1.1 401"), status_line
         # Health and the page stay open, as health does on the gRPC port.
         assert s.get("/healthz")[0] == 200 and s.get("/")[0] == 200
         # A caller without the token that announces 40 MB is answered without sending any of it.
         with socket.create_connection(("127.0.0.1", s.http_port), timeout=5) as raw:
-            raw.sendall(b"POST /v1/grasp:evaluate HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+            raw.sendall(b"POST /v1/grasp:evaluate HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
                         b"Content-Length: 40000000\r\n\r\n")
             started = time.monotonic()
             status_line, body = raw_answer(raw)
@@ -263,7 +311,7 @@ def test_a_body_over_the_limit_is_refused_from_its_length():
     # --max-batch 1: the limit is 4 x (4 KiB + 1 MiB).
     with server("--max-batch", "1", "--max-in-flight", "1") as s:
         with socket.create_connection(("127.0.0.1", s.http_port), timeout=5) as raw:
-            raw.sendall(b"POST /v1/grasp:evaluate HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+            raw.sendall(b"POST /v1/grasp:evaluate HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
                         b"Content-Length: 10000000\r\n\r\n")
             status_line, body = raw_answer(raw)
         assert status_line.startswith("HTTP/1.1 413"), status_line
@@ -344,3 +392,37 @@ def test_the_rules_for_grpc_gateway_are_printed():
     for path in ("/v1/grasp:predict", "/v1/grasp:evaluate", "/v1/grasp:focusMap", "/v1/grasp:sweep",
                  "/v1/grasp:fitWeights"):
         assert f"post: {path}" in run.stdout
+
+
+def test_sigterm_drains_http_calls_in_flight_and_answers_the_rest_503():
+    """SIGTERM while a long batch is in flight over HTTP and /healthz is polled: the batch gets its
+    answer (the grace period applies to it as to a gRPC call), the polls get 200 or 503 (never a
+    broken connection from a crashed server), and the server exits 0. Three times: the crash it
+    guards against (a call made on the in-process channel during Shutdown) did not show every time."""
+    import threading
+    for attempt in range(3):
+        with server("--grace-period", "30") as s:
+            big = {"conditions": [{"id": f"c{i}", "condition": dict(condition(), gripForceN=4.0 + i * 1e-4)}
+                                  for i in range(8000)]}
+            result = {}
+
+            def long_call():
+                result["answer"] = s.post("/v1/grasp:evaluate", big, timeout=120)
+
+            caller = threading.Thread(target=long_call)
+            caller.start()
+            time.sleep(0.5)
+            statuses = []
+            s.process.send_signal(15)
+            until = time.monotonic() + 3
+            while time.monotonic() < until and s.process.poll() is None:
+                try:
+                    statuses.append(s.get("/healthz")[0])
+                except (ConnectionError, OSError):
+                    statuses.append("closed")  # the listener closed: a clean refusal
+            caller.join(120)
+            code = s.process.wait(60)
+            assert code == 0, f"attempt {attempt}: exit {code}; {s.process.stderr.read()[-2000:]}"
+            status, _, body = result["answer"]
+            assert status == 200 and len(body["results"]) == 8000, (attempt, status, str(body)[:300])
+            assert set(statuses) <= {200, 503, "closed"}, statuses
