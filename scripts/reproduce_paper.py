@@ -34,10 +34,13 @@ GRIP_N = 5.0
 WEIGHT_N = 2.0
 
 
-def variant(base, *, weights="KH", gravity=True, grip=GRIP_N, posture="AVERAGE", model=None, observed=None):
+def variant(base, *, weights="KH", gravity=True, grip=GRIP_N, posture="AVERAGE", model=None, observed=None,
+            joints=False):
     b = copy.deepcopy(base)
     options = {"weights": {"preset": f"WEIGHT_PRESET_{weights}"}, "gravity": gravity,
                "objectWeightN": WEIGHT_N, "postureMode": f"POSTURE_MODE_{posture}"}
+    if joints:
+        options["includeJointPositions"] = True
     if grip is not None:
         options["gripForceN"] = grip
     if model:
@@ -62,17 +65,18 @@ def in_plane_angle(a, b):
     return math.atan2(abs(a[0] * b[1] - a[1] * b[0]), float(a @ b))
 
 
-def panel_grid(client_result, batch_dict, ids, title, path, observed=None):
+def panel_grid(client_result, batch_dict, ids, title, path, observed=None, columns=None):
+    """Top views (and side views below them) of the conditions `ids`, at one arrow scale, the
+    setting (from the batch's options) after `title` in the figure's title."""
     index = {c["id"]: k for k, c in enumerate(batch_dict["conditions"])}
-    fig, axes = plt.subplots(1, len(ids), figsize=(3.2 * len(ids), 3.4), squeeze=False)
-    for ax, cid in zip(axes[0], ids):
+    options = load_batch(batch_dict).options
+    panels = []
+    for cid in ids:
         k = index[cid]
-        r = client_result.results[k]
-        obs = None if observed is None else observed[k]
-        plots.plot_prediction(ax, contacts_of(batch_dict, k), r.prediction, obs,
-                              title=f"{cid}\n{'stable' if r.prediction.stable else 'UNSTABLE'}")
-    fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
+        panels.append({"contacts": contacts_of(batch_dict, k), "prediction": client_result.results[k].prediction,
+                       "observed": None if observed is None else observed[k], "label": cid})
+    fig = plots.prediction_grid(panels, columns=columns,
+                                suptitle=f"{title}: {plots.describe_setting(options, panels[0]['prediction'])}")
     plots.save(fig, str(path))
 
 
@@ -91,6 +95,7 @@ def main():
 
     with GraspClient(args.address, deadline_s=600) as client:
         evaluate = lambda **kw: client.evaluate(variant(base, **kw))  # noqa: E731
+        setting = lambda **kw: variant(base, **kw)  # noqa: E731  (the batch whose options a figure names)
 
         # The stand-in: the virtual finger with the object's weight, at the same grip force.
         stand_in = evaluate(model="MODEL_VIRTUAL_FINGER", posture="PER_CONDITION")
@@ -98,14 +103,15 @@ def main():
         observed = stand_in.forces
 
         # Fig. 3: where the focus may lie, for three layouts.
-        fig, axes = plt.subplots(1, 3, figsize=(10, 3.6))
+        fig, axes = plt.subplots(1, 3, figsize=(10, 3.9))
         for ax, cid in zip(axes, ["thumb+0deg-AA", "thumb+0deg-CC", "near-thumb+15mm-AC"]):
             k = ids.index(cid)
             contacts = contacts_of(base, k)
             plots.plot_valid_focus_map(ax, client.valid_focus_map(contacts), contacts, title=cid)
-        fig.suptitle("Fig. 3 analogue: valid force-focus regions (dark: both constraints; mid: friction "
-                     "only; light: unilateral only)", fontsize=9)
-        fig.tight_layout()
+        fig.suptitle("Fig. 3 analogue: where the force focus may lie so that every force pushes inside its "
+                     "friction cone (mu = 1)", fontsize=9)
+        fig.legend(handles=plots.focus_map_legend_handles(), loc="lower center", ncol=7, fontsize=7, frameon=False)
+        fig.tight_layout(rect=(0, 0.07, 1, 1))
         plots.save(fig, str(out / "fig3-valid-focus.png"))
 
         four = ["thumb+0deg-AA", "thumb+0deg-AC", "thumb+0deg-CA", "thumb+0deg-CC"]
@@ -114,21 +120,38 @@ def main():
         free = evaluate(weights="KB", gravity=True, grip=None)
         constrained = evaluate(weights="KB", gravity=True, grip=GRIP_N)
         free_kh = evaluate(weights="KH", gravity=True, grip=None)
-        panel_grid(free, base, four, "Fig. 8A analogue: Kb, gravity (2 N), grip force free", out / "fig8a-gravity-free.png")
-        panel_grid(constrained, base, four, f"Fig. 8B analogue: Kb, gravity (2 N), grip force {GRIP_N} N",
+        panel_grid(free, setting(weights="KB", gravity=True, grip=None), four, "Fig. 8A analogue",
+                   out / "fig8a-gravity-free.png")
+        panel_grid(constrained, setting(weights="KB", gravity=True, grip=GRIP_N), four, "Fig. 8B analogue",
                    out / "fig8b-gravity-constrained.png")
         # Fig. 9: without gravity, Kb (A) and Kh (B).
         kb = evaluate(weights="KB", gravity=False)
         kh = evaluate(weights="KH", gravity=False)
-        panel_grid(kb, base, four, f"Fig. 9A analogue: Kb, no gravity, grip {GRIP_N} N", out / "fig9a-kb.png")
-        panel_grid(kh, base, four, f"Fig. 9B analogue: Kh, no gravity, grip {GRIP_N} N", out / "fig9b-kh.png")
-        # Fig. 10: per-condition postures.
-        per_condition = evaluate(weights="KH", gravity=False, posture="PER_CONDITION")
+        panel_grid(kb, setting(weights="KB", gravity=False), four, "Fig. 9A analogue", out / "fig9a-kb.png")
+        panel_grid(kh, setting(weights="KH", gravity=False), four, "Fig. 9B analogue", out / "fig9b-kh.png")
+        # Fig. 10: per-condition postures (with the joint positions, for the 3D figure).
+        per_condition = evaluate(weights="KH", gravity=False, posture="PER_CONDITION", joints=True)
         lateral = ["near-thumb-15mm-CC", "near-thumb+15mm-CC", "far-thumb-15mm-CC", "far-thumb+15mm-CC"]
-        panel_grid(per_condition, base, lateral, "Fig. 10 analogue: Kh, no gravity, per-condition postures",
-                   out / "fig10-per-condition.png")
-        panel_grid(stand_in, base, four, f"The stand-in: virtual-finger model, gravity, grip {GRIP_N} N "
-                   "(NOT measurements)", out / "stand-in-virtual-finger.png")
+        panel_grid(per_condition, setting(weights="KH", gravity=False, posture="PER_CONDITION"), lateral,
+                   "Fig. 10 analogue", out / "fig10-per-condition.png")
+        panel_grid(stand_in, setting(model="MODEL_VIRTUAL_FINGER", posture="PER_CONDITION"), four,
+                   "The stand-in (NOT measurements)", out / "stand-in-virtual-finger.png")
+        # Beyond the paper's figures: the hand in 3D, the posture inverse kinematics chose, for a
+        # central and a lateral thumb (Fig. 10's setting).
+        options = load_batch(setting(weights="KH", gravity=False, posture="PER_CONDITION")).options
+        fig = plt.figure(figsize=(11, 5.6))
+        shown = ["thumb+0deg-CC", "near-thumb+15mm-CC"]
+        scale = plots.common_scale([per_condition.results[ids.index(cid)].prediction for cid in shown])
+        for j, cid in enumerate(shown):
+            k = ids.index(cid)
+            ax = fig.add_subplot(1, 2, j + 1, projection="3d")
+            plots.plot_hand_3d(ax, contacts_of(base, k), per_condition.results[k].prediction, legend=j == 0,
+                               scale_mm_per_n=scale,
+                               title=f"{cid}: {plots.describe_setting(options, per_condition.results[k].prediction)}")
+        fig.suptitle("The hand in 3D: the postures inverse kinematics chose, with the contacts, normals, friction "
+                     "cones, forces and focus", fontsize=9)
+        fig.tight_layout(rect=(0, 0, 1, 0.95))
+        plots.save(fig, str(out / "hand-3d.png"))
 
         # Fig. 11: angular error to the stand-in, 8 settings.
         settings = {}
@@ -139,9 +162,10 @@ def main():
                             f"{'average' if posture == 'AVERAGE' else 'per-condition'}"
                     settings[label] = client.evaluate(variant(base, weights=weights, gravity=gravity,
                                                               posture=posture, observed=observed))
-        fig, ax = plt.subplots(figsize=(8, 4))
+        fig, ax = plt.subplots(figsize=(10, 4.6))
         plots.plot_error_bars(ax, settings, per_finger=True)
-        ax.set_title("Fig. 11 analogue: angular error (mean, SD) to the " + STAND_IN, fontsize=8)
+        ax.set_title("Fig. 11 analogue: angular error (mean, SD clipped to [0, 180] deg, n errors) of minimum torque, "
+                     f"grip {GRIP_N:g} N,\nto the " + STAND_IN, fontsize=8)
         fig.tight_layout()
         plots.save(fig, str(out / "fig11-angular-error.png"))
 
