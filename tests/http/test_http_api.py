@@ -114,9 +114,14 @@ def raw_answer(raw):
         while len(body) < lengths[0]:
             body += raw.recv(65536)
         body = body[:lengths[0]]
-    else:  # no length: the body runs to the connection's end
-        while chunk := raw.recv(65536):
-            body += chunk
+    else:  # no length (httplib's answer to an Expect: 100-continue): the body is one JSON object
+        while True:
+            try:
+                return head.split(b"\r\n")[0].decode(), json.loads(body)
+            except ValueError:
+                chunk = raw.recv(65536)
+                assert chunk, f"the connection closed after {body!r}"
+                body += chunk
     return head.split(b"\r\n")[0].decode(), json.loads(body)
 
 
