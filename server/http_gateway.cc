@@ -132,15 +132,16 @@ struct HttpGateway::Impl {
 
   // A request that will use the channel counts itself in flight first; none is let in once the
   // gateway drains, so that nothing touches the channel while the server shuts down.
-  bool Enter() {
+  // Held while the request uses the channel; empty once draining.
+  using InFlight = std::unique_ptr<Impl, void (*)(Impl*)>;
+  InFlight Enter() {
     std::lock_guard lock(mutex);
-    if (draining) return false;
+    if (draining) return InFlight(nullptr, [](Impl*) {});
     ++in_flight;
-    return true;
-  }
-  void Leave() {
-    std::lock_guard lock(mutex);
-    if (--in_flight == 0) idle.notify_all();
+    return InFlight(this, [](Impl* impl) {
+      std::lock_guard left(impl->mutex);
+      if (--impl->in_flight == 0) impl->idle.notify_all();
+    });
   }
   // httplib's stop(), once (a second call while it runs fails its assertion).
   void StopListening() {
@@ -212,14 +213,11 @@ struct HttpGateway::Impl {
   template <typename Request, typename Response>
   void Forward(grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&, Response*),
                const httplib::Request& req, const std::string& body_json, httplib::Response& res) {
-    if (!Enter()) {
+    const InFlight call = Enter();
+    if (!call) {
       SendError(res, DrainingStatus());
       return;
     }
-    struct Left {
-      Impl* impl;
-      ~Left() { impl->Leave(); }
-    } left{this};
     grpc::ClientContext context;
     try {
       if (const auto timeout = RequestTimeout(req.get_header_value("grpc-timeout"), req.get_param_value("timeout"))) {
@@ -269,15 +267,12 @@ struct HttpGateway::Impl {
   }
 
   void Health(httplib::Response& res) {
-    if (!Enter()) {
+    const InFlight call = Enter();
+    if (!call) {
       res.status = 503;
       res.set_content(R"({"status": "NOT_SERVING"})", kJson);
       return;
     }
-    struct Left {
-      Impl* impl;
-      ~Left() { impl->Leave(); }
-    } left{this};
     grpc::ClientContext context;
     context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(2));
     grpc::health::v1::HealthCheckRequest request;

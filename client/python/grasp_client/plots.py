@@ -358,6 +358,18 @@ def _focus_note(prediction: Prediction, limits) -> str:
     return f"\nfocus off the panel at ({f[0]:.0f}, {f[1]:.0f}) mm"
 
 
+def _draw_view(ax, draw, view, contacts, prediction, observed, scale_mm_per_n, limits):
+    """One view drawn by `draw` at its scale (given, or its own, common_scale), with axes that hold
+    what it drew (or `limits`) and its scale bar: (the points drawn, the limits)."""
+    scale = scale_mm_per_n or common_scale([prediction], [observed], view=view)
+    points = draw(ax, contacts, prediction, observed, scale)
+    limits = limits or _extent(points)
+    ax.set_xlim(*limits[0])
+    ax.set_ylim(*limits[1])
+    _scale_bar(ax, scale)
+    return points, limits
+
+
 def plot_prediction(ax, contacts, prediction: Prediction, observed: Optional[np.ndarray] = None,
                     title: Optional[str] = None, scale_mm_per_n: Optional[float] = None, setting=None,
                     legend: bool = True, limits=None):
@@ -366,12 +378,7 @@ def plot_prediction(ax, contacts, prediction: Prediction, observed: Optional[np.
     dash-dot) when given, the lines of action (dotted) to the focus (square), a scale bar in N and,
     when `legend`, a legend beside the axes. The axes show every arrow (limits, ((x0, x1), (y0, y1))
     in mm, when given, must). The title: `title`, else the stability and `setting` (describe_setting)."""
-    scale = scale_mm_per_n or common_scale([prediction], [observed], view="top")
-    points = _draw_top(ax, contacts, prediction, observed, scale)
-    limits = limits or _extent(points)
-    ax.set_xlim(*limits[0])
-    ax.set_ylim(*limits[1])
-    _scale_bar(ax, scale)
+    points, limits = _draw_view(ax, _draw_top, "top", contacts, prediction, observed, scale_mm_per_n, limits)
     ax.set_title(title or f"{_stability(prediction)}\n{describe_setting(setting, prediction)}"
                  f"{_focus_note(prediction, limits)}", fontsize=7)
     if legend:
@@ -448,12 +455,7 @@ def plot_side_view(ax, contacts, prediction: Prediction, observed: Optional[np.n
     force (none where the finger pulls); the black arrow is the sum of the
     forces (it balances the load: up, the object's weight), drawn left of the contacts; each label
     gives the finger's friction-angle margin (negative: outside its cone). Its own scale bar."""
-    scale = scale_mm_per_n or common_scale([prediction], [observed], view="side")
-    points = _draw_side(ax, contacts, prediction, observed, scale)
-    limits = limits or _extent(points)
-    ax.set_xlim(*limits[0])
-    ax.set_ylim(*limits[1])
-    _scale_bar(ax, scale)
+    points, limits = _draw_view(ax, _draw_side, "side", contacts, prediction, observed, scale_mm_per_n, limits)
     ax.set_title(title if title is not None else f"side view (x-z)\n{describe_setting(setting, prediction)}",
                  fontsize=7)
     return points
