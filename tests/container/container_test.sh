@@ -73,7 +73,10 @@ curl -sf -m 60 -X POST "http://127.0.0.1:$http_port/v1/grasp:evaluate" -H "Conte
 /usr/bin/python3 tests/container/compare_results.py "$work/container-http.json" "$work/container.json" \
   || fail "the JSON API's results differ from the gRPC port's"
 [[ $(curl -sf -m 5 "http://127.0.0.1:$http_port/healthz") == *'"SERVING"'* ]] || fail "/healthz is not SERVING"
-curl -sf -m 5 "http://127.0.0.1:$http_port/" | grep -qi "<html" || fail "no viewer page at /"
+# (each page is read whole before it is matched: with pipefail, grep -q leaving at its first match
+# fails a curl that still writes)
+page=$(curl -sf -m 5 "http://127.0.0.1:$http_port/") || fail "no viewer page at /"
+[[ ${page,,} == *"<html"* ]] || fail "the page at / is not HTML"
 curl -sf -m 5 -o /dev/null "http://127.0.0.1:$http_port/vendor/three/three.min.js" || fail "the image serves no three.js"
 echo "container test: the HTTP/JSON API and the viewer answer on 127.0.0.1:$http_port"
 

@@ -158,8 +158,9 @@ assert listening["metrics"] == sys.argv[3], listening
 assert listening["threads"] == int(sys.argv[4]), listening
 EOF
 say "uid $run_as_user gid $run_as_group (runAsUser, runAsGroup), args \"$args\", GRASP_THREADS=$threads, every log line JSON (--log-format $log_format)"
-curl -sf -m 5 "http://127.0.0.1:$metrics_port/metrics" | grep -q '^# TYPE ' \
-  || fail "no Prometheus metrics through the published metrics port"
+# (read whole before it is matched: with pipefail, grep -q leaving early fails a curl still writing)
+metrics=$(curl -sf -m 5 "http://127.0.0.1:$metrics_port/metrics") || fail "no metrics through the published metrics port"
+[[ $'\n'$metrics == *$'\n# TYPE '* ]] || fail "no Prometheus metrics through the published metrics port"
 # The Service's http port: the JSON API answers the bundled batch as the gRPC port did.
 curl -sf -m 60 -X POST "http://127.0.0.1:$http_port/v1/grasp:evaluate" -H "Content-Type: application/json" \
   --data-binary @data/example-batch.json >"$work/pod-http.json" || fail "the JSON API through the published http port failed"
