@@ -11,6 +11,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <tuple>
 #include <utility>
 
 #include <Eigen/Cholesky>
@@ -79,10 +80,11 @@ struct Normalised {
   bool piecewise{false};
   // t*(w) = -L kp (a + B w) for symmetric weights (L = (kp B0)^+), the start of Newton otherwise.
   NullSolve L;
-  // C^2 = w' H w + 2 p' w + r for symmetric weights, t eliminated.
-  typename S::Square H;
-  Vector p;
-  double r{0.0};
+  // C^2 = |A w + b|^2 for symmetric weights, t eliminated: the weighted torques' residual itself,
+  // not its expansion w' A'A w + 2 b'A w + b'b, whose terms can exceed C^2 by orders of magnitude
+  // under a load (their cancellation would leave the minimiser uncertain to about sqrt(1e-16)).
+  typename S::Torques A;
+  JointTorques b;
   mutable long evaluations{0};
 
   int NullDimension() const { return static_cast<int>(B0.cols()); }
@@ -97,11 +99,8 @@ struct Normalised {
     if (piecewise) return;
     Eigen::Matrix<double, kNumJoints, kNumJoints> project = Eigen::Matrix<double, kNumJoints, kNumJoints>::Identity();
     if (NullDimension() > 0) project -= (kp.asDiagonal() * B0) * L;
-    const typename S::Torques A = project * (kp.asDiagonal() * B);
-    const JointTorques b = project * kp.cwiseProduct(a);
-    H = A.transpose() * A;
-    p = A.transpose() * b;
-    r = b.squaredNorm();
+    A = project * (kp.asDiagonal() * B);
+    b = project * kp.cwiseProduct(a);
   }
 
   // The best t at w (n0 entries): closed form, or Newton on the pieces.
@@ -121,9 +120,9 @@ struct Normalised {
 
   double CostSquared(const Vector& w, Vector* grad_w) const {
     if (!piecewise) {
-      const Vector Hw = H * w;
-      if (grad_w != nullptr) *grad_w = 2.0 * (Hw + p);
-      return w.dot(Hw) + 2.0 * p.dot(w) + r;
+      const JointTorques residual = A * w + b;
+      if (grad_w != nullptr) *grad_w = 2.0 * (A.transpose() * residual);
+      return residual.squaredNorm();
     }
     JointTorques tau = a + B * w;
     if (NullDimension() > 0) tau += B0 * NullPart(w);  // the gradient in w then ignores t (envelope)
@@ -176,20 +175,37 @@ std::vector<Vector> SeparatedBestOf(const std::vector<Vector>& directions, const
 
 // A sample of the sphere and, for each of its directions, its 2n nearest others: a direction no
 // neighbour beats is a discrete local minimum, and every basin wider than the sample's spacing
-// holds one. Built once per (n, count) and shared (the search is deterministic).
+// holds one. Built once per (n, count, antipodal) and shared (the search is deterministic).
+// An antipodal lattice, for costs with C(-w) = C(w), holds `count` directions of one half of the
+// sphere followed by their opposites: the cost is evaluated on the first half only, so that the
+// same work samples the sphere twice as densely.
 struct Lattice {
   std::vector<SurfaceVector> directions;
   std::vector<std::vector<int>> neighbours;
+  // How many directions the cost is evaluated at: all, or the first half of an antipodal lattice.
+  int evaluated{0};
 };
 
-const Lattice& LatticeOf(int n, int count) {
+const Lattice& LatticeOf(int n, int count, bool antipodal) {
   static std::mutex mutex;
-  static std::map<std::pair<int, int>, std::unique_ptr<const Lattice>> cache;
+  static std::map<std::tuple<int, int, bool>, std::unique_ptr<const Lattice>> cache;
   const std::lock_guard<std::mutex> lock(mutex);
-  std::unique_ptr<const Lattice>& entry = cache[{n, count}];
+  std::unique_ptr<const Lattice>& entry = cache[{n, count, antipodal}];
   if (entry == nullptr) {
     auto lattice = std::make_unique<Lattice>();
-    lattice->directions = surface_search::SampleSphere(n, count);
+    lattice->evaluated = count;
+    if (antipodal) {
+      // The half with positive last coordinate of a lattice twice as large (a Fibonacci lattice of
+      // 2 count points has exactly count there; a Gaussian sample is symmetric in law anyway).
+      for (const SurfaceVector& d : surface_search::SampleSphere(n, n == 3 ? 2 * count : count)) {
+        if (n != 3 || d[n - 1] > 0.0) lattice->directions.push_back(d);
+      }
+      lattice->evaluated = static_cast<int>(lattice->directions.size());
+      for (int i = 0; i < lattice->evaluated; ++i) lattice->directions.push_back(-lattice->directions[i]);
+      count = static_cast<int>(lattice->directions.size());
+    } else {
+      lattice->directions = surface_search::SampleSphere(n, count);
+    }
     const int k = std::min(2 * n, count - 1);
     lattice->neighbours.resize(count);
     std::vector<std::pair<double, int>> by_angle(count);
@@ -205,8 +221,11 @@ const Lattice& LatticeOf(int n, int count) {
   return *entry;
 }
 
-int SampleCount(int n, const GripForceSearchOptions& options) {
-  const int base = std::max(options.coarse_directions, 8);
+// Directions sampled: the options' count for n = 3, twice that with sign-dependent weights, whose
+// cost (a torque's weight changes where it changes sign) has more and narrower basins (in 100,000
+// random conditions, 3 with no load ended 0.4% above the best with the single count).
+int SampleCount(int n, const GripForceSearchOptions& options, bool piecewise) {
+  const int base = std::max(options.coarse_directions, 8) * (piecewise ? 2 : 1);
   return n >= 3 ? base << (n - 3) : std::max(base >> 1, 8);
 }
 
@@ -356,7 +375,7 @@ void SearchAroundKink(const Normalised<N>& problem, const GripForceSearchOptions
     ring_directions = {Vector(kink.exits.col(0)), Vector(-kink.exits.col(0))};
     ring_neighbours = {{}, {}};
   } else {
-    const Lattice& lattice = LatticeOf(r, kKinkRingDirections << (r - 2));
+    const Lattice& lattice = LatticeOf(r, kKinkRingDirections << (r - 2), false);
     for (const SurfaceVector& u : lattice.directions) ring_directions.emplace_back(kink.exits * Eigen::VectorXd(u));
     ring_neighbours = lattice.neighbours;
   }
@@ -443,7 +462,9 @@ Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& op
   using Vector = typename Sizes<N>::Vector;
   const int n = problem.n;
   std::vector<Vector> directions;
-  const Lattice& lattice = LatticeOf(n, SampleCount(n, options));
+  // With no load and weights independent of the torques' signs, C(-w) = C(w).
+  const bool antipodal = problem.a.isZero(0.0) && !problem.piecewise;
+  const Lattice& lattice = LatticeOf(n, SampleCount(n, options, problem.piecewise), antipodal);
   const int lattice_size = static_cast<int>(lattice.directions.size());
   for (const SurfaceVector& d : lattice.directions) directions.emplace_back(d);
   if (!problem.a.isZero(0.0)) {  // the unconstrained optimum's direction
@@ -459,21 +480,28 @@ Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& op
 
   Outcome<N> best;
   std::vector<double> values(directions.size());
+  // (the opposites of an antipodal lattice are not candidates of their own)
+  std::vector<double> candidate_values(directions.size(), kInfinity);
   for (size_t k = 0; k < directions.size(); ++k) {
-    values[k] = problem.Evaluate(directions[k], nullptr);
+    const bool opposite = static_cast<int>(k) >= lattice.evaluated && static_cast<int>(k) < lattice_size;
+    if (opposite) {
+      values[k] = values[k - lattice.evaluated];
+      continue;
+    }
+    values[k] = candidate_values[k] = problem.Evaluate(directions[k], nullptr);
     if (values[k] < best.value) {
       best.d = directions[k];
       best.value = values[k];
     }
   }
   best.best_sample = best.value;
-  best.samples = static_cast<int>(directions.size());
+  best.samples = static_cast<int>(directions.size()) - (lattice_size - lattice.evaluated);
 
   // Starts: the discrete local minima of the lattice (best first, at most twice the starts asked
   // for), the hints, then the best separated samples up to the starts asked for.
   const int count = std::max(options.refine_starts, 1) + std::max(n - 3, 0);
   std::vector<int> minima;
-  for (int i = 0; i < lattice_size; ++i) {
+  for (int i = 0; i < lattice.evaluated; ++i) {
     const auto& around = lattice.neighbours[static_cast<size_t>(i)];
     if (std::all_of(around.begin(), around.end(), [&](int j) { return values[i] <= values[j]; })) minima.push_back(i);
   }
@@ -482,7 +510,7 @@ Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& op
   std::vector<Vector> starts;
   for (int i : minima) starts.push_back(directions[i]);
   for (size_t k = lattice_size; k < directions.size(); ++k) starts.push_back(directions[k].normalized());
-  for (const Vector& d : SeparatedBestOf(directions, values, count, options.start_separation_rad)) {
+  for (const Vector& d : SeparatedBestOf(directions, candidate_values, count, options.start_separation_rad)) {
     if (static_cast<int>(starts.size()) >= count + static_cast<int>(directions.size()) - lattice_size) break;
     if (std::none_of(starts.begin(), starts.end(), [&](const Vector& s0) { return (s0 - d).norm() < 1e-12; })) {
       starts.push_back(d);

@@ -13,7 +13,11 @@
 ///    orthonormal columns and every unknown (a force in N or a normal torque in N m) moves the
 ///    internal forces by the same amount, and c to 1.
 /// 2. Samples directions of w: a Fibonacci lattice (n = 3), a seeded Gaussian sample of the sphere
-///    (n > 3, 2^(n - 3) times as many), the unconstrained optimum's direction and the caller's hints.
+///    (n > 3, 2^(n - 3) times as many; twice as many again with sign-dependent weights), the
+///    unconstrained optimum's direction and the caller's hints. With no load and symmetric weights
+///    (C(-w) = C(w)) the lattice is antipodal: the cost is evaluated on half of it, so the same work
+///    samples twice as densely. C is computed from the weighted torques' residual itself, never from
+///    its expanded normal form (whose terms can cancel by orders of magnitude under a load).
 /// 3. Tries the kink points explicitly: directions where one finger's internal force vanishes
 ///    (Q_i w = 0), where grip(w) is not differentiable and L-BFGS can stop with a failure code
 ///    although its point is optimal: the two directions of a one-dimensional null space of Q_i, or
@@ -50,7 +54,7 @@ struct GripForceSearchOptions {
   /// for n > 3.
   int coarse_directions{256};
   /// How many of the best, mutually separated samples are refined (one more per soft finger).
-  int refine_starts{4};
+  int refine_starts{5};
   /// Minimum angle between two refined starts, rad.
   double start_separation_rad{0.5};
   /// Objective evaluations allowed per refinement.
