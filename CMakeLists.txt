@@ -13,6 +13,7 @@ option(GRASP_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(GRASP_BUILD_BENCHMARKS "Build the benchmarks (Google Benchmark)" ON)
 option(GRASP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GRASP_FUZZ "Build the libFuzzer harness (clang; implies the sanitizers)" OFF)
+option(GRASP_FULL_SEARCH_CHECK "Build and test the full check of the grip-force search (100,000 hard and 1,000 soft conditions, optimised; about a minute on 2 cores)" ON)
 
 # Warnings and build options as a target that the project's targets link to, never global flags.
 # Debug builds are -O1: Eigen at -O0 makes the test suite about 100x slower.

@@ -22,19 +22,21 @@ if(GRASP_BUILD_TESTS)
   target_link_libraries(grasp_core_tests PRIVATE grasp::core grasp::compile_options GTest::gtest_main)
   gtest_discover_tests(grasp_core_tests DISCOVERY_TIMEOUT 60)
 
-  # The full check of the grip-force search (100,000 hard and 1,000 soft conditions), optimised
-  # whatever the build type: its own -O2 copy of the core, so that a Debug tree runs it in about a
-  # minute too. Not built by default: `cmake --build --preset dev --target
-  # grasp_grip_force_search_check && ctest --preset dev -L long`. The test command skips it
-  # (-LE long): 7 in 100,000 hard conditions still fail it (5 costlier than the dense check by
-  # up to 0.4%, 2 whose K-scaled forces differ by 5e-9), and 1,000 soft conditions take ~10 min.
-  add_library(grasp_core_optimised STATIC EXCLUDE_FROM_ALL ${GRASP_CORE_SOURCES})
-  target_include_directories(grasp_core_optimised PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(grasp_core_optimised PUBLIC Eigen3::Eigen PRIVATE NLopt::nlopt grasp::compile_options)
-  target_compile_options(grasp_core_optimised PRIVATE -O2)
-  add_executable(grasp_grip_force_search_check EXCLUDE_FROM_ALL grasp/core/test/grip_force_search_check.cc)
-  target_link_libraries(grasp_grip_force_search_check PRIVATE grasp_core_optimised grasp::compile_options)
-  target_compile_options(grasp_grip_force_search_check PRIVATE -O2)
-  add_test(NAME grip_force_search_full_check COMMAND grasp_grip_force_search_check)
-  set_tests_properties(grip_force_search_full_check PROPERTIES LABELS long TIMEOUT 600)
+  # The full check of the grip-force search (100,000 hard and 1,000 soft conditions, issue 14 item 3
+  # and issue 22 item 1), optimised whatever the build type: its own -O2 copy of the core, so that
+  # the Debug tree runs it in about a minute on 2 cores. Part of the test command in the dev tree;
+  # left out of the core-only and sanitize trees (GRASP_FULL_SEARCH_CHECK), where it would only
+  # repeat the same numerics more slowly.
+  if(GRASP_FULL_SEARCH_CHECK)
+    add_library(grasp_core_optimised STATIC ${GRASP_CORE_SOURCES})
+    target_include_directories(grasp_core_optimised PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+    target_link_libraries(grasp_core_optimised PUBLIC Eigen3::Eigen PRIVATE NLopt::nlopt grasp::compile_options)
+    target_compile_options(grasp_core_optimised PRIVATE -O2)
+    find_package(Threads REQUIRED)
+    add_executable(grasp_grip_force_search_check grasp/core/test/grip_force_search_check.cc)
+    target_link_libraries(grasp_grip_force_search_check PRIVATE grasp_core_optimised grasp::compile_options Threads::Threads)
+    target_compile_options(grasp_grip_force_search_check PRIVATE -O2)
+    add_test(NAME grip_force_search_full_check COMMAND grasp_grip_force_search_check)
+    set_tests_properties(grip_force_search_full_check PROPERTIES LABELS full-check TIMEOUT 600)
+  endif()
 endif()

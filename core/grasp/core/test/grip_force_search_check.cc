@@ -2,12 +2,17 @@
 // whatever the build type and run by ctest with the label "long": seeded random conditions
 // (random_grip_conditions.h), each CONVERGED, never costlier than a dense direction sample plus a
 // compass-search refinement by more than 1e-9 relative, and, for hard fingers, the same forces to
-// 1e-9 relative with K x 1e-3 and K x 1e6.
-// Usage: grasp_grip_force_search_check [hard_conditions=100000] [soft_conditions=1000]
+// 1e-9 relative with K x 1e-3 and K x 1e6. The conditions are shared among `threads` workers.
+// Usage: grasp_grip_force_search_check [hard_conditions=100000] [soft_conditions=1000] [threads=all]
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <mutex>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/test/random_grip_conditions.h"
@@ -16,10 +21,24 @@ namespace {
 
 using namespace grasp;
 
+std::mutex failures_mutex;
 int failures = 0;
 
 void Fail(const std::string& what) {
+  const std::lock_guard lock(failures_mutex);
   if (++failures <= 20) std::fprintf(stderr, "FAIL %s\n", what.c_str());
+}
+
+// Runs check(0), ..., check(count - 1) on `threads` workers.
+void RunOnWorkers(int count, int threads, void (*check)(unsigned)) {
+  std::atomic<int> next{0};
+  std::vector<std::thread> workers;
+  for (int w = 0; w < threads; ++w) {
+    workers.emplace_back([&] {
+      for (int i = next++; i < count; i = next++) check(static_cast<unsigned>(i));
+    });
+  }
+  for (std::thread& worker : workers) worker.join();
 }
 
 void CheckHard(unsigned seed) {
@@ -57,13 +76,14 @@ void CheckSoft(unsigned seed) {
 int main(int argc, char** argv) {
   const int hard = argc > 1 ? std::atoi(argv[1]) : 100000;
   const int soft = argc > 2 ? std::atoi(argv[2]) : 1000;
+  const int threads = argc > 3 ? std::atoi(argv[3]) : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   const auto start = std::chrono::steady_clock::now();
-  for (int i = 0; i < hard; ++i) CheckHard(static_cast<unsigned>(i));
+  RunOnWorkers(hard, threads, CheckHard);
   const auto middle = std::chrono::steady_clock::now();
-  for (int i = 0; i < soft; ++i) CheckSoft(static_cast<unsigned>(i));
+  RunOnWorkers(soft, threads, CheckSoft);
   const auto end = std::chrono::steady_clock::now();
-  std::printf("%d hard conditions in %.1f s, %d soft conditions in %.1f s: %d failures\n", hard,
+  std::printf("%d hard conditions in %.1f s, %d soft conditions in %.1f s (%d threads): %d failures\n", hard,
               std::chrono::duration<double>(middle - start).count(), soft,
-              std::chrono::duration<double>(end - middle).count(), failures);
+              std::chrono::duration<double>(end - middle).count(), threads, failures);
   return failures == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
 }

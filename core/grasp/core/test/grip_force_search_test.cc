@@ -1,8 +1,8 @@
 // The one grip-force search: every seeded random condition converges, is never costlier than an
 // independent dense check, and does not depend on the overall scale of K; soft fingers reach the
 // global minimum (issue 22's example among them). The full runs (100,000 hard and 1,000 soft
-// conditions) are grip_force_search_check.cc, built optimised and run by ctest with the label
-// "long".
+// conditions) are grip_force_search_check.cc, built optimised and run by the test command (ctest
+// grip_force_search_full_check).
 #include "grasp/core/grip_force_search.h"
 
 #include <cmath>

@@ -7,10 +7,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <limits>
 #include <numeric>
 #include <random>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -109,17 +110,22 @@ inline SoftFingerProblem SoftProblem(const RandomGripCondition& c) {
   return MakeSoftFingerProblem(c.contacts, DefaultHandModel(), c.posture, c.J, c.k, c.k_negative, c.w_ext);
 }
 
+/// A direction of the check's search (n <= 6 entries, no heap allocation).
+using DenseVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
+
 /// The lowest cost(d) over `samples` Gaussian directions d of R^n, then a compass search on the
 /// sphere from the best `starts` mutually distinct samples until the step is below 1e-11 rad.
-/// cost(d) must be the cost at the surface point in direction d.
-inline double DenseSurfaceMinimum(int n, const std::function<double(const Eigen::VectorXd&)>& cost, int samples,
-                                  int starts, unsigned seed) {
+/// cost(d) must be the cost at the surface point in direction d. Returns the best direction too.
+template <typename Cost>
+double DenseSurfaceMinimum(int n, const Cost& cost, int samples, int starts, unsigned seed,
+                           DenseVector* best_direction = nullptr) {
+  using Square = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
   std::mt19937 rng(seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
-  std::vector<Eigen::VectorXd> directions(samples);
+  std::vector<DenseVector> directions(samples);
   std::vector<double> values(samples);
   for (int s = 0; s < samples; ++s) {
-    Eigen::VectorXd d(n);
+    DenseVector d(n);
     for (int k = 0; k < n; ++k) d[k] = gauss(rng);
     directions[s] = d.normalized();
     values[s] = cost(directions[s]);
@@ -128,20 +134,32 @@ inline double DenseSurfaceMinimum(int n, const std::function<double(const Eigen:
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](int a, int b) { return values[a] < values[b]; });
   double best = values[order.front()];
+  if (best_direction != nullptr) *best_direction = directions[order.front()];
   for (int k = 0; k < std::min(starts, samples); ++k) {
-    Eigen::VectorXd d = directions[order[k]];
+    DenseVector d = directions[order[k]];
     double value = values[order[k]];
     for (double step = 0.05; step > 1e-11;) {
-      const Eigen::HouseholderQR<Eigen::MatrixXd> qr(d);
-      const Eigen::MatrixXd U = (qr.householderQ() * Eigen::MatrixXd::Identity(n, n)).rightCols(n - 1);
+      const Eigen::HouseholderQR<DenseVector> qr(d);
+      const Square U = Square(qr.householderQ()).rightCols(n - 1);
       bool moved = false;
       for (int j = 0; j < n - 1 && !moved; ++j) {
         for (double sign : {1.0, -1.0}) {
-          const Eigen::VectorXd trial = (d + sign * step * U.col(j)).normalized();
+          const DenseVector trial = (d + sign * step * U.col(j)).normalized();
           const double v = cost(trial);
           if (v < value) {
+            // A pattern move: the step repeated, doubling, while it improves, so that a long
+            // narrow valley (an unknown that moves no internal force) is followed in few steps.
+            DenseVector delta = trial - d;
             d = trial;
             value = v;
+            for (;;) {
+              delta *= 2.0;
+              const DenseVector further = (d + delta).normalized();
+              const double w = cost(further);
+              if (!(w < value)) break;
+              d = further;
+              value = w;
+            }
             moved = true;
             break;
           }
@@ -149,7 +167,10 @@ inline double DenseSurfaceMinimum(int n, const std::function<double(const Eigen:
       }
       if (!moved) step *= 0.5;
     }
-    best = std::min(best, value);
+    if (value < best) {
+      best = value;
+      if (best_direction != nullptr) *best_direction = d;
+    }
   }
   return best;
 }
@@ -158,7 +179,7 @@ inline double DenseSurfaceMinimum(int n, const std::function<double(const Eigen:
 inline double DenseHardMinimum(const MinTorqueProblem& p, double c, int samples, unsigned seed) {
   return DenseSurfaceMinimum(
       3,
-      [&](const Eigen::VectorXd& d) {
+      [&](const DenseVector& d) {
         const double g = GripForce(p.E, Vector3(d));
         return g > 0.0 ? MinTorqueCost(p, (c / g) * Vector3(d)) : std::numeric_limits<double>::infinity();
       },
@@ -166,19 +187,55 @@ inline double DenseHardMinimum(const MinTorqueProblem& p, double c, int samples,
 }
 
 /// The dense check of a soft-finger problem: normal torques sampled in units of 20 mm x force.
+/// The torques and internal forces are affine in z; their maps are read off the public functions
+/// once (tau(e_k) - tau(0), forces(e_k) - forces(0)), so that the search evaluates them without
+/// allocating, and the best point's cost is then checked against SoftFingerCost itself.
 inline double DenseSoftMinimum(const SoftFingerProblem& p, double c, int samples, unsigned seed) {
   const int n = p.dimension();
-  Eigen::VectorXd scale = Eigen::VectorXd::Ones(n);
+  using Map12 = Eigen::Matrix<double, kNumJoints, Eigen::Dynamic, 0, kNumJoints, 6>;
+  using Map9 = Eigen::Matrix<double, kNumForceComponents, Eigen::Dynamic, 0, kNumForceComponents, 6>;
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
+  const JointTorques tau0 = SoftFingerJointTorques(p, zero);
+  const ContactForces t0 = SoftFingerForces(p, zero);
+  Map12 B(kNumJoints, n);
+  Map9 Phi(kNumForceComponents, n);
+  for (int k = 0; k < n; ++k) {
+    const Eigen::VectorXd e = Eigen::VectorXd::Unit(n, k);
+    B.col(k) = SoftFingerJointTorques(p, e) - tau0;
+    Phi.col(k) = SoftFingerForces(p, e) - t0;
+  }
+  DenseVector scale = DenseVector::Ones(n);
   scale.tail(n - 3).setConstant(0.02);
-  return DenseSurfaceMinimum(
-      n,
-      [&](const Eigen::VectorXd& d) {
-        const Eigen::VectorXd z = scale.cwiseProduct(d);
-        const double g = SoftFingerGripForce(p, z);
-        const double cost = g > 0.0 ? SoftFingerCost(p, (c / g) * z) : std::numeric_limits<double>::infinity();
-        return std::isfinite(cost) ? cost : std::numeric_limits<double>::infinity();
-      },
-      samples, 8, seed);
+  const auto surface_point = [&](const DenseVector& d, double* grip) {
+    const DenseVector z = scale.cwiseProduct(d);
+    const ContactForces f = Phi * z;
+    *grip = f.segment<3>(0).norm() + f.segment<3>(3).norm() + f.segment<3>(6).norm();
+    return DenseVector((c / *grip) * z);
+  };
+  const auto cost = [&](const DenseVector& d) {
+    double g = 0.0;
+    const DenseVector z = surface_point(d, &g);
+    if (!(g > 0.0)) return std::numeric_limits<double>::infinity();
+    const JointTorques tau = tau0 + B * z;
+    double sum = 0.0;
+    for (int j = 0; j < kNumJoints; ++j) {
+      const double k = tau[j] >= 0.0 || !p.hard.sign_dependent ? p.hard.k[j] : p.hard.k_negative[j];
+      sum += k * k * tau[j] * tau[j];
+    }
+    const double value = std::sqrt(sum);
+    return std::isfinite(value) ? value : std::numeric_limits<double>::infinity();
+  };
+  DenseVector best_direction;
+  const double best = DenseSurfaceMinimum(n, cost, samples, 8, seed, &best_direction);
+  // The maps and the weights' convention are the public functions' own: the same cost there.
+  double g = 0.0;
+  const Eigen::VectorXd z = surface_point(best_direction, &g);
+  const double public_cost = SoftFingerCost(p, z), public_grip = SoftFingerGripForce(p, z);
+  if (!(std::abs(public_cost - best) <= 1e-12 * best) || !(std::abs(public_grip - c) <= 1e-12 * c)) {
+    throw std::logic_error("dense soft check: its cost " + std::to_string(best) + " or grip force differs from the public "
+                           "functions' (" + std::to_string(public_cost) + ", " + std::to_string(public_grip) + " N)");
+  }
+  return best;
 }
 
 }  // namespace grasp::test
