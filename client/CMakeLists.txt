@@ -35,7 +35,13 @@ if(GRASP_BUILD_TESTS)
   # Debian's python3-grpcio and friends live under /usr/bin/python3, not the first python3 on PATH.
   add_test(NAME python_client
            COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/tests)
+  # (the sanitized server is several times slower; the suite runs beside other tests under ctest -j)
+  if(GRASP_SANITIZE)
+    set(python_client_timeout 1200)
+  else()
+    set(python_client_timeout 600)
+  endif()
   set_tests_properties(python_client PROPERTIES
     ENVIRONMENT "GRASP_SERVER_BIN=$<TARGET_FILE:grasp-server>;PYTHONDONTWRITEBYTECODE=1"
-    TIMEOUT 600)
+    TIMEOUT ${python_client_timeout})
 endif()
