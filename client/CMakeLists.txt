@@ -35,13 +35,15 @@ if(GRASP_BUILD_TESTS)
   # Debian's python3-grpcio and friends live under /usr/bin/python3, not the first python3 on PATH.
   add_test(NAME python_client
            COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/tests)
-  # (the sanitized server is several times slower; the suite runs beside other tests under ctest -j)
+  # (the sanitized server is several times slower, and the suite runs beside other tests under
+  # ctest -j: the last sanitized run was half done at 600 s)
   if(GRASP_SANITIZE)
-    set(python_client_timeout 1200)
+    set(python_client_timeout 2400)
   else()
     set(python_client_timeout 600)
   endif()
   set_tests_properties(python_client PROPERTIES
     ENVIRONMENT "GRASP_SERVER_BIN=$<TARGET_FILE:grasp-server>;PYTHONDONTWRITEBYTECODE=1"
-    TIMEOUT ${python_client_timeout})
+    TIMEOUT ${python_client_timeout}
+    COST 1000)  # the longest test: started first, so that the short ones run beside it
 endif()
