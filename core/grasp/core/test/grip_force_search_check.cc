@@ -1,6 +1,6 @@
 // The full check of the grip-force search (issue 14 item 3, issue 22 item 1), built optimised
-// whatever the build type and run by ctest with the label "long": seeded random conditions
-// (random_grip_conditions.h), each CONVERGED, never costlier than a dense direction sample plus a
+// whatever the build type and run by the test command (ctest grip_force_search_full_check):
+// seeded random conditions (random_grip_conditions.h), each CONVERGED, never costlier than a dense direction sample plus a
 // compass-search refinement by more than 1e-9 relative, and, for hard fingers, the same forces to
 // 1e-9 relative with K x 1e-3 and K x 1e6. The conditions are shared among `threads` workers.
 // Usage: grasp_grip_force_search_check [hard_conditions=100000] [soft_conditions=1000] [threads=all]

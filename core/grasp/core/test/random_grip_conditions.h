@@ -216,18 +216,12 @@ inline double DenseSoftMinimum(const SoftFingerProblem& p, double c, int samples
     double g = 0.0;
     const DenseVector z = surface_point(d, &g);
     if (!(g > 0.0)) return std::numeric_limits<double>::infinity();
-    const JointTorques tau = tau0 + B * z;
-    double sum = 0.0;
-    for (int j = 0; j < kNumJoints; ++j) {
-      const double k = tau[j] >= 0.0 || !p.hard.sign_dependent ? p.hard.k[j] : p.hard.k_negative[j];
-      sum += k * k * tau[j] * tau[j];
-    }
-    const double value = std::sqrt(sum);
+    const double value = WeightedTorques(p.hard, tau0 + B * z).norm();
     return std::isfinite(value) ? value : std::numeric_limits<double>::infinity();
   };
   DenseVector best_direction;
   const double best = DenseSurfaceMinimum(n, cost, samples, 8, seed, &best_direction);
-  // The maps and the weights' convention are the public functions' own: the same cost there.
+  // The maps are the public functions' own: the same cost and grip force there.
   double g = 0.0;
   const Eigen::VectorXd z = surface_point(best_direction, &g);
   const double public_cost = SoftFingerCost(p, z), public_grip = SoftFingerGripForce(p, z);
