@@ -13,6 +13,7 @@ option(GRASP_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(GRASP_BUILD_BENCHMARKS "Build the benchmarks (Google Benchmark)" ON)
 option(GRASP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GRASP_FUZZ "Build the libFuzzer harness (clang; implies the sanitizers)" OFF)
+option(GRASP_HEADER_CHECK "Compile every header of the core, the server and the C++ client alone (each includes what it uses)" OFF)
 option(GRASP_FULL_SEARCH_CHECK "Build and test the full check of the grip-force search (100,000 hard and 1,000 soft conditions, optimised; about a minute on 2 cores)" ON)
 
 # Warnings and build options as a target that the project's targets link to, never global flags.
@@ -37,6 +38,7 @@ if(GRASP_BUILD_TESTS)
   include(GoogleTest)
 endif()
 
+include(cmake/header_check.cmake)
 add_subdirectory(core)
 if(GRASP_BUILD_BENCHMARKS)
   add_subdirectory(bench)

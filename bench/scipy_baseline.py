@@ -23,7 +23,7 @@ from scipy.optimize import minimize
 DEG = math.pi / 180
 MM = 1e-3
 KH = np.array([0.1, 0.1, 0.5, 1.0, 4.0, 1.0, 2.0, 3.0, 4.0, 1.0, 2.0, 3.0])
-# The default hand (core/grasp/core/default_hand.cc): fixed row, then four joint rows (a, alpha, d, theta).
+# The default hand (core/grasp/core/hand/default_hand.cc): fixed row, then four joint rows (a, alpha, d, theta).
 FINGERS = [
     [(36.4 * MM, 75 * DEG, -10.5 * MM, 43.4 * DEG), (0, 90 * DEG, 0, 0), (40 * MM, 90 * DEG, 0, 0),
      (33 * MM, 0, 0, 0), (27 * MM, 0, 0, 0)],

@@ -2,9 +2,11 @@
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt REQUIRED)
 
-# Every .cc of grasp/core is part of the library: a new model or rule is its own file, with no list
-# to edit here.
-file(GLOB GRASP_CORE_SOURCES CONFIGURE_DEPENDS grasp/core/*.cc)
+# Every .cc under grasp/core (its folders hand/, statics/, solvers/, models/, analysis/,
+# experiment/ and the shared vocabulary at the top) is part of the library, the tests aside: a new
+# model or rule is its own file, with no list to edit here.
+file(GLOB_RECURSE GRASP_CORE_SOURCES CONFIGURE_DEPENDS grasp/core/*.cc)
+list(FILTER GRASP_CORE_SOURCES EXCLUDE REGEX "/grasp/core/test/")
 
 add_library(grasp_core ${GRASP_CORE_SOURCES})
 add_library(grasp::core ALIAS grasp_core)
@@ -12,6 +14,10 @@ target_include_directories(grasp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(grasp_core PUBLIC Eigen3::Eigen PRIVATE NLopt::nlopt grasp::compile_options)
 target_compile_features(grasp_core PUBLIC cxx_std_20)
 set_target_properties(grasp_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+if(GRASP_HEADER_CHECK)
+  grasp_add_header_check(grasp_core_header_check ${CMAKE_CURRENT_SOURCE_DIR} grasp::core)
+endif()
 
 add_executable(grasp-solve-example examples/solve_example.cc)
 target_link_libraries(grasp-solve-example PRIVATE grasp::core grasp::compile_options)

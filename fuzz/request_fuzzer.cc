@@ -7,8 +7,8 @@
 #include <string>
 
 #include "grasp/core/grasp_error.h"
-#include "grasp/core/predict_grasp.h"
-#include "grasp/core/valid_focus_map.h"
+#include "grasp/core/models/predict_grasp.h"
+#include "grasp/core/analysis/valid_focus_map.h"
 #include "grasp/v1/grasp_service.pb.h"
 #include "server/batch_evaluation.h"
 #include "server/proto_conversion.h"
@@ -28,10 +28,10 @@ void Predict(const std::string& bytes) {
   if (!request.ParseFromString(bytes)) return;
   if (!grasp::server::ValidatePredictGraspRequest(request).empty()) return;
   try {
-    const grasp::Prediction p = grasp::PredictGrasp(grasp::server::ToCore(request.condition(), {}));
+    const grasp::core::Prediction p = grasp::core::PredictGrasp(grasp::server::ToCore(request.condition(), {}));
     grasp::v1::Prediction out;
     grasp::server::ToProto(p, grasp::server::kEveryPredictionField, &out);
-  } catch (const grasp::GraspError&) {
+  } catch (const grasp::core::GraspError&) {
     // an unreachable contact: INVALID_ARGUMENT
   }
 }
@@ -53,10 +53,10 @@ void FocusMap(const std::string& bytes) {
     return;
   }
   // As the handler converts them: near-unit normals made unit (validation accepted them so).
-  grasp::Warnings normalised;
-  const grasp::TripodContacts contacts = grasp::server::ToCore(request.contacts(), &normalised);
+  grasp::core::Warnings normalised;
+  const grasp::core::TripodContacts contacts = grasp::server::ToCore(request.contacts(), &normalised);
   grasp::v1::ComputeValidFocusMapResponse out;
-  grasp::server::ToProto(grasp::ComputeValidFocusMap(
+  grasp::server::ToProto(grasp::core::ComputeValidFocusMap(
       contacts, grasp::server::ToCore(request.grid(), request.has_grid())), &out);
 }
 
@@ -72,7 +72,7 @@ void Fit(const std::string& bytes) {
   static grasp::server::ThreadPool pool(1);
   try {
     grasp::server::FitWeightsFromRequest(request, pool, [] { return false; });
-  } catch (const grasp::GraspError&) {
+  } catch (const grasp::core::GraspError&) {
     // an unreachable contact or no defined error: INVALID_ARGUMENT
   }
 }

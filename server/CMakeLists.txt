@@ -34,6 +34,9 @@ add_executable(grasp-server main.cc accept_guard.cc metrics_exposer.cc http_gate
 target_link_options(grasp-server PRIVATE "LINKER:--export-dynamic-symbol=accept4")
 target_link_libraries(grasp-server PRIVATE grasp::service gRPC::grpc++_reflection
                       prometheus-cpp::pull PkgConfig::HTTPLIB grasp::compile_options)
+if(GRASP_HEADER_CHECK)
+  grasp_add_header_check(grasp_server_header_check ${PROJECT_SOURCE_DIR} grasp::service prometheus-cpp::pull PkgConfig::HTTPLIB)
+endif()
 install(TARGETS grasp-server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
 
 if(GRASP_BUILD_TESTS)

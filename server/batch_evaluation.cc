@@ -3,7 +3,7 @@
 #include <string>
 #include <vector>
 
-#include "grasp/core/experiment.h"
+#include "grasp/core/experiment/experiment.h"
 #include "server/error_status.h"
 #include "server/proto_conversion.h"
 #include "server/request_validation.h"
@@ -31,32 +31,32 @@ void SetStatus(v1::ConditionStatus* status, int code, const std::string& message
 
 std::string ConditionPath(int i) { return "conditions[" + std::to_string(i) + "]"; }
 
-void FillAngularErrors(const FingerAngularErrors& errors, v1::AngularErrors* out) {
+void FillAngularErrors(const core::FingerAngularErrors& errors, v1::AngularErrors* out) {
   if (errors[0]) out->set_thumb_rad(*errors[0]);
   if (errors[1]) out->set_index_rad(*errors[1]);
   if (errors[2]) out->set_middle_rad(*errors[2]);
 }
 
 // One condition's outcome from the core into its result; `i` is its index in the request.
-void FillResult(const ConditionOutcome& outcome, int i, OptionalPredictionFields fields, v1::ConditionResult* out) {
+void FillResult(const core::ConditionOutcome& outcome, int i, OptionalPredictionFields fields, v1::ConditionResult* out) {
   if (outcome.prediction) {
     ToProto(*outcome.prediction, fields, out->mutable_prediction());
     if (outcome.angular_errors) FillAngularErrors(*outcome.angular_errors, out->mutable_angular_errors());
     SetStatus(out->mutable_status(), kOk, "");
     return;
   }
-  const ConditionFailure& failure = *outcome.failure;
+  const core::ConditionFailure& failure = *outcome.failure;
   switch (failure.kind) {
-    case ConditionFailure::Kind::kInvalid: {
+    case core::ConditionFailure::Kind::kInvalid: {
       FieldViolations v;
-      for (const RuleViolation& r : failure.violations) v.push_back({JoinFieldPath(ConditionPath(i), r.field), r.rule});
+      for (const core::RuleViolation& r : failure.violations) v.push_back({JoinFieldPath(ConditionPath(i), r.field), r.rule});
       SetStatus(out->mutable_status(), kInvalidArgument, ViolationsMessage(v), v);
       return;
     }
-    case ConditionFailure::Kind::kInternal:
+    case core::ConditionFailure::Kind::kInternal:
       SetStatus(out->mutable_status(), kInternal, "internal error: " + failure.message);
       return;
-    case ConditionFailure::Kind::kNotRun:
+    case core::ConditionFailure::Kind::kNotRun:
       SetStatus(out->mutable_status(), kCancelled, "not solved: the call was cancelled or its deadline expired");
       return;
   }
@@ -73,7 +73,7 @@ BatchOutcome EvaluateBatch(const v1::EvaluateConditionsRequest& request, ThreadP
   auto* results = outcome.response.mutable_results();
   results->Reserve(n);
   // The conditions that pass validation go to the core; `request_index` maps them back.
-  std::vector<ExperimentCondition> experiment;
+  std::vector<core::ExperimentCondition> experiment;
   std::vector<int> request_index;
   int rejected = 0;
   for (int i = 0; i < n; ++i) {
@@ -95,12 +95,12 @@ BatchOutcome EvaluateBatch(const v1::EvaluateConditionsRequest& request, ThreadP
     request_index.push_back(i);
   }
 
-  ExperimentOptions run = ExperimentOptionsOf(options);
+  core::ExperimentOptions run = ExperimentOptionsOf(options);
   run.parallel_for = [&pool, &stop](int count, const std::function<void(int)>& body) {
     pool.ParallelFor(count, body, stop);
   };
   run.should_stop = stop;
-  const ExperimentResult evaluated = EvaluateExperiment(experiment, run);
+  const core::ExperimentResult evaluated = core::EvaluateExperiment(experiment, run);
 
   const OptionalPredictionFields fields{options.include_hand_jacobian(), options.include_joint_positions()};
   for (size_t k = 0; k < experiment.size(); ++k) {

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// Evaluates an experiment batch: each condition validated and converted here, then the core's
-/// EvaluateExperiment (grasp/core/experiment.h: the average posture, the predictions on the pool,
+/// EvaluateExperiment (grasp/core/experiment/experiment.h: the average posture, the predictions on the pool,
 /// angular errors and summaries), and its outcomes converted back. No gRPC here: a request
 /// message in, a response message out, so that the results are testable without a server.
 

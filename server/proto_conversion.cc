@@ -4,7 +4,7 @@
 #include <utility>
 #include <vector>
 
-#include "grasp/core/external_wrench.h"
+#include "grasp/core/statics/external_wrench.h"
 
 namespace grasp::server {
 namespace {
@@ -15,16 +15,16 @@ double Canonical(double v) { return v + 0.0; }
 
 }  // namespace
 
-Vector3 ToCore(const v1::Vector3& v) { return {v.x(), v.y(), v.z()}; }
+core::Vector3 ToCore(const v1::Vector3& v) { return {v.x(), v.y(), v.z()}; }
 
-void ToProto(const Vector3& v, v1::Vector3* out) {
+void ToProto(const core::Vector3& v, v1::Vector3* out) {
   out->set_x(Canonical(v.x()));
   out->set_y(Canonical(v.y()));
   out->set_z(Canonical(v.z()));
 }
 
-RigidTransform ToCore(const v1::Pose& pose) {
-  RigidTransform X = RigidTransform::Identity();
+core::RigidTransform ToCore(const v1::Pose& pose) {
+  core::RigidTransform X = core::RigidTransform::Identity();
   if (pose.has_orientation()) {
     const v1::Quaternion& q = pose.orientation();
     X.linear() = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).normalized().toRotationMatrix();
@@ -33,7 +33,7 @@ RigidTransform ToCore(const v1::Pose& pose) {
   return X;
 }
 
-void ToProto(const RigidTransform& X, v1::Pose* out) {
+void ToProto(const core::RigidTransform& X, v1::Pose* out) {
   ToProto(X.translation(), out->mutable_position_m());
   const Eigen::Quaterniond q(X.linear());
   v1::Quaternion* o = out->mutable_orientation();
@@ -43,30 +43,30 @@ void ToProto(const RigidTransform& X, v1::Pose* out) {
   o->set_z(Canonical(q.z()));
 }
 
-Contact ToCore(const v1::Contact& contact) {
-  Contact c;
+core::Contact ToCore(const v1::Contact& contact) {
+  core::Contact c;
   c.p_OC = ToCore(contact.position_m());
   c.n_O = ToCore(contact.normal());
   c.friction_coefficient = contact.friction_coefficient();
-  c.model = contact.model() == v1::CONTACT_MODEL_SOFT_FINGER ? ContactModel::kSoftFinger : ContactModel::kHardFinger;
+  c.model = contact.model() == v1::CONTACT_MODEL_SOFT_FINGER ? core::ContactModel::kSoftFinger : core::ContactModel::kHardFinger;
   c.torsional_friction_m = contact.torsional_friction_m();
   return c;
 }
 
-TripodContacts ToCore(const google::protobuf::RepeatedPtrField<v1::Contact>& contacts, Warnings* warnings) {
-  TripodContacts core;
-  for (int i = 0; i < kNumFingers; ++i) core[i] = ToCore(contacts[i]);
-  NormaliseNearUnitNormals(&core, warnings);
-  return core;
+core::TripodContacts ToCore(const google::protobuf::RepeatedPtrField<v1::Contact>& contacts, core::Warnings* warnings) {
+  core::TripodContacts converted;
+  for (int i = 0; i < core::kNumFingers; ++i) converted[i] = ToCore(contacts[i]);
+  core::NormaliseNearUnitNormals(&converted, warnings);
+  return converted;
 }
 
-DhRow ToCore(const v1::DhRow& row) { return {row.a_m(), row.alpha_rad(), row.d_m(), row.theta_rad()}; }
+core::DhRow ToCore(const v1::DhRow& row) { return {row.a_m(), row.alpha_rad(), row.d_m(), row.theta_rad()}; }
 
 namespace {
 
-JointWeights ToCoreWeights(const google::protobuf::RepeatedField<double>& values) {
-  JointWeights k;
-  for (int j = 0; j < kNumJoints; ++j) k[j] = values.Get(j);
+core::JointWeights ToCoreWeights(const google::protobuf::RepeatedField<double>& values) {
+  core::JointWeights k;
+  for (int j = 0; j < core::kNumJoints; ++j) k[j] = values.Get(j);
   return k;
 }
 
@@ -75,8 +75,8 @@ JointWeights ToCoreWeights(const google::protobuf::RepeatedField<double>& values
 TorqueWeights ToCoreWeights(const v1::Weights& weights, const TorqueWeights& fallback) {
   switch (weights.weights_case()) {
     case v1::Weights::kPreset:
-      if (weights.preset() == v1::WEIGHT_PRESET_KH) return {PresetWeights(WeightPreset::kHeuristic), {}};
-      if (weights.preset() == v1::WEIGHT_PRESET_KB) return {PresetWeights(WeightPreset::kBiomechanical), {}};
+      if (weights.preset() == v1::WEIGHT_PRESET_KH) return {core::PresetWeights(core::WeightPreset::kHeuristic), {}};
+      if (weights.preset() == v1::WEIGHT_PRESET_KB) return {core::PresetWeights(core::WeightPreset::kBiomechanical), {}};
       return fallback;
     case v1::Weights::kCustom:
       return {ToCoreWeights(weights.custom().values()), {}};
@@ -92,40 +92,40 @@ TorqueWeights ToCoreWeights(const v1::Weights& weights, const TorqueWeights& fal
 void ToProto(const TorqueWeights& weights, v1::Weights* out) {
   if (!weights.negative) {
     auto* values = out->mutable_custom()->mutable_values();
-    values->Assign(weights.positive.data(), weights.positive.data() + kNumJoints);
+    values->Assign(weights.positive.data(), weights.positive.data() + core::kNumJoints);
     return;
   }
   auto* signed_k = out->mutable_sign_dependent();
-  signed_k->mutable_positive_torque()->Assign(weights.positive.data(), weights.positive.data() + kNumJoints);
-  signed_k->mutable_negative_torque()->Assign(weights.negative->data(), weights.negative->data() + kNumJoints);
+  signed_k->mutable_positive_torque()->Assign(weights.positive.data(), weights.positive.data() + core::kNumJoints);
+  signed_k->mutable_negative_torque()->Assign(weights.negative->data(), weights.negative->data() + core::kNumJoints);
 }
 
 FullHandPosture ToCore(const v1::FullHand& hand) {
   FullHandPosture out;
-  out.posture.X_OP = RigidTransform::Identity();
-  for (int i = 0; i < kNumFingers; ++i) {
+  out.posture.X_OP = core::RigidTransform::Identity();
+  for (int i = 0; i < core::kNumFingers; ++i) {
     const v1::FingerSpec& spec = hand.fingers(i);
-    FingerModel& finger = out.hand.fingers[i];
+    core::FingerModel& finger = out.hand.fingers[i];
     finger.X_PB = ToCore(spec.base_pose());
     finger.fixed_row = ToCore(spec.fixed_row());
-    for (int j = 0; j < kJointsPerFinger; ++j) {
+    for (int j = 0; j < core::kJointsPerFinger; ++j) {
       finger.joint_rows[j] = ToCore(spec.joint_rows(j));
-      finger.limits[j] = JointLimit{-std::numbers::pi, std::numbers::pi};
+      finger.limits[j] = core::JointLimit{-std::numbers::pi, std::numbers::pi};
       out.posture.q[4 * i + j] = spec.joint_angles_rad(j);
     }
   }
   return out;
 }
 
-std::optional<Wrench> LoadOf(const v1::GraspCondition& condition) {
+std::optional<core::Wrench> LoadOf(const v1::GraspCondition& condition) {
   switch (condition.load_case()) {
     case v1::GraspCondition::kExternalWrench: {
-      Wrench w;
+      core::Wrench w;
       w << ToCore(condition.external_wrench().force_n()), ToCore(condition.external_wrench().torque_nm());
       return w;
     }
     case v1::GraspCondition::kObjectWeight:
-      return GravityWrench(condition.object_weight().weight_n(),
+      return core::GravityWrench(condition.object_weight().weight_n(),
                            ToCore(condition.object_weight().center_of_mass_m()));
     case v1::GraspCondition::LOAD_NOT_SET:
       break;
@@ -138,10 +138,10 @@ namespace {
 // Models map by the table's key (grasp_model.h): the wire value of a model is "MODEL_" + key, so
 // a new model needs no line here. The names are matched once, not per converted condition; every
 // pairing is checked by ProtoConversion.EveryModelHasAWireValueAndBack.
-const std::vector<std::pair<GraspModel, v1::Model>>& ModelPairs() {
-  static const std::vector<std::pair<GraspModel, v1::Model>> pairs = [] {
-    std::vector<std::pair<GraspModel, v1::Model>> out;
-    for (const ModelDescription& m : GraspModels()) {
+const std::vector<std::pair<core::GraspModel, v1::Model>>& ModelPairs() {
+  static const std::vector<std::pair<core::GraspModel, v1::Model>> pairs = [] {
+    std::vector<std::pair<core::GraspModel, v1::Model>> out;
+    for (const core::ModelDescription& m : core::GraspModels()) {
       v1::Model wire = v1::MODEL_UNSPECIFIED;
       if (v1::Model_Parse("MODEL_" + std::string(m.key), &wire) && wire != v1::MODEL_UNSPECIFIED) {
         out.emplace_back(m.model, wire);
@@ -154,33 +154,33 @@ const std::vector<std::pair<GraspModel, v1::Model>>& ModelPairs() {
 
 }  // namespace
 
-v1::Model ToProto(GraspModel model) {
-  for (const auto& [core, wire] : ModelPairs()) {
-    if (core == model) return wire;
+v1::Model ToProto(core::GraspModel model) {
+  for (const auto& [core_model, wire] : ModelPairs()) {
+    if (core_model == model) return wire;
   }
   return v1::MODEL_UNSPECIFIED;
 }
 
-StabilityOptions ToCore(const v1::StabilityOptions& stability) {
-  StabilityOptions out;
+core::StabilityOptions ToCore(const v1::StabilityOptions& stability) {
+  core::StabilityOptions out;
   out.margin_rad = stability.margin_rad();
   out.weight_nm_per_rad = stability.weight_nm_per_rad();
   return out;
 }
 
-std::optional<GraspModel> FindCoreModel(v1::Model model) {
-  for (const auto& [core, wire] : ModelPairs()) {
-    if (wire == model) return core;
+std::optional<core::GraspModel> FindCoreModel(v1::Model model) {
+  for (const auto& [core_model, wire] : ModelPairs()) {
+    if (wire == model) return core_model;
   }
   return std::nullopt;
 }
 
-GraspModel ToCore(v1::Model model, GraspModel unspecified) {
+core::GraspModel ToCore(v1::Model model, core::GraspModel unspecified) {
   return FindCoreModel(model).value_or(unspecified);  // validation refuses unknown values first
 }
 
-GraspCondition ToCore(const v1::GraspCondition& condition, const ConditionDefaults& defaults) {
-  GraspCondition c;
+core::GraspCondition ToCore(const v1::GraspCondition& condition, const ConditionDefaults& defaults) {
+  core::GraspCondition c;
   c.contacts = ToCore(condition.contacts(), &c.input_warnings);
   switch (condition.hand_case()) {
     case v1::GraspCondition::kPalmPose:
@@ -212,45 +212,45 @@ GraspCondition ToCore(const v1::GraspCondition& condition, const ConditionDefaul
   return c;
 }
 
-v1::SolverStatus ToProto(SolverStatus status) {
+v1::SolverStatus ToProto(core::SolverStatus status) {
   switch (status) {
-    case SolverStatus::kConverged:
+    case core::SolverStatus::kConverged:
       return v1::SOLVER_STATUS_CONVERGED;
-    case SolverStatus::kIterationLimit:
+    case core::SolverStatus::kIterationLimit:
       return v1::SOLVER_STATUS_ITERATION_LIMIT;
-    case SolverStatus::kInfeasible:
+    case core::SolverStatus::kInfeasible:
       return v1::SOLVER_STATUS_INFEASIBLE;
-    case SolverStatus::kFailure:
+    case core::SolverStatus::kFailure:
       return v1::SOLVER_STATUS_FAILURE;
   }
   return v1::SOLVER_STATUS_UNSPECIFIED;
 }
 
-v1::WarningReason ToProto(WarningReason reason) {
+v1::WarningReason ToProto(core::WarningReason reason) {
   switch (reason) {
-    case WarningReason::kNoLoad:
+    case core::WarningReason::kNoLoad:
       return v1::WARNING_REASON_NO_LOAD;
-    case WarningReason::kNormalNormalised:
+    case core::WarningReason::kNormalNormalised:
       return v1::WARNING_REASON_NORMAL_NORMALISED;
-    case WarningReason::kFocusUndefined:
+    case core::WarningReason::kFocusUndefined:
       return v1::WARNING_REASON_FOCUS_UNDEFINED;
-    case WarningReason::kPostureAtJointLimit:
+    case core::WarningReason::kPostureAtJointLimit:
       return v1::WARNING_REASON_POSTURE_AT_JOINT_LIMIT;
   }
   return v1::WARNING_REASON_UNSPECIFIED;
 }
 
-void ToProto(const Prediction& prediction, OptionalPredictionFields fields, v1::Prediction* out) {
-  const GraspSolution& s = prediction.solution;
+void ToProto(const core::Prediction& prediction, OptionalPredictionFields fields, v1::Prediction* out) {
+  const core::GraspSolution& s = prediction.solution;
   out->set_model(ToProto(prediction.model));
-  for (Finger f : kAllFingers) {
-    const int i = FingerIndex(f);
+  for (core::Finger f : core::kAllFingers) {
+    const int i = core::FingerIndex(f);
     v1::FingerPrediction* finger = out->add_fingers();
     finger->set_finger(static_cast<v1::Finger>(i + 1));
-    ToProto(FingerForce(s.forces, f), finger->mutable_force_n());
-    ToProto(FingerForce(s.manipulating_forces, f), finger->mutable_manipulating_force_n());
-    ToProto(FingerForce(s.internal_forces, f), finger->mutable_internal_force_n());
-    const ContactConstraintReport& r = s.constraints[i];
+    ToProto(core::FingerForce(s.forces, f), finger->mutable_force_n());
+    ToProto(core::FingerForce(s.manipulating_forces, f), finger->mutable_manipulating_force_n());
+    ToProto(core::FingerForce(s.internal_forces, f), finger->mutable_internal_force_n());
+    const core::ContactConstraintReport& r = s.constraints[i];
     v1::ContactConstraints* c = finger->mutable_constraints();
     c->set_normal_force_n(Canonical(r.normal_force_n));
     c->set_tangential_force_n(Canonical(r.tangential_force_n));
@@ -261,12 +261,12 @@ void ToProto(const Prediction& prediction, OptionalPredictionFields fields, v1::
     c->set_torsional_holds(r.torsional_holds);
     finger->set_normal_torque_nm(Canonical(s.normal_torques_nm[i]));
     c->set_friction_holds(r.friction_holds);
-    for (int j = 0; j < kJointsPerFinger; ++j) {
+    for (int j = 0; j < core::kJointsPerFinger; ++j) {
       finger->add_joint_torques_nm(s.joint_torques[4 * i + j]);
       finger->add_joint_angles_rad(prediction.posture.q[4 * i + j]);
     }
     if (fields.joint_positions) {
-      for (const Vector3& p_OJ : prediction.joint_positions[i]) ToProto(p_OJ, finger->add_joint_positions_m());
+      for (const core::Vector3& p_OJ : prediction.joint_positions[i]) ToProto(p_OJ, finger->add_joint_positions_m());
     }
   }
   for (int k = 0; k < 3; ++k) out->add_internal_force_coordinates_n(s.y[k]);
@@ -282,7 +282,7 @@ void ToProto(const Prediction& prediction, OptionalPredictionFields fields, v1::
   out->set_solver_status(ToProto(s.status));
   out->set_evaluations(s.evaluations);
   out->set_solver_message(s.solver_message);
-  for (const Warning& w : prediction.warnings) {
+  for (const core::Warning& w : prediction.warnings) {
     v1::Warning* warning = out->add_warnings();
     warning->set_reason(ToProto(w.reason));
     warning->set_field(w.field);
@@ -290,13 +290,13 @@ void ToProto(const Prediction& prediction, OptionalPredictionFields fields, v1::
   }
   v1::Posture* posture = out->mutable_posture();
   ToProto(prediction.posture.X_OP, posture->mutable_palm_pose());
-  for (int j = 0; j < kNumJoints; ++j) posture->add_joint_angles_rad(prediction.posture.q[j]);
+  for (int j = 0; j < core::kNumJoints; ++j) posture->add_joint_angles_rad(prediction.posture.q[j]);
   if (fields.hand_jacobian) {
     v1::Matrix* J = posture->mutable_hand_jacobian();
-    J->set_rows(kNumForceComponents);
-    J->set_cols(kNumJoints);
-    for (int r = 0; r < kNumForceComponents; ++r) {
-      for (int col = 0; col < kNumJoints; ++col) J->add_values(prediction.J(r, col));
+    J->set_rows(core::kNumForceComponents);
+    J->set_cols(core::kNumJoints);
+    for (int r = 0; r < core::kNumForceComponents; ++r) {
+      for (int col = 0; col < core::kNumJoints; ++col) J->add_values(prediction.J(r, col));
     }
   }
 }
@@ -305,9 +305,9 @@ void ToProto(const Prediction& prediction, OptionalPredictionFields fields, v1::
 
 namespace grasp::server {
 
-FocusGrid ToCore(const v1::FocusGrid& grid, bool is_set) {
-  if (!is_set) return FocusGrid{};
-  FocusGrid g;
+core::FocusGrid ToCore(const v1::FocusGrid& grid, bool is_set) {
+  if (!is_set) return core::FocusGrid{};
+  core::FocusGrid g;
   g.u_min_m = grid.u_min_m();
   g.u_max_m = grid.u_max_m();
   g.v_min_m = grid.v_min_m();
@@ -317,7 +317,7 @@ FocusGrid ToCore(const v1::FocusGrid& grid, bool is_set) {
   return g;
 }
 
-void ToProto(const ValidFocusMap& map, v1::ComputeValidFocusMapResponse* out) {
+void ToProto(const core::ValidFocusMap& map, v1::ComputeValidFocusMapResponse* out) {
   v1::ContactPlaneFrame* plane = out->mutable_plane();
   ToProto(map.plane.origin, plane->mutable_origin_m());
   ToProto(map.plane.x_axis, plane->mutable_x_axis());
@@ -332,12 +332,12 @@ void ToProto(const ValidFocusMap& map, v1::ComputeValidFocusMapResponse* out) {
   grid->set_v_count(map.grid.v_count);
   auto* cells = out->mutable_cells();
   cells->Reserve(static_cast<int>(map.cells.size()));
-  for (FocusValidity v : map.cells) {
+  for (core::FocusValidity v : map.cells) {
     switch (v) {
-      case FocusValidity::kBoth: cells->Add(v1::FOCUS_VALIDITY_BOTH); break;
-      case FocusValidity::kFrictionOnly: cells->Add(v1::FOCUS_VALIDITY_FRICTION_ONLY); break;
-      case FocusValidity::kUnilateralOnly: cells->Add(v1::FOCUS_VALIDITY_UNILATERAL_ONLY); break;
-      case FocusValidity::kNeither: cells->Add(v1::FOCUS_VALIDITY_NEITHER); break;
+      case core::FocusValidity::kBoth: cells->Add(v1::FOCUS_VALIDITY_BOTH); break;
+      case core::FocusValidity::kFrictionOnly: cells->Add(v1::FOCUS_VALIDITY_FRICTION_ONLY); break;
+      case core::FocusValidity::kUnilateralOnly: cells->Add(v1::FOCUS_VALIDITY_UNILATERAL_ONLY); break;
+      case core::FocusValidity::kNeither: cells->Add(v1::FOCUS_VALIDITY_NEITHER); break;
     }
   }
 }
@@ -347,17 +347,17 @@ ConditionDefaults DefaultsOf(const v1::BatchOptions& options) {
   if (options.has_weights()) defaults.weights = ToCoreWeights(options.weights(), defaults.weights);
   if (options.gravity()) {
     const double weight = options.object_weight_n() > 0.0 ? options.object_weight_n()
-                                                          : DefaultObjectWeight();
-    defaults.w_ext = GravityWrench(weight);
+                                                          : core::DefaultObjectWeight();
+    defaults.w_ext = core::GravityWrench(weight);
   }
   if (options.has_grip_force_n()) defaults.grip_force_n = options.grip_force_n();
-  defaults.model = ToCore(options.model(), GraspModel::kMinimumTorque);
+  defaults.model = ToCore(options.model(), core::GraspModel::kMinimumTorque);
   if (options.has_stability()) defaults.stability = ToCore(options.stability());
   return defaults;
 }
 
-SolveShape SolveShapeOf(const v1::GraspCondition& condition, const ConditionDefaults& defaults) {
-  SolveShape shape;
+core::SolveShape SolveShapeOf(const v1::GraspCondition& condition, const ConditionDefaults& defaults) {
+  core::SolveShape shape;
   shape.model = ToCore(condition.model(), defaults.model);
   for (const v1::Contact& contact : condition.contacts()) {
     if (contact.model() == v1::CONTACT_MODEL_SOFT_FINGER) ++shape.soft_contacts;
@@ -366,36 +366,36 @@ SolveShape SolveShapeOf(const v1::GraspCondition& condition, const ConditionDefa
   return shape;
 }
 
-ExperimentCondition ToCore(const v1::BatchCondition& condition, const ConditionDefaults& defaults) {
-  ExperimentCondition out;
+core::ExperimentCondition ToCore(const v1::BatchCondition& condition, const ConditionDefaults& defaults) {
+  core::ExperimentCondition out;
   out.condition = ToCore(condition.condition(), defaults);
   out.own_hand = condition.condition().has_full_hand();
   if (condition.has_observed()) {
-    ContactForces t;
-    for (int f = 0; f < kNumFingers; ++f) t.segment<3>(3 * f) = ToCore(condition.observed().forces_n(f));
+    core::ContactForces t;
+    for (int f = 0; f < core::kNumFingers; ++f) t.segment<3>(3 * f) = ToCore(condition.observed().forces_n(f));
     out.observed = t;
   }
   return out;
 }
 
-ExperimentOptions ExperimentOptionsOf(const v1::BatchOptions& options) {
-  ExperimentOptions out;
-  out.posture_mode = options.posture_mode() == v1::POSTURE_MODE_AVERAGE ? PostureMode::kAverage
-                                                                        : PostureMode::kPerCondition;
-  out.angle_mode = options.angle_mode() == v1::ANGLE_MODE_3D ? AngularErrorMode::k3d : AngularErrorMode::kInPlane;
+core::ExperimentOptions ExperimentOptionsOf(const v1::BatchOptions& options) {
+  core::ExperimentOptions out;
+  out.posture_mode = options.posture_mode() == v1::POSTURE_MODE_AVERAGE ? core::PostureMode::kAverage
+                                                                        : core::PostureMode::kPerCondition;
+  out.angle_mode = options.angle_mode() == v1::ANGLE_MODE_3D ? core::AngularErrorMode::k3d : core::AngularErrorMode::kInPlane;
   return out;
 }
 
-void ToProto(const AngleStatistics& statistics, v1::AngleStatistics* out) {
+void ToProto(const core::AngleStatistics& statistics, v1::AngleStatistics* out) {
   out->set_count(statistics.count());
   if (statistics.mean_rad()) out->set_mean_rad(*statistics.mean_rad());
   if (statistics.sd_rad()) out->set_sd_rad(*statistics.sd_rad());
   out->set_sum_squared_deviations_rad2(statistics.sum_squared_deviations_rad2());
 }
 
-void ToProto(const AngularErrorSummary& summary, google::protobuf::RepeatedPtrField<v1::AngleStatistics>* per_finger,
+void ToProto(const core::AngularErrorSummary& summary, google::protobuf::RepeatedPtrField<v1::AngleStatistics>* per_finger,
              v1::AngleStatistics* overall) {
-  for (const AngleStatistics& a : summary.per_finger) ToProto(a, per_finger->Add());
+  for (const core::AngleStatistics& a : summary.per_finger) ToProto(a, per_finger->Add());
   ToProto(summary.overall, overall);
 }
 

@@ -5,32 +5,32 @@
 
 #include <optional>
 
-#include "grasp/core/experiment.h"
-#include "grasp/core/predict_grasp.h"
-#include "grasp/core/valid_focus_map.h"
-#include "grasp/core/work_estimate.h"
+#include "grasp/core/experiment/experiment.h"
+#include "grasp/core/models/predict_grasp.h"
+#include "grasp/core/analysis/valid_focus_map.h"
+#include "grasp/core/models/work_estimate.h"
 #include "grasp/v1/grasp_service.pb.h"
 
 namespace grasp::server {
 
-Vector3 ToCore(const v1::Vector3& v);
-void ToProto(const Vector3& v, v1::Vector3* out);
+core::Vector3 ToCore(const v1::Vector3& v);
+void ToProto(const core::Vector3& v, v1::Vector3* out);
 
 /// Unset orientation means identity; a set one is normalised.
-RigidTransform ToCore(const v1::Pose& pose);
-void ToProto(const RigidTransform& X, v1::Pose* out);
+core::RigidTransform ToCore(const v1::Pose& pose);
+void ToProto(const core::RigidTransform& X, v1::Pose* out);
 
-Contact ToCore(const v1::Contact& contact);
+core::Contact ToCore(const v1::Contact& contact);
 /// The three contacts of a request (exactly 3, validated), each normal within
 /// kNormalisableNormalTolerance of unit length made unit, a kNormalNormalised warning appended to
 /// `warnings` for each (NormaliseNearUnitNormals).
-TripodContacts ToCore(const google::protobuf::RepeatedPtrField<v1::Contact>& contacts, Warnings* warnings);
-DhRow ToCore(const v1::DhRow& row);
+core::TripodContacts ToCore(const google::protobuf::RepeatedPtrField<v1::Contact>& contacts, core::Warnings* warnings);
+core::DhRow ToCore(const v1::DhRow& row);
 
 /// The diagonal of K, and a separate one for negative torques when K is sign-dependent.
 struct TorqueWeights {
-  JointWeights positive{PresetWeights(WeightPreset::kBiomechanical)};
-  std::optional<JointWeights> negative;
+  core::JointWeights positive{core::PresetWeights(core::WeightPreset::kBiomechanical)};
+  std::optional<core::JointWeights> negative;
 };
 
 /// K from the message; an unset message or WEIGHT_PRESET_UNSPECIFIED gives `fallback`.
@@ -42,18 +42,18 @@ void ToProto(const TorqueWeights& weights, v1::Weights* out);
 /// The hand model and posture of a full hand: each finger's chain based at its own X_OB (the palm
 /// frame is O itself), limits wide open (no inverse kinematics is run), the angles as given.
 struct FullHandPosture {
-  HandModel hand;
-  HandPosture posture;
+  core::HandModel hand;
+  core::HandPosture posture;
 };
 FullHandPosture ToCore(const v1::FullHand& hand);
 
 /// What a condition inherits when it does not say: the batch options, or the defaults.
 struct ConditionDefaults {
   TorqueWeights weights;
-  Wrench w_ext{Wrench::Zero()};
+  core::Wrench w_ext{core::Wrench::Zero()};
   std::optional<double> grip_force_n;
-  GraspModel model{GraspModel::kMinimumTorque};
-  StabilityOptions stability;
+  core::GraspModel model{core::GraspModel::kMinimumTorque};
+  core::StabilityOptions stability;
 };
 
 /// What the conditions of a batch inherit from its options.
@@ -61,40 +61,40 @@ ConditionDefaults DefaultsOf(const v1::BatchOptions& options);
 
 /// What decides a condition's solve time (its model, soft contacts and grip force, with the
 /// defaults for what it leaves unset), without converting the rest of it.
-SolveShape SolveShapeOf(const v1::GraspCondition& condition, const ConditionDefaults& defaults);
+core::SolveShape SolveShapeOf(const v1::GraspCondition& condition, const ConditionDefaults& defaults);
 
 /// A batch condition as an experiment's: its condition with the batch's defaults, whether it
 /// brings its own hand (a full hand), its observed forces when it has them.
-ExperimentCondition ToCore(const v1::BatchCondition& condition, const ConditionDefaults& defaults);
+core::ExperimentCondition ToCore(const v1::BatchCondition& condition, const ConditionDefaults& defaults);
 
 /// The posture and angle modes of a batch (the parallel loop and the stop are the caller's).
-ExperimentOptions ExperimentOptionsOf(const v1::BatchOptions& options);
+core::ExperimentOptions ExperimentOptionsOf(const v1::BatchOptions& options);
 
 /// Fills an AngleStatistics message: count, mean and sd (0 where undefined), and M2.
-void ToProto(const AngleStatistics& statistics, v1::AngleStatistics* out);
+void ToProto(const core::AngleStatistics& statistics, v1::AngleStatistics* out);
 
 /// Fills the per-finger (3, thumb, index, middle) and pooled statistics of a summary.
-void ToProto(const AngularErrorSummary& summary, google::protobuf::RepeatedPtrField<v1::AngleStatistics>* per_finger,
+void ToProto(const core::AngularErrorSummary& summary, google::protobuf::RepeatedPtrField<v1::AngleStatistics>* per_finger,
              v1::AngleStatistics* overall);
 
 /// The proto model (never MODEL_UNSPECIFIED).
-v1::Model ToProto(GraspModel model);
+v1::Model ToProto(core::GraspModel model);
 
 /// The margin and weight; the search settings keep the core's defaults.
-StabilityOptions ToCore(const v1::StabilityOptions& stability);
+core::StabilityOptions ToCore(const v1::StabilityOptions& stability);
 
 /// The core model of a wire value, matched by the table's key (wire name "MODEL_" + key); nullopt
 /// for MODEL_UNSPECIFIED and for a value that no core model has.
-std::optional<GraspModel> FindCoreModel(v1::Model model);
+std::optional<core::GraspModel> FindCoreModel(v1::Model model);
 
 /// The core model; MODEL_UNSPECIFIED (or a value validation has refused) is `unspecified`.
-GraspModel ToCore(v1::Model model, GraspModel unspecified);
+core::GraspModel ToCore(v1::Model model, core::GraspModel unspecified);
 
 /// The core condition. A full hand sets `joint_angles` (no inverse kinematics).
-GraspCondition ToCore(const v1::GraspCondition& condition, const ConditionDefaults& defaults);
+core::GraspCondition ToCore(const v1::GraspCondition& condition, const ConditionDefaults& defaults);
 
 /// The external wrench of a condition's load; nullopt when the condition sets none.
-std::optional<Wrench> LoadOf(const v1::GraspCondition& condition);
+std::optional<core::Wrench> LoadOf(const v1::GraspCondition& condition);
 
 /// The fields of a Prediction message sent only when asked for (BatchOptions.include_*): they
 /// cost more bytes than the rest of the prediction.
@@ -109,15 +109,15 @@ struct OptionalPredictionFields {
 inline constexpr OptionalPredictionFields kEveryPredictionField{true, true};
 
 /// Fills a Prediction message.
-void ToProto(const Prediction& prediction, OptionalPredictionFields fields, v1::Prediction* out);
+void ToProto(const core::Prediction& prediction, OptionalPredictionFields fields, v1::Prediction* out);
 
-v1::SolverStatus ToProto(SolverStatus status);
-v1::WarningReason ToProto(WarningReason reason);
+v1::SolverStatus ToProto(core::SolverStatus status);
+v1::WarningReason ToProto(core::WarningReason reason);
 
 /// The grid of a focus-map request; an unset grid gives the core's default (100 x 100, +-60 mm).
-FocusGrid ToCore(const v1::FocusGrid& grid, bool is_set);
+core::FocusGrid ToCore(const v1::FocusGrid& grid, bool is_set);
 
 /// Fills a ComputeValidFocusMap response.
-void ToProto(const ValidFocusMap& map, v1::ComputeValidFocusMapResponse* out);
+void ToProto(const core::ValidFocusMap& map, v1::ComputeValidFocusMapResponse* out);
 
 }  // namespace grasp::server

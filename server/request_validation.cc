@@ -5,13 +5,13 @@
 #include <numbers>
 #include <unordered_set>
 
-#include "grasp/core/contact.h"
-#include "grasp/core/external_wrench.h"
+#include "grasp/core/statics/contact.h"
+#include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/grasp_error.h"
-#include "grasp/core/grasp_matrix.h"
+#include "grasp/core/statics/grasp_matrix.h"
 #include "grasp/core/input_rules.h"
-#include "grasp/core/joint_weights.h"
-#include "grasp/core/valid_focus_map.h"
+#include "grasp/core/models/joint_weights.h"
+#include "grasp/core/analysis/valid_focus_map.h"
 #include "server/proto_conversion.h"
 
 namespace grasp::server {
@@ -24,21 +24,21 @@ class Collector {
     out_->push_back({field, std::move(description)});
   }
   // Records the core's violations, each field below `prefix`.
-  void AddAll(const std::string& prefix, const RuleViolations& violations) {
-    for (const RuleViolation& v : violations) Add(JoinFieldPath(prefix, v.field), v.rule);
+  void AddAll(const std::string& prefix, const core::RuleViolations& violations) {
+    for (const core::RuleViolation& v : violations) Add(JoinFieldPath(prefix, v.field), v.rule);
   }
   // Runs a core rule (a callable appending to a RuleViolations) and records what it finds.
   template <typename Rule>
   void Apply(Rule&& rule) {
-    RuleViolations violations;
+    core::RuleViolations violations;
     rule(&violations);
     AddAll("", violations);
   }
   // Runs a core validator and records every violation it throws, each field below `prefix`.
   template <typename F>
   bool Check(const std::string& prefix, F&& validator) {
-    RuleViolations violations;
-    const bool passed = CollectViolations(&violations, "", std::forward<F>(validator));
+    core::RuleViolations violations;
+    const bool passed = core::CollectViolations(&violations, "", std::forward<F>(validator));
     AddAll(prefix, violations);
     return passed;
   }
@@ -53,20 +53,20 @@ bool Finite(const v1::Vector3& v) {
 }
 
 std::string Show(const v1::Vector3& v) {
-  return Describe("(", v.x(), ", ", v.y(), ", ", v.z(), ")");
+  return core::Describe("(", v.x(), ", ", v.y(), ", ", v.z(), ")");
 }
 
 void CheckPosition(Collector& c, const std::string& field, const v1::Vector3& p) {
   if (!Finite(p)) {
-    c.Add(field, Describe("must be finite, got ", Show(p)));
-  } else if (ToCore(p).norm() > kMaxPositionM) {
-    c.Add(field, Describe("must lie within ", kMaxPositionM, " m of O's origin, got ", Show(p),
+    c.Add(field, core::Describe("must be finite, got ", Show(p)));
+  } else if (ToCore(p).norm() > core::kMaxPositionM) {
+    c.Add(field, core::Describe("must lie within ", core::kMaxPositionM, " m of O's origin, got ", Show(p),
                           " (a unit mix-up? positions are in metres)"));
   }
 }
 
 void CheckForce(Collector& c, const std::string& field, const v1::Vector3& f) {
-  c.Apply([&](RuleViolations* out) { grasp::CheckForce(ToCore(f), field, out); });
+  c.Apply([&](core::RuleViolations* out) { core::CheckForce(ToCore(f), field, out); });
 }
 
 void CheckPose(Collector& c, const std::string& field, const v1::Pose& pose) {
@@ -76,7 +76,7 @@ void CheckPose(Collector& c, const std::string& field, const v1::Pose& pose) {
     const double norm = std::sqrt(q.w() * q.w() + q.x() * q.x() + q.y() * q.y() + q.z() * q.z());
     if (!std::isfinite(norm) || std::abs(norm - 1.0) > 1e-6) {
       c.Add(field + ".orientation",
-            Describe("must be a unit quaternion (|q| within 1e-06 of 1), got |q| = ", norm));
+            core::Describe("must be a unit quaternion (|q| within 1e-06 of 1), got |q| = ", norm));
     }
   }
 }
@@ -84,7 +84,7 @@ void CheckPose(Collector& c, const std::string& field, const v1::Pose& pose) {
 void CheckCount(Collector& c, const std::string& field, int count, int expected,
                 const char* what) {
   if (count != expected) {
-    c.Add(field, Describe("must hold exactly ", expected, " ", what, ", got ", count));
+    c.Add(field, core::Describe("must hold exactly ", expected, " ", what, ", got ", count));
   }
 }
 
@@ -92,34 +92,34 @@ void CheckCount(Collector& c, const std::string& field, int count, int expected,
 bool IsKnownModel(v1::Model model) { return model == v1::MODEL_UNSPECIFIED || FindCoreModel(model).has_value(); }
 
 void CheckStability(Collector& c, const std::string& field, const v1::StabilityOptions& stability) {
-  c.Apply([&](RuleViolations* out) { CheckStabilityOptions(ToCore(stability), field, out); });
+  c.Apply([&](core::RuleViolations* out) { core::CheckStabilityOptions(ToCore(stability), field, out); });
 }
 
 void CheckWeights(Collector& c, const std::string& field, const v1::Weights& weights) {
   if (weights.weights_case() == v1::Weights::kPreset) {
     if (!v1::WeightPreset_IsValid(weights.preset())) {
-      c.Add(field + ".preset", Describe("unknown weight preset ", weights.preset()));
+      c.Add(field + ".preset", core::Describe("unknown weight preset ", weights.preset()));
     }
   } else if (weights.weights_case() == v1::Weights::kCustom) {
     const auto& values = weights.custom().values();
-    if (values.size() != kNumJoints) {
-      CheckCount(c, field + ".custom.values", values.size(), kNumJoints,
+    if (values.size() != core::kNumJoints) {
+      CheckCount(c, field + ".custom.values", values.size(), core::kNumJoints,
                  "weights (thumb 1..4, index 1..4, middle 1..4)");
       return;
     }
-    JointWeights k;
-    for (int j = 0; j < kNumJoints; ++j) k[j] = values[j];
-    c.Apply([&](RuleViolations* out) { grasp::CheckWeights(k, field + ".custom.values", out); });
+    core::JointWeights k;
+    for (int j = 0; j < core::kNumJoints; ++j) k[j] = values[j];
+    c.Apply([&](core::RuleViolations* out) { core::CheckWeights(k, field + ".custom.values", out); });
   } else if (weights.weights_case() == v1::Weights::kSignDependent) {
     const auto check = [&](const std::string& name, const google::protobuf::RepeatedField<double>& values) {
       const std::string path = field + ".sign_dependent." + name;
-      if (values.size() != kNumJoints) {
-        CheckCount(c, path, values.size(), kNumJoints, "weights (thumb 1..4, index 1..4, middle 1..4)");
+      if (values.size() != core::kNumJoints) {
+        CheckCount(c, path, values.size(), core::kNumJoints, "weights (thumb 1..4, index 1..4, middle 1..4)");
         return;
       }
-      JointWeights k;
-      for (int j = 0; j < kNumJoints; ++j) k[j] = values[j];
-      c.Apply([&](RuleViolations* out) { grasp::CheckWeights(k, path, out); });
+      core::JointWeights k;
+      for (int j = 0; j < core::kNumJoints; ++j) k[j] = values[j];
+      c.Apply([&](core::RuleViolations* out) { core::CheckWeights(k, path, out); });
     };
     check("positive_torque", weights.sign_dependent().positive_torque());
     check("negative_torque", weights.sign_dependent().negative_torque());
@@ -127,49 +127,49 @@ void CheckWeights(Collector& c, const std::string& field, const v1::Weights& wei
 }
 
 void CheckGripForce(Collector& c, const std::string& field, double grip_force_n) {
-  c.Apply([&](RuleViolations* out) { grasp::CheckGripForce(grip_force_n, field, out); });
+  c.Apply([&](core::RuleViolations* out) { core::CheckGripForce(grip_force_n, field, out); });
 }
 
 void CheckFullHand(Collector& c, const std::string& field, const v1::FullHand& hand,
                    const v1::GraspCondition& condition) {
-  if (hand.fingers_size() != kNumFingers) {
-    CheckCount(c, field + ".fingers", hand.fingers_size(), kNumFingers,
+  if (hand.fingers_size() != core::kNumFingers) {
+    CheckCount(c, field + ".fingers", hand.fingers_size(), core::kNumFingers,
                "fingers (thumb, index, middle)");
     return;
   }
   const size_t before = c.size();
-  for (int i = 0; i < kNumFingers; ++i) {
+  for (int i = 0; i < core::kNumFingers; ++i) {
     const v1::FingerSpec& f = hand.fingers(i);
-    const std::string path = Describe(field, ".fingers[", i, "]");
+    const std::string path = core::Describe(field, ".fingers[", i, "]");
     CheckPose(c, path + ".base_pose", f.base_pose());
-    if (f.joint_rows_size() != kJointsPerFinger) {
-      CheckCount(c, path + ".joint_rows", f.joint_rows_size(), kJointsPerFinger, "DH rows");
+    if (f.joint_rows_size() != core::kJointsPerFinger) {
+      CheckCount(c, path + ".joint_rows", f.joint_rows_size(), core::kJointsPerFinger, "DH rows");
     }
-    if (f.joint_angles_rad_size() != kJointsPerFinger) {
-      CheckCount(c, path + ".joint_angles_rad", f.joint_angles_rad_size(), kJointsPerFinger,
+    if (f.joint_angles_rad_size() != core::kJointsPerFinger) {
+      CheckCount(c, path + ".joint_angles_rad", f.joint_angles_rad_size(), core::kJointsPerFinger,
                  "joint angles");
     }
     // Each angle only in a list of the right length: a list of a million is one violation, its count.
-    for (int j = 0; j < f.joint_angles_rad_size() && f.joint_angles_rad_size() == kJointsPerFinger; ++j) {
+    for (int j = 0; j < f.joint_angles_rad_size() && f.joint_angles_rad_size() == core::kJointsPerFinger; ++j) {
       if (!std::isfinite(f.joint_angles_rad(j))) {
-        c.Add(Describe(path, ".joint_angles_rad[", j, "]"),
-              Describe("must be finite, got ", f.joint_angles_rad(j)));
+        c.Add(core::Describe(path, ".joint_angles_rad[", j, "]"),
+              core::Describe("must be finite, got ", f.joint_angles_rad(j)));
       }
     }
   }
   if (c.size() != before) return;
   const FullHandPosture full = ToCore(hand);
-  for (int i = 0; i < kNumFingers; ++i) {
-    const std::string path = Describe(field, ".fingers[", i, "]");
-    c.Apply([&](RuleViolations* out) { CheckFingerModel(full.hand.fingers[i], path, out); });
+  for (int i = 0; i < core::kNumFingers; ++i) {
+    const std::string path = core::Describe(field, ".fingers[", i, "]");
+    c.Apply([&](core::RuleViolations* out) { core::CheckFingerModel(full.hand.fingers[i], path, out); });
   }
-  if (c.size() != before || condition.contacts_size() != kNumFingers) return;
-  const auto tips = ComputeFingertipPositions(full.hand, full.posture);
-  for (int i = 0; i < kNumFingers; ++i) {
+  if (c.size() != before || condition.contacts_size() != core::kNumFingers) return;
+  const auto tips = core::ComputeFingertipPositions(full.hand, full.posture);
+  for (int i = 0; i < core::kNumFingers; ++i) {
     const double offset = (tips[i] - ToCore(condition.contacts(i).position_m())).norm();
     if (!(offset <= kMaxFingertipOffsetM)) {
-      c.Add(Describe(field, ".fingers[", i, "]"),
-            Describe("the ", FingerName(kAllFingers[i]), " fingertip lies ", offset,
+      c.Add(core::Describe(field, ".fingers[", i, "]"),
+            core::Describe("the ", core::FingerName(core::kAllFingers[i]), " fingertip lies ", offset,
                      " m from contacts[", i, "] (at most ", kMaxFingertipOffsetM,
                      " m): the joint angles do not put it on its contact"));
     }
@@ -179,27 +179,27 @@ void CheckFullHand(Collector& c, const std::string& field, const v1::FullHand& h
 void CheckContacts(Collector& c, const std::string& prefix,
                    const google::protobuf::RepeatedPtrField<v1::Contact>& list) {
   const std::string contacts = JoinFieldPath(prefix, "contacts");
-  if (list.size() != kNumFingers) {
-    CheckCount(c, contacts, list.size(), kNumFingers, "contacts (thumb, index, middle)");
+  if (list.size() != core::kNumFingers) {
+    CheckCount(c, contacts, list.size(), core::kNumFingers, "contacts (thumb, index, middle)");
   } else {
     bool contacts_valid = true;
-    TripodContacts core;
-    for (int i = 0; i < kNumFingers; ++i) {
+    core::TripodContacts converted;
+    for (int i = 0; i < core::kNumFingers; ++i) {
       const v1::Contact& contact = list[i];
       const std::string path = contacts + "[" + std::to_string(i) + "]";  // no stream: hot path
       const size_t before = c.size();
       CheckPosition(c, path + ".position_m", contact.position_m());
       if (!v1::ContactModel_IsValid(contact.model())) {
-        c.Add(path + ".model", Describe("unknown contact model ", contact.model()));
+        c.Add(path + ".model", core::Describe("unknown contact model ", contact.model()));
       }
       if (c.size() == before) {
-        core[i] = ToCore(contact);
-        NormaliseNearUnitNormal(&core[i].n_O);  // checked as the conversion will accept it
-        c.Apply([&](RuleViolations* out) { CheckContact(core[i], path, out); });
+        converted[i] = ToCore(contact);
+        core::NormaliseNearUnitNormal(&converted[i].n_O);  // checked as the conversion will accept it
+        c.Apply([&](core::RuleViolations* out) { core::CheckContact(converted[i], path, out); });
       }
       contacts_valid = contacts_valid && c.size() == before;
     }
-    if (contacts_valid) c.Check(prefix, [&] { CheckContactLayout(core); });
+    if (contacts_valid) c.Check(prefix, [&] { core::CheckContactLayout(converted); });
   }
 }
 
@@ -214,8 +214,8 @@ FieldViolations ValidateCondition(const v1::GraspCondition& condition, const std
       const std::string path = JoinFieldPath(prefix, "palm_pose");
       CheckPose(c, path + ".pose", condition.palm_pose().pose());
       if (condition.palm_pose().has_thumb_ip_angle_rad()) {
-        c.Apply([&](RuleViolations* out) {
-          CheckThumbIpAngle(DefaultHandModel().finger(Finger::kThumb), condition.palm_pose().thumb_ip_angle_rad(),
+        c.Apply([&](core::RuleViolations* out) {
+          core::CheckThumbIpAngle(core::DefaultHandModel().finger(core::Finger::kThumb), condition.palm_pose().thumb_ip_angle_rad(),
                             path + ".thumb_ip_angle_rad", out);
         });
       }
@@ -231,15 +231,15 @@ FieldViolations ValidateCondition(const v1::GraspCondition& condition, const std
   if (condition.has_external_wrench()) {
     const std::string path = JoinFieldPath(prefix, "external_wrench");
     CheckForce(c, path + ".force_n", condition.external_wrench().force_n());
-    c.Apply([&](RuleViolations* out) {
-      grasp::CheckTorque(ToCore(condition.external_wrench().torque_nm()), path + ".torque_nm", out);
+    c.Apply([&](core::RuleViolations* out) {
+      core::CheckTorque(ToCore(condition.external_wrench().torque_nm()), path + ".torque_nm", out);
     });
   }
   if (condition.has_object_weight()) {
     const std::string path = JoinFieldPath(prefix, "object_weight");
     const double w = condition.object_weight().weight_n();
-    if (!std::isfinite(w) || w < 0.0 || w > kMaxForceN) {
-      c.Add(path + ".weight_n", Describe("must be finite, >= 0 and at most ", kMaxForceN,
+    if (!std::isfinite(w) || w < 0.0 || w > core::kMaxForceN) {
+      c.Add(path + ".weight_n", core::Describe("must be finite, >= 0 and at most ", core::kMaxForceN,
                                          " N, got ", w));
     }
     CheckPosition(c, path + ".center_of_mass_m", condition.object_weight().center_of_mass_m());
@@ -248,7 +248,7 @@ FieldViolations ValidateCondition(const v1::GraspCondition& condition, const std
     CheckGripForce(c, JoinFieldPath(prefix, "grip_force_n"), condition.grip_force_n());
   }
   if (!IsKnownModel(condition.model())) {
-    c.Add(JoinFieldPath(prefix, "model"), Describe("unknown model ", condition.model()));
+    c.Add(JoinFieldPath(prefix, "model"), core::Describe("unknown model ", condition.model()));
   }
   if (condition.has_stability()) CheckStability(c, JoinFieldPath(prefix, "stability"), condition.stability());
   return violations;
@@ -267,7 +267,7 @@ void CheckBatch(Collector& c, const google::protobuf::RepeatedPtrField<v1::Batch
   const int n = conditions.size();
   if (n == 0) c.Add("conditions", "must hold at least 1 condition, got 0");
   if (n > max_conditions) {
-    c.Add("conditions", Describe("must hold at most ", max_conditions,
+    c.Add("conditions", core::Describe("must hold at most ", max_conditions,
                                  " conditions (the server's batch limit), got ", n,
                                  ": split the batch"));
   }
@@ -278,25 +278,25 @@ void CheckBatch(Collector& c, const google::protobuf::RepeatedPtrField<v1::Batch
   for (int i = 0; i < n && n <= max_conditions && !all_empty; ++i) {
     const std::string& id = conditions.Get(i).id();
     if (id.empty()) {
-      c.Add(Describe("conditions[", i, "].id"), "must be set: other conditions of the batch have ids (all or none)");
+      c.Add(core::Describe("conditions[", i, "].id"), "must be set: other conditions of the batch have ids (all or none)");
     } else if (!ids.insert(id).second) {
-      c.Add(Describe("conditions[", i, "].id"), Describe("duplicate id \"", id, "\""));
+      c.Add(core::Describe("conditions[", i, "].id"), core::Describe("duplicate id \"", id, "\""));
     }
   }
   if (o.has_weights()) CheckWeights(c, "options.weights", o.weights());
   if (!std::isfinite(o.object_weight_n()) || o.object_weight_n() < 0.0 ||
-      o.object_weight_n() > kMaxForceN) {
-    c.Add("options.object_weight_n", Describe("must be finite, >= 0 and at most ", kMaxForceN,
+      o.object_weight_n() > core::kMaxForceN) {
+    c.Add("options.object_weight_n", core::Describe("must be finite, >= 0 and at most ", core::kMaxForceN,
                                               " N, got ", o.object_weight_n()));
   }
   if (o.has_grip_force_n()) CheckGripForce(c, "options.grip_force_n", o.grip_force_n());
   if (!v1::PostureMode_IsValid(o.posture_mode())) {
-    c.Add("options.posture_mode", Describe("unknown posture mode ", o.posture_mode()));
+    c.Add("options.posture_mode", core::Describe("unknown posture mode ", o.posture_mode()));
   }
-  if (!IsKnownModel(o.model())) c.Add("options.model", Describe("unknown model ", o.model()));
+  if (!IsKnownModel(o.model())) c.Add("options.model", core::Describe("unknown model ", o.model()));
   if (o.has_stability()) CheckStability(c, "options.stability", o.stability());
   if (!v1::AngleMode_IsValid(o.angle_mode())) {
-    c.Add("options.angle_mode", Describe("unknown angle mode ", o.angle_mode()));
+    c.Add("options.angle_mode", core::Describe("unknown angle mode ", o.angle_mode()));
   }
 }
 
@@ -335,43 +335,43 @@ FieldViolations ValidateFitWeightsRequest(const v1::FitWeightsRequest& request, 
   }
   std::unordered_set<int> free;
   // Each entry only in a list that could be right: a million entries are one violation, not a million.
-  if (request.free_joints_size() > kNumJoints) {
-    c.Add("free_joints", Describe("at most ", kNumJoints, " joints, each once, got ", request.free_joints_size(),
+  if (request.free_joints_size() > core::kNumJoints) {
+    c.Add("free_joints", core::Describe("at most ", core::kNumJoints, " joints, each once, got ", request.free_joints_size(),
                                   " entries"));
   }
-  for (int i = 0; i < request.free_joints_size() && request.free_joints_size() <= kNumJoints; ++i) {
+  for (int i = 0; i < request.free_joints_size() && request.free_joints_size() <= core::kNumJoints; ++i) {
     const int j = request.free_joints(i);
-    const std::string path = Describe("free_joints[", i, "]");
-    if (j < 0 || j >= kNumJoints) {
-      c.Add(path, Describe("must be a joint index 0..11, got ", j));
+    const std::string path = core::Describe("free_joints[", i, "]");
+    if (j < 0 || j >= core::kNumJoints) {
+      c.Add(path, core::Describe("must be a joint index 0..11, got ", j));
     } else if (!free.insert(j).second) {
-      c.Add(path, Describe("joint ", j, " is listed twice"));
+      c.Add(path, core::Describe("joint ", j, " is listed twice"));
     }
   }
   if (request.extra_starts_size() > kMaxExtraFitStarts) {
-    c.Add("extra_starts", Describe("at most ", kMaxExtraFitStarts, " starts, got ", request.extra_starts_size()));
+    c.Add("extra_starts", core::Describe("at most ", kMaxExtraFitStarts, " starts, got ", request.extra_starts_size()));
   }
   for (int s = 0; s < request.extra_starts_size() && s < kMaxExtraFitStarts; ++s) {
     const auto& values = request.extra_starts(s).values();
-    const std::string path = Describe("extra_starts[", s, "].values");
-    if (values.size() != kNumJoints) {
-      CheckCount(c, path, values.size(), kNumJoints, "weights (thumb 1..4, index 1..4, middle 1..4)");
+    const std::string path = core::Describe("extra_starts[", s, "].values");
+    if (values.size() != core::kNumJoints) {
+      CheckCount(c, path, values.size(), core::kNumJoints, "weights (thumb 1..4, index 1..4, middle 1..4)");
       continue;
     }
-    JointWeights k;
-    for (int j = 0; j < kNumJoints; ++j) k[j] = values[j];
-    c.Apply([&](RuleViolations* out) { grasp::CheckWeights(k, path, out); });
+    core::JointWeights k;
+    for (int j = 0; j < core::kNumJoints; ++j) k[j] = values[j];
+    c.Apply([&](core::RuleViolations* out) { core::CheckWeights(k, path, out); });
   }
   const int budget = request.max_evaluations_per_start();
   if (budget < 0 || budget > kMaxFitEvaluations) {
-    c.Add("max_evaluations_per_start", Describe("must lie in 0..", kMaxFitEvaluations, " (0: the default), got ",
+    c.Add("max_evaluations_per_start", core::Describe("must lie in 0..", kMaxFitEvaluations, " (0: the default), got ",
                                                 budget));
   } else {
     const long starts = FitStarts(request);
     const long predictions = static_cast<long>(n) * starts * (FitEvaluationsPerStart(request) + 1);
     if (predictions > kMaxFitPredictions) {
       c.Add("max_evaluations_per_start",
-            Describe("the fit would need up to ", predictions, " predictions (", n, " conditions x ", starts,
+            core::Describe("the fit would need up to ", predictions, " predictions (", n, " conditions x ", starts,
                      " starts x evaluations), more than the ", kMaxFitPredictions,
                      " one call may take: fewer conditions, starts or evaluations"));
     }
@@ -394,7 +394,7 @@ FieldViolations ValidateSweepRequest(const v1::SweepGripForceRequest& request) {
   Collector c(&violations);
   const int n = request.grip_forces_n_size();
   if (n < 1 || n > kMaxSweepLength) {
-    c.Add("grip_forces_n", Describe("must hold 1 to ", kMaxSweepLength, " grip forces, got ", n));
+    c.Add("grip_forces_n", core::Describe("must hold 1 to ", kMaxSweepLength, " grip forces, got ", n));
   }
   for (int i = 0; i < n && n <= kMaxSweepLength; ++i) {
     CheckGripForce(c, "grip_forces_n[" + std::to_string(i) + "]", request.grip_forces_n(i));
@@ -407,7 +407,7 @@ FieldViolations ValidateFocusMapRequest(const v1::ComputeValidFocusMapRequest& r
   Collector c(&violations);
   CheckContacts(c, "", request.contacts());
   if (request.has_grid()) {
-    c.Apply([&](RuleViolations* out) { CheckFocusGrid(ToCore(request.grid(), true), "grid", out); });
+    c.Apply([&](core::RuleViolations* out) { core::CheckFocusGrid(ToCore(request.grid(), true), "grid", out); });
   }
   return violations;
 }
@@ -419,12 +419,12 @@ FieldViolations ValidateBatchCondition(const v1::BatchCondition& condition, int 
   if (condition.has_observed()) {
     Collector c(&violations);
     const auto& forces = condition.observed().forces_n();
-    if (forces.size() != kNumFingers) {
-      CheckCount(c, prefix + ".observed.forces_n", forces.size(), kNumFingers,
+    if (forces.size() != core::kNumFingers) {
+      CheckCount(c, prefix + ".observed.forces_n", forces.size(), core::kNumFingers,
                  "forces (thumb, index, middle)");
     } else {
-      for (int i = 0; i < kNumFingers; ++i) {
-        CheckForce(c, Describe(prefix, ".observed.forces_n[", i, "]"), forces[i]);
+      for (int i = 0; i < core::kNumFingers; ++i) {
+        CheckForce(c, core::Describe(prefix, ".observed.forces_n[", i, "]"), forces[i]);
       }
     }
   }

@@ -13,7 +13,7 @@ namespace grasp::server {
 namespace {
 
 /// A flag's environment variable. Not CLI11's envname(): that reads the real environment with
-/// getenv, and ParseServerConfig takes its environment as a function (see ParseInto).
+/// getenv, and ParseServerConfig takes its environment as a function, so that tests can pass one.
 struct EnvBinding {
   CLI::Option* option;
   std::string env;

@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "grasp/core/grip_force_sweep.h"
-#include "grasp/core/predict_grasp.h"
-#include "grasp/core/valid_focus_map.h"
-#include "grasp/core/work_estimate.h"
+#include "grasp/core/analysis/grip_force_sweep.h"
+#include "grasp/core/models/predict_grasp.h"
+#include "grasp/core/analysis/valid_focus_map.h"
+#include "grasp/core/models/work_estimate.h"
 #include "server/batch_evaluation.h"
 #include "server/proto_conversion.h"
 #include "server/request_validation.h"
@@ -33,7 +33,7 @@ UnaryMethod<v1::PredictGraspRequest, v1::PredictGraspResponse> PredictMethod() {
           "the prediction was made",
           /*on_pool=*/false,
           [](const v1::PredictGraspRequest& request, v1::PredictGraspResponse* response, const std::function<bool()>&) {
-            ToProto(grasp::PredictGrasp(ToCore(request.condition(), {})), kEveryPredictionField, response->mutable_prediction());
+            ToProto(core::PredictGrasp(ToCore(request.condition(), {})), kEveryPredictionField, response->mutable_prediction());
             return MethodOutcome{1, false};
           }};
 }
@@ -45,7 +45,7 @@ double EstimatedBatchSeconds(const google::protobuf::RepeatedPtrField<v1::BatchC
                              const v1::BatchOptions& options) {
   const ConditionDefaults defaults = DefaultsOf(options);
   double seconds = 0.0;
-  for (const v1::BatchCondition& c : conditions) seconds += EstimatedSolveSeconds(SolveShapeOf(c.condition(), defaults));
+  for (const v1::BatchCondition& c : conditions) seconds += core::EstimatedSolveSeconds(SolveShapeOf(c.condition(), defaults));
   return seconds;
 }
 
@@ -77,7 +77,7 @@ UnaryMethod<v1::SweepGripForceRequest, v1::SweepGripForceResponse> SweepMethod()
           [](const v1::SweepGripForceRequest& request) {
             ConditionDefaults at_a_grip_force;  // every point of a sweep is at one
             at_a_grip_force.grip_force_n = 1.0;
-            return request.grip_forces_n_size() * EstimatedSolveSeconds(SolveShapeOf(request.condition(), at_a_grip_force));
+            return request.grip_forces_n_size() * core::EstimatedSolveSeconds(SolveShapeOf(request.condition(), at_a_grip_force));
           },
           ValidateSweepRequest,
           "condition",
@@ -85,10 +85,10 @@ UnaryMethod<v1::SweepGripForceRequest, v1::SweepGripForceResponse> SweepMethod()
           /*on_pool=*/true,  // up to 1,000 constrained solves (a soft-finger sweep: over a second)
           [](const v1::SweepGripForceRequest& request, v1::SweepGripForceResponse* response, const std::function<bool()>& stop) {
             const std::vector<double> grips(request.grip_forces_n().begin(), request.grip_forces_n().end());
-            const std::optional<std::vector<Prediction>> sweep =
-                grasp::SweepGripForce(ToCore(request.condition(), {}), grips, stop);
+            const std::optional<std::vector<core::Prediction>> sweep =
+                core::SweepGripForce(ToCore(request.condition(), {}), grips, stop);
             if (!sweep) return MethodOutcome{0, true};
-            for (const Prediction& p : *sweep) ToProto(p, kEveryPredictionField, response->add_predictions());
+            for (const core::Prediction& p : *sweep) ToProto(p, kEveryPredictionField, response->add_predictions());
             return MethodOutcome{request.grip_forces_n_size(), false};
           }};
 }
@@ -116,7 +116,7 @@ UnaryMethod<v1::ComputeValidFocusMapRequest, v1::ComputeValidFocusMapResponse> F
   return {"ComputeValidFocusMap",
           // Its response holds a byte or so per cell: a thousand cells count as one condition.
           [](const v1::ComputeValidFocusMapRequest& request) {
-            const FocusGrid grid = ToCore(request.grid(), request.has_grid());
+            const core::FocusGrid grid = ToCore(request.grid(), request.has_grid());
             return std::max(1L, static_cast<long>(grid.u_count) * grid.v_count / 1000);
           },
           nullptr,  // (on gRPC's thread)
@@ -126,10 +126,10 @@ UnaryMethod<v1::ComputeValidFocusMapRequest, v1::ComputeValidFocusMapResponse> F
           /*on_pool=*/false,
           [](const v1::ComputeValidFocusMapRequest& request, v1::ComputeValidFocusMapResponse* response,
              const std::function<bool()>& stop) {
-            Warnings normalised;  // the map has no warnings: a normal made unit changes nothing it shows
-            const TripodContacts contacts = ToCore(request.contacts(), &normalised);
-            const std::optional<ValidFocusMap> map =
-                grasp::ComputeValidFocusMap(contacts, ToCore(request.grid(), request.has_grid()), stop);
+            core::Warnings normalised;  // the map has no warnings: a normal made unit changes nothing it shows
+            const core::TripodContacts contacts = ToCore(request.contacts(), &normalised);
+            const std::optional<core::ValidFocusMap> map =
+                core::ComputeValidFocusMap(contacts, ToCore(request.grid(), request.has_grid()), stop);
             if (!map) return MethodOutcome{0, true};
             ToProto(*map, response);
             return MethodOutcome{0, false};

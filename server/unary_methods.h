@@ -70,9 +70,9 @@ grpc::Status RunUnaryMethod(const UnaryMethod<Request, Response>& method, const 
   try {
     *outcome = method.run(request, response, stop);
     return grpc::Status::OK;
-  } catch (const GraspError& e) {
+  } catch (const core::GraspError& e) {
     FieldViolations violations;
-    for (const RuleViolation& v : e.violations()) {
+    for (const core::RuleViolation& v : e.violations()) {
       violations.push_back({JoinFieldPath(method.core_field_prefix, v.field), v.rule});
     }
     return InvalidArgumentStatus(violations);

@@ -3,9 +3,9 @@
 #include <string>
 #include <vector>
 
-#include "grasp/core/experiment.h"
+#include "grasp/core/experiment/experiment.h"
 #include "grasp/core/grasp_error.h"
-#include "grasp/core/weight_fit.h"
+#include "grasp/core/experiment/weight_fit.h"
 #include "server/field_violation.h"
 #include "server/proto_conversion.h"
 #include "server/request_validation.h"
@@ -13,18 +13,18 @@
 namespace grasp::server {
 namespace {
 
-void Fill(const JointWeights& k, v1::CustomWeights* out) {
-  out->mutable_values()->Assign(k.data(), k.data() + kNumJoints);
+void Fill(const core::JointWeights& k, v1::CustomWeights* out) {
+  out->mutable_values()->Assign(k.data(), k.data() + core::kNumJoints);
 }
 
 // The core's conditions and samples mirror the request's: item i is conditions[i], and the
 // fields inside an item ("condition.contacts[0]", "observed") are named as in a BatchCondition.
-GraspError WithRequestPath(const IndexedGraspError& e) {
-  return GraspError(JoinFieldPath("conditions[" + std::to_string(e.index()) + "]", e.item_field()), e.rule());
+core::GraspError WithRequestPath(const core::IndexedGraspError& e) {
+  return core::GraspError(JoinFieldPath("conditions[" + std::to_string(e.index()) + "]", e.item_field()), e.rule());
 }
 
-WeightFitOptions FitOptionsOf(const v1::FitWeightsRequest& request) {
-  WeightFitOptions fit;
+core::WeightFitOptions FitOptionsOf(const v1::FitWeightsRequest& request) {
+  core::WeightFitOptions fit;
   const v1::BatchOptions& options = request.options();
   if (options.has_weights()) fit.base = ToCoreWeights(options.weights(), {}).positive;
   if (request.free_joints_size() > 0) {
@@ -32,9 +32,9 @@ WeightFitOptions FitOptionsOf(const v1::FitWeightsRequest& request) {
     for (int j : request.free_joints()) fit.free[j] = true;
   }
   for (int s = 0; s < request.extra_starts_size(); ++s) {
-    WeightFitStart start;
+    core::WeightFitStart start;
     start.name = "extra[" + std::to_string(s) + "]";
-    for (int j = 0; j < kNumJoints; ++j) start.weights[j] = request.extra_starts(s).values(j);
+    for (int j = 0; j < core::kNumJoints; ++j) start.weights[j] = request.extra_starts(s).values(j);
     fit.extra_starts.push_back(start);
   }
   fit.angle_mode = ExperimentOptionsOf(options).angle_mode;
@@ -48,28 +48,28 @@ FitOutcome FitWeightsFromRequest(const v1::FitWeightsRequest& request, ThreadPoo
                                  const std::function<bool()>& stop) {
   FitOutcome outcome;
   const ConditionDefaults defaults = DefaultsOf(request.options());
-  std::vector<ExperimentCondition> conditions;
+  std::vector<core::ExperimentCondition> conditions;
   conditions.reserve(request.conditions_size());
   for (const v1::BatchCondition& in : request.conditions()) conditions.push_back(ToCore(in, defaults));
   const auto parallel_for = [&pool](int count, const std::function<void(int)>& body) {
     pool.ParallelFor(count, body, [] { return false; });
   };
 
-  ExperimentOptions posing = ExperimentOptionsOf(request.options());
+  core::ExperimentOptions posing = ExperimentOptionsOf(request.options());
   posing.parallel_for = parallel_for;
   posing.should_stop = stop;
-  WeightFitOptions fit = FitOptionsOf(request);
+  core::WeightFitOptions fit = FitOptionsOf(request);
   fit.parallel_for = parallel_for;
   fit.should_stop = stop;
-  WeightFitResult result;
+  core::WeightFitResult result;
   try {
-    const std::optional<std::vector<WeightFitSample>> samples = MakeWeightFitSamples(conditions, posing);
+    const std::optional<std::vector<core::WeightFitSample>> samples = core::MakeWeightFitSamples(conditions, posing);
     if (!samples) {
       outcome.stopped = true;
       return outcome;
     }
-    result = FitWeights(*samples, fit);
-  } catch (const IndexedGraspError& e) {
+    result = core::FitWeights(*samples, fit);
+  } catch (const core::IndexedGraspError& e) {
     throw WithRequestPath(e);
   }
   if (result.stopped) {
@@ -82,7 +82,7 @@ FitOutcome FitWeightsFromRequest(const v1::FitWeightsRequest& request, ThreadPoo
   ToProto(result.summary, r.mutable_per_finger(), r.mutable_overall());
   r.set_evaluations(result.evaluations);
   r.set_best_run(result.best_run);
-  for (const WeightFitRun& run : result.runs) {
+  for (const core::WeightFitRun& run : result.runs) {
     v1::WeightFitRun* out = r.add_runs();
     out->set_name(run.name);
     Fill(run.initial, out->mutable_initial());

@@ -10,6 +10,9 @@ target_link_libraries(grasp_client PUBLIC grasp::proto gRPC::grpc++
                       PRIVATE $<BUILD_INTERFACE:CLI11::CLI11> $<BUILD_INTERFACE:grasp::compile_options>)
 target_compile_features(grasp_client PUBLIC cxx_std_17)
 set_target_properties(grasp_client PROPERTIES EXPORT_NAME client)
+if(GRASP_HEADER_CHECK)
+  grasp_add_header_check(grasp_client_header_check ${PROJECT_SOURCE_DIR} grasp::client CLI11::CLI11)
+endif()
 # Installed (the development component, exported as grasp::client; cmake/packaging.cmake): the
 # library and the headers of what it offers a pipeline, the client and its JSON and name
 # conversions, as grasp/client/*.h; the rest of client/cpp is grasp-client's command line.

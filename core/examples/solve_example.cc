@@ -7,23 +7,23 @@
 #include <numbers>
 #include <string>
 
-#include "grasp/core/external_wrench.h"
-#include "grasp/core/predict_grasp.h"
+#include "grasp/core/statics/external_wrench.h"
+#include "grasp/core/models/predict_grasp.h"
 
 namespace {
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
-void Print(const grasp::GraspCondition& condition, const grasp::Prediction& p) {
-  const grasp::GraspSolution& s = p.solution;
+void Print(const grasp::core::GraspCondition& condition, const grasp::core::Prediction& p) {
+  const grasp::core::GraspSolution& s = p.solution;
   std::printf("%-7s %27s %9s %9s %9s %5s %5s\n", "finger", "force (N, in O)", "|F| N", "normal N",
               "margin N", "push", "cone");
-  for (grasp::Finger f : grasp::kAllFingers) {
-    const int i = grasp::FingerIndex(f);
-    const grasp::Vector3 F = grasp::FingerForce(s.forces, f);
+  for (grasp::core::Finger f : grasp::core::kAllFingers) {
+    const int i = grasp::core::FingerIndex(f);
+    const grasp::core::Vector3 F = grasp::core::FingerForce(s.forces, f);
     const auto& c = s.constraints[i];
     std::printf("%-7s (%7.3f, %7.3f, %7.3f) %9.3f %9.3f %9.3f %5s %5s\n",
-                std::string(grasp::FingerName(f)).c_str(), F.x(), F.y(), F.z(), F.norm(),
+                std::string(grasp::core::FingerName(f)).c_str(), F.x(), F.y(), F.z(), F.norm(),
                 c.normal_force_n, c.friction_margin_n, c.unilateral_holds ? "yes" : "NO",
                 c.friction_holds ? "yes" : "NO");
   }
@@ -35,11 +35,11 @@ void Print(const grasp::GraspCondition& condition, const grasp::Prediction& p) {
   }
   std::printf("grip force: %.4f N   cost ||K tau||: %.6f N m   stable: %s   solver: %s\n",
               s.grip_force_n, s.cost, s.stable ? "yes" : "no",
-              std::string(grasp::SolverStatusName(s.status)).c_str());
+              std::string(grasp::core::SolverStatusName(s.status)).c_str());
   std::printf("joint torques (N m) and angles (deg), joints 1..4:\n");
-  for (grasp::Finger f : grasp::kAllFingers) {
-    const int i = grasp::FingerIndex(f);
-    std::printf("  %-7s tau", std::string(grasp::FingerName(f)).c_str());
+  for (grasp::core::Finger f : grasp::core::kAllFingers) {
+    const int i = grasp::core::FingerIndex(f);
+    std::printf("  %-7s tau", std::string(grasp::core::FingerName(f)).c_str());
     for (int j = 0; j < 4; ++j) std::printf(" %8.4f", s.joint_torques[4 * i + j]);
     std::printf("   q");
     for (int j = 0; j < 4; ++j) std::printf(" %7.2f", kRadToDeg * p.posture.q[4 * i + j]);
@@ -51,7 +51,7 @@ void Print(const grasp::GraspCondition& condition, const grasp::Prediction& p) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  grasp::GraspCondition condition;  // the example contacts, default hand and palm pose, Kb
+  grasp::core::GraspCondition condition;  // the example contacts, default hand and palm pose, Kb
   bool gravity = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -61,21 +61,21 @@ int main(int argc, char** argv) {
       condition.grip_force_n = std::atof(argv[++i]);
     } else if (arg == "--weights" && i + 1 < argc) {
       const std::string w = argv[++i];
-      condition.weights = grasp::PresetWeights(w == "kh" ? grasp::WeightPreset::kHeuristic
-                                                         : grasp::WeightPreset::kBiomechanical);
+      condition.weights = grasp::core::PresetWeights(w == "kh" ? grasp::core::WeightPreset::kHeuristic
+                                                         : grasp::core::WeightPreset::kBiomechanical);
     } else {
       std::fprintf(stderr, "usage: %s [--gravity] [--grip-force N] [--weights kb|kh]\n", argv[0]);
       return 2;
     }
   }
-  if (gravity) condition.w_ext = grasp::GravityWrench(grasp::DefaultObjectWeight());
+  if (gravity) condition.w_ext = grasp::core::GravityWrench(grasp::core::DefaultObjectWeight());
   try {
     std::printf("example grasp: %s, %s weights, grip force %s\n",
                 gravity ? "gravity on (2 N object)" : "no gravity",
-                condition.weights == grasp::PresetWeights(grasp::WeightPreset::kHeuristic) ? "Kh" : "Kb",
+                condition.weights == grasp::core::PresetWeights(grasp::core::WeightPreset::kHeuristic) ? "Kh" : "Kb",
                 condition.grip_force_n ? (std::to_string(*condition.grip_force_n) + " N").c_str()
                                        : "free");
-    Print(condition, grasp::PredictGrasp(condition));
+    Print(condition, grasp::core::PredictGrasp(condition));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

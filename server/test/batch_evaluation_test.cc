@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "grasp/core/predict_grasp.h"
+#include "grasp/core/models/predict_grasp.h"
 #include "server/proto_conversion.h"
 #include "tests/support/example_requests.h"
 
@@ -27,15 +27,15 @@ TEST(BatchEvaluation, AveragePostureUsesOneJacobianForEveryCondition) {
     for (int k = 0; k < 12; ++k) EXPECT_EQ(posture.joint_angles_rad(k), first.joint_angles_rad(k));
   }
   // The average posture is that of the mean contacts (the thumb shifts are symmetric about 0).
-  GraspCondition middle;
-  const Prediction expected = PredictGrasp(middle);
+  core::GraspCondition middle;
+  const core::Prediction expected = core::PredictGrasp(middle);
   for (int k = 0; k < 12; ++k) EXPECT_NEAR(first.joint_angles_rad(k), expected.posture.q[k], 1e-9);
   // Its joint positions are the average posture's: the fingertips at the mean contacts.
   for (const auto& r : outcome.response.results()) {
     for (int f = 0; f < 3; ++f) {
       ASSERT_EQ(r.prediction().fingers(f).joint_positions_m_size(), 5);
       const v1::Vector3& tip = r.prediction().fingers(f).joint_positions_m(4);
-      const Vector3& mean = middle.contacts[f].p_OC;
+      const core::Vector3& mean = middle.contacts[f].p_OC;
       EXPECT_LT(std::hypot(tip.x() - mean.x(), tip.y() - mean.y(), tip.z() - mean.z()), 1e-9) << "finger " << f;
     }
   }

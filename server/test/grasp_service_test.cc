@@ -11,7 +11,7 @@
 #include <grpcpp/generic/generic_stub.h>
 #include <gtest/gtest.h>
 
-#include "grasp/core/predict_grasp.h"
+#include "grasp/core/models/predict_grasp.h"
 #include "server/error_status.h"
 #include "server/proto_conversion.h"
 #include "server/server_config.h"
@@ -46,11 +46,11 @@ TEST(GraspService, PredictGraspReturnsTheCoresPrediction) {
   request.mutable_condition()->set_grip_force_n(4.0);
   v1::PredictGraspResponse response;
   ASSERT_TRUE(Predict(server, request, &response).ok());
-  GraspCondition core;
-  core.w_ext = GravityWrench(2.0);
-  core.grip_force_n = 4.0;
+  core::GraspCondition core_condition;
+  core_condition.w_ext = core::GravityWrench(2.0);
+  core_condition.grip_force_n = 4.0;
   v1::Prediction expected;
-  ToProto(grasp::PredictGrasp(core), kEveryPredictionField, &expected);
+  ToProto(core::PredictGrasp(core_condition), kEveryPredictionField, &expected);
   EXPECT_TRUE(MessageDifferencer::Equals(response.prediction(), expected))
       << response.prediction().DebugString();
   EXPECT_EQ(response.prediction().posture().hand_jacobian().values_size(), 9 * 12);
@@ -147,10 +147,10 @@ TEST(GraspService, TheVirtualFingerModelIsOfferedPerConditionAndPerBatch) {
   request.mutable_condition()->set_grip_force_n(5.0);
   ASSERT_TRUE(Predict(server, request, &response).ok());
   EXPECT_EQ(response.prediction().model(), v1::MODEL_VIRTUAL_FINGER);
-  GraspCondition core = server::ToCore(request.condition(), {});
-  ASSERT_EQ(core.model, GraspModel::kVirtualFinger);
+  core::GraspCondition core_condition = server::ToCore(request.condition(), {});
+  ASSERT_EQ(core_condition.model, core::GraspModel::kVirtualFinger);
   v1::Prediction expected;
-  server::ToProto(grasp::PredictGrasp(core), kEveryPredictionField, &expected);
+  server::ToProto(core::PredictGrasp(core_condition), kEveryPredictionField, &expected);
   EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(response.prediction(), expected));
 
   // A batch's model applies to conditions that name none; a condition's own wins.
@@ -176,10 +176,10 @@ TEST(GraspService, SweepGripForceReturnsTheCoresPredictionAtEachGripForce) {
   ASSERT_TRUE(server.stub().SweepGripForce(&context, request, &response).ok());
   ASSERT_EQ(response.predictions_size(), 3);
   for (int i = 0; i < 3; ++i) {
-    GraspCondition core = server::ToCore(request.condition(), {});
-    core.grip_force_n = request.grip_forces_n(i);
+    core::GraspCondition core_condition = server::ToCore(request.condition(), {});
+    core_condition.grip_force_n = request.grip_forces_n(i);
     v1::Prediction expected;
-    server::ToProto(grasp::PredictGrasp(core), kEveryPredictionField, &expected);
+    server::ToProto(core::PredictGrasp(core_condition), kEveryPredictionField, &expected);
     EXPECT_TRUE(MessageDifferencer::Equals(response.predictions(i), expected)) << i;
   }
   // Bad lists name the offending entry.
@@ -198,22 +198,22 @@ TEST(GraspService, SignDependentWeightsReachTheCoreFromConditionsAndBatchOptions
   v1::PredictGraspRequest request;
   *request.mutable_condition() = test::ExampleConditionMessage();
   request.mutable_condition()->mutable_object_weight()->set_weight_n(2.0);
-  JointWeights positive = PresetWeights(WeightPreset::kBiomechanical);
-  JointWeights negative = 3.0 * positive;
+  core::JointWeights positive = core::PresetWeights(core::WeightPreset::kBiomechanical);
+  core::JointWeights negative = 3.0 * positive;
   ToProto(TorqueWeights{positive, negative}, request.mutable_condition()->mutable_weights());
   v1::PredictGraspResponse response;
   ASSERT_TRUE(Predict(server, request, &response).ok());
-  GraspCondition core;
-  core.w_ext = GravityWrench(2.0);
-  core.weights = positive;
-  core.weights_negative = negative;
+  core::GraspCondition core_condition;
+  core_condition.w_ext = core::GravityWrench(2.0);
+  core_condition.weights = positive;
+  core_condition.weights_negative = negative;
   v1::Prediction expected;
-  ToProto(grasp::PredictGrasp(core), kEveryPredictionField, &expected);
+  ToProto(core::PredictGrasp(core_condition), kEveryPredictionField, &expected);
   EXPECT_TRUE(MessageDifferencer::Equals(response.prediction(), expected));
   // Not the symmetric answer.
-  core.weights_negative.reset();
+  core_condition.weights_negative.reset();
   v1::Prediction symmetric;
-  ToProto(grasp::PredictGrasp(core), kEveryPredictionField, &symmetric);
+  ToProto(core::PredictGrasp(core_condition), kEveryPredictionField, &symmetric);
   EXPECT_GT(std::abs(symmetric.cost_nm() - response.prediction().cost_nm()), 1e-6);
 
   // As a batch option, for conditions without weights of their own.
@@ -224,17 +224,17 @@ TEST(GraspService, SignDependentWeightsReachTheCoreFromConditionsAndBatchOptions
   v1::EvaluateConditionsResponse results;
   ASSERT_TRUE(Evaluate(server, batch, &results).ok());
   ASSERT_EQ(results.results(0).status().code(), 0);
-  GraspCondition from_batch = ToCore(batch.conditions(0).condition(), {});
-  from_batch.w_ext = GravityWrench(DefaultObjectWeight());
+  core::GraspCondition from_batch = ToCore(batch.conditions(0).condition(), {});
+  from_batch.w_ext = core::GravityWrench(core::DefaultObjectWeight());
   from_batch.weights = positive;
   from_batch.weights_negative = negative;
   from_batch.grip_force_n = 5.0;
-  EXPECT_NEAR(results.results(0).prediction().cost_nm(), grasp::PredictGrasp(from_batch).solution.cost, 1e-12);
+  EXPECT_NEAR(results.results(0).prediction().cost_nm(), core::PredictGrasp(from_batch).solution.cost, 1e-12);
 }
 
 // A fit request whose observed forces the model made with `truth` (gravity on, grip force free
 // except on every third condition).
-v1::FitWeightsRequest FitRequestGeneratedWith(const JointWeights& truth, int n) {
+v1::FitWeightsRequest FitRequestGeneratedWith(const core::JointWeights& truth, int n) {
   v1::FitWeightsRequest request;
   const v1::EvaluateConditionsRequest batch = test::ExampleBatch(n);
   for (int i = 0; i < n; ++i) {
@@ -243,12 +243,12 @@ v1::FitWeightsRequest FitRequestGeneratedWith(const JointWeights& truth, int n) 
     c->mutable_condition()->mutable_contacts(2)->mutable_position_m()->set_y(
         c->condition().contacts(2).position_m().y() + 0.002 * std::sin(i));
     if (i % 3 == 0) c->mutable_condition()->set_grip_force_n(4.0 + i);
-    GraspCondition core = ToCore(c->condition(), {});
-    core.w_ext = GravityWrench(DefaultObjectWeight());
-    core.weights = truth;
-    const Prediction p = grasp::PredictGrasp(core);
+    core::GraspCondition core_condition = ToCore(c->condition(), {});
+    core_condition.w_ext = core::GravityWrench(core::DefaultObjectWeight());
+    core_condition.weights = truth;
+    const core::Prediction p = core::PredictGrasp(core_condition);
     c->clear_observed();
-    for (int f = 0; f < 3; ++f) ToProto(FingerForce(p.solution.forces, kAllFingers[f]), c->mutable_observed()->add_forces_n());
+    for (int f = 0; f < 3; ++f) ToProto(core::FingerForce(p.solution.forces, core::kAllFingers[f]), c->mutable_observed()->add_forces_n());
   }
   request.mutable_options()->set_gravity(true);
   return request;
@@ -256,7 +256,7 @@ v1::FitWeightsRequest FitRequestGeneratedWith(const JointWeights& truth, int n) 
 
 TEST(GraspService, FitWeightsRecoversTheWeightsThatMadeTheForces) {
   test::InProcessServer server;
-  JointWeights truth = PresetWeights(WeightPreset::kHeuristic);
+  core::JointWeights truth = core::PresetWeights(core::WeightPreset::kHeuristic);
   truth.segment<4>(4) = Eigen::Vector4d(2.5, 0.4, 3.0, 1.0);
   v1::FitWeightsRequest request = FitRequestGeneratedWith(truth, 8);
   request.mutable_options()->mutable_weights()->set_preset(v1::WEIGHT_PRESET_KH);
@@ -294,7 +294,7 @@ TEST(GraspService, FitWeightsRecoversTheWeightsThatMadeTheForces) {
 
 TEST(GraspService, FitWeightsRefusesWhatItCannotFitNamingTheField) {
   test::InProcessServer server;
-  v1::FitWeightsRequest request = FitRequestGeneratedWith(PresetWeights(WeightPreset::kHeuristic), 3);
+  v1::FitWeightsRequest request = FitRequestGeneratedWith(core::PresetWeights(core::WeightPreset::kHeuristic), 3);
   request.mutable_conditions(1)->clear_observed();
   request.add_free_joints(12);
   request.add_extra_starts()->add_values(1.0);
@@ -308,7 +308,7 @@ TEST(GraspService, FitWeightsRefusesWhatItCannotFitNamingTheField) {
     EXPECT_NE(status.error_message().find(field), std::string::npos) << field << ": " << status.error_message();
   }
   // A contact the hand cannot reach fails the whole fit, named.
-  request = FitRequestGeneratedWith(PresetWeights(WeightPreset::kHeuristic), 3);
+  request = FitRequestGeneratedWith(core::PresetWeights(core::WeightPreset::kHeuristic), 3);
   request.mutable_conditions(2)->mutable_condition()->mutable_contacts(0)->mutable_position_m()->set_x(0.5);
   grpc::ClientContext unreachable;
   status = server.stub().FitWeights(&unreachable, request, &response);
@@ -317,7 +317,7 @@ TEST(GraspService, FitWeightsRefusesWhatItCannotFitNamingTheField) {
       << status.error_message();
   // A fit that would need more than the per-call limit of predictions is refused up front:
   // 12 conditions x 19 starts x 100,001 evaluations is 22.8 million.
-  request = FitRequestGeneratedWith(PresetWeights(WeightPreset::kHeuristic), 12);
+  request = FitRequestGeneratedWith(core::PresetWeights(core::WeightPreset::kHeuristic), 12);
   request.set_max_evaluations_per_start(100000);
   for (int s = 0; s < 16; ++s) {
     auto* start = request.add_extra_starts();
@@ -328,7 +328,7 @@ TEST(GraspService, FitWeightsRefusesWhatItCannotFitNamingTheField) {
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_NE(status.error_message().find("predictions"), std::string::npos) << status.error_message();
   // A deadline too short for the fit ends it.
-  request = FitRequestGeneratedWith(PresetWeights(WeightPreset::kHeuristic), 6);
+  request = FitRequestGeneratedWith(core::PresetWeights(core::WeightPreset::kHeuristic), 6);
   request.set_max_evaluations_per_start(100000);
   grpc::ClientContext hurried;
   hurried.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(300));
@@ -347,10 +347,10 @@ TEST(GraspService, TheStabilityModelsAreOfferedAndReportInfeasibility) {
   v1::PredictGraspResponse response;
   ASSERT_TRUE(Predict(server, request, &response).ok());
   EXPECT_EQ(response.prediction().model(), v1::MODEL_STABLE_MIN_TORQUE);
-  GraspCondition core = ToCore(request.condition(), {});
-  ASSERT_EQ(core.stability.margin_rad, 0.15);
+  core::GraspCondition core_condition = ToCore(request.condition(), {});
+  ASSERT_EQ(core_condition.stability.margin_rad, 0.15);
   v1::Prediction expected;
-  ToProto(grasp::PredictGrasp(core), kEveryPredictionField, &expected);
+  ToProto(core::PredictGrasp(core_condition), kEveryPredictionField, &expected);
   EXPECT_TRUE(MessageDifferencer::Equals(response.prediction(), expected));
   for (const auto& f : response.prediction().fingers()) EXPECT_GE(f.constraints().friction_angle_margin_rad(), 0.15 - 1e-12);
 
@@ -373,7 +373,7 @@ TEST(GraspService, TheStabilityModelsAreOfferedAndReportInfeasibility) {
   ConditionDefaults defaults = DefaultsOf(batch.options());
   EXPECT_EQ(defaults.stability.weight_nm_per_rad, 0.05);
   EXPECT_NEAR(results.results(1).prediction().cost_nm(),
-              grasp::PredictGrasp(ToCore(batch.conditions(1).condition(), defaults)).solution.cost, 1e-15);
+              core::PredictGrasp(ToCore(batch.conditions(1).condition(), defaults)).solution.cost, 1e-15);
   batch.mutable_options()->mutable_stability()->set_margin_rad(2.0);
   const grpc::Status status = Evaluate(server, batch, &results);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
@@ -395,11 +395,11 @@ TEST(GraspService, SoftFingerContactsCarryNormalTorquesWithinTheirTorsionalLimit
   }
   v1::PredictGraspResponse response;
   ASSERT_TRUE(Predict(server, request, &response).ok());
-  GraspCondition core = ToCore(request.condition(), {});
-  ASSERT_EQ(core.contacts[0].model, ContactModel::kSoftFinger);
-  ASSERT_EQ(core.contacts[1].model, ContactModel::kHardFinger);
+  core::GraspCondition core_condition = ToCore(request.condition(), {});
+  ASSERT_EQ(core_condition.contacts[0].model, core::ContactModel::kSoftFinger);
+  ASSERT_EQ(core_condition.contacts[1].model, core::ContactModel::kHardFinger);
   v1::Prediction expected;
-  ToProto(grasp::PredictGrasp(core), kEveryPredictionField, &expected);
+  ToProto(core::PredictGrasp(core_condition), kEveryPredictionField, &expected);
   EXPECT_TRUE(MessageDifferencer::Equals(response.prediction(), expected));
   const auto& fingers = response.prediction().fingers();
   EXPECT_EQ(fingers[1].normal_torque_nm(), 0.0);
@@ -708,7 +708,7 @@ void ExpectServerFreeSoonAfter(test::InProcessServer& server, double seconds_per
 TEST(GraspService, WorkThatCouldNotStartSoonIsRefusedAtOnceAsBusy) {
   test::InProcessServer server(2);
   // 30 conditions x 3 starts x 100,001 evaluations, every weight free: minutes of work.
-  v1::FitWeightsRequest long_fit = FitRequestGeneratedWith(PresetWeights(WeightPreset::kHeuristic), 30);
+  v1::FitWeightsRequest long_fit = FitRequestGeneratedWith(core::PresetWeights(core::WeightPreset::kHeuristic), 30);
   long_fit.set_max_evaluations_per_start(100000);
   for (auto& c : *long_fit.mutable_conditions()) c.mutable_observed()->mutable_forces_n(0)->set_z(0.3);  // no exact fit
   grpc::ClientContext fit_context;
@@ -833,7 +833,7 @@ TEST(GraspService, ValidFocusMapIsTheCoresMap) {
   v1::ComputeValidFocusMapResponse response;
   grpc::ClientContext context;
   ASSERT_TRUE(server.stub().ComputeValidFocusMap(&context, request, &response).ok());
-  const ValidFocusMap map = ComputeValidFocusMap(ExampleContacts(), ToCore(request.grid(), true));
+  const core::ValidFocusMap map = core::ComputeValidFocusMap(core::ExampleContacts(), ToCore(request.grid(), true));
   v1::ComputeValidFocusMapResponse expected;
   ToProto(map, &expected);
   EXPECT_TRUE(MessageDifferencer::Equals(response, expected));

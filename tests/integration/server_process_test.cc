@@ -17,7 +17,7 @@
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 
-#include "grasp/core/predict_grasp.h"
+#include "grasp/core/models/predict_grasp.h"
 #include "server/batch_evaluation.h"
 #include "server/proto_conversion.h"
 #include "tests/support/example_requests.h"
@@ -140,7 +140,7 @@ TEST(ServerProcess, ServesBothRpcsAndFinishesABatchInFlightOnSigterm) {
   v1::PredictGraspResponse predicted;
   ASSERT_TRUE(client.PredictGrasp(predict, &predicted).ok());
   v1::Prediction in_process;  // the core's own prediction of the same condition, converted
-  server::ToProto(grasp::PredictGrasp(server::ToCore(predict.condition(), {})), server::kEveryPredictionField, &in_process);
+  server::ToProto(grasp::core::PredictGrasp(server::ToCore(predict.condition(), {})), server::kEveryPredictionField, &in_process);
   EXPECT_TRUE(MessageDifferencer::Equals(predicted.prediction(), in_process));
 
   // A batch that takes about 2 s on one thread (timed on this machine with a small one first), in

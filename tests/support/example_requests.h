@@ -1,8 +1,8 @@
 #pragma once
 // Requests used across the service tests, built from the core's defaults.
 
-#include "grasp/core/default_hand.h"
-#include "grasp/core/external_wrench.h"
+#include "grasp/core/hand/default_hand.h"
+#include "grasp/core/statics/external_wrench.h"
 #include "grasp/v1/grasp_service.pb.h"
 #include "server/proto_conversion.h"
 
@@ -11,7 +11,7 @@ namespace grasp::test {
 /// The example contacts with the default hand.
 inline v1::GraspCondition ExampleConditionMessage() {
   v1::GraspCondition condition;
-  for (const Contact& c : ExampleContacts()) {
+  for (const core::Contact& c : core::ExampleContacts()) {
     v1::Contact* out = condition.add_contacts();
     server::ToProto(c.p_OC, out->mutable_position_m());
     server::ToProto(c.n_O, out->mutable_normal());

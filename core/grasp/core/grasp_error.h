@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-namespace grasp {
+namespace grasp::core {
 
 /// One broken input rule.
 struct RuleViolation {
@@ -109,4 +109,4 @@ std::string Describe(Args&&... args) {
   return out.str();
 }
 
-}  // namespace grasp
+}  // namespace grasp::core

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <numbers>
 
-namespace grasp {
+namespace grasp::core {
 
 void CheckRigidTransform(const RigidTransform& X, const std::string& field, RuleViolations* out) {
   if (!X.matrix().allFinite()) {
@@ -71,4 +71,4 @@ void CheckStabilityOptions(const StabilityOptions& options, const std::string& p
   }
 }
 
-}  // namespace grasp
+}  // namespace grasp::core

@@ -6,11 +6,11 @@
 
 #include <string>
 
-#include "grasp/core/finger_model.h"
+#include "grasp/core/hand/finger_model.h"
 #include "grasp/core/grasp_error.h"
-#include "grasp/core/stable_grasp.h"
+#include "grasp/core/models/stable_grasp.h"
 
-namespace grasp {
+namespace grasp::core {
 
 /// Largest accepted force, grip force or object weight, N (absurd beyond: a unit mix-up).
 inline constexpr double kMaxForceN = 1e5;
@@ -60,4 +60,4 @@ void CheckThumbIpAngle(const FingerModel& thumb, double thumb_ip_rad, const std:
 /// directions). Fields are named below `prefix` ("stability").
 void CheckStabilityOptions(const StabilityOptions& options, const std::string& prefix, RuleViolations* out);
 
-}  // namespace grasp
+}  // namespace grasp::core

@@ -1,6 +1,6 @@
 #include "grasp/core/types.h"
 
-namespace grasp {
+namespace grasp::core {
 
 std::string_view FingerName(Finger finger) {
   switch (finger) {
@@ -14,4 +14,4 @@ std::string_view FingerName(Finger finger) {
   return "unknown";
 }
 
-}  // namespace grasp
+}  // namespace grasp::core

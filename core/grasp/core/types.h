@@ -10,7 +10,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-namespace grasp {
+namespace grasp::core {
 
 /// The three digits of the tripod grasp, in the order used by every stacked vector and matrix
 /// (paper eq. 1 and Table 2): thumb, index, middle.
@@ -61,4 +61,4 @@ inline Vector3 FingerForce(const ContactForces& t, Finger finger) {
   return t.segment<3>(3 * FingerIndex(finger));
 }
 
-}  // namespace grasp
+}  // namespace grasp::core

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace grasp {
+namespace grasp::core {
 
 enum class WarningReason {
   /// No external wrench and no grip force: by the model every contact force is zero.
@@ -30,4 +30,4 @@ struct Warning {
 /// Warnings in the order found.
 using Warnings = std::vector<Warning>;
 
-}  // namespace grasp
+}  // namespace grasp::core

@@ -5,18 +5,18 @@
 
 #include <gtest/gtest.h>
 
-#include "grasp/core/angular_error.h"
-#include "grasp/core/contact_constraints.h"
-#include "grasp/core/contact_plane.h"
-#include "grasp/core/default_hand.h"
-#include "grasp/core/force_focus.h"
+#include "grasp/core/analysis/angular_error.h"
+#include "grasp/core/analysis/contact_constraints.h"
+#include "grasp/core/statics/contact_plane.h"
+#include "grasp/core/hand/default_hand.h"
+#include "grasp/core/analysis/force_focus.h"
 #include "grasp/core/grasp_error.h"
-#include "grasp/core/grasp_matrix.h"
-#include "grasp/core/grasp_solution.h"
-#include "grasp/core/min_torque.h"
-#include "grasp/core/valid_focus_map.h"
+#include "grasp/core/statics/grasp_matrix.h"
+#include "grasp/core/models/grasp_solution.h"
+#include "grasp/core/models/min_torque.h"
+#include "grasp/core/analysis/valid_focus_map.h"
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -223,4 +223,4 @@ TEST(ValidFocusMap, BadGridIsAnError) {
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

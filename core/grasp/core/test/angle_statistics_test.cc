@@ -1,6 +1,6 @@
 // AngleStatistics as a mergeable value: a single pass against a two-pass reference in long
 // double, and merges of random splits against a single pass over the whole.
-#include "grasp/core/angle_statistics.h"
+#include "grasp/core/analysis/angle_statistics.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,10 +9,10 @@
 
 #include <gtest/gtest.h>
 
-#include "grasp/core/angular_error.h"
+#include "grasp/core/analysis/angular_error.h"
 #include "grasp/core/grasp_error.h"
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 AngleStatistics Of(const std::vector<double>& angles, size_t begin, size_t end) {
@@ -145,4 +145,4 @@ TEST(AngularErrorSummary, MergesPerFingerAndPooled) {
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

@@ -1,14 +1,14 @@
-#include "grasp/core/contact.h"
+#include "grasp/core/statics/contact.h"
 
 #include <cmath>
 #include <limits>
 
 #include <gtest/gtest.h>
 
-#include "grasp/core/default_hand.h"
+#include "grasp/core/hand/default_hand.h"
 #include "grasp/core/grasp_error.h"
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 std::string FieldOf(const TripodContacts& contacts) {
@@ -59,4 +59,4 @@ TEST(Contact, HardFingerTransmitsThreeComponents) {
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

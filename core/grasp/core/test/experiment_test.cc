@@ -1,7 +1,7 @@
 // The experiment: every condition predicted as PredictGrasp (or at the average posture) would,
 // errors against observed forces, a failing condition failing alone, the stop callback, and the
 // weight-fit samples posed from the same conditions.
-#include "grasp/core/experiment.h"
+#include "grasp/core/experiment/experiment.h"
 
 #include <atomic>
 #include <cmath>
@@ -9,13 +9,13 @@
 
 #include <gtest/gtest.h>
 
-#include "grasp/core/average_posture.h"
-#include "grasp/core/contact_plane.h"
-#include "grasp/core/external_wrench.h"
+#include "grasp/core/hand/average_posture.h"
+#include "grasp/core/statics/contact_plane.h"
+#include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/grasp_error.h"
-#include "grasp/core/inverse_kinematics.h"
+#include "grasp/core/hand/inverse_kinematics.h"
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 // Variations of the example grasp on the default hand at its default palm pose, with a load and
@@ -231,4 +231,4 @@ TEST(MakeWeightFitSamples, StopGivesNoSamples) {
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

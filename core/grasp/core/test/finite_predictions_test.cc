@@ -7,13 +7,13 @@
 
 #include <gtest/gtest.h>
 
-#include "grasp/core/external_wrench.h"
+#include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/input_rules.h"
-#include "grasp/core/predict_grasp.h"
-#include "grasp/core/valid_focus_map.h"
+#include "grasp/core/models/predict_grasp.h"
+#include "grasp/core/analysis/valid_focus_map.h"
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 // Every number a prediction carries.
@@ -149,4 +149,4 @@ TEST(FinitePredictions, AZeroJacobianIsRefusedAtAGripForceAsWithout) {
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

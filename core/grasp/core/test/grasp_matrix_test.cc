@@ -1,15 +1,15 @@
-#include "grasp/core/grasp_matrix.h"
+#include "grasp/core/statics/grasp_matrix.h"
 
 #include <random>
 
 #include <gtest/gtest.h>
 
-#include "grasp/core/contact_plane.h"
-#include "grasp/core/external_wrench.h"
+#include "grasp/core/statics/contact_plane.h"
+#include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/test/test_grasps.h"
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 TEST(GraspMatrix, IsForceSumAndMomentAboutOrigin) {
@@ -111,4 +111,4 @@ TEST(GraspMatrix, ManipulatingForcesDoNotDependOnTheOrigin) {
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

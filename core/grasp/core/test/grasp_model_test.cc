@@ -1,5 +1,5 @@
 // The table of models (grasp_model.h): its rows, and that validation and dispatch read it.
-#include "grasp/core/grasp_model.h"
+#include "grasp/core/models/grasp_model.h"
 
 #include <cctype>
 #include <set>
@@ -10,9 +10,9 @@
 #include <gtest/gtest.h>
 
 #include "grasp/core/grasp_error.h"
-#include "grasp/core/predict_grasp.h"
+#include "grasp/core/models/predict_grasp.h"
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 bool IsUpperSnakeCase(std::string_view key) {
@@ -116,4 +116,4 @@ TEST(GraspModelTable, EachModelPredictsAsItself) {
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

@@ -17,9 +17,8 @@
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/test/random_grip_conditions.h"
 
+namespace grasp::core {
 namespace {
-
-using namespace grasp;
 
 std::mutex failures_mutex;
 int failures = 0;
@@ -72,18 +71,19 @@ void CheckSoft(unsigned seed) {
 }
 
 }  // namespace
+}  // namespace grasp::core
 
 int main(int argc, char** argv) {
   const int hard = argc > 1 ? std::atoi(argv[1]) : 100000;
   const int soft = argc > 2 ? std::atoi(argv[2]) : 1000;
   const int threads = argc > 3 ? std::atoi(argv[3]) : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   const auto start = std::chrono::steady_clock::now();
-  RunOnWorkers(hard, threads, CheckHard);
+  grasp::core::RunOnWorkers(hard, threads, grasp::core::CheckHard);
   const auto middle = std::chrono::steady_clock::now();
-  RunOnWorkers(soft, threads, CheckSoft);
+  grasp::core::RunOnWorkers(soft, threads, grasp::core::CheckSoft);
   const auto end = std::chrono::steady_clock::now();
   std::printf("%d hard conditions in %.1f s, %d soft conditions in %.1f s (%d threads): %d failures\n", hard,
               std::chrono::duration<double>(middle - start).count(), soft,
-              std::chrono::duration<double>(end - middle).count(), threads, failures);
-  return failures == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
+              std::chrono::duration<double>(end - middle).count(), threads, grasp::core::failures);
+  return grasp::core::failures == 0 ? EXIT_SUCCESS : EXIT_FAILURE;
 }

@@ -3,20 +3,20 @@
 // global minimum (issue 22's example among them). The full runs (100,000 hard and 1,000 soft
 // conditions) are grip_force_search_check.cc, built optimised and run by the test command (ctest
 // grip_force_search_full_check).
-#include "grasp/core/grip_force_search.h"
+#include "grasp/core/solvers/grip_force_search.h"
 
 #include <cmath>
 #include <numbers>
 
 #include <gtest/gtest.h>
 
-#include "grasp/core/external_wrench.h"
+#include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/grasp_error.h"
-#include "grasp/core/joint_weights.h"
-#include "grasp/core/predict_grasp.h"
+#include "grasp/core/models/joint_weights.h"
+#include "grasp/core/models/predict_grasp.h"
 #include "grasp/core/test/random_grip_conditions.h"
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 constexpr double kRelative = 1e-9;
@@ -141,4 +141,4 @@ TEST(SurfaceSearchPieces, SamplesAreUnitStartsSeparatedChartsOrthonormal) {
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

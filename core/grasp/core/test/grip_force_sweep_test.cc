@@ -1,14 +1,14 @@
-#include "grasp/core/grip_force_sweep.h"
+#include "grasp/core/analysis/grip_force_sweep.h"
 
 #include <chrono>
 #include <cstdio>
 
 #include <gtest/gtest.h>
 
-#include "grasp/core/external_wrench.h"
+#include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/grasp_error.h"
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 TEST(SweepGripForce, EachPredictionIsThePredictionAtThatGripForce) {
@@ -81,4 +81,4 @@ TEST(SweepGripForce, ASoftFingerSweepStopsWithinOneSolveOfTheStop) {
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

@@ -7,9 +7,9 @@
 
 #include <gtest/gtest.h>
 
-#include "grasp/core/predict_grasp.h"
+#include "grasp/core/models/predict_grasp.h"
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 std::set<std::string> Fields(const RuleViolations& violations) {
@@ -87,4 +87,4 @@ TEST(InputRules, EachValidatorCollectsBeforeItThrows) {
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

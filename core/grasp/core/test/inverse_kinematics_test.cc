@@ -1,13 +1,13 @@
-#include "grasp/core/inverse_kinematics.h"
+#include "grasp/core/hand/inverse_kinematics.h"
 
 #include <numbers>
 #include <random>
 
 #include <gtest/gtest.h>
 
-#include "grasp/core/default_hand.h"
+#include "grasp/core/hand/default_hand.h"
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
@@ -128,4 +128,4 @@ TEST(InverseKinematics, ThumbIpOutsideItsLimitIsAnError) {
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

@@ -1,10 +1,10 @@
-#include "grasp/core/joint_weights.h"
+#include "grasp/core/models/joint_weights.h"
 
 #include <gtest/gtest.h>
 
 #include "grasp/core/grasp_error.h"
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 TEST(JointWeights, PresetsEqualTableTwo) {
@@ -37,4 +37,4 @@ TEST(JointWeights, NonPositiveOrNonFiniteWeightNamesItsIndex) {
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

@@ -4,12 +4,12 @@
 
 #include <gtest/gtest.h>
 
-#include "grasp/core/default_hand.h"
-#include "grasp/core/dh_row.h"
-#include "grasp/core/finger_model.h"
-#include "grasp/core/hand_model.h"
+#include "grasp/core/hand/default_hand.h"
+#include "grasp/core/hand/dh_row.h"
+#include "grasp/core/hand/finger_model.h"
+#include "grasp/core/hand/hand_model.h"
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 RigidTransform RotZ(double a) { return RigidTransform(Eigen::AngleAxisd(a, Vector3::UnitZ())); }
@@ -145,4 +145,4 @@ TEST(JointPositions, AreARigidChainFromTheBaseToTheFingertip) {
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

@@ -1,4 +1,4 @@
-#include "grasp/core/min_torque.h"
+#include "grasp/core/models/min_torque.h"
 
 #include <cmath>
 #include <numbers>
@@ -6,14 +6,14 @@
 
 #include <gtest/gtest.h>
 
-#include "grasp/core/default_hand.h"
-#include "grasp/core/external_wrench.h"
+#include "grasp/core/hand/default_hand.h"
+#include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/grasp_error.h"
-#include "grasp/core/grip_force.h"
-#include "grasp/core/inverse_kinematics.h"
-#include "grasp/core/joint_weights.h"
+#include "grasp/core/statics/grip_force.h"
+#include "grasp/core/hand/inverse_kinematics.h"
+#include "grasp/core/models/joint_weights.h"
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 MinTorqueProblem ExampleProblem(WeightPreset preset, const Wrench& w_ext) {
@@ -175,4 +175,4 @@ TEST(MinTorqueAtGripForce, NonPositiveGripForceIsAnError) {
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

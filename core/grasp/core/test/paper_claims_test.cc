@@ -10,14 +10,14 @@
 
 #include <gtest/gtest.h>
 
-#include "grasp/core/angular_error.h"
-#include "grasp/core/contact_plane.h"
-#include "grasp/core/external_wrench.h"
-#include "grasp/core/hand_model.h"
-#include "grasp/core/inverse_kinematics.h"
-#include "grasp/core/predict_grasp.h"
+#include "grasp/core/analysis/angular_error.h"
+#include "grasp/core/statics/contact_plane.h"
+#include "grasp/core/statics/external_wrench.h"
+#include "grasp/core/hand/hand_model.h"
+#include "grasp/core/hand/inverse_kinematics.h"
+#include "grasp/core/models/predict_grasp.h"
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 constexpr double kGripN = 5.0;
@@ -206,4 +206,4 @@ TEST(PaperClaims, SixKhWithoutGravityIsClosestToTheStandIn) {
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

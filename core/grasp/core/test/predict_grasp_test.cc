@@ -1,4 +1,4 @@
-#include "grasp/core/predict_grasp.h"
+#include "grasp/core/models/predict_grasp.h"
 
 #include <limits>
 #include <random>
@@ -7,10 +7,10 @@
 
 #include <gtest/gtest.h>
 
-#include "grasp/core/external_wrench.h"
-#include "grasp/core/grasp_matrix.h"
+#include "grasp/core/statics/external_wrench.h"
+#include "grasp/core/statics/grasp_matrix.h"
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 TEST(PredictGrasp, SolutionIsInEquilibriumAndConsistent) {
@@ -122,4 +122,4 @@ TEST(PredictGrasp, InvalidInputReportsEveryViolationAtOnce) {
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

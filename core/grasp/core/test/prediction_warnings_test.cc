@@ -1,6 +1,6 @@
 // Warnings: the input corrections (near-unit normals) and what a result's reader should know (no
 // load, an undefined focus, a posture at a joint limit), through PredictGrasp for every model.
-#include "grasp/core/prediction_warnings.h"
+#include "grasp/core/models/prediction_warnings.h"
 
 #include <cmath>
 #include <string>
@@ -8,10 +8,10 @@
 
 #include <gtest/gtest.h>
 
-#include "grasp/core/external_wrench.h"
+#include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/grasp_error.h"
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 std::vector<WarningReason> Reasons(const Warnings& warnings) {
@@ -117,4 +117,4 @@ TEST(NormaliseNearUnitNormals, WithinOnePerMilleMadeUnitWithAWarningBeyondRefuse
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

@@ -17,15 +17,15 @@
 #include <Eigen/Core>
 #include <Eigen/QR>
 
-#include "grasp/core/default_hand.h"
-#include "grasp/core/external_wrench.h"
-#include "grasp/core/grip_force.h"
-#include "grasp/core/hand_model.h"
-#include "grasp/core/joint_weights.h"
-#include "grasp/core/min_torque.h"
-#include "grasp/core/soft_finger.h"
+#include "grasp/core/hand/default_hand.h"
+#include "grasp/core/statics/external_wrench.h"
+#include "grasp/core/statics/grip_force.h"
+#include "grasp/core/hand/hand_model.h"
+#include "grasp/core/models/joint_weights.h"
+#include "grasp/core/models/min_torque.h"
+#include "grasp/core/models/soft_finger.h"
 
-namespace grasp::test {
+namespace grasp::core::test {
 
 /// One random condition: contacts at the fingertips of a random posture of the default hand
 /// (triangle sides 30 - 80 mm), normals in the contact plane or tilted out of it, weights Kb, Kh or
@@ -232,4 +232,4 @@ inline double DenseSoftMinimum(const SoftFingerProblem& p, double c, int samples
   return best;
 }
 
-}  // namespace grasp::test
+}  // namespace grasp::core::test

@@ -6,15 +6,15 @@
 
 #include <gtest/gtest.h>
 
-#include "grasp/core/default_hand.h"
-#include "grasp/core/external_wrench.h"
-#include "grasp/core/grip_force.h"
-#include "grasp/core/inverse_kinematics.h"
-#include "grasp/core/joint_weights.h"
-#include "grasp/core/min_torque.h"
-#include "grasp/core/predict_grasp.h"
+#include "grasp/core/hand/default_hand.h"
+#include "grasp/core/statics/external_wrench.h"
+#include "grasp/core/statics/grip_force.h"
+#include "grasp/core/hand/inverse_kinematics.h"
+#include "grasp/core/models/joint_weights.h"
+#include "grasp/core/models/min_torque.h"
+#include "grasp/core/models/predict_grasp.h"
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 struct Example {
@@ -195,4 +195,4 @@ TEST(SignDependentWeights, PredictGraspUsesThemAndValidatesThem) {
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

@@ -1,19 +1,19 @@
 // Soft-finger contacts: equilibrium of the extended grasp matrix, the rotational Jacobian by finite
 // differences, the minimum against sampling, soft never costlier than hard, and the torsional report.
-#include "grasp/core/soft_finger.h"
+#include "grasp/core/models/soft_finger.h"
 
 #include <cmath>
 #include <random>
 
 #include <gtest/gtest.h>
 
-#include "grasp/core/default_hand.h"
-#include "grasp/core/external_wrench.h"
+#include "grasp/core/hand/default_hand.h"
+#include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/grasp_error.h"
-#include "grasp/core/inverse_kinematics.h"
-#include "grasp/core/predict_grasp.h"
+#include "grasp/core/hand/inverse_kinematics.h"
+#include "grasp/core/models/predict_grasp.h"
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 using Eigen::VectorXd;
@@ -169,4 +169,4 @@ TEST(SoftFinger, PredictGraspReportsTheNormalTorquesAndTheTorsionalLimit) {
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

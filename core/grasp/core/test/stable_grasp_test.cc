@@ -1,20 +1,20 @@
 // The stability-aware models: stable minimum torque against dense sampling of the constraint
 // surface, infeasibility confirmed by sampling, and the trade-off's limits and monotonicity.
-#include "grasp/core/stable_grasp.h"
+#include "grasp/core/models/stable_grasp.h"
 
 #include <cmath>
 #include <numbers>
 
 #include <gtest/gtest.h>
 
-#include "grasp/core/default_hand.h"
-#include "grasp/core/external_wrench.h"
+#include "grasp/core/hand/default_hand.h"
+#include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/grasp_error.h"
-#include "grasp/core/grip_force.h"
-#include "grasp/core/inverse_kinematics.h"
-#include "grasp/core/predict_grasp.h"
+#include "grasp/core/statics/grip_force.h"
+#include "grasp/core/hand/inverse_kinematics.h"
+#include "grasp/core/models/predict_grasp.h"
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
@@ -156,4 +156,4 @@ TEST(StabilityModels, ArePredictGraspModelsThatNeedAGripForceAndValidOptions) {
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

@@ -3,11 +3,11 @@
 
 #include <random>
 
-#include "grasp/core/contact.h"
-#include "grasp/core/default_hand.h"
-#include "grasp/core/predict_grasp.h"
+#include "grasp/core/statics/contact.h"
+#include "grasp/core/hand/default_hand.h"
+#include "grasp/core/models/predict_grasp.h"
 
-namespace grasp::test {
+namespace grasp::core::test {
 
 /// A random non-degenerate tripod layout in a plane through O with random unit normals.
 inline TripodContacts RandomContacts(std::mt19937& rng) {
@@ -29,4 +29,4 @@ inline TripodContacts RandomContacts(std::mt19937& rng) {
 /// The example condition with the solved posture.
 inline GraspCondition ExampleCondition() { return GraspCondition{}; }
 
-}  // namespace grasp::test
+}  // namespace grasp::core::test

@@ -1,4 +1,4 @@
-#include "grasp/core/virtual_finger.h"
+#include "grasp/core/models/virtual_finger.h"
 
 #include <cmath>
 #include <limits>
@@ -8,15 +8,15 @@
 
 #include <gtest/gtest.h>
 
-#include "grasp/core/contact_constraints.h"
-#include "grasp/core/external_wrench.h"
-#include "grasp/core/force_focus.h"
+#include "grasp/core/analysis/contact_constraints.h"
+#include "grasp/core/statics/external_wrench.h"
+#include "grasp/core/analysis/force_focus.h"
 #include "grasp/core/grasp_error.h"
-#include "grasp/core/grasp_matrix.h"
-#include "grasp/core/predict_grasp.h"
+#include "grasp/core/statics/grasp_matrix.h"
+#include "grasp/core/models/predict_grasp.h"
 #include "grasp/core/test/test_grasps.h"
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 double AngleBetween(const Vector3& a, const Vector3& b) {
@@ -238,4 +238,4 @@ TEST(VirtualFinger, IsAModelOfPredictGraspThatNeedsAGripForce) {
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

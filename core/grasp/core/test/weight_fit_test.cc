@@ -1,6 +1,6 @@
 // Fitting K to observed forces: on forces the model itself generated with a known K, the fit must
 // find weights whose predictions match them; no run may end worse than its start.
-#include "grasp/core/weight_fit.h"
+#include "grasp/core/experiment/weight_fit.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,11 +11,11 @@
 
 #include <gtest/gtest.h>
 
-#include "grasp/core/contact_plane.h"
-#include "grasp/core/external_wrench.h"
+#include "grasp/core/statics/contact_plane.h"
+#include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/grasp_error.h"
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
@@ -287,4 +287,4 @@ TEST(FitWeights, RejectsWhatItCannotFit) {
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

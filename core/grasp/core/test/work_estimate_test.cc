@@ -1,8 +1,8 @@
-#include "grasp/core/work_estimate.h"
+#include "grasp/core/models/work_estimate.h"
 
 #include <gtest/gtest.h>
 
-namespace grasp {
+namespace grasp::core {
 namespace {
 
 // The estimates keep the order the benchmarks measured: a free solve is the cheapest, the
@@ -27,4 +27,4 @@ TEST(WorkEstimate, CostsFollowTheMeasuredOrder) {
 }
 
 }  // namespace
-}  // namespace grasp
+}  // namespace grasp::core

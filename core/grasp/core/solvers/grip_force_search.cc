@@ -1,0 +1,696 @@
+#include "grasp/core/solvers/grip_force_search.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <numeric>
+#include <random>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <tuple>
+#include <utility>
+
+#include <Eigen/Cholesky>
+#include <Eigen/QR>
+#include <Eigen/SVD>
+
+#include "grasp/core/input_rules.h"
+#include "grasp/core/grasp_error.h"
+#include "grasp/core/solvers/nlopt_optimizer.h"
+#include "grasp/core/solvers/nlopt_status.h"
+#include "grasp/core/solvers/piecewise_quadratic.h"
+#include "grasp/core/solvers/sphere_sampling.h"
+
+namespace grasp::core {
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// A finger whose internal-force map has a singular value below this (Q has orthonormal columns,
+// so its singular values lie in [0, 1]) has a kink direction.
+constexpr double kKinkSingularValue = 1e-9;
+// Seed of the Gaussian sample of the sphere for n > 3 (deterministic answers).
+constexpr unsigned kSphereSeed = 20261214;
+// The neighbourhood search of the kink points (SearchAroundKink): how many of the best are searched,
+// the angles of the rings from the kink point (rad), the directions per ring for a hard finger
+// (twice as many on a 2-sphere of exits), and how much above the best so far (relative, on C^2) a
+// ring's local minimum may lie and still be refined.
+constexpr int kRingKinks = 2;
+constexpr std::array<double, 5> kKinkRingRadii{0.01, 0.03, 0.08, 0.18, 0.35};
+constexpr int kKinkRingDirections = 12;
+constexpr double kKinkRingMargin = 0.05;
+
+// Eigen types for n unknowns: fixed-size for the hard-finger case n = 3 (the hot path), else
+// dynamic with at most kMaxSurfaceDimension entries (no heap allocation either way).
+template <int N>
+struct Sizes {
+  static constexpr int kMax = N == Eigen::Dynamic ? kMaxSurfaceDimension : N;
+  static constexpr int kChart = N == Eigen::Dynamic ? Eigen::Dynamic : N - 1;
+  using Vector = Eigen::Matrix<double, N, 1, 0, kMax, 1>;
+  using ChartVector = Eigen::Matrix<double, kChart, 1, 0, kMax - 1, 1>;
+  using Square = Eigen::Matrix<double, N, N, 0, kMax, kMax>;
+  using Torques = Eigen::Matrix<double, kNumJoints, N, 0, kNumJoints, kMax>;
+  using Forces = Eigen::Matrix<double, kNumForceComponents, N, 0, kNumForceComponents, kMax>;
+  using Chart = Eigen::Matrix<double, N, kChart, 0, kMax, kMax - 1>;
+};
+
+// Unknowns that move no internal force (Phi v = 0: with three soft fingers, normal torques that
+// cancel each other when the normals are coplanar): free on the surface, each solved for at every
+// point (in closed form for symmetric weights), so that the search runs over the rest.
+using NullMap = Eigen::Matrix<double, kNumJoints, Eigen::Dynamic, 0, kNumJoints, kMaxSurfaceDimension>;
+using NullVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxSurfaceDimension, 1>;
+using NullSolve = Eigen::Matrix<double, Eigen::Dynamic, kNumJoints, 0, kMaxSurfaceDimension, kNumJoints>;
+
+// The problem after normalisation (grip_force_search.h, step 1): unknowns w = Sigma V_r' z and
+// t = V_0' z (Phi = U Sigma V'), internal forces Q w with orthonormal columns, weights divided by
+// the largest one, grip force 1.
+template <int N>
+struct Normalised {
+  using S = Sizes<N>;
+  using Vector = typename S::Vector;
+  int n{0};
+  typename S::Torques B;  // joint torques per unit w
+  JointTorques a;         // joint torques at w = 0, divided by c
+  typename S::Forces Q;   // internal forces per unit w, orthonormal columns
+  NullMap B0;             // joint torques per unit t (12 x n0), n0 >= 0
+  JointWeights kp, kn;
+  bool piecewise{false};
+  // t*(w) = -L kp (a + B w) for symmetric weights (L = (kp B0)^+), the start of Newton otherwise.
+  NullSolve L;
+  // C^2 = |A w + b|^2 for symmetric weights, t eliminated: the weighted torques' residual itself,
+  // not its expansion w' A'A w + 2 b'A w + b'b, whose terms can exceed C^2 by orders of magnitude
+  // under a load (their cancellation would leave the minimiser uncertain to about sqrt(1e-16)).
+  typename S::Torques A;
+  JointTorques b;
+  mutable long evaluations{0};
+
+  int NullDimension() const { return static_cast<int>(B0.cols()); }
+
+  void Precompute() {
+    if (NullDimension() > 0) {
+      const NullMap A0 = kp.asDiagonal() * B0;
+      L = A0.completeOrthogonalDecomposition().pseudoInverse();
+    } else {
+      L.resize(0, kNumJoints);
+    }
+    if (piecewise) return;
+    Eigen::Matrix<double, kNumJoints, kNumJoints> project = Eigen::Matrix<double, kNumJoints, kNumJoints>::Identity();
+    if (NullDimension() > 0) project -= (kp.asDiagonal() * B0) * L;
+    A = project * (kp.asDiagonal() * B);
+    b = project * kp.cwiseProduct(a);
+  }
+
+  // The best t at w (n0 entries): closed form, or Newton on the pieces.
+  NullVector NullPart(const Vector& w) const {
+    const JointTorques tau0 = a + B * w;
+    NullVector t = -L * kp.cwiseProduct(tau0);
+    if (piecewise && NullDimension() > 0) t = MinimizePiecewiseQuadratic(B0, tau0, kp, kn, t);
+    return t;
+  }
+
+  // sum_i |Q_i d|, each finger's magnitude computed directly.
+  double Grip(const Vector& d) const {
+    double g = 0.0;
+    for (int i = 0; i < kNumFingers; ++i) g += (Q.template middleRows<3>(3 * i) * d).norm();
+    return g;
+  }
+
+  double CostSquared(const Vector& w, Vector* grad_w) const {
+    if (!piecewise) {
+      const JointTorques residual = A * w + b;
+      if (grad_w != nullptr) *grad_w = 2.0 * (A.transpose() * residual);
+      return residual.squaredNorm();
+    }
+    JointTorques tau = a + B * w;
+    if (NullDimension() > 0) tau += B0 * NullPart(w);  // the gradient in w then ignores t (envelope)
+    JointTorques w2tau;
+    for (int j = 0; j < kNumJoints; ++j) {
+      const double k = tau[j] >= 0.0 ? kp[j] : kn[j];
+      w2tau[j] = k * k * tau[j];
+    }
+    if (grad_w != nullptr) *grad_w = 2.0 * (B.transpose() * w2tau);
+    return tau.dot(w2tau);
+  }
+
+  // C^2 at the surface point d / grip(d) and, when asked, its gradient with respect to d.
+  double Evaluate(const Vector& d, Vector* gradient) const {
+    ++evaluations;
+    double g = 0.0;
+    Vector grad_g = Vector::Zero(n);
+    for (int i = 0; i < kNumFingers; ++i) {
+      const Vector3 f = Q.template middleRows<3>(3 * i) * d;
+      const double ni = f.norm();
+      g += ni;
+      if (gradient != nullptr && ni > 0.0) grad_g += Q.template middleRows<3>(3 * i).transpose() * (f / ni);
+    }
+    const Vector w = d / g;
+    if (gradient == nullptr) return CostSquared(w, nullptr);
+    Vector grad_w;
+    const double value = CostSquared(w, &grad_w);
+    *gradient = (grad_w - grad_g * (d.dot(grad_w) / g)) / g;
+    return value;
+  }
+};
+
+template <typename Vector>
+std::vector<Vector> SeparatedBestOf(const std::vector<Vector>& directions, const std::vector<double>& value,
+                                    int count, double min_angle_rad) {
+  std::vector<size_t> order(directions.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) { return value[x] < value[y]; });
+  std::vector<Vector> starts;
+  const double min_cos = std::cos(min_angle_rad);
+  for (size_t i : order) {
+    if (static_cast<int>(starts.size()) >= count || !std::isfinite(value[i])) break;
+    const Vector d = directions[i].normalized();
+    if (std::all_of(starts.begin(), starts.end(), [&](const Vector& s) { return s.dot(d) < min_cos; })) {
+      starts.push_back(d);
+    }
+  }
+  return starts;
+}
+
+// A sample of the sphere and, for each of its directions, its 2n nearest others: a direction no
+// neighbour beats is a discrete local minimum, and every basin wider than the sample's spacing
+// holds one. Built once per (n, count, antipodal) and shared (the search is deterministic).
+// An antipodal lattice, for costs with C(-w) = C(w), holds `count` directions of one half of the
+// sphere followed by their opposites: the cost is evaluated on the first half only, so that the
+// same work samples the sphere twice as densely.
+struct Lattice {
+  std::vector<SurfaceVector> directions;
+  std::vector<std::vector<int>> neighbours;
+  // How many directions the cost is evaluated at: all, or the first half of an antipodal lattice.
+  int evaluated{0};
+};
+
+const Lattice& LatticeOf(int n, int count, bool antipodal) {
+  static std::mutex mutex;
+  static std::map<std::tuple<int, int, bool>, std::unique_ptr<const Lattice>> cache;
+  const std::lock_guard<std::mutex> lock(mutex);
+  std::unique_ptr<const Lattice>& entry = cache[{n, count, antipodal}];
+  if (entry == nullptr) {
+    auto lattice = std::make_unique<Lattice>();
+    lattice->evaluated = count;
+    if (antipodal) {
+      // The half with positive last coordinate of a lattice twice as large (a Fibonacci lattice of
+      // 2 count points has exactly count there; a Gaussian sample is symmetric in law anyway).
+      for (const SurfaceVector& d : surface_search::SampleSphere(n, n == 3 ? 2 * count : count)) {
+        if (n != 3 || d[n - 1] > 0.0) lattice->directions.push_back(d);
+      }
+      lattice->evaluated = static_cast<int>(lattice->directions.size());
+      for (int i = 0; i < lattice->evaluated; ++i) lattice->directions.push_back(-lattice->directions[i]);
+      count = static_cast<int>(lattice->directions.size());
+    } else {
+      lattice->directions = surface_search::SampleSphere(n, count);
+    }
+    const int k = std::min(2 * n, count - 1);
+    lattice->neighbours.resize(count);
+    std::vector<std::pair<double, int>> by_angle(count);
+    for (int i = 0; i < count; ++i) {
+      for (int j = 0; j < count; ++j) by_angle[j] = {-lattice->directions[i].dot(lattice->directions[j]), j};
+      std::partial_sort(by_angle.begin(), by_angle.begin() + k + 1, by_angle.end());
+      for (int m = 0; m <= k; ++m) {
+        if (by_angle[m].second != i) lattice->neighbours[i].push_back(by_angle[m].second);
+      }
+    }
+    entry = std::move(lattice);
+  }
+  return *entry;
+}
+
+// Directions sampled: the options' count for n = 3, twice that with sign-dependent weights, whose
+// cost (a torque's weight changes where it changes sign) has more and narrower basins (in 100,000
+// random conditions, 3 with no load ended 0.4% above the best with the single count).
+int SampleCount(int n, const GripForceSearchOptions& options, bool piecewise) {
+  const int base = std::max(options.coarse_directions, 8) * (piecewise ? 2 : 1);
+  return n >= 3 ? base << (n - 3) : std::max(base >> 1, 8);
+}
+
+template <int N>
+typename Sizes<N>::Chart ChartAt(const typename Sizes<N>::Vector& d) {
+  const Eigen::HouseholderQR<typename Sizes<N>::Vector> qr(d);
+  const typename Sizes<N>::Square full = qr.householderQ();
+  return full.rightCols(d.size() - 1);
+}
+
+template <int N>
+struct ChartData {
+  const Normalised<N>* problem;
+  typename Sizes<N>::Vector d0;
+  typename Sizes<N>::Chart U;
+  // 1 / C^2 at the start: L-BFGS stops on an absolute gradient tolerance, which on an O(1)
+  // objective leaves a relative cost error near 1e-16 rather than one that grows as C^2 shrinks.
+  double scale;
+  typename Sizes<N>::Vector At(const double* u, unsigned m) const {
+    return d0 + U * Eigen::Map<const typename Sizes<N>::ChartVector>(u, m);
+  }
+};
+
+template <int N>
+double ChartObjective(unsigned m, const double* u, double* grad, void* data) {
+  const auto* chart = static_cast<const ChartData<N>*>(data);
+  typename Sizes<N>::Vector grad_d;
+  const double value = chart->problem->Evaluate(chart->At(u, m), grad != nullptr ? &grad_d : nullptr);
+  if (grad != nullptr) Eigen::Map<typename Sizes<N>::ChartVector>(grad, m) = chart->scale * (chart->U.transpose() * grad_d);
+  return chart->scale * value;
+}
+
+// Newton steps on a chart at d, the Hessian from differences of the exact gradient, while the
+// gradient shrinks and the value does not grow: L-BFGS stops where the cost has stopped changing
+// in floating point, which leaves the point itself uncertain by about sqrt(1e-16); a smooth
+// minimum is then located to near round-off, so that results agree however K is scaled.
+template <int N>
+typename Sizes<N>::Vector Polish(const Normalised<N>& problem, typename Sizes<N>::Vector d) {
+  using ChartVector = typename Sizes<N>::ChartVector;
+  using ChartSquare = Eigen::Matrix<double, Sizes<N>::kChart, Sizes<N>::kChart, 0, Sizes<N>::kMax - 1,
+                                    Sizes<N>::kMax - 1>;
+  const int m = problem.n - 1;
+  constexpr double kStep = 1e-6;
+  for (int iteration = 0; iteration < 4; ++iteration) {
+    d.normalize();
+    const ChartData<N> chart{&problem, d, ChartAt<N>(d), 1.0};
+    const auto gradient = [&](const ChartVector& u, double* value) {
+      typename Sizes<N>::Vector g;
+      *value = problem.Evaluate(chart.At(u.data(), static_cast<unsigned>(m)), &g);
+      return ChartVector(chart.U.transpose() * g);
+    };
+    double f0 = 0.0;
+    const ChartVector zero = ChartVector::Zero(m);
+    const ChartVector g0 = gradient(zero, &f0);
+    if (!(g0.norm() > 0.0)) break;
+    ChartSquare H(m, m);
+    for (int j = 0; j < m; ++j) {
+      ChartVector u = zero;
+      u[j] = kStep;
+      double ignored = 0.0;
+      H.col(j) = (gradient(u, &ignored) - g0) / kStep;
+    }
+    const Eigen::LDLT<ChartSquare> ldlt(0.5 * (H + H.transpose()));
+    if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) break;
+    const ChartVector step = -ldlt.solve(g0);
+    double f1 = 0.0;
+    const ChartVector g1 = gradient(step, &f1);
+    if (!(g1.norm() < g0.norm()) || !(f1 <= f0 * (1.0 + 1e-14))) break;
+    d = chart.At(step.data(), static_cast<unsigned>(m));
+  }
+  return d;
+}
+
+enum class Source { kSample, kKink, kRefined };
+
+template <int N>
+struct Outcome {
+  typename Sizes<N>::Vector d;
+  double value{kInfinity};
+  Source source{Source::kSample};
+  nlopt_result result{NLOPT_FAILURE};  // of the refinement that found d (source kRefined)
+  int kink_finger{-1};                 // whose force vanishes at d (source kKink)
+  double best_sample{kInfinity};       // the best sampled value
+  int samples{0};
+  int starts{0};
+  int kinks{0};
+};
+
+template <int N>
+Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& options,
+                  const std::vector<typename Sizes<N>::Vector>& hints, bool try_kinks);
+
+// One L-BFGS refinement on the chart at `start`; keeps its end point in `best` when it is better.
+template <int N>
+void Refine(const Normalised<N>& problem, const GripForceSearchOptions& options, const typename Sizes<N>::Vector& start,
+            Outcome<N>* best) {
+  using Vector = typename Sizes<N>::Vector;
+  const int n = problem.n;
+  ++best->starts;
+  const double at_start = problem.Evaluate(start, nullptr);
+  ChartData<N> chart{&problem, start, ChartAt<N>(start), at_start > 0.0 ? 1.0 / at_start : 1.0};
+  const NloptOptimizer opt(NLOPT_LD_LBFGS, n - 1);
+  nlopt_set_min_objective(opt.get(), ChartObjective<N>, &chart);
+  nlopt_set_xtol_rel(opt.get(), options.xtol_rel);
+  nlopt_set_xtol_abs1(opt.get(), options.xtol_rel);
+  nlopt_set_ftol_rel(opt.get(), 1e-15);
+  nlopt_set_maxeval(opt.get(), options.max_evaluations_per_start);
+  std::vector<double> u(n - 1, 0.0);
+  double ignored = 0.0;
+  const nlopt_result result = opt.Minimize(u, &ignored);
+  const Vector d = chart.At(u.data(), static_cast<unsigned>(n - 1));
+  const double value = problem.Evaluate(d, nullptr);  // a failed run may leave its value unset
+  // A refined point wins ties against the samples it started from.
+  if (value <= best->value || (best->source == Source::kSample && value <= best->value * (1.0 + 1e-12))) {
+    best->d = d;
+    best->value = value;
+    best->source = Source::kRefined;
+    best->result = result;
+  }
+}
+
+// A point where one finger's internal force vanishes (Q_i d = 0), and the directions that leave it
+// (the row space of Q_i, orthonormal columns orthogonal to d).
+template <int N>
+struct Kink {
+  typename Sizes<N>::Vector d;
+  double value{kInfinity};
+  int finger{-1};
+  Eigen::MatrixXd exits;
+};
+
+// The neighbourhood of a kink point, sampled in polar coordinates. The point is a vertex of the
+// surface (a cone on it), and the cost around it can form a moat with several minima within one
+// spacing of the coarse sample, whose samples then see only one of them: refinements from that one
+// all end in the same minimum. Rings at angles kKinkRingRadii from d, each in the directions of a
+// lattice of the exits' sphere (a circle for a hard finger), resolve the moat; a ring point no
+// neighbour beats (its lattice neighbours on the ring, and the same direction on the rings inside
+// and outside) and within kKinkRingMargin of the best found so far is refined.
+template <int N>
+void SearchAroundKink(const Normalised<N>& problem, const GripForceSearchOptions& options, const Kink<N>& kink,
+                      Outcome<N>* best) {
+  using Vector = typename Sizes<N>::Vector;
+  const int r = static_cast<int>(kink.exits.cols());
+  std::vector<Vector> ring_directions;
+  std::vector<std::vector<int>> ring_neighbours;
+  if (r == 1) {
+    ring_directions = {Vector(kink.exits.col(0)), Vector(-kink.exits.col(0))};
+    ring_neighbours = {{}, {}};
+  } else {
+    const Lattice& lattice = LatticeOf(r, kKinkRingDirections << (r - 2), false);
+    for (const SurfaceVector& u : lattice.directions) ring_directions.emplace_back(kink.exits * Eigen::VectorXd(u));
+    ring_neighbours = lattice.neighbours;
+  }
+  const int m = static_cast<int>(ring_directions.size());
+  const int radii = static_cast<int>(kKinkRingRadii.size());
+  std::vector<Vector> points;
+  std::vector<double> values;
+  for (double radius : kKinkRingRadii) {
+    for (const Vector& v : ring_directions) {
+      points.push_back(std::cos(radius) * kink.d + std::sin(radius) * v);
+      values.push_back(problem.Evaluate(points.back(), nullptr));
+    }
+  }
+  const double threshold = best->value * (1.0 + kKinkRingMargin);
+  for (int ring = 0; ring < radii; ++ring) {
+    for (int k = 0; k < m; ++k) {
+      const double value = values[ring * m + k];
+      if (!(value <= threshold)) continue;
+      bool minimum = std::all_of(ring_neighbours[k].begin(), ring_neighbours[k].end(),
+                                 [&](int j) { return value <= values[ring * m + j]; });
+      if (ring > 0) minimum = minimum && value <= values[(ring - 1) * m + k];
+      if (ring + 1 < radii) minimum = minimum && value <= values[(ring + 1) * m + k];
+      if (minimum) Refine(problem, options, points[ring * m + k], best);
+    }
+  }
+}
+
+// The points where one finger's internal force vanishes, where grip(w) is not differentiable and
+// L-BFGS can stop with a failure code although its point is optimal: each is a candidate itself,
+// and the neighbourhoods of the kRingKinks best are searched (SearchAroundKink).
+template <int N>
+void TryKinks(const Normalised<N>& problem, const GripForceSearchOptions& options, Outcome<N>* best) {
+  using Vector = typename Sizes<N>::Vector;
+  const int n = problem.n;
+  std::vector<Kink<N>> kinks;
+  for (int i = 0; i < kNumFingers; ++i) {
+    const Eigen::Matrix<double, 3, N, 0, 3, Sizes<N>::kMax> Qi = problem.Q.template middleRows<3>(3 * i);
+    const Eigen::JacobiSVD<Eigen::Matrix<double, 3, N, 0, 3, Sizes<N>::kMax>> svd(Qi, Eigen::ComputeFullV);
+    int rank = 0;
+    for (int k = 0; k < svd.singularValues().size(); ++k) rank += svd.singularValues()[k] > kKinkSingularValue;
+    const int null_dimension = n - rank;
+    if (null_dimension == 0 || null_dimension == n) continue;
+    std::vector<Vector> candidates;
+    const auto null_space = svd.matrixV().rightCols(null_dimension);
+    if (null_dimension == 1) {
+      candidates = {Vector(null_space), Vector(-null_space)};
+    } else {
+      // The same search restricted to the null space (orthonormal columns, so Q N stays orthonormal;
+      // no further kinks: with two fingers' internal forces zero the third's is zero too).
+      Normalised<Eigen::Dynamic> sub;
+      sub.n = null_dimension;
+      sub.B = problem.B * null_space;
+      sub.a = problem.a;
+      sub.Q = problem.Q * null_space;
+      sub.B0 = problem.B0;
+      sub.kp = problem.kp;
+      sub.kn = problem.kn;
+      sub.piecewise = problem.piecewise;
+      sub.Precompute();
+      const Outcome<Eigen::Dynamic> restricted = Search(sub, options, {}, false);
+      problem.evaluations += sub.evaluations;
+      candidates = {Vector(null_space * restricted.d)};
+    }
+    for (const Vector& d : candidates) {
+      Kink<N> kink{d.normalized(), problem.Evaluate(d, nullptr), i, svd.matrixV().leftCols(rank)};
+      ++best->kinks;
+      if (kink.value <= best->value) {
+        best->d = kink.d;
+        best->value = kink.value;
+        best->source = Source::kKink;
+        best->kink_finger = i;
+      }
+      kinks.push_back(std::move(kink));
+    }
+  }
+  std::stable_sort(kinks.begin(), kinks.end(), [](const Kink<N>& x, const Kink<N>& y) { return x.value < y.value; });
+  if (static_cast<int>(kinks.size()) > kRingKinks) kinks.resize(kRingKinks);
+  for (const Kink<N>& kink : kinks) SearchAroundKink(problem, options, kink, best);
+}
+
+template <int N>
+Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& options,
+                  const std::vector<typename Sizes<N>::Vector>& hints, bool try_kinks) {
+  using Vector = typename Sizes<N>::Vector;
+  const int n = problem.n;
+  std::vector<Vector> directions;
+  // With no load and weights independent of the torques' signs, C(-w) = C(w).
+  const bool antipodal = problem.a.isZero(0.0) && !problem.piecewise;
+  const Lattice& lattice = LatticeOf(n, SampleCount(n, options, problem.piecewise), antipodal);
+  const int lattice_size = static_cast<int>(lattice.directions.size());
+  for (const SurfaceVector& d : lattice.directions) directions.emplace_back(d);
+  if (!problem.a.isZero(0.0)) {  // the unconstrained optimum's direction
+    Eigen::MatrixXd B_all(kNumJoints, n + problem.NullDimension());
+    B_all << problem.B, problem.B0;
+    const Eigen::MatrixXd A = problem.kp.asDiagonal() * B_all;
+    Eigen::VectorXd x = A.completeOrthogonalDecomposition().solve(Eigen::VectorXd(-problem.kp.cwiseProduct(problem.a)));
+    if (problem.piecewise) x = MinimizePiecewiseQuadratic(B_all, problem.a, problem.kp, problem.kn, x);
+    const Vector w = x.head(n);
+    if (w.norm() > 0.0 && w.allFinite()) directions.push_back(w);
+  }
+  for (const Vector& h : hints) directions.push_back(h);
+
+  Outcome<N> best;
+  std::vector<double> values(directions.size());
+  // (the opposites of an antipodal lattice are not candidates of their own)
+  std::vector<double> candidate_values(directions.size(), kInfinity);
+  for (size_t k = 0; k < directions.size(); ++k) {
+    const bool opposite = static_cast<int>(k) >= lattice.evaluated && static_cast<int>(k) < lattice_size;
+    if (opposite) {
+      values[k] = values[k - lattice.evaluated];
+      continue;
+    }
+    values[k] = candidate_values[k] = problem.Evaluate(directions[k], nullptr);
+    if (values[k] < best.value) {
+      best.d = directions[k];
+      best.value = values[k];
+    }
+  }
+  best.best_sample = best.value;
+  best.samples = static_cast<int>(directions.size()) - (lattice_size - lattice.evaluated);
+
+  // Starts: the discrete local minima of the lattice (best first, at most twice the starts asked
+  // for), the hints, then the best separated samples up to the starts asked for.
+  const int count = std::max(options.refine_starts, 1) + std::max(n - 3, 0);
+  std::vector<int> minima;
+  for (int i = 0; i < lattice.evaluated; ++i) {
+    const auto& around = lattice.neighbours[static_cast<size_t>(i)];
+    if (std::all_of(around.begin(), around.end(), [&](int j) { return values[i] <= values[j]; })) minima.push_back(i);
+  }
+  std::stable_sort(minima.begin(), minima.end(), [&](int x, int y) { return values[x] < values[y]; });
+  if (static_cast<int>(minima.size()) > 2 * count) minima.resize(2 * count);
+  std::vector<Vector> starts;
+  for (int i : minima) starts.push_back(directions[i]);
+  for (size_t k = lattice_size; k < directions.size(); ++k) starts.push_back(directions[k].normalized());
+  for (const Vector& d : SeparatedBestOf(directions, candidate_values, count, options.start_separation_rad)) {
+    if (static_cast<int>(starts.size()) >= count + static_cast<int>(directions.size()) - lattice_size) break;
+    if (std::none_of(starts.begin(), starts.end(), [&](const Vector& s0) { return (s0 - d).norm() < 1e-12; })) {
+      starts.push_back(d);
+    }
+  }
+  for (const Vector& start : starts) Refine(problem, options, start, &best);
+  if (try_kinks) TryKinks(problem, options, &best);
+  if (best.source == Source::kRefined) {
+    const Vector polished = Polish(problem, best.d);
+    const double value = problem.Evaluate(polished, nullptr);
+    if (value <= best.value * (1.0 + 1e-14)) {
+      best.d = polished;
+      best.value = std::min(value, best.value);
+    }
+  }
+  return best;
+}
+
+// sum_i |Phi_i z|, N.
+template <typename Phi>
+double GripOf(const Phi& phi, const SurfaceVector& z) {
+  double g = 0.0;
+  for (int i = 0; i < kNumFingers; ++i) g += (phi.template middleRows<3>(3 * i) * z).norm();
+  return g;
+}
+
+std::string_view SourceName(Source source) {
+  switch (source) {
+    case Source::kSample:
+      return "a sampled direction";
+    case Source::kKink:
+      return "a kink direction";
+    case Source::kRefined:
+      return "an L-BFGS refinement";
+  }
+  return "unknown";
+}
+
+// z = c (Z_w w + Z_t t), the caller's unknowns from the normalised ones.
+struct Coordinates {
+  Eigen::MatrixXd Z_w;  // n x r
+  Eigen::MatrixXd Z_t;  // n x n0
+  Eigen::MatrixXd W_z;  // r x n: w = W_z z
+};
+
+template <int N>
+GripForceSearchResult Finish(const GripForceSurface& surface, double c, const Normalised<N>& problem,
+                             const Outcome<N>& best, const Coordinates& coordinates) {
+  typename Sizes<N>::Vector w = best.d / problem.Grip(best.d);
+  const bool symmetric = !surface.sign_dependent && surface.a.isZero(0.0);
+  if (symmetric) {  // C(z) = C(-z): the squeezing one
+    const Vector3 centroid = (surface.p_OC[0] + surface.p_OC[1] + surface.p_OC[2]) / 3.0;
+    const ContactForces F = problem.Q * w;
+    double squeeze = 0.0;
+    for (int i = 0; i < kNumFingers; ++i) squeeze += F.segment<3>(3 * i).dot(centroid - surface.p_OC[i]);
+    if (squeeze < 0.0) w = -w;
+  }
+  GripForceSearchResult result;
+  SurfaceVector z = coordinates.Z_w * w;
+  if (problem.NullDimension() > 0) z += coordinates.Z_t * problem.NullPart(w);
+  result.z = (c / GripOf(surface.Phi, z)) * z;  // on the surface in the caller's coordinates
+  result.grip_force_error_n = std::abs(GripOf(surface.Phi, result.z) - c);
+  SolverReport& report = result.report;
+  report.evaluations = static_cast<int>(problem.evaluations);
+  report.message = Describe("best of ", best.samples, " directions, ", best.starts, " L-BFGS refinements and ",
+                            best.kinks, " kink directions: ", SourceName(best.source));
+  if (best.source == Source::kRefined) {
+    report.message += Describe(" (NLopt result ", static_cast<int>(best.result), ")");
+  } else if (best.source == Source::kKink) {
+    report.message += Describe(" (finger ", best.kink_finger, "'s internal force zero)");
+  }
+  if (problem.NullDimension() > 0) {
+    report.message += Describe("; ", problem.NullDimension(), " unknown(s) moving no internal force solved at each point");
+  }
+  if (!(result.grip_force_error_n <= 1e-9 * c)) {
+    report.status = SolverStatus::kFailure;
+    report.message = Describe("grip force constraint violated by ", result.grip_force_error_n, " N (",
+                              report.message, ")");
+  } else if (best.source == Source::kSample) {
+    report.status = SolverStatus::kFailure;
+    report.message = "no refinement reached the best sampled direction (" + report.message + ")";
+  } else if (best.source == Source::kRefined && SolverStatusOf(best.result) == SolverStatus::kIterationLimit) {
+    report.status = SolverStatus::kIterationLimit;
+  } else {
+    report.status = SolverStatus::kConverged;
+  }
+  return result;
+}
+
+template <int N>
+GripForceSearchResult Run(const GripForceSurface& surface, double c, const GripForceSearchOptions& options,
+                          const std::vector<SurfaceVector>& hints, const Eigen::MatrixXd& U_r,
+                          const Coordinates& coordinates) {
+  const double scale = surface.sign_dependent ? std::max(surface.k_positive.maxCoeff(), surface.k_negative.maxCoeff())
+                                              : surface.k_positive.maxCoeff();
+  Normalised<N> problem;
+  problem.n = static_cast<int>(U_r.cols());
+  problem.B = surface.B * coordinates.Z_w;
+  problem.B0 = surface.B * coordinates.Z_t;
+  problem.a = surface.a / c;
+  problem.Q = U_r;
+  problem.kp = surface.k_positive / scale;
+  problem.kn = (surface.sign_dependent ? surface.k_negative : surface.k_positive) / scale;
+  problem.piecewise = surface.sign_dependent;
+  problem.Precompute();
+  std::vector<typename Sizes<N>::Vector> w_hints;
+  for (const SurfaceVector& h : hints) {
+    const typename Sizes<N>::Vector w = coordinates.W_z * h;
+    if (w.norm() > 0.0 && w.allFinite()) w_hints.push_back(w);
+  }
+  return Finish(surface, c, problem, Search(problem, options, w_hints, true), coordinates);
+}
+
+}  // namespace
+
+GripForceSearchResult SearchGripForceSurface(const GripForceSurface& surface, double grip_force_n,
+                                             const GripForceSearchOptions& options,
+                                             const std::vector<SurfaceVector>& hints) {
+  ValidateGripForce(grip_force_n);
+  const int n = static_cast<int>(surface.Phi.cols());
+  if (n < 2 || n > kMaxSurfaceDimension || surface.B.cols() != n) {
+    throw GraspError("", Describe("grip-force surface: B has ", surface.B.cols(), " and Phi ", n,
+                                  " columns; both need the same number, 2 to ", kMaxSurfaceDimension));
+  }
+  for (const SurfaceVector& h : hints) {
+    if (h.size() != n) throw GraspError("", Describe("grip-force surface hint of size ", h.size(), ", not ", n));
+  }
+  const JointWeights& kn = surface.sign_dependent ? surface.k_negative : surface.k_positive;
+  if (!(surface.k_positive.minCoeff() > 0.0) || !(kn.minCoeff() > 0.0) || !surface.k_positive.allFinite() ||
+      !kn.allFinite()) {
+    throw GraspError("weights", Describe("must be finite and > 0, got ", surface.k_positive.transpose()));
+  }
+  // Phi = U Sigma V': w = Sigma V_r' z moves the internal forces U_r w (orthonormal columns), t = V_0' z none.
+  const Eigen::MatrixXd phi = surface.Phi;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(phi, Eigen::ComputeThinU | Eigen::ComputeFullV);
+  const Eigen::VectorXd sigma = svd.singularValues();
+  int rank = 0;
+  for (int k = 0; k < sigma.size(); ++k) rank += sigma[k] > 1e-10 * sigma[0];
+  if (rank < 2) {
+    throw GraspError("", Describe("the internal-force map has rank ", rank, " (singular values ", sigma.transpose(),
+                                  "): no grip-force surface to search"));
+  }
+  Coordinates coordinates;
+  coordinates.Z_w = svd.matrixV().leftCols(rank) * sigma.head(rank).cwiseInverse().asDiagonal();
+  coordinates.Z_t = svd.matrixV().rightCols(n - rank);
+  coordinates.W_z = sigma.head(rank).asDiagonal() * svd.matrixV().leftCols(rank).transpose();
+  const Eigen::MatrixXd U_r = svd.matrixU().leftCols(rank);
+  if (rank == 3) return Run<3>(surface, grip_force_n, options, hints, U_r, coordinates);
+  return Run<Eigen::Dynamic>(surface, grip_force_n, options, hints, U_r, coordinates);
+}
+
+namespace surface_search {
+std::vector<SurfaceVector> SampleSphere(int n, int count) {
+  std::vector<SurfaceVector> directions;
+  directions.reserve(count);
+  if (n == 2) {
+    for (int i = 0; i < count; ++i) {
+      const double angle = 2.0 * std::numbers::pi * (i + 0.5) / count;
+      directions.emplace_back(Vector2(std::cos(angle), std::sin(angle)));
+    }
+  } else if (n == 3) {
+    for (const Vector3& d : FibonacciDirections(count)) directions.emplace_back(d);
+  } else {
+    std::mt19937 rng(kSphereSeed);
+    std::normal_distribution<double> gauss(0.0, 1.0);
+    for (int i = 0; i < count; ++i) {
+      SurfaceVector d(n);
+      for (int k = 0; k < n; ++k) d[k] = gauss(rng);
+      directions.emplace_back(d.normalized());
+    }
+  }
+  return directions;
+}
+
+std::vector<SurfaceVector> SeparatedBest(const std::vector<SurfaceVector>& directions,
+                                         const std::vector<double>& value, int count, double min_angle_rad) {
+  return SeparatedBestOf(directions, value, count, min_angle_rad);
+}
+
+Eigen::MatrixXd ChartBasis(const SurfaceVector& d) { return ChartAt<Eigen::Dynamic>(d); }
+
+}  // namespace surface_search
+}  // namespace grasp::core
