@@ -3,13 +3,13 @@
 
 #include <vector>
 
+#include "grasp/core/analysis/valid_focus_map.h"
 #include "grasp/core/hand/default_hand.h"
-#include "grasp/core/statics/external_wrench.h"
-#include "grasp/core/statics/grasp_matrix.h"
 #include "grasp/core/hand/inverse_kinematics.h"
 #include "grasp/core/models/min_torque.h"
 #include "grasp/core/models/predict_grasp.h"
-#include "grasp/core/analysis/valid_focus_map.h"
+#include "grasp/core/statics/external_wrench.h"
+#include "grasp/core/statics/grasp_matrix.h"
 
 namespace grasp {
 namespace {
@@ -17,7 +17,8 @@ namespace {
 struct Example {
   core::TripodContacts contacts = core::ExampleContacts();
   core::HandModel hand = core::DefaultHandModel();
-  core::HandPosture posture = core::SolveHandInverseKinematics(hand, core::DefaultPalmPose(), contacts, core::DefaultThumbIpAngle());
+  core::HandPosture posture = core::SolveHandInverseKinematics(
+      hand, core::DefaultPalmPose(), contacts, core::DefaultThumbIpAngle());
   core::HandJacobian J = core::ComputeHandJacobian(hand, posture, contacts);
 };
 
@@ -28,7 +29,8 @@ const Example& TheExample() {
 
 core::MinTorqueProblem Problem(const core::Wrench& w) {
   const Example& e = TheExample();
-  return core::MakeMinTorqueProblem(e.contacts, e.J, core::PresetWeights(core::WeightPreset::kHeuristic), w);
+  return core::MakeMinTorqueProblem(e.contacts, e.J,
+                                    core::PresetWeights(core::WeightPreset::kHeuristic), w);
 }
 
 void BM_GraspMatrixAndBasis(benchmark::State& state) {
@@ -42,15 +44,16 @@ BENCHMARK(BM_GraspMatrixAndBasis);
 
 void BM_ForwardKinematicsAndJacobian(benchmark::State& state) {
   const Example& e = TheExample();
-  for (auto _ : state) benchmark::DoNotOptimize(core::ComputeHandJacobian(e.hand, e.posture, e.contacts));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(core::ComputeHandJacobian(e.hand, e.posture, e.contacts));
 }
 BENCHMARK(BM_ForwardKinematicsAndJacobian);
 
 void BM_InverseKinematics(benchmark::State& state) {
   const Example& e = TheExample();
   for (auto _ : state) {
-    benchmark::DoNotOptimize(
-        core::SolveHandInverseKinematics(e.hand, core::DefaultPalmPose(), e.contacts, core::DefaultThumbIpAngle()));
+    benchmark::DoNotOptimize(core::SolveHandInverseKinematics(
+        e.hand, core::DefaultPalmPose(), e.contacts, core::DefaultThumbIpAngle()));
   }
 }
 BENCHMARK(BM_InverseKinematics);
@@ -62,7 +65,8 @@ void BM_UnconstrainedSolve(benchmark::State& state) {
 BENCHMARK(BM_UnconstrainedSolve);
 
 void BM_ConstrainedSolve(benchmark::State& state) {
-  const core::MinTorqueProblem p = Problem(state.range(0) ? core::GravityWrench(2.0) : core::Wrench::Zero());
+  const core::MinTorqueProblem p =
+      Problem(state.range(0) ? core::GravityWrench(2.0) : core::Wrench::Zero());
   for (auto _ : state) benchmark::DoNotOptimize(core::SolveMinTorqueAtGripForce(p, 5.0));
 }
 BENCHMARK(BM_ConstrainedSolve)->ArgName("gravity")->Arg(0)->Arg(1);
@@ -97,7 +101,8 @@ void BM_StabilityModels(benchmark::State& state) {
   c.weights = core::PresetWeights(core::WeightPreset::kHeuristic);
   c.w_ext = core::GravityWrench(2.0);
   c.grip_force_n = 5.0;
-  c.model = state.range(0) == 0 ? core::GraspModel::kStableMinTorque : core::GraspModel::kTorqueStabilityTradeoff;
+  c.model = state.range(0) == 0 ? core::GraspModel::kStableMinTorque
+                                : core::GraspModel::kTorqueStabilityTradeoff;
   c.stability.margin_rad = 0.2;
   c.stability.weight_nm_per_rad = 0.05;
   for (auto _ : state) benchmark::DoNotOptimize(core::PredictGrasp(c));
@@ -122,7 +127,8 @@ void BM_BaselineConditions(benchmark::State& state) {
     c.contacts[0].p_OC.x() = -0.01 + 0.02 * i / 199.0;
     c.weights = core::PresetWeights(core::WeightPreset::kHeuristic);
     c.grip_force_n = 5.0;
-    postures.push_back(core::SolveHandInverseKinematics(c.hand, c.X_OP, c.contacts, c.thumb_ip_rad));
+    postures.push_back(
+        core::SolveHandInverseKinematics(c.hand, c.X_OP, c.contacts, c.thumb_ip_rad));
   }
   size_t i = 0;
   for (auto _ : state) {

@@ -6,9 +6,9 @@
 #include <cstdint>
 #include <string>
 
+#include "grasp/core/analysis/valid_focus_map.h"
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/models/predict_grasp.h"
-#include "grasp/core/analysis/valid_focus_map.h"
 #include "grasp/v1/grasp_service.pb.h"
 #include "server/batch_evaluation.h"
 #include "server/proto_conversion.h"
@@ -28,7 +28,8 @@ void Predict(const std::string& bytes) {
   if (!request.ParseFromString(bytes)) return;
   if (!grasp::server::ValidatePredictGraspRequest(request).empty()) return;
   try {
-    const grasp::core::Prediction p = grasp::core::PredictGrasp(grasp::server::ToCore(request.condition(), {}));
+    const grasp::core::Prediction p =
+        grasp::core::PredictGrasp(grasp::server::ToCore(request.condition(), {}));
     grasp::v1::Prediction out;
     grasp::server::ToProto(p, grasp::server::kEveryPredictionField, &out);
   } catch (const grasp::core::GraspError&) {
@@ -54,10 +55,12 @@ void FocusMap(const std::string& bytes) {
   }
   // As the handler converts them: near-unit normals made unit (validation accepted them so).
   grasp::core::Warnings normalised;
-  const grasp::core::TripodContacts contacts = grasp::server::ToCore(request.contacts(), &normalised);
+  const grasp::core::TripodContacts contacts =
+      grasp::server::ToCore(request.contacts(), &normalised);
   grasp::v1::ComputeValidFocusMapResponse out;
   grasp::server::ToProto(grasp::core::ComputeValidFocusMap(
-      contacts, grasp::server::ToCore(request.grid(), request.has_grid())), &out);
+                             contacts, grasp::server::ToCore(request.grid(), request.has_grid())),
+                         &out);
 }
 
 // A fit, kept small: at most 2 conditions, the 3 standard starts and 5 evaluations per start.
@@ -83,10 +86,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   const std::string bytes(reinterpret_cast<const char*>(data) + 1, size - 1);
   switch (data[0] % 4) {
-    case 0: Predict(bytes); break;
-    case 1: Evaluate(bytes); break;
-    case 2: FocusMap(bytes); break;
-    default: Fit(bytes); break;
+    case 0:
+      Predict(bytes);
+      break;
+    case 1:
+      Evaluate(bytes);
+      break;
+    case 2:
+      FocusMap(bytes);
+      break;
+    default:
+      Fit(bytes);
+      break;
   }
   return 0;
 }

@@ -10,7 +10,9 @@ AdmissionControl::Ticket::~Ticket() {
 }
 
 AdmissionControl::AdmissionControl(long limit) : limit_(limit) {
-  if (limit < 1) throw std::invalid_argument("AdmissionControl: limit must be >= 1, got " + std::to_string(limit));
+  if (limit < 1)
+    throw std::invalid_argument("AdmissionControl: limit must be >= 1, got " +
+                                std::to_string(limit));
 }
 
 std::optional<AdmissionControl::Ticket> AdmissionControl::TryAdmit(long units) {

@@ -14,7 +14,9 @@ class AdmissionControl {
   /// A claim on `conditions` units; gives them back when destroyed. Move-only.
   class Ticket {
    public:
-    Ticket(Ticket&& other) noexcept : owner_(other.owner_), units_(other.units_) { other.owner_ = nullptr; }
+    Ticket(Ticket&& other) noexcept : owner_(other.owner_), units_(other.units_) {
+      other.owner_ = nullptr;
+    }
     Ticket& operator=(Ticket&&) = delete;
     Ticket(const Ticket&) = delete;
     ~Ticket();

@@ -38,10 +38,12 @@ void FillAngularErrors(const core::FingerAngularErrors& errors, v1::AngularError
 }
 
 // One condition's outcome from the core into its result; `i` is its index in the request.
-void FillResult(const core::ConditionOutcome& outcome, int i, OptionalPredictionFields fields, v1::ConditionResult* out) {
+void FillResult(const core::ConditionOutcome& outcome, int i, OptionalPredictionFields fields,
+                v1::ConditionResult* out) {
   if (outcome.prediction) {
     ToProto(*outcome.prediction, fields, out->mutable_prediction());
-    if (outcome.angular_errors) FillAngularErrors(*outcome.angular_errors, out->mutable_angular_errors());
+    if (outcome.angular_errors)
+      FillAngularErrors(*outcome.angular_errors, out->mutable_angular_errors());
     SetStatus(out->mutable_status(), kOk, "");
     return;
   }
@@ -49,7 +51,8 @@ void FillResult(const core::ConditionOutcome& outcome, int i, OptionalPrediction
   switch (failure.kind) {
     case core::ConditionFailure::Kind::kInvalid: {
       FieldViolations v;
-      for (const core::RuleViolation& r : failure.violations) v.push_back({JoinFieldPath(ConditionPath(i), r.field), r.rule});
+      for (const core::RuleViolation& r : failure.violations)
+        v.push_back({JoinFieldPath(ConditionPath(i), r.field), r.rule});
       SetStatus(out->mutable_status(), kInvalidArgument, ViolationsMessage(v), v);
       return;
     }
@@ -57,7 +60,8 @@ void FillResult(const core::ConditionOutcome& outcome, int i, OptionalPrediction
       SetStatus(out->mutable_status(), kInternal, "internal error: " + failure.message);
       return;
     case core::ConditionFailure::Kind::kNotRun:
-      SetStatus(out->mutable_status(), kCancelled, "not solved: the call was cancelled or its deadline expired");
+      SetStatus(out->mutable_status(), kCancelled,
+                "not solved: the call was cancelled or its deadline expired");
       return;
   }
 }
@@ -87,7 +91,8 @@ BatchOutcome EvaluateBatch(const v1::EvaluateConditionsRequest& request, ThreadP
     result->set_id(in.id());
     const FieldViolations violations = ValidateBatchCondition(in, i);
     if (!violations.empty()) {
-      SetStatus(result->mutable_status(), kInvalidArgument, ViolationsMessage(violations), violations);
+      SetStatus(result->mutable_status(), kInvalidArgument, ViolationsMessage(violations),
+                violations);
       ++rejected;
       continue;
     }
@@ -102,7 +107,8 @@ BatchOutcome EvaluateBatch(const v1::EvaluateConditionsRequest& request, ThreadP
   run.should_stop = stop;
   const core::ExperimentResult evaluated = core::EvaluateExperiment(experiment, run);
 
-  const OptionalPredictionFields fields{options.include_hand_jacobian(), options.include_joint_positions()};
+  const OptionalPredictionFields fields{options.include_hand_jacobian(),
+                                        options.include_joint_positions()};
   for (size_t k = 0; k < experiment.size(); ++k) {
     const int i = request_index[k];
     FillResult(evaluated.conditions[k], i, fields, results->Mutable(i));
@@ -110,7 +116,8 @@ BatchOutcome EvaluateBatch(const v1::EvaluateConditionsRequest& request, ThreadP
   outcome.stopped = evaluated.stopped;
   outcome.solved = evaluated.summary.solved;
   v1::BatchSummary* summary = outcome.response.mutable_summary();
-  ToProto(evaluated.summary.angular_errors, summary->mutable_per_finger(), summary->mutable_overall());
+  ToProto(evaluated.summary.angular_errors, summary->mutable_per_finger(),
+          summary->mutable_overall());
   summary->set_solved_count(evaluated.summary.solved);
   summary->set_stable_count(evaluated.summary.stable);
   summary->set_failed_count(evaluated.summary.failed + rejected);

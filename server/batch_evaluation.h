@@ -1,9 +1,9 @@
 #pragma once
 /// @file
 /// Evaluates an experiment batch: each condition validated and converted here, then the core's
-/// EvaluateExperiment (grasp/core/experiment/experiment.h: the average posture, the predictions on the pool,
-/// angular errors and summaries), and its outcomes converted back. No gRPC here: a request
-/// message in, a response message out, so that the results are testable without a server.
+/// EvaluateExperiment (grasp/core/experiment/experiment.h: the average posture, the predictions on
+/// the pool, angular errors and summaries), and its outcomes converted back. No gRPC here: a
+/// request message in, a response message out, so that the results are testable without a server.
 
 #include <functional>
 

@@ -22,7 +22,8 @@ bool ConstantTimeEquals(std::string_view a, std::string_view b) {
 }  // namespace
 
 std::optional<grpc::Status> CheckBearerToken(
-    const std::multimap<grpc::string_ref, grpc::string_ref>& metadata, const std::string& expected) {
+    const std::multimap<grpc::string_ref, grpc::string_ref>& metadata,
+    const std::string& expected) {
   if (expected.empty()) return std::nullopt;
   const auto it = metadata.find("authorization");
   if (it == metadata.end()) {
@@ -37,7 +38,8 @@ std::optional<grpc::Status> CheckBearerToken(
                         return a == std::tolower(static_cast<unsigned char>(b));
                       });
   if (!scheme || !ConstantTimeEquals(value.substr(kPrefix.size()), expected)) {
-    return ErrorStatus(grpc::StatusCode::UNAUTHENTICATED, "invalid bearer token", error_reason::kTokenInvalid);
+    return ErrorStatus(grpc::StatusCode::UNAUTHENTICATED, "invalid bearer token",
+                       error_reason::kTokenInvalid);
   }
   return std::nullopt;
 }

@@ -2,12 +2,12 @@
 /// @file
 /// Bearer-token authentication of grasp.v1 calls: "authorization: Bearer <token>" metadata.
 
+#include <grpcpp/support/status.h>
+#include <grpcpp/support/string_ref.h>
+
 #include <map>
 #include <optional>
 #include <string>
-
-#include <grpcpp/support/status.h>
-#include <grpcpp/support/string_ref.h>
 
 namespace grasp::server {
 

@@ -2,17 +2,16 @@
 
 #include <pthread.h>
 #include <signal.h>
+#include <spdlog/async.h>
+#include <spdlog/async_logger.h>
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <future>
 #include <memory>
 #include <thread>
-
-#include <spdlog/async.h>
-#include <spdlog/async_logger.h>
-#include <spdlog/sinks/stdout_sinks.h>
-#include <spdlog/spdlog.h>
 
 namespace grasp::server {
 namespace {
@@ -26,11 +25,21 @@ std::string JsonEscape(std::string_view s) {
   out.reserve(s.size() + 2);
   for (const char ch : s) {
     switch (ch) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (static_cast<unsigned char>(ch) < 0x20) {
           char buffer[8];
@@ -45,11 +54,23 @@ std::string JsonEscape(std::string_view s) {
 }
 
 const char* StatusName(int code) {
-  static const char* kNames[] = {"OK", "CANCELLED", "UNKNOWN", "INVALID_ARGUMENT",
-                                 "DEADLINE_EXCEEDED", "NOT_FOUND", "ALREADY_EXISTS",
-                                 "PERMISSION_DENIED", "RESOURCE_EXHAUSTED", "FAILED_PRECONDITION",
-                                 "ABORTED", "OUT_OF_RANGE", "UNIMPLEMENTED", "INTERNAL",
-                                 "UNAVAILABLE", "DATA_LOSS", "UNAUTHENTICATED"};
+  static const char* kNames[] = {"OK",
+                                 "CANCELLED",
+                                 "UNKNOWN",
+                                 "INVALID_ARGUMENT",
+                                 "DEADLINE_EXCEEDED",
+                                 "NOT_FOUND",
+                                 "ALREADY_EXISTS",
+                                 "PERMISSION_DENIED",
+                                 "RESOURCE_EXHAUSTED",
+                                 "FAILED_PRECONDITION",
+                                 "ABORTED",
+                                 "OUT_OF_RANGE",
+                                 "UNIMPLEMENTED",
+                                 "INTERNAL",
+                                 "UNAVAILABLE",
+                                 "DATA_LOSS",
+                                 "UNAUTHENTICATED"};
   return code >= 0 && code <= 16 ? kNames[code] : "UNKNOWN";
 }
 
@@ -68,8 +89,9 @@ void ConfigureLogging(const std::string& level, LogFormat format, int queue_line
         for (int signal : {SIGTERM, SIGINT, SIGHUP, SIGQUIT}) sigaddset(&termination, signal);
         pthread_sigmask(SIG_BLOCK, &termination, nullptr);
       });
-  auto logger = std::make_shared<spdlog::async_logger>("grasp", std::make_shared<spdlog::sinks::stderr_sink_mt>(),
-                                                       g_log_thread, spdlog::async_overflow_policy::overrun_oldest);
+  auto logger = std::make_shared<spdlog::async_logger>(
+      "grasp", std::make_shared<spdlog::sinks::stderr_sink_mt>(), g_log_thread,
+      spdlog::async_overflow_policy::overrun_oldest);
   if (format == LogFormat::kJson) {
     logger->set_pattern(R"({"time":"%Y-%m-%dT%H:%M:%S.%fZ","level":"%l",%v})",
                         spdlog::pattern_time_type::utc);
@@ -101,7 +123,8 @@ bool StopLogging(std::chrono::milliseconds limit) {
   return done.wait_for(limit) == std::future_status::ready;
 }
 
-std::string FormatEvent(LogFormat format, std::string_view event, const std::vector<LogField>& fields) {
+std::string FormatEvent(LogFormat format, std::string_view event,
+                        const std::vector<LogField>& fields) {
   std::string out;
   if (format == LogFormat::kJson) {
     out = "\"event\":\"" + JsonEscape(event) + "\"";

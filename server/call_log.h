@@ -45,6 +45,7 @@ void LogCall(std::string_view method, int conditions, double latency_s, int stat
              std::string_view status_message);
 
 /// The event as it is written after the time and level (exposed for tests).
-std::string FormatEvent(LogFormat format, std::string_view event, const std::vector<LogField>& fields);
+std::string FormatEvent(LogFormat format, std::string_view event,
+                        const std::vector<LogField>& fields);
 
 }  // namespace grasp::server

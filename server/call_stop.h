@@ -2,11 +2,11 @@
 /// @file
 /// When a call's long work should stop: the client cancelled it or its deadline passed.
 
+#include <grpcpp/grpcpp.h>
+
 #include <atomic>
 #include <chrono>
 #include <string>
-
-#include <grpcpp/grpcpp.h>
 
 #include "server/error_status.h"
 
@@ -28,9 +28,11 @@ class CallStop {
 
   /// DEADLINE_EXCEEDED "deadline expired before <what>" once the deadline passed, else CANCELLED.
   grpc::Status Status(const std::string& what) const {
-    return expired_.load() ? ErrorStatus(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline expired before " + what,
-                                         error_reason::kDeadlineExceeded)
-                           : ErrorStatus(grpc::StatusCode::CANCELLED, "the call was cancelled", error_reason::kCancelled);
+    return expired_.load()
+               ? ErrorStatus(grpc::StatusCode::DEADLINE_EXCEEDED, "deadline expired before " + what,
+                             error_reason::kDeadlineExceeded)
+               : ErrorStatus(grpc::StatusCode::CANCELLED, "the call was cancelled",
+                             error_reason::kCancelled);
   }
 
  private:

@@ -20,9 +20,12 @@ std::string Line(const FieldViolation& v) {
 }
 
 // google.rpc's type URL of the wire-compatible message `name` (e.g. "ErrorInfo").
-std::string TypeUrl(std::string_view name) { return "type.googleapis.com/google.rpc." + std::string(name); }
+std::string TypeUrl(std::string_view name) {
+  return "type.googleapis.com/google.rpc." + std::string(name);
+}
 
-void PackAs(const google::protobuf::Message& message, std::string_view name, v1::RpcStatus* status) {
+void PackAs(const google::protobuf::Message& message, std::string_view name,
+            v1::RpcStatus* status) {
   google::protobuf::Any* any = status->add_details();
   any->set_type_url(TypeUrl(name));
   any->set_value(message.SerializeAsString());
@@ -32,7 +35,8 @@ void PackAs(const google::protobuf::Message& message, std::string_view name, v1:
 template <typename Message>
 std::optional<Message> DetailOf(const grpc::Status& status, std::string_view name) {
   v1::RpcStatus details;
-  if (status.error_details().empty() || !details.ParseFromString(status.error_details())) return std::nullopt;
+  if (status.error_details().empty() || !details.ParseFromString(status.error_details()))
+    return std::nullopt;
   const std::string grasp_url = "type.googleapis.com/grasp.v1." + std::string(name);
   for (const google::protobuf::Any& any : details.details()) {
     if (any.type_url() != TypeUrl(name) && any.type_url() != grasp_url) continue;
@@ -42,7 +46,8 @@ std::optional<Message> DetailOf(const grpc::Status& status, std::string_view nam
   return std::nullopt;
 }
 
-v1::ErrorInfo MakeErrorInfo(std::string_view reason, const std::map<std::string, std::string>& metadata) {
+v1::ErrorInfo MakeErrorInfo(std::string_view reason,
+                            const std::map<std::string, std::string>& metadata) {
   v1::ErrorInfo info;
   info.set_reason(std::string(reason));
   info.set_domain(std::string(kErrorDomain));
@@ -63,7 +68,8 @@ grpc::Status ErrorStatus(grpc::StatusCode code, std::string message, std::string
   if (retry_delay) {
     v1::RetryInfo retry;
     retry.mutable_retry_delay()->set_seconds(retry_delay->count() / 1000);
-    retry.mutable_retry_delay()->set_nanos(static_cast<int32_t>(retry_delay->count() % 1000 * 1000000));
+    retry.mutable_retry_delay()->set_nanos(
+        static_cast<int32_t>(retry_delay->count() % 1000 * 1000000));
     PackAs(retry, "RetryInfo", &details);
   }
   return grpc::Status(code, message, details.SerializeAsString());
@@ -76,7 +82,8 @@ std::optional<v1::ErrorInfo> ErrorInfoOf(const grpc::Status& status) {
 std::optional<std::chrono::milliseconds> RetryDelayOf(const grpc::Status& status) {
   const std::optional<v1::RetryInfo> retry = DetailOf<v1::RetryInfo>(status, "RetryInfo");
   if (!retry) return std::nullopt;
-  return std::chrono::milliseconds(retry->retry_delay().seconds() * 1000 + retry->retry_delay().nanos() / 1000000);
+  return std::chrono::milliseconds(retry->retry_delay().seconds() * 1000 +
+                                   retry->retry_delay().nanos() / 1000000);
 }
 
 std::string ViolationsMessage(const FieldViolations& violations) {
@@ -101,7 +108,8 @@ FieldViolations ListedViolations(const FieldViolations& violations, size_t max_l
                    Truncated(violations[i].description, kMaxViolationBytes)});
   }
   if (listed < violations.size()) {
-    out.push_back({"", "and " + std::to_string(violations.size() - listed) + " more violations, not listed"});
+    out.push_back(
+        {"", "and " + std::to_string(violations.size() - listed) + " more violations, not listed"});
   }
   return out;
 }
@@ -122,7 +130,8 @@ grpc::Status InvalidArgumentStatus(const FieldViolations& violations) {
       out->set_description(v.description);
     }
     details.clear_details();
-    PackAs(MakeErrorInfo(error_reason::kInvalidFields, {{"violations", std::to_string(violations.size())}}),
+    PackAs(MakeErrorInfo(error_reason::kInvalidFields,
+                         {{"violations", std::to_string(violations.size())}}),
            "ErrorInfo", &details);
     PackAs(bad_request, "BadRequest", &details);
     // Message and details travel in metadata: the whole status stays within kMaxStatusBytes.

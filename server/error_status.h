@@ -2,14 +2,14 @@
 /// @file
 /// gRPC statuses carrying the project's structured error details.
 
+#include <grpcpp/support/status.h>
+
 #include <chrono>
 #include <cstddef>
 #include <map>
 #include <optional>
 #include <string>
 #include <string_view>
-
-#include <grpcpp/support/status.h>
 
 #include "grasp/v1/errors.pb.h"
 #include "server/field_violation.h"
@@ -78,7 +78,8 @@ std::string ViolationsMessage(const FieldViolations& violations);
 
 /// `violations` as listed in details: at most `max_listed`, fields and descriptions cut to
 /// kMaxViolationBytes, then (when some are left out) one entry "and N more violations, not listed".
-FieldViolations ListedViolations(const FieldViolations& violations, size_t max_listed = kMaxDetailedViolations);
+FieldViolations ListedViolations(const FieldViolations& violations,
+                                 size_t max_listed = kMaxDetailedViolations);
 
 /// INVALID_ARGUMENT whose message names the first violations and whose binary details
 /// (grpc-status-details-bin) are a grasp.v1.RpcStatus holding an ErrorInfo (INVALID_FIELDS, with

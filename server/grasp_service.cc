@@ -21,17 +21,20 @@
 namespace grasp::server {
 namespace {
 
-// The request's bytes (consumed) parsed into `request`; false when they are not a message of its type.
+// The request's bytes (consumed) parsed into `request`; false when they are not a message of its
+// type.
 bool ParseRequest(grpc::ByteBuffer* raw, google::protobuf::Message* request) {
   return grpc::SerializationTraits<google::protobuf::Message>::Deserialize(raw, request).ok();
 }
 
 grpc::Status SerializeResponse(const google::protobuf::Message& response, grpc::ByteBuffer* raw) {
   bool own_buffer = false;
-  const grpc::Status status = grpc::SerializationTraits<google::protobuf::Message>::Serialize(response, raw, &own_buffer);
+  const grpc::Status status =
+      grpc::SerializationTraits<google::protobuf::Message>::Serialize(response, raw, &own_buffer);
   if (status.ok()) return status;
-  return ErrorStatus(grpc::StatusCode::INTERNAL, "internal error: the response did not serialise: " +
-                     status.error_message(), error_reason::kInternalError);
+  return ErrorStatus(grpc::StatusCode::INTERNAL,
+                     "internal error: the response did not serialise: " + status.error_message(),
+                     error_reason::kInternalError);
 }
 
 double NowSeconds() {
@@ -43,12 +46,17 @@ double NowSeconds() {
 // One call in flight: the reactor gRPC drives. It holds the call's admission ticket until gRPC is
 // done with the call (the response sent, or the call cancelled), then deletes itself. It owns the
 // request's bytes until they are parsed, and the parsed request and the response until then.
-class GraspServiceImpl::Call final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer> {
+class GraspServiceImpl::Call final
+    : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer> {
  public:
   // `on_request` runs once the request's bytes have arrived (true) or the call ended without
   // them (false).
-  Call(grpc::CallbackServerContext* call_context, const char* method_name, std::function<void(Call*, bool)> on_request)
-      : context(call_context), method(method_name), started_s(NowSeconds()), stop(call_context),
+  Call(grpc::CallbackServerContext* call_context, const char* method_name,
+       std::function<void(Call*, bool)> on_request)
+      : context(call_context),
+        method(method_name),
+        started_s(NowSeconds()),
+        stop(call_context),
         on_request_(std::move(on_request)) {}
   void ReadRequest() { StartRead(&request_bytes); }
   void OnReadDone(bool ok) override { on_request_(this, ok); }
@@ -84,15 +92,17 @@ GraspServiceImpl::GraspServiceImpl(Options options, ThreadPool& pool, ServiceMet
 
 template <typename Request, typename Response>
 void GraspServiceImpl::AddUnaryMethod(const UnaryMethod<Request, Response>& method) {
-  method_paths_.push_back(std::string("/") + v1::GraspService::service_full_name() + "/" + method.name);
+  method_paths_.push_back(std::string("/") + v1::GraspService::service_full_name() + "/" +
+                          method.name);
   const int index = static_cast<int>(method_paths_.size()) - 1;
   // Registered as a stream: gRPC reads no message of a stream before the handler asks for it.
-  AddMethod(new grpc::internal::RpcServiceMethod(method_paths_.back().c_str(),
-                                                 grpc::internal::RpcMethod::BIDI_STREAMING, nullptr));
-  MarkMethodRawCallback(index, new grpc::internal::CallbackBidiHandler<grpc::ByteBuffer, grpc::ByteBuffer>(
-                                   [this, &method](grpc::CallbackServerContext* context) {
-                                     return Start(method, context);
-                                   }));
+  AddMethod(new grpc::internal::RpcServiceMethod(
+      method_paths_.back().c_str(), grpc::internal::RpcMethod::BIDI_STREAMING, nullptr));
+  MarkMethodRawCallback(index,
+                        new grpc::internal::CallbackBidiHandler<grpc::ByteBuffer, grpc::ByteBuffer>(
+                            [this, &method](grpc::CallbackServerContext* context) {
+                              return Start(method, context);
+                            }));
 }
 
 template <typename Request, typename Response>
@@ -100,15 +110,19 @@ GraspServiceImpl::Call* GraspServiceImpl::Start(const UnaryMethod<Request, Respo
                                                 grpc::CallbackServerContext* context) {
   auto* call = new Call(context, method.name, [this, &method](Call* c, bool arrived) {
     if (!arrived) {
-      Finish(c, ErrorStatus(grpc::StatusCode::INVALID_ARGUMENT, "the call ended before its request message arrived",
-                            error_reason::kMalformedRequest, {{"type", Request::descriptor()->full_name()}}),
+      Finish(c,
+             ErrorStatus(grpc::StatusCode::INVALID_ARGUMENT,
+                         "the call ended before its request message arrived",
+                         error_reason::kMalformedRequest,
+                         {{"type", Request::descriptor()->full_name()}}),
              0);
       return;
     }
     Serve(method, c);
   });
   // On the metadata alone: an unauthenticated call's body is never read.
-  if (std::optional<grpc::Status> rejected = CheckBearerToken(context->client_metadata(), options_.auth_token)) {
+  if (std::optional<grpc::Status> rejected =
+          CheckBearerToken(context->client_metadata(), options_.auth_token)) {
     Finish(call, *rejected, 0);
     return call;
   }
@@ -145,8 +159,10 @@ void GraspServiceImpl::Serve(const UnaryMethod<Request, Response>& method, Call*
     const std::string in_flight = std::to_string(admission_.in_flight());
     const std::string units = std::to_string(call->units);
     const std::string limit = std::to_string(admission_.limit());
-    RefuseBusy(call, in_flight + " conditions in flight, " + units + " more would pass the limit of " + limit,
-               {{"in_flight", in_flight}, {"requested", units}, {"limit", limit}});
+    RefuseBusy(
+        call,
+        in_flight + " conditions in flight, " + units + " more would pass the limit of " + limit,
+        {{"in_flight", in_flight}, {"requested", units}, {"limit", limit}});
     return;
   }
   call->ticket.emplace(std::move(*admitted));
@@ -154,17 +170,20 @@ void GraspServiceImpl::Serve(const UnaryMethod<Request, Response>& method, Call*
     // Work that could not start soon is refused now, not left to wait (perhaps to its deadline)
     // behind long calls.
     const double to_deadline_s =
-        std::chrono::duration<double>(call->context->deadline() - std::chrono::system_clock::now()).count();
+        std::chrono::duration<double>(call->context->deadline() - std::chrono::system_clock::now())
+            .count();
     const double max_wait_s = std::min(options_.max_queue_wait_s, to_deadline_s);
     double wait_s = 0.0;
-    std::optional<PoolBacklog::Ticket> entered = backlog_.TryEnter(method.estimated_seconds(*request), max_wait_s, &wait_s);
+    std::optional<PoolBacklog::Ticket> entered =
+        backlog_.TryEnter(method.estimated_seconds(*request), max_wait_s, &wait_s);
     if (!entered) {
       char wait[32], most[32];
       std::snprintf(wait, sizeof wait, "%.2f", wait_s);
       std::snprintf(most, sizeof most, "%.2f", max_wait_s);
       RefuseBusy(call,
-                 std::string("the workers have an estimated ") + wait + " s of work ahead, longer than the " + most +
-                     " s this call may wait" + (max_wait_s < options_.max_queue_wait_s ? " (its deadline)" : ""),
+                 std::string("the workers have an estimated ") + wait +
+                     " s of work ahead, longer than the " + most + " s this call may wait" +
+                     (max_wait_s < options_.max_queue_wait_s ? " (its deadline)" : ""),
                  {{"wait_s", wait}, {"max_wait_s", most}});
       return;
     }
@@ -199,8 +218,8 @@ void GraspServiceImpl::RefuseBusy(Call* call, const std::string& why,
   call->context->AddTrailingMetadata(kRetryPushbackKey, delay_ms);
   Finish(call,
          ErrorStatus(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                     "server busy: " + why + "; retry after a backoff or on another replica", error_reason::kServerBusy,
-                     metadata, kBusyRetryDelay),
+                     "server busy: " + why + "; retry after a backoff or on another replica",
+                     error_reason::kServerBusy, metadata, kBusyRetryDelay),
          0);
 }
 
@@ -211,17 +230,19 @@ grpc::Status GraspServiceImpl::CheckResponseSize(google::protobuf::Message& resp
   const size_t limit = static_cast<size_t>(MaxMessageBytes(options_.max_batch));
   if (bytes <= limit) return grpc::Status::OK;
   response.Clear();
-  return ErrorStatus(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                     "the response would be " + std::to_string(bytes) + " bytes, over the send limit of " +
-                         std::to_string(limit) + " bytes: send fewer conditions per call (or shorter ids)",
-                     error_reason::kResponseTooLarge,
-                     {{"response_bytes", std::to_string(bytes)}, {"limit_bytes", std::to_string(limit)}});
+  return ErrorStatus(
+      grpc::StatusCode::RESOURCE_EXHAUSTED,
+      "the response would be " + std::to_string(bytes) + " bytes, over the send limit of " +
+          std::to_string(limit) + " bytes: send fewer conditions per call (or shorter ids)",
+      error_reason::kResponseTooLarge,
+      {{"response_bytes", std::to_string(bytes)}, {"limit_bytes", std::to_string(limit)}});
 }
 
 void GraspServiceImpl::Finish(Call* call, const grpc::Status& status, int solved) {
   const double latency = NowSeconds() - call->started_s;
   const int code = static_cast<int>(status.error_code());
-  if (metrics_ != nullptr) metrics_->RecordCall(call->method, code, latency, status.ok() ? solved : 0);
+  if (metrics_ != nullptr)
+    metrics_->RecordCall(call->method, code, latency, status.ok() ? solved : 0);
   LogCall(call->method, static_cast<int>(call->units), latency, code, status.error_message());
   if (status.ok()) {
     call->StartWriteAndFinish(&call->response_bytes, grpc::WriteOptions(), status);

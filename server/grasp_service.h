@@ -4,12 +4,12 @@
 /// validates and runs) served by one handler shape: the one place where authentication,
 /// admission, metrics and call logs happen and where exceptions become status codes.
 
+#include <grpcpp/grpcpp.h>
+
 #include <chrono>
 #include <deque>
 #include <map>
 #include <string>
-
-#include <grpcpp/grpcpp.h>
 
 #include "grasp/v1/grasp_service.grpc.pb.h"
 #include "server/admission_control.h"
@@ -37,7 +37,8 @@ class GraspServiceImpl final : public grpc::Service {
     /// its size); calls beyond get RESOURCE_EXHAUSTED at once.
     long max_in_flight{20000};
     /// Longest a call for the pool may wait before it starts, s (estimated from the work ahead of
-    /// it, PoolBacklog); one that would wait longer, or past its deadline, is refused at once as busy.
+    /// it, PoolBacklog); one that would wait longer, or past its deadline, is refused at once as
+    /// busy.
     double max_queue_wait_s{2.0};
   };
 
@@ -72,7 +73,8 @@ class GraspServiceImpl final : public grpc::Service {
   grpc::Status CheckResponseSize(google::protobuf::Message& response) const;
   // Finishes `call` with RESOURCE_EXHAUSTED, reason SERVER_BUSY, the retry hint (RetryInfo and
   // both trailers) and `why`.
-  void RefuseBusy(Call* call, const std::string& why, const std::map<std::string, std::string>& metadata);
+  void RefuseBusy(Call* call, const std::string& why,
+                  const std::map<std::string, std::string>& metadata);
   // Records the call's metrics and log line, then finishes it with `status` (and, when OK, the
   // serialised response).
   void Finish(Call* call, const grpc::Status& status, int solved);

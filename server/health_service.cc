@@ -12,7 +12,8 @@ using grpc::health::v1::HealthCheckResponse;
 // creation until OnDone, which deletes it.
 class HealthService::Watcher final : public grpc::ServerWriteReactor<HealthCheckResponse> {
  public:
-  Watcher(HealthService* service, std::string watched) : service_name(std::move(watched)), service_(service) {}
+  Watcher(HealthService* service, std::string watched)
+      : service_name(std::move(watched)), service_(service) {}
 
   // Sends `status` unless it is what the client last got (or is getting).
   void Update(ServingStatus status) {
@@ -97,7 +98,8 @@ HealthService::ServingStatus HealthService::StatusOf(const std::string& service)
 }
 
 void HealthService::SetServingStatus(const std::string& service, bool serving) {
-  const ServingStatus status = serving ? HealthCheckResponse::SERVING : HealthCheckResponse::NOT_SERVING;
+  const ServingStatus status =
+      serving ? HealthCheckResponse::SERVING : HealthCheckResponse::NOT_SERVING;
   std::lock_guard lock(mutex_);
   statuses_[service] = status;
   for (Watcher* watcher : watchers_) {
@@ -106,7 +108,8 @@ void HealthService::SetServingStatus(const std::string& service, bool serving) {
 }
 
 void HealthService::SetServingStatus(bool serving) {
-  const ServingStatus status = serving ? HealthCheckResponse::SERVING : HealthCheckResponse::NOT_SERVING;
+  const ServingStatus status =
+      serving ? HealthCheckResponse::SERVING : HealthCheckResponse::NOT_SERVING;
   std::lock_guard lock(mutex_);
   for (auto& [name, s] : statuses_) s = status;
   for (Watcher* watcher : watchers_) watcher->Update(StatusOf(watcher->service_name));
@@ -128,7 +131,8 @@ void HealthService::Forget(Watcher* watcher) {
   watchers_.erase(watcher);
 }
 
-grpc::ServerUnaryReactor* HealthService::Check(grpc::CallbackServerContext* context, const HealthCheckRequest* request,
+grpc::ServerUnaryReactor* HealthService::Check(grpc::CallbackServerContext* context,
+                                               const HealthCheckRequest* request,
                                                HealthCheckResponse* response) {
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
   ServingStatus status;
@@ -137,7 +141,8 @@ grpc::ServerUnaryReactor* HealthService::Check(grpc::CallbackServerContext* cont
     status = StatusOf(request->service());
   }
   if (status == HealthCheckResponse::SERVICE_UNKNOWN) {
-    reactor->Finish(grpc::Status(grpc::StatusCode::NOT_FOUND, "unknown service: " + request->service()));
+    reactor->Finish(
+        grpc::Status(grpc::StatusCode::NOT_FOUND, "unknown service: " + request->service()));
   } else {
     response->set_status(status);
     reactor->Finish(grpc::Status::OK);
@@ -145,8 +150,8 @@ grpc::ServerUnaryReactor* HealthService::Check(grpc::CallbackServerContext* cont
   return reactor;
 }
 
-grpc::ServerWriteReactor<HealthCheckResponse>* HealthService::Watch(grpc::CallbackServerContext* context,
-                                                                   const HealthCheckRequest* request) {
+grpc::ServerWriteReactor<HealthCheckResponse>* HealthService::Watch(
+    grpc::CallbackServerContext* context, const HealthCheckRequest* request) {
   (void)context;
   auto* watcher = new Watcher(this, request->service());
   std::unique_lock lock(mutex_);

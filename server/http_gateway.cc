@@ -1,14 +1,17 @@
 #include "server/http_gateway.h"
 
+#include <google/protobuf/util/json_util.h>
+#include <grpcpp/client_context.h>
+#include <httplib.h>
 #include <sys/socket.h>
 
-#include <condition_variable>
-#include <deque>
 #include <algorithm>
 #include <cctype>
+#include <condition_variable>
+#include <deque>
 #include <fstream>
-#include <future>
 #include <functional>
+#include <future>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -18,10 +21,6 @@
 #include <thread>
 #include <utility>
 #include <vector>
-
-#include <google/protobuf/util/json_util.h>
-#include <grpcpp/client_context.h>
-#include <httplib.h>
 
 #include "grasp/v1/grasp_service.grpc.pb.h"
 #include "grpc/health/v1/health.grpc.pb.h"
@@ -41,7 +40,8 @@ constexpr const char* kJson = "application/json";
 
 void SendError(httplib::Response& res, const grpc::Status& status) {
   res.status = HttpStatusOf(status.error_code());
-  if (status.error_code() == grpc::StatusCode::UNAUTHENTICATED) res.set_header("WWW-Authenticate", "Bearer realm=\"grasp\"");
+  if (status.error_code() == grpc::StatusCode::UNAUTHENTICATED)
+    res.set_header("WWW-Authenticate", "Bearer realm=\"grasp\"");
   res.set_content(ErrorBodyJson(status), kJson);
 }
 
@@ -51,10 +51,12 @@ bool IsLoopbackName(std::string host) {
   if (!host.empty() && host.front() == '[') {
     const size_t close = host.find(']');
     host = host.substr(1, close == std::string::npos ? std::string::npos : close - 1);
-  } else if (const size_t colon = host.rfind(':'); colon != std::string::npos && host.find(':') == colon) {
+  } else if (const size_t colon = host.rfind(':');
+             colon != std::string::npos && host.find(':') == colon) {
     host = host.substr(0, colon);
   }
-  std::transform(host.begin(), host.end(), host.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(host.begin(), host.end(), host.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
 }
 
@@ -109,9 +111,11 @@ class BoundedPool final : public httplib::TaskQueue {
 // host:port into its parts; "[::1]:8080" gives "::1".
 std::pair<std::string, int> SplitAddress(const std::string& address) {
   const size_t colon = address.rfind(':');
-  if (colon == std::string::npos) throw std::runtime_error("--http-address " + address + " is not host:port");
+  if (colon == std::string::npos)
+    throw std::runtime_error("--http-address " + address + " is not host:port");
   std::string host = address.substr(0, colon);
-  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']')
+    host = host.substr(1, host.size() - 2);
   return {host, std::stoi(address.substr(colon + 1))};
 }
 
@@ -127,7 +131,9 @@ std::optional<std::string> ReadFile(const std::string& path) {
 
 struct HttpGateway::Impl {
   Impl(Options o, std::shared_ptr<grpc::Channel> c)
-      : options(std::move(o)), channel(std::move(c)), stub(v1::GraspService::NewStub(channel)),
+      : options(std::move(o)),
+        channel(std::move(c)),
+        stub(v1::GraspService::NewStub(channel)),
         health(grpc::health::v1::Health::NewStub(channel)) {}
 
   // A request that will use the channel counts itself in flight first; none is let in once the
@@ -151,7 +157,8 @@ struct HttpGateway::Impl {
     server->stop();
   }
   static grpc::Status DrainingStatus() {
-    return ErrorStatus(grpc::StatusCode::UNAVAILABLE, "the server is shutting down: retry on another replica",
+    return ErrorStatus(grpc::StatusCode::UNAVAILABLE,
+                       "the server is shutting down: retry on another replica",
                        error_reason::kDraining);
   }
 
@@ -159,12 +166,14 @@ struct HttpGateway::Impl {
   // on "Expect: 100-continue" sends it): a Host that is not this loopback server's, and for the
   // API a missing or wrong token, a body that is not JSON, or an announced length over the limit
   // or not a number.
-  std::optional<grpc::Status> RefusedOnHeaders(const httplib::Request& req, int* http_status) const {
+  std::optional<grpc::Status> RefusedOnHeaders(const httplib::Request& req,
+                                               int* http_status) const {
     *http_status = 0;
     if (loopback_only && req.has_header("Host") && !IsLoopbackName(req.get_header_value("Host"))) {
       return ErrorStatus(grpc::StatusCode::PERMISSION_DENIED,
-                         "Host " + req.get_header_value("Host") + " is not this server's (it listens on loopback: "
-                         "use localhost or 127.0.0.1)",
+                         "Host " + req.get_header_value("Host") +
+                             " is not this server's (it listens on loopback: "
+                             "use localhost or 127.0.0.1)",
                          error_reason::kHostNotAllowed);
     }
     if (req.path.rfind("/v1/", 0) != 0) return std::nullopt;
@@ -172,33 +181,39 @@ struct HttpGateway::Impl {
       std::multimap<grpc::string_ref, grpc::string_ref> metadata;
       const std::string header = req.get_header_value("Authorization");
       if (req.has_header("Authorization")) metadata.emplace("authorization", header);
-      if (std::optional<grpc::Status> rejected = CheckBearerToken(metadata, options.auth_token)) return rejected;
+      if (std::optional<grpc::Status> rejected = CheckBearerToken(metadata, options.auth_token))
+        return rejected;
     }
     if (req.method != "POST") return std::nullopt;  // answered 405 by its route
     std::string type = req.get_header_value("Content-Type");
-    std::transform(type.begin(), type.end(), type.begin(), [](unsigned char c) { return std::tolower(c); });
+    std::transform(type.begin(), type.end(), type.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
     if (type.substr(0, type.find(';')) != "application/json") {
       // (A browser sends a form or text/plain across origins without asking first; JSON it asks.)
       *http_status = 415;
       return ErrorStatus(grpc::StatusCode::INVALID_ARGUMENT,
                          "send the request as Content-Type: application/json, not \"" +
                              req.get_header_value("Content-Type") + "\"",
-                         error_reason::kMalformedRequest, {{"content_type", req.get_header_value("Content-Type")}});
+                         error_reason::kMalformedRequest,
+                         {{"content_type", req.get_header_value("Content-Type")}});
     }
     const size_t lengths = req.get_header_value_count("Content-Length");
-    if (lengths == 0 && req.get_header_value("Transfer-Encoding").find("chunked") == std::string::npos) {
+    if (lengths == 0 &&
+        req.get_header_value("Transfer-Encoding").find("chunked") == std::string::npos) {
       // (httplib would wait for such a body until the client closes the connection.)
       *http_status = 411;
-      return ErrorStatus(grpc::StatusCode::INVALID_ARGUMENT,
-                         "a POST needs its body, with a Content-Length (or chunked Transfer-Encoding)",
-                         error_reason::kMalformedRequest);
+      return ErrorStatus(
+          grpc::StatusCode::INVALID_ARGUMENT,
+          "a POST needs its body, with a Content-Length (or chunked Transfer-Encoding)",
+          error_reason::kMalformedRequest);
     }
     if (lengths > 0) {
       const std::string length = req.get_header_value("Content-Length");
       if (lengths > 1 || length.empty() || length.size() > 19 ||
           length.find_first_not_of("0123456789") != std::string::npos) {
         return ErrorStatus(grpc::StatusCode::INVALID_ARGUMENT,
-                           "Content-Length must be given once, as a number of bytes", error_reason::kMalformedRequest);
+                           "Content-Length must be given once, as a number of bytes",
+                           error_reason::kMalformedRequest);
       }
       if (std::stoull(length) > options.max_body_bytes) {
         *http_status = 413;
@@ -220,12 +235,15 @@ struct HttpGateway::Impl {
     }
     grpc::ClientContext context;
     try {
-      if (const auto timeout = RequestTimeout(req.get_header_value("grpc-timeout"), req.get_param_value("timeout"))) {
-        context.set_deadline(std::chrono::system_clock::now() +
-                             std::chrono::duration_cast<std::chrono::system_clock::duration>(*timeout));
+      if (const auto timeout = RequestTimeout(req.get_header_value("grpc-timeout"),
+                                              req.get_param_value("timeout"))) {
+        context.set_deadline(
+            std::chrono::system_clock::now() +
+            std::chrono::duration_cast<std::chrono::system_clock::duration>(*timeout));
       }
     } catch (const std::invalid_argument& e) {
-      SendError(res, ErrorStatus(grpc::StatusCode::INVALID_ARGUMENT, e.what(), error_reason::kMalformedRequest));
+      SendError(res, ErrorStatus(grpc::StatusCode::INVALID_ARGUMENT, e.what(),
+                                 error_reason::kMalformedRequest));
       return;
     }
     Request request;
@@ -233,14 +251,15 @@ struct HttpGateway::Impl {
     strict.ignore_unknown_fields = false;
     if (const auto parsed = json::JsonStringToMessage(body_json, &request, strict); !parsed.ok()) {
       SendError(res, ErrorStatus(grpc::StatusCode::INVALID_ARGUMENT,
-                                 "the body is not a " + Request::descriptor()->full_name() + " in proto3 JSON: " +
-                                     std::string(parsed.message()),
+                                 "the body is not a " + Request::descriptor()->full_name() +
+                                     " in proto3 JSON: " + std::string(parsed.message()),
                                  error_reason::kMalformedRequest,
                                  {{"type", Request::descriptor()->full_name()},
                                   {"request_bytes", std::to_string(body_json.size())}}));
       return;
     }
-    if (req.has_header("Authorization")) context.AddMetadata("authorization", req.get_header_value("Authorization"));
+    if (req.has_header("Authorization"))
+      context.AddMetadata("authorization", req.get_header_value("Authorization"));
     Response response;
     const grpc::Status status = (stub.get()->*method)(&context, request, &response);
     if (!status.ok()) {
@@ -258,7 +277,8 @@ struct HttpGateway::Impl {
     std::string body;
     if (const auto printed = json::MessageToJsonString(response, &body, print); !printed.ok()) {
       SendError(res, ErrorStatus(grpc::StatusCode::INTERNAL,
-                                 "internal error: the response did not print as JSON: " + std::string(printed.message()),
+                                 "internal error: the response did not print as JSON: " +
+                                     std::string(printed.message()),
                                  error_reason::kInternalError));
       return;
     }
@@ -278,18 +298,21 @@ struct HttpGateway::Impl {
     grpc::health::v1::HealthCheckRequest request;
     grpc::health::v1::HealthCheckResponse response;
     const grpc::Status status = health->Check(&context, request, &response);
-    const bool serving = status.ok() && response.status() == grpc::health::v1::HealthCheckResponse::SERVING;
+    const bool serving =
+        status.ok() && response.status() == grpc::health::v1::HealthCheckResponse::SERVING;
     res.status = serving ? 200 : 503;
     res.set_content(serving ? R"({"status": "SERVING"})" : R"({"status": "NOT_SERVING"})", kJson);
   }
 
   // RESOURCE_EXHAUSTED for a body of `length` bytes (0: unknown, chunked) over the limit.
   grpc::Status TooLarge(size_t length) const {
-    return ErrorStatus(grpc::StatusCode::RESOURCE_EXHAUSTED,
-                       "the request body" + (length > 0 ? " of " + std::to_string(length) + " bytes" : std::string()) +
-                           " is over the limit of " + std::to_string(options.max_body_bytes) +
-                           " bytes: send fewer conditions per call",
-                       error_reason::kRequestTooLarge, {{"limit_bytes", std::to_string(options.max_body_bytes)}});
+    return ErrorStatus(
+        grpc::StatusCode::RESOURCE_EXHAUSTED,
+        "the request body" +
+            (length > 0 ? " of " + std::to_string(length) + " bytes" : std::string()) +
+            " is over the limit of " + std::to_string(options.max_body_bytes) +
+            " bytes: send fewer conditions per call",
+        error_reason::kRequestTooLarge, {{"limit_bytes", std::to_string(options.max_body_bytes)}});
   }
 
   // An answer before the body is read: the connection is closed after it, the body unread.
@@ -300,12 +323,17 @@ struct HttpGateway::Impl {
 
   void Routes() {
     using grpc::StatusCode;
-    using Call = std::function<void(const httplib::Request&, const std::string&, httplib::Response&)>;
+    using Call =
+        std::function<void(const httplib::Request&, const std::string&, httplib::Response&)>;
     const std::map<std::string_view, Call> calls{
-        {"PredictGrasp", [this](auto& q, auto& b, auto& s) { Forward(&Stub::PredictGrasp, q, b, s); }},
-        {"EvaluateConditions", [this](auto& q, auto& b, auto& s) { Forward(&Stub::EvaluateConditions, q, b, s); }},
-        {"ComputeValidFocusMap", [this](auto& q, auto& b, auto& s) { Forward(&Stub::ComputeValidFocusMap, q, b, s); }},
-        {"SweepGripForce", [this](auto& q, auto& b, auto& s) { Forward(&Stub::SweepGripForce, q, b, s); }},
+        {"PredictGrasp",
+         [this](auto& q, auto& b, auto& s) { Forward(&Stub::PredictGrasp, q, b, s); }},
+        {"EvaluateConditions",
+         [this](auto& q, auto& b, auto& s) { Forward(&Stub::EvaluateConditions, q, b, s); }},
+        {"ComputeValidFocusMap",
+         [this](auto& q, auto& b, auto& s) { Forward(&Stub::ComputeValidFocusMap, q, b, s); }},
+        {"SweepGripForce",
+         [this](auto& q, auto& b, auto& s) { Forward(&Stub::SweepGripForce, q, b, s); }},
         {"FitWeights", [this](auto& q, auto& b, auto& s) { Forward(&Stub::FitWeights, q, b, s); }},
     };
     std::string listing;
@@ -314,8 +342,9 @@ struct HttpGateway::Impl {
       listing += (listing.empty() ? "POST " : ", POST ") + path;
       // The body through a content reader: httplib's own reading would treat a body without a JSON
       // Content-Type (curl's default is a form) as form parameters, limited to 8 KiB.
-      server->Post(path, [call = calls.at(route.method), this](const httplib::Request& req, httplib::Response& res,
-                                                                const httplib::ContentReader& read) {
+      server->Post(path, [call = calls.at(route.method), this](const httplib::Request& req,
+                                                               httplib::Response& res,
+                                                               const httplib::ContentReader& read) {
         std::string body;
         const bool complete = read([&](const char* data, size_t length) {
           body.append(data, length);
@@ -331,13 +360,15 @@ struct HttpGateway::Impl {
         call(req, body, res);
       });
       // Any other method: 405, code UNIMPLEMENTED (as grpc-gateway answers it).
-      const httplib::Server::Handler not_allowed = [](const httplib::Request& req, httplib::Response& res) {
+      const httplib::Server::Handler not_allowed = [](const httplib::Request& req,
+                                                      httplib::Response& res) {
         res.set_header("Allow", "POST");
         res.status = 405;
-        res.set_content(ErrorBodyJson(ErrorStatus(StatusCode::UNIMPLEMENTED,
-                                                  req.method + " is not served here: POST the request as JSON",
-                                                  error_reason::kMalformedRequest)),
-                        kJson);
+        res.set_content(
+            ErrorBodyJson(ErrorStatus(StatusCode::UNIMPLEMENTED,
+                                      req.method + " is not served here: POST the request as JSON",
+                                      error_reason::kMalformedRequest)),
+            kJson);
       };
       server->Get(path, not_allowed);
       server->Put(path, not_allowed);
@@ -346,7 +377,8 @@ struct HttpGateway::Impl {
       server->Options(path, not_allowed);
     }
     listing += ", GET " + std::string(kHealthPath) + ", GET / (the viewer)";
-    server->Get(std::string(kHealthPath), [this](const httplib::Request&, httplib::Response& res) { Health(res); });
+    server->Get(std::string(kHealthPath),
+                [this](const httplib::Request&, httplib::Response& res) { Health(res); });
 
     // The viewer: embedded files at / and /viewer/<name>, three.js from Debian's libjs-three.
     for (const EmbeddedFile& file : ViewerFiles()) {
@@ -358,16 +390,19 @@ struct HttpGateway::Impl {
     }
     const std::map<std::string, std::string> three{
         {"/vendor/three/three.min.js", options.three_js_dir + "/three.min.js"},
-        {"/vendor/three/OrbitControls.js", options.three_js_dir + "/examples/js/controls/OrbitControls.js"}};
+        {"/vendor/three/OrbitControls.js",
+         options.three_js_dir + "/examples/js/controls/OrbitControls.js"}};
     for (const auto& [path, file] : three) {
       std::optional<std::string> content = ReadFile(file);
       if (!content) {
-        LogWarn("viewer_incomplete", {{"file", file}, {"error", "not found: the viewer needs Debian's libjs-three"}});
+        LogWarn("viewer_incomplete",
+                {{"file", file}, {"error", "not found: the viewer needs Debian's libjs-three"}});
         continue;
       }
-      server->Get(path, [text = std::move(*content)](const httplib::Request&, httplib::Response& res) {
-        res.set_content(text, "application/javascript");
-      });
+      server->Get(path,
+                  [text = std::move(*content)](const httplib::Request&, httplib::Response& res) {
+                    res.set_content(text, "application/javascript");
+                  });
     }
 
     // Before the body is read: the token, the type and the length, so that a refused caller's body
@@ -381,49 +416,57 @@ struct HttpGateway::Impl {
       }
       return httplib::Server::HandlerResponse::Unhandled;
     });
-    server->set_expect_100_continue_handler([this](const httplib::Request& req, httplib::Response& res) {
-      int http_status = 0;
-      if (std::optional<grpc::Status> refused = RefusedOnHeaders(req, &http_status)) {
-        Refuse(res, *refused);
-        if (http_status != 0) res.status = http_status;
-        return res.status;
-      }
-      return 100;
-    });
+    server->set_expect_100_continue_handler(
+        [this](const httplib::Request& req, httplib::Response& res) {
+          int http_status = 0;
+          if (std::optional<grpc::Status> refused = RefusedOnHeaders(req, &http_status)) {
+            Refuse(res, *refused);
+            if (http_status != 0) res.status = http_status;
+            return res.status;
+          }
+          return 100;
+        });
     // What httplib answers itself (no such path, a body over the limit) as JSON errors too.
-    server->set_error_handler(httplib::Server::HandlerWithResponse([this, listing](const httplib::Request& req,
-                                                                                   httplib::Response& res) {
-      if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;  // ours, already JSON
-      grpc::Status status;
-      if (res.status == 413) {
-        status = TooLarge(0);
-      } else if (res.status == 404) {
-        status = ErrorStatus(StatusCode::NOT_FOUND, "no " + req.method + " " + req.path + " here; the API: " + listing,
-                             error_reason::kMalformedRequest);
-      } else if (res.status == 400 || res.status == 414 || res.status == 431) {
-        status = ErrorStatus(StatusCode::INVALID_ARGUMENT,
-                             res.status == 400 ? "not a request this server can read (a POST needs its body, with a "
-                                                 "Content-Length or chunked)"
-                                               : "the request line or its headers are too long",
-                             error_reason::kMalformedRequest);
-      } else {
-        status = ErrorStatus(StatusCode::UNKNOWN, "HTTP " + std::to_string(res.status), error_reason::kMalformedRequest);
-      }
-      const int http = res.status;
-      SendError(res, status);
-      res.status = http;
-      return httplib::Server::HandlerResponse::Handled;
-    }));
-    server->set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr error) {
-      std::string what = "unknown exception";
-      try {
-        std::rethrow_exception(error);
-      } catch (const std::exception& e) {
-        what = e.what();
-      } catch (...) {
-      }
-      SendError(res, ErrorStatus(StatusCode::INTERNAL, "internal error: " + what, error_reason::kInternalError));
-    });
+    server->set_error_handler(httplib::Server::HandlerWithResponse(
+        [this, listing](const httplib::Request& req, httplib::Response& res) {
+          if (!res.body.empty())
+            return httplib::Server::HandlerResponse::Unhandled;  // ours, already JSON
+          grpc::Status status;
+          if (res.status == 413) {
+            status = TooLarge(0);
+          } else if (res.status == 404) {
+            status = ErrorStatus(StatusCode::NOT_FOUND,
+                                 "no " + req.method + " " + req.path + " here; the API: " + listing,
+                                 error_reason::kMalformedRequest);
+          } else if (res.status == 400 || res.status == 414 || res.status == 431) {
+            status = ErrorStatus(
+                StatusCode::INVALID_ARGUMENT,
+                res.status == 400
+                    ? "not a request this server can read (a POST needs its body, with a "
+                      "Content-Length or chunked)"
+                    : "the request line or its headers are too long",
+                error_reason::kMalformedRequest);
+          } else {
+            status = ErrorStatus(StatusCode::UNKNOWN, "HTTP " + std::to_string(res.status),
+                                 error_reason::kMalformedRequest);
+          }
+          const int http = res.status;
+          SendError(res, status);
+          res.status = http;
+          return httplib::Server::HandlerResponse::Handled;
+        }));
+    server->set_exception_handler(
+        [](const httplib::Request&, httplib::Response& res, std::exception_ptr error) {
+          std::string what = "unknown exception";
+          try {
+            std::rethrow_exception(error);
+          } catch (const std::exception& e) {
+            what = e.what();
+          } catch (...) {
+          }
+          SendError(res, ErrorStatus(StatusCode::INTERNAL, "internal error: " + what,
+                                     error_reason::kInternalError));
+        });
   }
 
   Options options;
@@ -453,11 +496,13 @@ int HttpGateway::Bind() {
   if (o.tls_cert_file.empty()) {
     impl_->server = std::make_unique<httplib::Server>();
   } else {
-    auto tls = std::make_unique<httplib::SSLServer>(o.tls_cert_file.c_str(), o.tls_key_file.c_str(),
-                                                    o.tls_client_ca_file.empty() ? nullptr : o.tls_client_ca_file.c_str());
+    auto tls = std::make_unique<httplib::SSLServer>(
+        o.tls_cert_file.c_str(), o.tls_key_file.c_str(),
+        o.tls_client_ca_file.empty() ? nullptr : o.tls_client_ca_file.c_str());
     if (!tls->is_valid()) {
-      throw std::runtime_error("HTTPS: cannot load " + o.tls_cert_file + " and " + o.tls_key_file +
-                               (o.tls_client_ca_file.empty() ? "" : " and " + o.tls_client_ca_file));
+      throw std::runtime_error(
+          "HTTPS: cannot load " + o.tls_cert_file + " and " + o.tls_key_file +
+          (o.tls_client_ca_file.empty() ? "" : " and " + o.tls_client_ca_file));
     }
     impl_->server = std::move(tls);
   }
@@ -477,9 +522,11 @@ int HttpGateway::Bind() {
   impl_->Routes();
   const auto [host, port] = SplitAddress(o.address);
   impl_->loopback_only = IsLoopbackName(host);
-  const int bound = port == 0 ? server.bind_to_any_port(host) : (server.bind_to_port(host, port) ? port : -1);
+  const int bound =
+      port == 0 ? server.bind_to_any_port(host) : (server.bind_to_port(host, port) ? port : -1);
   if (bound <= 0) {
-    throw std::runtime_error("cannot listen on " + o.address + " (in use by another process, or not an address of this host)");
+    throw std::runtime_error("cannot listen on " + o.address +
+                             " (in use by another process, or not an address of this host)");
   }
   return bound;
 }

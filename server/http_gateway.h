@@ -7,12 +7,12 @@
 /// port, in the one place they are (GraspServiceImpl). The transport is cpp-httplib (Debian's
 /// libcpp-httplib-dev; docs/api.md says why and how it is configured).
 
+#include <grpcpp/channel.h>
+
 #include <chrono>
 #include <cstddef>
 #include <memory>
 #include <string>
-
-#include <grpcpp/channel.h>
 
 namespace grasp::server {
 
@@ -26,9 +26,9 @@ class HttpGateway {
     std::string tls_cert_file;
     std::string tls_key_file;
     std::string tls_client_ca_file;
-    /// When set, every /v1/ call must carry "Authorization: Bearer <token>"; checked on the headers,
-    /// before the body is read (and again by the service it forwards to). The viewer and /healthz
-    /// stay open, as health does on the gRPC port.
+    /// When set, every /v1/ call must carry "Authorization: Bearer <token>"; checked on the
+    /// headers, before the body is read (and again by the service it forwards to). The viewer and
+    /// /healthz stay open, as health does on the gRPC port.
     std::string auth_token;
     /// Largest request body, bytes; a larger one is refused (413) from its Content-Length, unread.
     size_t max_body_bytes{64u << 20};
@@ -63,7 +63,8 @@ class HttpGateway {
   /// (503 UNAVAILABLE, reason DRAINING; /healthz NOT_SERVING) without touching the channel, and it
   /// stops accepting connections. Waits until the requests already forwarded have their answers,
   /// or `deadline`; true when none is left. Call it before the gRPC server's Shutdown: the
-  /// in-process channel's calls do not survive that (and a call made during it can crash gRPC 1.51).
+  /// in-process channel's calls do not survive that (and a call made during it can crash
+  /// gRPC 1.51).
   bool Drain(std::chrono::system_clock::time_point deadline);
   /// Stops serving and waits up to `wait` for the serving thread; connections that still hold
   /// their workers then (idle in keep-alive, or a client sending slowly, up to the read timeout)

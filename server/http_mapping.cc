@@ -1,12 +1,12 @@
 #include "server/http_mapping.h"
 
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <stdexcept>
-
-#include <google/protobuf/struct.pb.h>
-#include <google/protobuf/util/json_util.h>
 
 #include "grasp/v1/errors.pb.h"
 #include "grasp/v1/grasp_service.pb.h"
@@ -22,13 +22,15 @@ using google::protobuf::Value;
 template <typename Message>
 std::optional<std::string> DetailAs(const google::protobuf::Any& any, std::string_view name) {
   const std::string_view url = any.type_url();
-  if (url != "type.googleapis.com/google.rpc." + std::string(name) && url != "type.googleapis.com/grasp.v1." + std::string(name)) {
+  if (url != "type.googleapis.com/google.rpc." + std::string(name) &&
+      url != "type.googleapis.com/grasp.v1." + std::string(name)) {
     return std::nullopt;
   }
   Message message;
   if (!message.ParseFromString(any.value())) return std::nullopt;
   std::string text;
-  if (!json::MessageToJsonString(message, &text).ok() || text.size() < 2 || text.front() != '{') return std::nullopt;
+  if (!json::MessageToJsonString(message, &text).ok() || text.size() < 2 || text.front() != '{')
+    return std::nullopt;
   std::string type = "{\"@type\": \"" + std::string(url) + "\"";
   return type + (text == "{}" ? "}" : ", " + text.substr(1));
 }
@@ -57,10 +59,8 @@ const google::protobuf::ServiceDescriptor& GraspServiceDescriptor() {
 
 const std::vector<HttpRoute>& GraspHttpRoutes() {
   static const std::vector<HttpRoute> routes{
-      {"PredictGrasp", "/v1/grasp:predict"},
-      {"EvaluateConditions", "/v1/grasp:evaluate"},
-      {"ComputeValidFocusMap", "/v1/grasp:focusMap"},
-      {"SweepGripForce", "/v1/grasp:sweep"},
+      {"PredictGrasp", "/v1/grasp:predict"},          {"EvaluateConditions", "/v1/grasp:evaluate"},
+      {"ComputeValidFocusMap", "/v1/grasp:focusMap"}, {"SweepGripForce", "/v1/grasp:sweep"},
       {"FitWeights", "/v1/grasp:fitWeights"},
   };
   return routes;
@@ -68,9 +68,11 @@ const std::vector<HttpRoute>& GraspHttpRoutes() {
 
 std::string HttpRulesYaml() {
   std::string yaml =
-      "# The HTTP/JSON mapping of grasp.v1 (printed by grasp-server --print-http-rules; what its own\n"
+      "# The HTTP/JSON mapping of grasp.v1 (printed by grasp-server --print-http-rules; what its "
+      "own\n"
       "# --http-address serves): a google.api.Service configuration for grpc-gateway's\n"
-      "# --grpc_api_configuration, or the google.api.http options of an Envoy transcoder's protos.\n"
+      "# --grpc_api_configuration, or the google.api.http options of an Envoy transcoder's "
+      "protos.\n"
       "type: google.api.Service\n"
       "config_version: 3\n"
       "http:\n"
@@ -138,7 +140,8 @@ std::string ErrorBodyJson(const grpc::Status& status) {
   return body + "]}";
 }
 
-std::optional<std::chrono::nanoseconds> RequestTimeout(std::string_view header, std::string_view param) {
+std::optional<std::chrono::nanoseconds> RequestTimeout(std::string_view header,
+                                                       std::string_view param) {
   if (!header.empty()) {
     // gRPC's TimeoutValue: 1 to 8 ASCII digits, then the unit.
     const std::string_view digits = header.substr(0, header.size() - 1);
@@ -146,17 +149,31 @@ std::optional<std::chrono::nanoseconds> RequestTimeout(std::string_view header, 
                              digits.find_first_not_of("0123456789") == std::string_view::npos;
     double unit_ns = 0;
     switch (header.back()) {
-      case 'H': unit_ns = 3.6e12; break;
-      case 'M': unit_ns = 6e10; break;
-      case 'S': unit_ns = 1e9; break;
-      case 'm': unit_ns = 1e6; break;
-      case 'u': unit_ns = 1e3; break;
-      case 'n': unit_ns = 1; break;
-      default: break;
+      case 'H':
+        unit_ns = 3.6e12;
+        break;
+      case 'M':
+        unit_ns = 6e10;
+        break;
+      case 'S':
+        unit_ns = 1e9;
+        break;
+      case 'm':
+        unit_ns = 1e6;
+        break;
+      case 'u':
+        unit_ns = 1e3;
+        break;
+      case 'n':
+        unit_ns = 1;
+        break;
+      default:
+        break;
     }
     if (!well_formed || unit_ns == 0) {
-      throw std::invalid_argument("grpc-timeout \"" + std::string(header) +
-                                  "\" is not 1 to 8 digits and a unit (H, M, S, m, u, n), e.g. 10S or 500m");
+      throw std::invalid_argument(
+          "grpc-timeout \"" + std::string(header) +
+          "\" is not 1 to 8 digits and a unit (H, M, S, m, u, n), e.g. 10S or 500m");
     }
     return Checked(std::strtod(std::string(digits).c_str(), nullptr), unit_ns, header);
   }
@@ -166,7 +183,8 @@ std::optional<std::chrono::nanoseconds> RequestTimeout(std::string_view header, 
     const double seconds = number.empty() ? 0 : std::strtod(number.c_str(), &end);
     if (param.back() != 's' || number.empty() || end != number.c_str() + number.size() ||
         number.find_first_not_of("0123456789.") != std::string::npos) {
-      throw std::invalid_argument("timeout \"" + std::string(param) + "\" is not seconds with an s, e.g. 2.5s");
+      throw std::invalid_argument("timeout \"" + std::string(param) +
+                                  "\" is not seconds with an s, e.g. 2.5s");
     }
     return Checked(seconds, 1e9, param);
   }

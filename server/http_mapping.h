@@ -6,14 +6,14 @@
 /// rules, from which grpc-gateway (or an Envoy gRPC-JSON transcoder, its protos annotated with
 /// them) in front of the gRPC port serves the same paths (docs/api.md).
 
+#include <google/protobuf/descriptor.h>
+#include <grpcpp/support/status.h>
+
 #include <chrono>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <google/protobuf/descriptor.h>
-#include <grpcpp/support/status.h>
 
 namespace grasp::server {
 

@@ -1,4 +1,12 @@
 // grasp-server: serves grasp.v1.GraspService with health, reflection and Prometheus metrics.
+#include <google/protobuf/util/json_util.h>
+#include <grpc/support/log.h>
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/impl/server_builder_option.h>
+#include <grpcpp/impl/server_builder_plugin.h>
+#include <prometheus/exposer.h>
+#include <prometheus/registry.h>
 #include <sys/resource.h>
 
 #include <csignal>
@@ -7,34 +15,23 @@
 #include <fstream>
 #include <memory>
 #include <optional>
+#include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <grpcpp/ext/proto_server_reflection_plugin.h>
-#include <grpc/support/log.h>
-#include <grpcpp/grpcpp.h>
-#include <grpcpp/impl/server_builder_option.h>
-#include <grpcpp/impl/server_builder_plugin.h>
-#include <prometheus/exposer.h>
-#include <prometheus/registry.h>
-
-#include <google/protobuf/util/json_util.h>
-
-#include <sstream>
-#include <stdexcept>
 
 #include "server/accept_guard.h"
 #include "server/batch_evaluation.h"
 #include "server/bearer_token.h"
 #include "server/call_log.h"
 #include "server/error_status.h"
-#include "server/request_validation.h"
 #include "server/grasp_service.h"
 #include "server/health_service.h"
 #include "server/http_gateway.h"
 #include "server/http_mapping.h"
 #include "server/metrics_exposer.h"
+#include "server/request_validation.h"
 #include "server/server_config.h"
 #include "server/service_metrics.h"
 #include "server/thread_pool.h"
@@ -73,23 +70,28 @@ std::string ReadPem(const std::string& flag, const std::string& path, const std:
   } catch (const std::exception&) {
     throw std::runtime_error(flag + " " + path + ": cannot read it");
   }
-  if (text.find(label + "-----") == std::string::npos || text.find("-----BEGIN ") == std::string::npos) {
+  if (text.find(label + "-----") == std::string::npos ||
+      text.find("-----BEGIN ") == std::string::npos) {
     throw std::runtime_error(flag + " " + path + ": no PEM " + label + " in it");
   }
   return text;
 }
 
 // Plaintext, TLS, or mutual TLS (client certificates required and verified against a CA).
-std::shared_ptr<grpc::ServerCredentials> MakeServerCredentials(const grasp::server::ServerConfig& c) {
+std::shared_ptr<grpc::ServerCredentials> MakeServerCredentials(
+    const grasp::server::ServerConfig& c) {
   if (c.tls_cert_file.empty()) return grpc::InsecureServerCredentials();
   grpc::SslServerCredentialsOptions options;
   options.pem_key_cert_pairs.push_back({ReadPem("--tls-key", c.tls_key_file, "PRIVATE KEY"),
                                         ReadPem("--tls-cert", c.tls_cert_file, "CERTIFICATE")});
   // Said at start, so that operators learn it before clients fail their handshakes.
-  if (const auto not_after = grasp::server::CertificateNotAfter(options.pem_key_cert_pairs.back().cert_chain)) {
-    const std::string warning = grasp::server::ExpiryWarning(*not_after, std::chrono::system_clock::now());
+  if (const auto not_after =
+          grasp::server::CertificateNotAfter(options.pem_key_cert_pairs.back().cert_chain)) {
+    const std::string warning =
+        grasp::server::ExpiryWarning(*not_after, std::chrono::system_clock::now());
     if (!warning.empty()) {
-      grasp::server::LogWarn("certificate_expiry", {{"file", c.tls_cert_file}, {"certificate", warning}});
+      grasp::server::LogWarn("certificate_expiry",
+                             {{"file", c.tls_cert_file}, {"certificate", warning}});
     }
   }
   if (!c.tls_client_ca_file.empty()) {
@@ -117,7 +119,8 @@ int EvaluateFile(const grasp::server::ServerConfig& config, int threads) {
   }
   const auto violations = grasp::server::ValidateBatchRequest(request, config.max_batch);
   if (!violations.empty()) {
-    std::fprintf(stderr, "grasp-server: %s\n", grasp::server::ViolationsMessage(violations).c_str());
+    std::fprintf(stderr, "grasp-server: %s\n",
+                 grasp::server::ViolationsMessage(violations).c_str());
     return 3;
   }
   grasp::server::ThreadPool pool(threads);
@@ -147,7 +150,8 @@ void RaiseDescriptorLimit() {
 // otherwise write them to stderr itself, synchronously, and stall with it.
 void LogGrpc(gpr_log_func_args* args) {
   const std::vector<grasp::server::LogField> fields = {
-      {"source", std::string(args->file != nullptr ? args->file : "?") + ":" + std::to_string(args->line)},
+      {"source",
+       std::string(args->file != nullptr ? args->file : "?") + ":" + std::to_string(args->line)},
       {"message", args->message != nullptr ? args->message : ""}};
   if (args->severity == GPR_LOG_SEVERITY_ERROR) {
     grasp::server::LogError("grpc", fields);
@@ -158,8 +162,9 @@ void LogGrpc(gpr_log_func_args* args) {
 
 // Serves (or evaluates a file) with the parsed configuration; the process's exit code.
 int Run(const grasp::server::ServerConfig& config) {
-  const int threads = config.threads > 0 ? config.threads
-                                         : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = config.threads > 0
+                          ? config.threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (!config.evaluate_file.empty()) return EvaluateFile(config, threads);
 
   // Block the shutdown signals in every thread; one thread waits for them with sigwait, so that
@@ -172,16 +177,19 @@ int Run(const grasp::server::ServerConfig& config) {
 
   RaiseDescriptorLimit();
   if (!grasp::server::InstallAcceptGuard()) {
-    grasp::server::LogWarn("accept_guard_missing",
-                           {{"error", "accept4 is not this executable's: running out of descriptors would stop "
-                                      "gRPC accepting for good (grpc#20418)"}});
+    grasp::server::LogWarn(
+        "accept_guard_missing",
+        {{"error",
+          "accept4 is not this executable's: running out of descriptors would stop "
+          "gRPC accepting for good (grpc#20418)"}});
   }
   grasp::server::ThreadPool pool(threads);
 
   auto registry = std::make_shared<prometheus::Registry>();
   grasp::server::ServiceMetrics metrics(*registry);
   auto dropped_log_lines = std::make_shared<grasp::server::CallbackCounter>(
-      "grasp_log_lines_dropped_total", "Log lines dropped because stderr took them slower than they came",
+      "grasp_log_lines_dropped_total",
+      "Log lines dropped because stderr took them slower than they came",
       [] { return static_cast<double>(grasp::server::DroppedLogLines()); });
   std::unique_ptr<prometheus::Exposer> exposer;
   if (!config.metrics_address.empty()) {
@@ -190,7 +198,8 @@ int Run(const grasp::server::ServerConfig& config) {
       exposer->RegisterCollectable(registry);
       exposer->RegisterCollectable(dropped_log_lines);
     } catch (const std::exception& e) {
-      grasp::server::LogError("metrics_failed", {{"address", config.metrics_address}, {"error", e.what()}});
+      grasp::server::LogError("metrics_failed",
+                              {{"address", config.metrics_address}, {"error", e.what()}});
       return 1;
     }
   }
@@ -205,8 +214,9 @@ int Run(const grasp::server::ServerConfig& config) {
     }
   }
   const bool reflection = config.reflection && auth_token.empty();
-  grasp::server::GraspServiceImpl service({config.max_batch, auth_token, config.max_in_flight, config.max_queue_wait_s},
-                                          pool, &metrics);
+  grasp::server::GraspServiceImpl service(
+      {config.max_batch, auth_token, config.max_in_flight, config.max_queue_wait_s}, pool,
+      &metrics);
   // Our own grpc.health.v1 service: gRPC's default one keeps every Watch stream a client opens.
   grpc::EnableDefaultHealthCheckService(false);
   grasp::server::HealthService health(static_cast<std::size_t>(config.max_health_watches));
@@ -227,8 +237,9 @@ int Run(const grasp::server::ServerConfig& config) {
   std::ofstream port_file;
   const std::string port_file_tmp = config.port_file + ".tmp";
   auto port_file_failed = [&] {
-    grasp::server::LogError("port_file_failed",
-                            {{"file", config.port_file}, {"error", "cannot write --port-file " + config.port_file}});
+    grasp::server::LogError(
+        "port_file_failed",
+        {{"file", config.port_file}, {"error", "cannot write --port-file " + config.port_file}});
     return 1;
   };
   if (!config.port_file.empty()) {
@@ -243,7 +254,8 @@ int Run(const grasp::server::ServerConfig& config) {
   // --max-connection-idle (clients reconnect on their next call), and a peer that is gone is found
   // by a keepalive ping every 2 min (answered within 20 s).
   builder.AddChannelArgument(GRPC_ARG_SERVER_HANDSHAKE_TIMEOUT_MS, 20000);
-  builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_IDLE_MS, static_cast<int>(config.max_connection_idle_s * 1000));
+  builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_IDLE_MS,
+                             static_cast<int>(config.max_connection_idle_s * 1000));
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, 120000);
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 20000);
   builder.AddListeningPort(config.address, credentials, &port);
@@ -254,10 +266,10 @@ int Run(const grasp::server::ServerConfig& config) {
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
     if (port_file.is_open()) std::remove(port_file_tmp.c_str());
-    grasp::server::LogError("listen_failed",
-                            {{"address", config.address},
-                             {"error", "cannot listen on " + config.address + " (in use by another process, or not "
-                                       "an address of this host)"}});
+    grasp::server::LogError("listen_failed", {{"address", config.address},
+                                              {"error", "cannot listen on " + config.address +
+                                                            " (in use by another process, or not "
+                                                            "an address of this host)"}});
     return 1;
   }
   // The HTTP/JSON API calls this very server in process: the same authentication, limits,
@@ -276,12 +288,14 @@ int Run(const grasp::server::ServerConfig& config) {
     http_options.auth_token = auth_token;
     http_options.max_body_bytes = grasp::server::HttpMaxBodyBytes(config.max_batch);
     http_options.threads = config.http_threads;
-    http = std::make_unique<grasp::server::HttpGateway>(http_options, server->InProcessChannel(arguments));
+    http = std::make_unique<grasp::server::HttpGateway>(http_options,
+                                                        server->InProcessChannel(arguments));
     try {
       http_port = http->Bind();
     } catch (const std::exception& e) {
       if (port_file.is_open()) std::remove(port_file_tmp.c_str());
-      grasp::server::LogError("http_failed", {{"address", config.http_address}, {"error", e.what()}});
+      grasp::server::LogError("http_failed",
+                              {{"address", config.http_address}, {"error", e.what()}});
       server->Shutdown();
       return 1;
     }
@@ -297,24 +311,27 @@ int Run(const grasp::server::ServerConfig& config) {
       return port_file_failed();
     }
   }
-  grasp::server::LogInfo("listening", {{"address", config.address},
-                                       {"port", std::to_string(port), false},
-                                       {"threads", std::to_string(threads), false},
-                                       {"max_batch", std::to_string(config.max_batch), false},
-                                       {"max_in_flight", std::to_string(config.max_in_flight), false},
-                                       {"http", config.http_address},
-                                       {"http_port", std::to_string(http_port), false},
-                                       {"metrics", config.metrics_address},
-                                       {"reflection", reflection ? "true" : "false"},
-                                       {"auth", auth_token.empty() ? "none" : "bearer token"},
-                                       {"tls", config.tls_cert_file.empty() ? "off"
-                                               : config.tls_client_ca_file.empty() ? "tls" : "mutual"}});
+  grasp::server::LogInfo("listening",
+                         {{"address", config.address},
+                          {"port", std::to_string(port), false},
+                          {"threads", std::to_string(threads), false},
+                          {"max_batch", std::to_string(config.max_batch), false},
+                          {"max_in_flight", std::to_string(config.max_in_flight), false},
+                          {"http", config.http_address},
+                          {"http_port", std::to_string(http_port), false},
+                          {"metrics", config.metrics_address},
+                          {"reflection", reflection ? "true" : "false"},
+                          {"auth", auth_token.empty() ? "none" : "bearer token"},
+                          {"tls", config.tls_cert_file.empty()        ? "off"
+                                  : config.tls_client_ca_file.empty() ? "tls"
+                                                                      : "mutual"}});
 
   std::thread drainer([&] {
     int signal = 0;
     sigwait(&signals, &signal);
-    grasp::server::LogInfo("draining", {{"signal", signal == SIGTERM ? "SIGTERM" : "SIGINT"},
-                                        {"grace_period_s", std::to_string(config.grace_period_s), false}});
+    grasp::server::LogInfo("draining",
+                           {{"signal", signal == SIGTERM ? "SIGTERM" : "SIGINT"},
+                            {"grace_period_s", std::to_string(config.grace_period_s), false}});
     health.SetServingStatus(false);
     if (config.shutdown_delay_s > 0) {
       std::this_thread::sleep_for(std::chrono::duration<double>(config.shutdown_delay_s));
@@ -326,7 +343,8 @@ int Run(const grasp::server::ServerConfig& config) {
     // The HTTP calls first: the gateway answers new requests 503 itself and its calls in flight
     // finish (the in-process channel's calls would not survive Shutdown), within the same grace.
     if (http && !http->Drain(deadline)) {
-      grasp::server::LogWarn("http_drain_incomplete", {{"error", "HTTP calls still in flight at the grace period's end"}});
+      grasp::server::LogWarn("http_drain_incomplete",
+                             {{"error", "HTTP calls still in flight at the grace period's end"}});
     }
     // Refuses new calls at once, lets calls in flight finish until the deadline, then cancels them.
     server->Shutdown(deadline);
@@ -335,11 +353,12 @@ int Run(const grasp::server::ServerConfig& config) {
   drainer.join();
   // Connections still open (idle in keep-alive, or sending slowly) are not waited for past 1 s.
   if (http && !http->Stop(std::chrono::milliseconds(1000))) {
-    grasp::server::LogInfo("http_connections_left", {{"note", "idle or slow HTTP connections closed by the exit"}});
+    grasp::server::LogInfo("http_connections_left",
+                           {{"note", "idle or slow HTTP connections closed by the exit"}});
   }
   grasp::server::LogInfo(
-      "stopped",
-      {{"connections_refused_for_descriptors", std::to_string(grasp::server::ConnectionsRefusedForDescriptors()), false}});
+      "stopped", {{"connections_refused_for_descriptors",
+                   std::to_string(grasp::server::ConnectionsRefusedForDescriptors()), false}});
   return 0;
 }
 
@@ -347,8 +366,8 @@ int Run(const grasp::server::ServerConfig& config) {
 
 int main(int argc, char** argv) {
   const std::vector<std::string> args(argv + 1, argv + argc);
-  const grasp::server::ParsedConfig parsed =
-      grasp::server::ParseServerConfig(args, [](const std::string& name) -> std::optional<std::string> {
+  const grasp::server::ParsedConfig parsed = grasp::server::ParseServerConfig(
+      args, [](const std::string& name) -> std::optional<std::string> {
         const char* value = std::getenv(name.c_str());
         if (value == nullptr) return std::nullopt;
         return std::string(value);

@@ -3,10 +3,10 @@
 namespace grasp::server {
 
 std::vector<std::string> MetricsServerOptions(const std::string& address) {
-  return {"listening_ports", address,
-          "num_threads", std::to_string(kMetricsThreads),
+  return {"listening_ports",    address,
+          "num_threads",        std::to_string(kMetricsThreads),
           "request_timeout_ms", std::to_string(kMetricsRequestTimeoutMs),
-          "enable_keep_alive", "no"};
+          "enable_keep_alive",  "no"};
 }
 
 std::unique_ptr<prometheus::Exposer> MakeMetricsExposer(const std::string& address) {

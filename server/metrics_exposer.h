@@ -5,11 +5,11 @@
 /// worker and so block the scrapes (issue 15 item 10: with civetweb's defaults, two workers and a
 /// 30 s request timeout, two clients that connected and sent nothing blocked every scrape).
 
+#include <prometheus/exposer.h>
+
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <prometheus/exposer.h>
 
 namespace grasp::server {
 

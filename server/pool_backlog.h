@@ -22,7 +22,9 @@ class PoolBacklog {
   /// the time it has run is taken off its estimate. Move-only.
   class Ticket {
    public:
-    Ticket(Ticket&& other) noexcept : owner_(other.owner_), id_(other.id_) { other.owner_ = nullptr; }
+    Ticket(Ticket&& other) noexcept : owner_(other.owner_), id_(other.id_) {
+      other.owner_ = nullptr;
+    }
     Ticket& operator=(Ticket&&) = delete;
     Ticket(const Ticket&) = delete;
     ~Ticket();
@@ -36,7 +38,8 @@ class PoolBacklog {
     std::uint64_t id_;
   };
 
-  /// @param workers threads of the pool (>= 1): the backlog drains at this many CPU seconds per second.
+  /// @param workers threads of the pool (>= 1): the backlog drains at this many CPU seconds per
+  /// second.
   explicit PoolBacklog(int workers);
 
   /// Estimated seconds until a call entering now would start: the work ahead of it (what is

@@ -48,19 +48,23 @@ core::Contact ToCore(const v1::Contact& contact) {
   c.p_OC = ToCore(contact.position_m());
   c.n_O = ToCore(contact.normal());
   c.friction_coefficient = contact.friction_coefficient();
-  c.model = contact.model() == v1::CONTACT_MODEL_SOFT_FINGER ? core::ContactModel::kSoftFinger : core::ContactModel::kHardFinger;
+  c.model = contact.model() == v1::CONTACT_MODEL_SOFT_FINGER ? core::ContactModel::kSoftFinger
+                                                             : core::ContactModel::kHardFinger;
   c.torsional_friction_m = contact.torsional_friction_m();
   return c;
 }
 
-core::TripodContacts ToCore(const google::protobuf::RepeatedPtrField<v1::Contact>& contacts, core::Warnings* warnings) {
+core::TripodContacts ToCore(const google::protobuf::RepeatedPtrField<v1::Contact>& contacts,
+                            core::Warnings* warnings) {
   core::TripodContacts converted;
   for (int i = 0; i < core::kNumFingers; ++i) converted[i] = ToCore(contacts[i]);
   core::NormaliseNearUnitNormals(&converted, warnings);
   return converted;
 }
 
-core::DhRow ToCore(const v1::DhRow& row) { return {row.a_m(), row.alpha_rad(), row.d_m(), row.theta_rad()}; }
+core::DhRow ToCore(const v1::DhRow& row) {
+  return {row.a_m(), row.alpha_rad(), row.d_m(), row.theta_rad()};
+}
 
 namespace {
 
@@ -75,8 +79,10 @@ core::JointWeights ToCoreWeights(const google::protobuf::RepeatedField<double>& 
 TorqueWeights ToCoreWeights(const v1::Weights& weights, const TorqueWeights& fallback) {
   switch (weights.weights_case()) {
     case v1::Weights::kPreset:
-      if (weights.preset() == v1::WEIGHT_PRESET_KH) return {core::PresetWeights(core::WeightPreset::kHeuristic), {}};
-      if (weights.preset() == v1::WEIGHT_PRESET_KB) return {core::PresetWeights(core::WeightPreset::kBiomechanical), {}};
+      if (weights.preset() == v1::WEIGHT_PRESET_KH)
+        return {core::PresetWeights(core::WeightPreset::kHeuristic), {}};
+      if (weights.preset() == v1::WEIGHT_PRESET_KB)
+        return {core::PresetWeights(core::WeightPreset::kBiomechanical), {}};
       return fallback;
     case v1::Weights::kCustom:
       return {ToCoreWeights(weights.custom().values()), {}};
@@ -96,8 +102,10 @@ void ToProto(const TorqueWeights& weights, v1::Weights* out) {
     return;
   }
   auto* signed_k = out->mutable_sign_dependent();
-  signed_k->mutable_positive_torque()->Assign(weights.positive.data(), weights.positive.data() + core::kNumJoints);
-  signed_k->mutable_negative_torque()->Assign(weights.negative->data(), weights.negative->data() + core::kNumJoints);
+  signed_k->mutable_positive_torque()->Assign(weights.positive.data(),
+                                              weights.positive.data() + core::kNumJoints);
+  signed_k->mutable_negative_torque()->Assign(weights.negative->data(),
+                                              weights.negative->data() + core::kNumJoints);
 }
 
 FullHandPosture ToCore(const v1::FullHand& hand) {
@@ -121,12 +129,13 @@ std::optional<core::Wrench> LoadOf(const v1::GraspCondition& condition) {
   switch (condition.load_case()) {
     case v1::GraspCondition::kExternalWrench: {
       core::Wrench w;
-      w << ToCore(condition.external_wrench().force_n()), ToCore(condition.external_wrench().torque_nm());
+      w << ToCore(condition.external_wrench().force_n()),
+          ToCore(condition.external_wrench().torque_nm());
       return w;
     }
     case v1::GraspCondition::kObjectWeight:
       return core::GravityWrench(condition.object_weight().weight_n(),
-                           ToCore(condition.object_weight().center_of_mass_m()));
+                                 ToCore(condition.object_weight().center_of_mass_m()));
     case v1::GraspCondition::LOAD_NOT_SET:
       break;
   }
@@ -179,7 +188,8 @@ core::GraspModel ToCore(v1::Model model, core::GraspModel unspecified) {
   return FindCoreModel(model).value_or(unspecified);  // validation refuses unknown values first
 }
 
-core::GraspCondition ToCore(const v1::GraspCondition& condition, const ConditionDefaults& defaults) {
+core::GraspCondition ToCore(const v1::GraspCondition& condition,
+                            const ConditionDefaults& defaults) {
   core::GraspCondition c;
   c.contacts = ToCore(condition.contacts(), &c.input_warnings);
   switch (condition.hand_case()) {
@@ -240,7 +250,8 @@ v1::WarningReason ToProto(core::WarningReason reason) {
   return v1::WARNING_REASON_UNSPECIFIED;
 }
 
-void ToProto(const core::Prediction& prediction, OptionalPredictionFields fields, v1::Prediction* out) {
+void ToProto(const core::Prediction& prediction, OptionalPredictionFields fields,
+             v1::Prediction* out) {
   const core::GraspSolution& s = prediction.solution;
   out->set_model(ToProto(prediction.model));
   for (core::Finger f : core::kAllFingers) {
@@ -255,7 +266,8 @@ void ToProto(const core::Prediction& prediction, OptionalPredictionFields fields
     c->set_normal_force_n(Canonical(r.normal_force_n));
     c->set_tangential_force_n(Canonical(r.tangential_force_n));
     c->set_friction_margin_n(Canonical(r.friction_margin_n));
-    if (r.friction_angle_margin_rad) c->set_friction_angle_margin_rad(Canonical(*r.friction_angle_margin_rad));
+    if (r.friction_angle_margin_rad)
+      c->set_friction_angle_margin_rad(Canonical(*r.friction_angle_margin_rad));
     c->set_unilateral_holds(r.unilateral_holds);
     c->set_torsional_margin_nm(Canonical(r.torsional_margin_nm));
     c->set_torsional_holds(r.torsional_holds);
@@ -266,7 +278,8 @@ void ToProto(const core::Prediction& prediction, OptionalPredictionFields fields
       finger->add_joint_angles_rad(prediction.posture.q[4 * i + j]);
     }
     if (fields.joint_positions) {
-      for (const core::Vector3& p_OJ : prediction.joint_positions[i]) ToProto(p_OJ, finger->add_joint_positions_m());
+      for (const core::Vector3& p_OJ : prediction.joint_positions[i])
+        ToProto(p_OJ, finger->add_joint_positions_m());
     }
   }
   for (int k = 0; k < 3; ++k) out->add_internal_force_coordinates_n(s.y[k]);
@@ -334,10 +347,18 @@ void ToProto(const core::ValidFocusMap& map, v1::ComputeValidFocusMapResponse* o
   cells->Reserve(static_cast<int>(map.cells.size()));
   for (core::FocusValidity v : map.cells) {
     switch (v) {
-      case core::FocusValidity::kBoth: cells->Add(v1::FOCUS_VALIDITY_BOTH); break;
-      case core::FocusValidity::kFrictionOnly: cells->Add(v1::FOCUS_VALIDITY_FRICTION_ONLY); break;
-      case core::FocusValidity::kUnilateralOnly: cells->Add(v1::FOCUS_VALIDITY_UNILATERAL_ONLY); break;
-      case core::FocusValidity::kNeither: cells->Add(v1::FOCUS_VALIDITY_NEITHER); break;
+      case core::FocusValidity::kBoth:
+        cells->Add(v1::FOCUS_VALIDITY_BOTH);
+        break;
+      case core::FocusValidity::kFrictionOnly:
+        cells->Add(v1::FOCUS_VALIDITY_FRICTION_ONLY);
+        break;
+      case core::FocusValidity::kUnilateralOnly:
+        cells->Add(v1::FOCUS_VALIDITY_UNILATERAL_ONLY);
+        break;
+      case core::FocusValidity::kNeither:
+        cells->Add(v1::FOCUS_VALIDITY_NEITHER);
+        break;
     }
   }
 }
@@ -346,8 +367,8 @@ ConditionDefaults DefaultsOf(const v1::BatchOptions& options) {
   ConditionDefaults defaults;
   if (options.has_weights()) defaults.weights = ToCoreWeights(options.weights(), defaults.weights);
   if (options.gravity()) {
-    const double weight = options.object_weight_n() > 0.0 ? options.object_weight_n()
-                                                          : core::DefaultObjectWeight();
+    const double weight =
+        options.object_weight_n() > 0.0 ? options.object_weight_n() : core::DefaultObjectWeight();
     defaults.w_ext = core::GravityWrench(weight);
   }
   if (options.has_grip_force_n()) defaults.grip_force_n = options.grip_force_n();
@@ -356,7 +377,8 @@ ConditionDefaults DefaultsOf(const v1::BatchOptions& options) {
   return defaults;
 }
 
-core::SolveShape SolveShapeOf(const v1::GraspCondition& condition, const ConditionDefaults& defaults) {
+core::SolveShape SolveShapeOf(const v1::GraspCondition& condition,
+                              const ConditionDefaults& defaults) {
   core::SolveShape shape;
   shape.model = ToCore(condition.model(), defaults.model);
   for (const v1::Contact& contact : condition.contacts()) {
@@ -366,13 +388,15 @@ core::SolveShape SolveShapeOf(const v1::GraspCondition& condition, const Conditi
   return shape;
 }
 
-core::ExperimentCondition ToCore(const v1::BatchCondition& condition, const ConditionDefaults& defaults) {
+core::ExperimentCondition ToCore(const v1::BatchCondition& condition,
+                                 const ConditionDefaults& defaults) {
   core::ExperimentCondition out;
   out.condition = ToCore(condition.condition(), defaults);
   out.own_hand = condition.condition().has_full_hand();
   if (condition.has_observed()) {
     core::ContactForces t;
-    for (int f = 0; f < core::kNumFingers; ++f) t.segment<3>(3 * f) = ToCore(condition.observed().forces_n(f));
+    for (int f = 0; f < core::kNumFingers; ++f)
+      t.segment<3>(3 * f) = ToCore(condition.observed().forces_n(f));
     out.observed = t;
   }
   return out;
@@ -380,9 +404,11 @@ core::ExperimentCondition ToCore(const v1::BatchCondition& condition, const Cond
 
 core::ExperimentOptions ExperimentOptionsOf(const v1::BatchOptions& options) {
   core::ExperimentOptions out;
-  out.posture_mode = options.posture_mode() == v1::POSTURE_MODE_AVERAGE ? core::PostureMode::kAverage
-                                                                        : core::PostureMode::kPerCondition;
-  out.angle_mode = options.angle_mode() == v1::ANGLE_MODE_3D ? core::AngularErrorMode::k3d : core::AngularErrorMode::kInPlane;
+  out.posture_mode = options.posture_mode() == v1::POSTURE_MODE_AVERAGE
+                         ? core::PostureMode::kAverage
+                         : core::PostureMode::kPerCondition;
+  out.angle_mode = options.angle_mode() == v1::ANGLE_MODE_3D ? core::AngularErrorMode::k3d
+                                                             : core::AngularErrorMode::kInPlane;
   return out;
 }
 
@@ -393,7 +419,8 @@ void ToProto(const core::AngleStatistics& statistics, v1::AngleStatistics* out) 
   out->set_sum_squared_deviations_rad2(statistics.sum_squared_deviations_rad2());
 }
 
-void ToProto(const core::AngularErrorSummary& summary, google::protobuf::RepeatedPtrField<v1::AngleStatistics>* per_finger,
+void ToProto(const core::AngularErrorSummary& summary,
+             google::protobuf::RepeatedPtrField<v1::AngleStatistics>* per_finger,
              v1::AngleStatistics* overall) {
   for (const core::AngleStatistics& a : summary.per_finger) ToProto(a, per_finger->Add());
   ToProto(summary.overall, overall);

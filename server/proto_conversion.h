@@ -5,9 +5,9 @@
 
 #include <optional>
 
+#include "grasp/core/analysis/valid_focus_map.h"
 #include "grasp/core/experiment/experiment.h"
 #include "grasp/core/models/predict_grasp.h"
-#include "grasp/core/analysis/valid_focus_map.h"
 #include "grasp/core/models/work_estimate.h"
 #include "grasp/v1/grasp_service.pb.h"
 
@@ -24,7 +24,8 @@ core::Contact ToCore(const v1::Contact& contact);
 /// The three contacts of a request (exactly 3, validated), each normal within
 /// kNormalisableNormalTolerance of unit length made unit, a kNormalNormalised warning appended to
 /// `warnings` for each (NormaliseNearUnitNormals).
-core::TripodContacts ToCore(const google::protobuf::RepeatedPtrField<v1::Contact>& contacts, core::Warnings* warnings);
+core::TripodContacts ToCore(const google::protobuf::RepeatedPtrField<v1::Contact>& contacts,
+                            core::Warnings* warnings);
 core::DhRow ToCore(const v1::DhRow& row);
 
 /// The diagonal of K, and a separate one for negative torques when K is sign-dependent.
@@ -61,11 +62,13 @@ ConditionDefaults DefaultsOf(const v1::BatchOptions& options);
 
 /// What decides a condition's solve time (its model, soft contacts and grip force, with the
 /// defaults for what it leaves unset), without converting the rest of it.
-core::SolveShape SolveShapeOf(const v1::GraspCondition& condition, const ConditionDefaults& defaults);
+core::SolveShape SolveShapeOf(const v1::GraspCondition& condition,
+                              const ConditionDefaults& defaults);
 
 /// A batch condition as an experiment's: its condition with the batch's defaults, whether it
 /// brings its own hand (a full hand), its observed forces when it has them.
-core::ExperimentCondition ToCore(const v1::BatchCondition& condition, const ConditionDefaults& defaults);
+core::ExperimentCondition ToCore(const v1::BatchCondition& condition,
+                                 const ConditionDefaults& defaults);
 
 /// The posture and angle modes of a batch (the parallel loop and the stop are the caller's).
 core::ExperimentOptions ExperimentOptionsOf(const v1::BatchOptions& options);
@@ -74,7 +77,8 @@ core::ExperimentOptions ExperimentOptionsOf(const v1::BatchOptions& options);
 void ToProto(const core::AngleStatistics& statistics, v1::AngleStatistics* out);
 
 /// Fills the per-finger (3, thumb, index, middle) and pooled statistics of a summary.
-void ToProto(const core::AngularErrorSummary& summary, google::protobuf::RepeatedPtrField<v1::AngleStatistics>* per_finger,
+void ToProto(const core::AngularErrorSummary& summary,
+             google::protobuf::RepeatedPtrField<v1::AngleStatistics>* per_finger,
              v1::AngleStatistics* overall);
 
 /// The proto model (never MODEL_UNSPECIFIED).
@@ -109,7 +113,8 @@ struct OptionalPredictionFields {
 inline constexpr OptionalPredictionFields kEveryPredictionField{true, true};
 
 /// Fills a Prediction message.
-void ToProto(const core::Prediction& prediction, OptionalPredictionFields fields, v1::Prediction* out);
+void ToProto(const core::Prediction& prediction, OptionalPredictionFields fields,
+             v1::Prediction* out);
 
 v1::SolverStatus ToProto(core::SolverStatus status);
 v1::WarningReason ToProto(core::WarningReason reason);

@@ -5,13 +5,13 @@
 #include <numbers>
 #include <unordered_set>
 
-#include "grasp/core/statics/contact.h"
-#include "grasp/core/statics/external_wrench.h"
+#include "grasp/core/analysis/valid_focus_map.h"
 #include "grasp/core/grasp_error.h"
-#include "grasp/core/statics/grasp_matrix.h"
 #include "grasp/core/input_rules.h"
 #include "grasp/core/models/joint_weights.h"
-#include "grasp/core/analysis/valid_focus_map.h"
+#include "grasp/core/statics/contact.h"
+#include "grasp/core/statics/external_wrench.h"
+#include "grasp/core/statics/grasp_matrix.h"
 #include "server/proto_conversion.h"
 
 namespace grasp::server {
@@ -60,8 +60,8 @@ void CheckPosition(Collector& c, const std::string& field, const v1::Vector3& p)
   if (!Finite(p)) {
     c.Add(field, core::Describe("must be finite, got ", Show(p)));
   } else if (ToCore(p).norm() > core::kMaxPositionM) {
-    c.Add(field, core::Describe("must lie within ", core::kMaxPositionM, " m of O's origin, got ", Show(p),
-                          " (a unit mix-up? positions are in metres)"));
+    c.Add(field, core::Describe("must lie within ", core::kMaxPositionM, " m of O's origin, got ",
+                                Show(p), " (a unit mix-up? positions are in metres)"));
   }
 }
 
@@ -81,18 +81,21 @@ void CheckPose(Collector& c, const std::string& field, const v1::Pose& pose) {
   }
 }
 
-void CheckCount(Collector& c, const std::string& field, int count, int expected,
-                const char* what) {
+void CheckCount(Collector& c, const std::string& field, int count, int expected, const char* what) {
   if (count != expected) {
     c.Add(field, core::Describe("must hold exactly ", expected, " ", what, ", got ", count));
   }
 }
 
 // MODEL_UNSPECIFIED, or a value with a core model (grasp_model.h's table, matched by key).
-bool IsKnownModel(v1::Model model) { return model == v1::MODEL_UNSPECIFIED || FindCoreModel(model).has_value(); }
+bool IsKnownModel(v1::Model model) {
+  return model == v1::MODEL_UNSPECIFIED || FindCoreModel(model).has_value();
+}
 
 void CheckStability(Collector& c, const std::string& field, const v1::StabilityOptions& stability) {
-  c.Apply([&](core::RuleViolations* out) { core::CheckStabilityOptions(ToCore(stability), field, out); });
+  c.Apply([&](core::RuleViolations* out) {
+    core::CheckStabilityOptions(ToCore(stability), field, out);
+  });
 }
 
 void CheckWeights(Collector& c, const std::string& field, const v1::Weights& weights) {
@@ -109,12 +112,15 @@ void CheckWeights(Collector& c, const std::string& field, const v1::Weights& wei
     }
     core::JointWeights k;
     for (int j = 0; j < core::kNumJoints; ++j) k[j] = values[j];
-    c.Apply([&](core::RuleViolations* out) { core::CheckWeights(k, field + ".custom.values", out); });
+    c.Apply(
+        [&](core::RuleViolations* out) { core::CheckWeights(k, field + ".custom.values", out); });
   } else if (weights.weights_case() == v1::Weights::kSignDependent) {
-    const auto check = [&](const std::string& name, const google::protobuf::RepeatedField<double>& values) {
+    const auto check = [&](const std::string& name,
+                           const google::protobuf::RepeatedField<double>& values) {
       const std::string path = field + ".sign_dependent." + name;
       if (values.size() != core::kNumJoints) {
-        CheckCount(c, path, values.size(), core::kNumJoints, "weights (thumb 1..4, index 1..4, middle 1..4)");
+        CheckCount(c, path, values.size(), core::kNumJoints,
+                   "weights (thumb 1..4, index 1..4, middle 1..4)");
         return;
       }
       core::JointWeights k;
@@ -149,8 +155,11 @@ void CheckFullHand(Collector& c, const std::string& field, const v1::FullHand& h
       CheckCount(c, path + ".joint_angles_rad", f.joint_angles_rad_size(), core::kJointsPerFinger,
                  "joint angles");
     }
-    // Each angle only in a list of the right length: a list of a million is one violation, its count.
-    for (int j = 0; j < f.joint_angles_rad_size() && f.joint_angles_rad_size() == core::kJointsPerFinger; ++j) {
+    // Each angle only in a list of the right length: a list of a million is one violation, its
+    // count.
+    for (int j = 0;
+         j < f.joint_angles_rad_size() && f.joint_angles_rad_size() == core::kJointsPerFinger;
+         ++j) {
       if (!std::isfinite(f.joint_angles_rad(j))) {
         c.Add(core::Describe(path, ".joint_angles_rad[", j, "]"),
               core::Describe("must be finite, got ", f.joint_angles_rad(j)));
@@ -161,7 +170,9 @@ void CheckFullHand(Collector& c, const std::string& field, const v1::FullHand& h
   const FullHandPosture full = ToCore(hand);
   for (int i = 0; i < core::kNumFingers; ++i) {
     const std::string path = core::Describe(field, ".fingers[", i, "]");
-    c.Apply([&](core::RuleViolations* out) { core::CheckFingerModel(full.hand.fingers[i], path, out); });
+    c.Apply([&](core::RuleViolations* out) {
+      core::CheckFingerModel(full.hand.fingers[i], path, out);
+    });
   }
   if (c.size() != before || condition.contacts_size() != core::kNumFingers) return;
   const auto tips = core::ComputeFingertipPositions(full.hand, full.posture);
@@ -169,9 +180,9 @@ void CheckFullHand(Collector& c, const std::string& field, const v1::FullHand& h
     const double offset = (tips[i] - ToCore(condition.contacts(i).position_m())).norm();
     if (!(offset <= kMaxFingertipOffsetM)) {
       c.Add(core::Describe(field, ".fingers[", i, "]"),
-            core::Describe("the ", core::FingerName(core::kAllFingers[i]), " fingertip lies ", offset,
-                     " m from contacts[", i, "] (at most ", kMaxFingertipOffsetM,
-                     " m): the joint angles do not put it on its contact"));
+            core::Describe("the ", core::FingerName(core::kAllFingers[i]), " fingertip lies ",
+                           offset, " m from contacts[", i, "] (at most ", kMaxFingertipOffsetM,
+                           " m): the joint angles do not put it on its contact"));
     }
   }
 }
@@ -194,7 +205,8 @@ void CheckContacts(Collector& c, const std::string& prefix,
       }
       if (c.size() == before) {
         converted[i] = ToCore(contact);
-        core::NormaliseNearUnitNormal(&converted[i].n_O);  // checked as the conversion will accept it
+        core::NormaliseNearUnitNormal(
+            &converted[i].n_O);  // checked as the conversion will accept it
         c.Apply([&](core::RuleViolations* out) { core::CheckContact(converted[i], path, out); });
       }
       contacts_valid = contacts_valid && c.size() == before;
@@ -215,8 +227,9 @@ FieldViolations ValidateCondition(const v1::GraspCondition& condition, const std
       CheckPose(c, path + ".pose", condition.palm_pose().pose());
       if (condition.palm_pose().has_thumb_ip_angle_rad()) {
         c.Apply([&](core::RuleViolations* out) {
-          core::CheckThumbIpAngle(core::DefaultHandModel().finger(core::Finger::kThumb), condition.palm_pose().thumb_ip_angle_rad(),
-                            path + ".thumb_ip_angle_rad", out);
+          core::CheckThumbIpAngle(core::DefaultHandModel().finger(core::Finger::kThumb),
+                                  condition.palm_pose().thumb_ip_angle_rad(),
+                                  path + ".thumb_ip_angle_rad", out);
         });
       }
       break;
@@ -227,7 +240,8 @@ FieldViolations ValidateCondition(const v1::GraspCondition& condition, const std
     case v1::GraspCondition::HAND_NOT_SET:
       break;
   }
-  if (condition.has_weights()) CheckWeights(c, JoinFieldPath(prefix, "weights"), condition.weights());
+  if (condition.has_weights())
+    CheckWeights(c, JoinFieldPath(prefix, "weights"), condition.weights());
   if (condition.has_external_wrench()) {
     const std::string path = JoinFieldPath(prefix, "external_wrench");
     CheckForce(c, path + ".force_n", condition.external_wrench().force_n());
@@ -239,8 +253,8 @@ FieldViolations ValidateCondition(const v1::GraspCondition& condition, const std
     const std::string path = JoinFieldPath(prefix, "object_weight");
     const double w = condition.object_weight().weight_n();
     if (!std::isfinite(w) || w < 0.0 || w > core::kMaxForceN) {
-      c.Add(path + ".weight_n", core::Describe("must be finite, >= 0 and at most ", core::kMaxForceN,
-                                         " N, got ", w));
+      c.Add(path + ".weight_n",
+            core::Describe("must be finite, >= 0 and at most ", core::kMaxForceN, " N, got ", w));
     }
     CheckPosition(c, path + ".center_of_mass_m", condition.object_weight().center_of_mass_m());
   }
@@ -250,7 +264,8 @@ FieldViolations ValidateCondition(const v1::GraspCondition& condition, const std
   if (!IsKnownModel(condition.model())) {
     c.Add(JoinFieldPath(prefix, "model"), core::Describe("unknown model ", condition.model()));
   }
-  if (condition.has_stability()) CheckStability(c, JoinFieldPath(prefix, "stability"), condition.stability());
+  if (condition.has_stability())
+    CheckStability(c, JoinFieldPath(prefix, "stability"), condition.stability());
   return violations;
 }
 
@@ -262,14 +277,15 @@ FieldViolations ValidatePredictGraspRequest(const v1::PredictGraspRequest& reque
 namespace {
 
 // The rules shared by EvaluateConditions and FitWeights: size, unique ids, valid options.
-void CheckBatch(Collector& c, const google::protobuf::RepeatedPtrField<v1::BatchCondition>& conditions,
+void CheckBatch(Collector& c,
+                const google::protobuf::RepeatedPtrField<v1::BatchCondition>& conditions,
                 const v1::BatchOptions& o, int max_conditions) {
   const int n = conditions.size();
   if (n == 0) c.Add("conditions", "must hold at least 1 condition, got 0");
   if (n > max_conditions) {
-    c.Add("conditions", core::Describe("must hold at most ", max_conditions,
-                                 " conditions (the server's batch limit), got ", n,
-                                 ": split the batch"));
+    c.Add("conditions",
+          core::Describe("must hold at most ", max_conditions,
+                         " conditions (the server's batch limit), got ", n, ": split the batch"));
   }
   // Ids are unique, or all empty (results are then known by their index), as the proto says.
   const bool all_empty = std::all_of(conditions.begin(), conditions.end(),
@@ -278,7 +294,8 @@ void CheckBatch(Collector& c, const google::protobuf::RepeatedPtrField<v1::Batch
   for (int i = 0; i < n && n <= max_conditions && !all_empty; ++i) {
     const std::string& id = conditions.Get(i).id();
     if (id.empty()) {
-      c.Add(core::Describe("conditions[", i, "].id"), "must be set: other conditions of the batch have ids (all or none)");
+      c.Add(core::Describe("conditions[", i, "].id"),
+            "must be set: other conditions of the batch have ids (all or none)");
     } else if (!ids.insert(id).second) {
       c.Add(core::Describe("conditions[", i, "].id"), core::Describe("duplicate id \"", id, "\""));
     }
@@ -286,8 +303,9 @@ void CheckBatch(Collector& c, const google::protobuf::RepeatedPtrField<v1::Batch
   if (o.has_weights()) CheckWeights(c, "options.weights", o.weights());
   if (!std::isfinite(o.object_weight_n()) || o.object_weight_n() < 0.0 ||
       o.object_weight_n() > core::kMaxForceN) {
-    c.Add("options.object_weight_n", core::Describe("must be finite, >= 0 and at most ", core::kMaxForceN,
-                                              " N, got ", o.object_weight_n()));
+    c.Add("options.object_weight_n",
+          core::Describe("must be finite, >= 0 and at most ", core::kMaxForceN, " N, got ",
+                         o.object_weight_n()));
   }
   if (o.has_grip_force_n()) CheckGripForce(c, "options.grip_force_n", o.grip_force_n());
   if (!v1::PostureMode_IsValid(o.posture_mode())) {
@@ -300,7 +318,9 @@ void CheckBatch(Collector& c, const google::protobuf::RepeatedPtrField<v1::Batch
   }
 }
 
-bool IsMinTorque(v1::Model model) { return model == v1::MODEL_UNSPECIFIED || model == v1::MODEL_MIN_TORQUE; }
+bool IsMinTorque(v1::Model model) {
+  return model == v1::MODEL_UNSPECIFIED || model == v1::MODEL_MIN_TORQUE;
+}
 
 }  // namespace
 
@@ -312,34 +332,42 @@ FieldViolations ValidateBatchRequest(const v1::EvaluateConditionsRequest& reques
   return violations;
 }
 
-FieldViolations ValidateFitWeightsRequest(const v1::FitWeightsRequest& request, int max_conditions) {
+FieldViolations ValidateFitWeightsRequest(const v1::FitWeightsRequest& request,
+                                          int max_conditions) {
   FieldViolations violations;
   Collector c(&violations);
   CheckBatch(c, request.conditions(), request.options(), max_conditions);
   const v1::BatchOptions& o = request.options();
   if (o.has_weights() && o.weights().has_sign_dependent()) {
-    c.Add("options.weights", "the fit is of one weight per joint: presets or custom values, not sign-dependent");
+    c.Add("options.weights",
+          "the fit is of one weight per joint: presets or custom values, not sign-dependent");
   }
   if (IsKnownModel(o.model()) && !IsMinTorque(o.model())) {
-    c.Add("options.model", "weights are fitted to minimum-torque predictions: unset or MODEL_MIN_TORQUE");
+    c.Add("options.model",
+          "weights are fitted to minimum-torque predictions: unset or MODEL_MIN_TORQUE");
   }
   const int n = request.conditions_size();
   for (int i = 0; i < n && n <= max_conditions; ++i) {
     const v1::BatchCondition& bc = request.conditions(i);
     for (FieldViolation& v : ValidateBatchCondition(bc, i)) violations.push_back(std::move(v));
     const std::string prefix = "conditions[" + std::to_string(i) + "]";
-    if (!bc.has_observed()) c.Add(prefix + ".observed", "a fit needs the observed forces of every condition");
-    if (bc.has_condition() && IsKnownModel(bc.condition().model()) && !IsMinTorque(bc.condition().model())) {
-      c.Add(prefix + ".condition.model", "weights are fitted to minimum-torque predictions: unset or MODEL_MIN_TORQUE");
+    if (!bc.has_observed())
+      c.Add(prefix + ".observed", "a fit needs the observed forces of every condition");
+    if (bc.has_condition() && IsKnownModel(bc.condition().model()) &&
+        !IsMinTorque(bc.condition().model())) {
+      c.Add(prefix + ".condition.model",
+            "weights are fitted to minimum-torque predictions: unset or MODEL_MIN_TORQUE");
     }
   }
   std::unordered_set<int> free;
-  // Each entry only in a list that could be right: a million entries are one violation, not a million.
+  // Each entry only in a list that could be right: a million entries are one violation, not a
+  // million.
   if (request.free_joints_size() > core::kNumJoints) {
-    c.Add("free_joints", core::Describe("at most ", core::kNumJoints, " joints, each once, got ", request.free_joints_size(),
-                                  " entries"));
+    c.Add("free_joints", core::Describe("at most ", core::kNumJoints, " joints, each once, got ",
+                                        request.free_joints_size(), " entries"));
   }
-  for (int i = 0; i < request.free_joints_size() && request.free_joints_size() <= core::kNumJoints; ++i) {
+  for (int i = 0; i < request.free_joints_size() && request.free_joints_size() <= core::kNumJoints;
+       ++i) {
     const int j = request.free_joints(i);
     const std::string path = core::Describe("free_joints[", i, "]");
     if (j < 0 || j >= core::kNumJoints) {
@@ -349,13 +377,15 @@ FieldViolations ValidateFitWeightsRequest(const v1::FitWeightsRequest& request, 
     }
   }
   if (request.extra_starts_size() > kMaxExtraFitStarts) {
-    c.Add("extra_starts", core::Describe("at most ", kMaxExtraFitStarts, " starts, got ", request.extra_starts_size()));
+    c.Add("extra_starts", core::Describe("at most ", kMaxExtraFitStarts, " starts, got ",
+                                         request.extra_starts_size()));
   }
   for (int s = 0; s < request.extra_starts_size() && s < kMaxExtraFitStarts; ++s) {
     const auto& values = request.extra_starts(s).values();
     const std::string path = core::Describe("extra_starts[", s, "].values");
     if (values.size() != core::kNumJoints) {
-      CheckCount(c, path, values.size(), core::kNumJoints, "weights (thumb 1..4, index 1..4, middle 1..4)");
+      CheckCount(c, path, values.size(), core::kNumJoints,
+                 "weights (thumb 1..4, index 1..4, middle 1..4)");
       continue;
     }
     core::JointWeights k;
@@ -364,16 +394,17 @@ FieldViolations ValidateFitWeightsRequest(const v1::FitWeightsRequest& request, 
   }
   const int budget = request.max_evaluations_per_start();
   if (budget < 0 || budget > kMaxFitEvaluations) {
-    c.Add("max_evaluations_per_start", core::Describe("must lie in 0..", kMaxFitEvaluations, " (0: the default), got ",
-                                                budget));
+    c.Add("max_evaluations_per_start",
+          core::Describe("must lie in 0..", kMaxFitEvaluations, " (0: the default), got ", budget));
   } else {
     const long starts = FitStarts(request);
     const long predictions = static_cast<long>(n) * starts * (FitEvaluationsPerStart(request) + 1);
     if (predictions > kMaxFitPredictions) {
       c.Add("max_evaluations_per_start",
-            core::Describe("the fit would need up to ", predictions, " predictions (", n, " conditions x ", starts,
-                     " starts x evaluations), more than the ", kMaxFitPredictions,
-                     " one call may take: fewer conditions, starts or evaluations"));
+            core::Describe("the fit would need up to ", predictions, " predictions (", n,
+                           " conditions x ", starts, " starts x evaluations), more than the ",
+                           kMaxFitPredictions,
+                           " one call may take: fewer conditions, starts or evaluations"));
     }
   }
   return violations;
@@ -394,7 +425,8 @@ FieldViolations ValidateSweepRequest(const v1::SweepGripForceRequest& request) {
   Collector c(&violations);
   const int n = request.grip_forces_n_size();
   if (n < 1 || n > kMaxSweepLength) {
-    c.Add("grip_forces_n", core::Describe("must hold 1 to ", kMaxSweepLength, " grip forces, got ", n));
+    c.Add("grip_forces_n",
+          core::Describe("must hold 1 to ", kMaxSweepLength, " grip forces, got ", n));
   }
   for (int i = 0; i < n && n <= kMaxSweepLength; ++i) {
     CheckGripForce(c, "grip_forces_n[" + std::to_string(i) + "]", request.grip_forces_n(i));
@@ -407,13 +439,16 @@ FieldViolations ValidateFocusMapRequest(const v1::ComputeValidFocusMapRequest& r
   Collector c(&violations);
   CheckContacts(c, "", request.contacts());
   if (request.has_grid()) {
-    c.Apply([&](core::RuleViolations* out) { core::CheckFocusGrid(ToCore(request.grid(), true), "grid", out); });
+    c.Apply([&](core::RuleViolations* out) {
+      core::CheckFocusGrid(ToCore(request.grid(), true), "grid", out);
+    });
   }
   return violations;
 }
 
 FieldViolations ValidateBatchCondition(const v1::BatchCondition& condition, int index) {
-  const std::string prefix = "conditions[" + std::to_string(index) + "]";  // no stream: per condition
+  const std::string prefix =
+      "conditions[" + std::to_string(index) + "]";  // no stream: per condition
   if (!condition.has_condition()) return {{prefix + ".condition", "must be set"}};
   FieldViolations violations = ValidateCondition(condition.condition(), prefix + ".condition");
   if (condition.has_observed()) {

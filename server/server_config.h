@@ -80,13 +80,15 @@ struct HelpRequested {};
 using ParsedConfig = std::variant<ServerConfig, HelpRequested, std::string /* error */>;
 
 /// Parses flags (`--name value` or `--name=value`, with CLI11) over the environment (GRASP_ADDRESS,
-/// GRASP_THREADS, GRASP_MAX_BATCH, GRASP_MAX_IN_FLIGHT, GRASP_LOG_LEVEL, GRASP_LOG_FORMAT, GRASP_METRICS_ADDRESS,
-/// GRASP_HTTP_ADDRESS, GRASP_HTTP_THREADS,
-/// GRASP_GRACE_PERIOD_S, GRASP_SHUTDOWN_DELAY_S, GRASP_REFLECTION, GRASP_PORT_FILE, GRASP_TLS_CERT, GRASP_TLS_KEY,
-/// GRASP_TLS_CLIENT_CA, GRASP_AUTH_TOKEN_FILE, GRASP_EVALUATE; GRASP_AUTH_TOKEN is the token itself).
-/// An environment value goes through its flag's own validator; an error names the variable.
-ParsedConfig ParseServerConfig(const std::vector<std::string>& args,
-                               const std::function<std::optional<std::string>(const std::string&)>& env);
+/// GRASP_THREADS, GRASP_MAX_BATCH, GRASP_MAX_IN_FLIGHT, GRASP_LOG_LEVEL, GRASP_LOG_FORMAT,
+/// GRASP_METRICS_ADDRESS, GRASP_HTTP_ADDRESS, GRASP_HTTP_THREADS, GRASP_GRACE_PERIOD_S,
+/// GRASP_SHUTDOWN_DELAY_S, GRASP_REFLECTION, GRASP_PORT_FILE, GRASP_TLS_CERT, GRASP_TLS_KEY,
+/// GRASP_TLS_CLIENT_CA, GRASP_AUTH_TOKEN_FILE, GRASP_EVALUATE; GRASP_AUTH_TOKEN is the token
+/// itself). An environment value goes through its flag's own validator; an error names the
+/// variable.
+ParsedConfig ParseServerConfig(
+    const std::vector<std::string>& args,
+    const std::function<std::optional<std::string>(const std::string&)>& env);
 
 /// The --help text.
 std::string ServerUsage();

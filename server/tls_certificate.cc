@@ -14,11 +14,11 @@
 namespace grasp::server {
 
 std::optional<std::chrono::system_clock::time_point> CertificateNotAfter(const std::string& pem) {
-  const std::unique_ptr<BIO, decltype(&BIO_free)> bio(BIO_new_mem_buf(pem.data(), static_cast<int>(pem.size())),
-                                                      &BIO_free);
+  const std::unique_ptr<BIO, decltype(&BIO_free)> bio(
+      BIO_new_mem_buf(pem.data(), static_cast<int>(pem.size())), &BIO_free);
   if (!bio) return std::nullopt;
-  const std::unique_ptr<X509, decltype(&X509_free)> certificate(PEM_read_bio_X509(bio.get(), nullptr, nullptr, nullptr),
-                                                                &X509_free);
+  const std::unique_ptr<X509, decltype(&X509_free)> certificate(
+      PEM_read_bio_X509(bio.get(), nullptr, nullptr, nullptr), &X509_free);
   if (!certificate) {
     ERR_clear_error();  // leave no OpenSSL error queued for gRPC to find
     return std::nullopt;
@@ -31,8 +31,8 @@ std::optional<std::chrono::system_clock::time_point> CertificateNotAfter(const s
   return std::chrono::system_clock::from_time_t(std::min(timegm(&tm), kYear2200));
 }
 
-std::string ExpiryWarning(std::chrono::system_clock::time_point not_after, std::chrono::system_clock::time_point now,
-                          std::chrono::hours horizon) {
+std::string ExpiryWarning(std::chrono::system_clock::time_point not_after,
+                          std::chrono::system_clock::time_point now, std::chrono::hours horizon) {
   const double days = std::chrono::duration<double, std::ratio<86400>>(not_after - now).count();
   auto whole = [](double d) { return std::to_string(static_cast<long>(std::floor(d))); };
   if (days < 0.0) return "expired " + whole(-days) + " days ago";

@@ -15,7 +15,8 @@ std::optional<std::chrono::system_clock::time_point> CertificateNotAfter(const s
 
 /// The warning to log for a certificate valid until `not_after` at time `now`: "expired D days
 /// ago", "expires in D days" when within `horizon` (30 days by default), or empty.
-std::string ExpiryWarning(std::chrono::system_clock::time_point not_after, std::chrono::system_clock::time_point now,
+std::string ExpiryWarning(std::chrono::system_clock::time_point not_after,
+                          std::chrono::system_clock::time_point now,
                           std::chrono::hours horizon = std::chrono::hours(24 * 30));
 
 }  // namespace grasp::server

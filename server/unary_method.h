@@ -24,8 +24,9 @@ struct UnaryMethod {
   const char* name;
   /// The work it claims from admission control, in conditions (>= 1).
   std::function<long(const Request&)> units;
-  /// For work on the pool: the CPU seconds it is estimated to take (grasp/core/models/work_estimate.h),
-  /// for the pool's backlog. Unused (may be empty) when !on_pool.
+  /// For work on the pool: the CPU seconds it is estimated to take
+  /// (grasp/core/models/work_estimate.h), for the pool's backlog. Unused (may be empty) when
+  /// !on_pool.
   std::function<double(const Request&)> estimated_seconds;
   /// Every rule the request breaks, each with its field path from the request's root.
   std::function<FieldViolations(const Request&)> validate;

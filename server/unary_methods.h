@@ -4,12 +4,12 @@
 /// a method's run becomes a status. Served over gRPC by GraspServiceImpl (grasp_service.cc) and in
 /// process by LocalEngine (local_engine.h), so both validate and compute exactly alike.
 
+#include <grpcpp/support/status.h>
+
 #include <cstddef>
 #include <exception>
 #include <functional>
 #include <string>
-
-#include <grpcpp/support/status.h>
 
 #include "grasp/core/grasp_error.h"
 #include "grasp/v1/grasp_service.pb.h"
@@ -22,11 +22,12 @@ namespace grasp::server {
 
 UnaryMethod<v1::PredictGraspRequest, v1::PredictGraspResponse> PredictMethod();
 /// Batches of at most `max_batch` conditions, solved on `pool` (which must outlive the method).
-UnaryMethod<v1::EvaluateConditionsRequest, v1::EvaluateConditionsResponse> EvaluateMethod(int max_batch,
-                                                                                         ThreadPool& pool);
+UnaryMethod<v1::EvaluateConditionsRequest, v1::EvaluateConditionsResponse> EvaluateMethod(
+    int max_batch, ThreadPool& pool);
 UnaryMethod<v1::SweepGripForceRequest, v1::SweepGripForceResponse> SweepMethod();
 /// Fits of at most `max_batch` conditions, their predictions spread over `pool`.
-UnaryMethod<v1::FitWeightsRequest, v1::FitWeightsResponse> FitMethod(int max_batch, ThreadPool& pool);
+UnaryMethod<v1::FitWeightsRequest, v1::FitWeightsResponse> FitMethod(int max_batch,
+                                                                     ThreadPool& pool);
 UnaryMethod<v1::ComputeValidFocusMapRequest, v1::ComputeValidFocusMapResponse> FocusMapMethod();
 
 /// The methods of grasp.v1.GraspService, each once: what the server registers and the in-process
@@ -65,8 +66,9 @@ grpc::Status MalformedRequestStatus(const std::string& type, size_t request_byte
 /// why), INVALID_ARGUMENT for a GraspError (each field below method.core_field_prefix), INTERNAL
 /// for any other exception.
 template <typename Request, typename Response>
-grpc::Status RunUnaryMethod(const UnaryMethod<Request, Response>& method, const Request& request, Response* response,
-                            const std::function<bool()>& stop, MethodOutcome* outcome) {
+grpc::Status RunUnaryMethod(const UnaryMethod<Request, Response>& method, const Request& request,
+                            Response* response, const std::function<bool()>& stop,
+                            MethodOutcome* outcome) {
   try {
     *outcome = method.run(request, response, stop);
     return grpc::Status::OK;

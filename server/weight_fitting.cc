@@ -4,8 +4,8 @@
 #include <vector>
 
 #include "grasp/core/experiment/experiment.h"
-#include "grasp/core/grasp_error.h"
 #include "grasp/core/experiment/weight_fit.h"
+#include "grasp/core/grasp_error.h"
 #include "server/field_violation.h"
 #include "server/proto_conversion.h"
 #include "server/request_validation.h"
@@ -20,7 +20,8 @@ void Fill(const core::JointWeights& k, v1::CustomWeights* out) {
 // The core's conditions and samples mirror the request's: item i is conditions[i], and the
 // fields inside an item ("condition.contacts[0]", "observed") are named as in a BatchCondition.
 core::GraspError WithRequestPath(const core::IndexedGraspError& e) {
-  return core::GraspError(JoinFieldPath("conditions[" + std::to_string(e.index()) + "]", e.item_field()), e.rule());
+  return core::GraspError(
+      JoinFieldPath("conditions[" + std::to_string(e.index()) + "]", e.item_field()), e.rule());
 }
 
 core::WeightFitOptions FitOptionsOf(const v1::FitWeightsRequest& request) {
@@ -50,7 +51,8 @@ FitOutcome FitWeightsFromRequest(const v1::FitWeightsRequest& request, ThreadPoo
   const ConditionDefaults defaults = DefaultsOf(request.options());
   std::vector<core::ExperimentCondition> conditions;
   conditions.reserve(request.conditions_size());
-  for (const v1::BatchCondition& in : request.conditions()) conditions.push_back(ToCore(in, defaults));
+  for (const v1::BatchCondition& in : request.conditions())
+    conditions.push_back(ToCore(in, defaults));
   const auto parallel_for = [&pool](int count, const std::function<void(int)>& body) {
     pool.ParallelFor(count, body, [] { return false; });
   };
@@ -63,7 +65,8 @@ FitOutcome FitWeightsFromRequest(const v1::FitWeightsRequest& request, ThreadPoo
   fit.should_stop = stop;
   core::WeightFitResult result;
   try {
-    const std::optional<std::vector<core::WeightFitSample>> samples = core::MakeWeightFitSamples(conditions, posing);
+    const std::optional<std::vector<core::WeightFitSample>> samples =
+        core::MakeWeightFitSamples(conditions, posing);
     if (!samples) {
       outcome.stopped = true;
       return outcome;

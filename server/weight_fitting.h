@@ -1,9 +1,9 @@
 #pragma once
 /// @file
 /// A FitWeights request in, its response out: conditions and observed forces converted, the
-/// core's MakeWeightFitSamples (grasp/core/experiment/experiment.h: postures solved once, per condition on
-/// the pool or the batch's average posture) and FitWeights (its evaluations on the pool) called,
-/// the core's indexed errors mapped to request field paths. No gRPC here.
+/// core's MakeWeightFitSamples (grasp/core/experiment/experiment.h: postures solved once, per
+/// condition on the pool or the batch's average posture) and FitWeights (its evaluations on the
+/// pool) called, the core's indexed errors mapped to request field paths. No gRPC here.
 
 #include <functional>
 

@@ -73,7 +73,8 @@ v1::BatchSummary MergeSummaries(const std::vector<const v1::BatchSummary*>& summ
   Moments overall;
   v1::BatchSummary merged;
   for (const v1::BatchSummary* s : summaries) {
-    for (int i = 0; i < std::min(s->per_finger_size(), 3); ++i) Merge(MomentsOf(s->per_finger(i)), &per_finger[i]);
+    for (int i = 0; i < std::min(s->per_finger_size(), 3); ++i)
+      Merge(MomentsOf(s->per_finger(i)), &per_finger[i]);
     Merge(MomentsOf(s->overall()), &overall);
     merged.set_solved_count(merged.solved_count() + s->solved_count());
     merged.set_stable_count(merged.stable_count() + s->stable_count());
@@ -84,7 +85,8 @@ v1::BatchSummary MergeSummaries(const std::vector<const v1::BatchSummary*>& summ
   return merged;
 }
 
-v1::EvaluateConditionsResponse MergeResponses(const std::vector<v1::EvaluateConditionsResponse>& chunks) {
+v1::EvaluateConditionsResponse MergeResponses(
+    const std::vector<v1::EvaluateConditionsResponse>& chunks) {
   v1::EvaluateConditionsResponse merged;
   int total = 0;
   for (const auto& c : chunks) total += c.results_size();

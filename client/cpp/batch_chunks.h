@@ -16,7 +16,8 @@ std::vector<v1::EvaluateConditionsRequest> SplitBatch(const v1::EvaluateConditio
                                                       int chunk_size);
 
 /// Concatenates the chunks' results in order (bit for bit) and merges their summaries.
-v1::EvaluateConditionsResponse MergeResponses(const std::vector<v1::EvaluateConditionsResponse>& chunks);
+v1::EvaluateConditionsResponse MergeResponses(
+    const std::vector<v1::EvaluateConditionsResponse>& chunks);
 
 /// The summary of the union of disjoint sets of results from their summaries, in order: counts
 /// added; per finger and pooled, count, mean and sum_squared_deviations_rad2 merged with the

@@ -1,8 +1,7 @@
 #include "client/cpp/command_line.h"
 
-#include <algorithm>
-
 #include <CLI/CLI.hpp>
+#include <algorithm>
 
 #include "client/cpp/enum_names.h"
 #include "client/cpp/model_names.h"
@@ -12,8 +11,10 @@ namespace {
 
 /// Sets `target` when the option is given, so that "not given" stays distinguishable.
 template <typename T>
-CLI::Option* AddOptional(CLI::App& app, const std::string& name, std::optional<T>& target, const std::string& help) {
-  return app.add_option_function<T>(name, [&target](const T& value) { target = value; }, help);
+CLI::Option* AddOptional(CLI::App& app, const std::string& name, std::optional<T>& target,
+                         const std::string& help) {
+  return app.add_option_function<T>(
+      name, [&target](const T& value) { target = value; }, help);
 }
 
 /// "a|b|c", for a flag's help.
@@ -30,7 +31,8 @@ size_t EditDistance(const std::string& a, const std::string& b) {
   for (size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
   for (size_t i = 1; i <= a.size(); ++i) {
     for (size_t j = 1; j <= b.size(); ++j) {
-      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      d[i][j] = std::min(
+          {d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
       if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) {
         d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
       }
@@ -91,109 +93,147 @@ constexpr const char* kFooter =
 
 }  // namespace
 
-ParsedCommandLine ParseCommandLine(const std::vector<std::string>& args,
-                                   const std::function<std::optional<std::string>(const std::string&)>& env) {
+ParsedCommandLine ParseCommandLine(
+    const std::vector<std::string>& args,
+    const std::function<std::optional<std::string>(const std::string&)>& env) {
   CommandLine c;
-  if (const auto address = env("GRASP_ADDRESS"); address && !address->empty()) c.options.address = *address;
+  if (const auto address = env("GRASP_ADDRESS"); address && !address->empty())
+    c.options.address = *address;
 
-  CLI::App app("Predicts the contact forces of the tripod grasp with a grasp-server, evaluates batches, fits "
-               "weights and checks health.",
-               "grasp-client");
+  CLI::App app(
+      "Predicts the contact forces of the tripod grasp with a grasp-server, evaluates batches, "
+      "fits "
+      "weights and checks health.",
+      "grasp-client");
   app.footer(kFooter);
   // As before CLI11: a flag given twice takes its last value (lists and --contact collect).
   app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   app.fallthrough();  // the connection flags below may also follow the command
   app.add_option("--address", c.options.address,
-                 "server: HOST:PORT, dns:///NAME:PORT (every address it resolves to, per call round robin), or "
-                 "several separated by commas; calls and chunks are spread over them and retried on the next "
+                 "server: HOST:PORT, dns:///NAME:PORT (every address it resolves to, per call "
+                 "round robin), or "
+                 "several separated by commas; calls and chunks are spread over them and retried "
+                 "on the next "
                  "when one is UNAVAILABLE (env GRASP_ADDRESS)")
       ->capture_default_str();
   app.add_option_function<double>(
          "--deadline",
-         [&c](double s) { c.options.deadline = std::chrono::milliseconds(static_cast<long>(s * 1e3)); },
+         [&c](double s) {
+           c.options.deadline = std::chrono::milliseconds(static_cast<long>(s * 1e3));
+         },
          "seconds per call (default 60)")
       ->check(CLI::PositiveNumber);
   app.add_option("--retries", c.options.max_attempts, "attempts per call while UNAVAILABLE")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--chunk-size", c.options.chunk_size, "conditions per call")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--in-flight", c.options.max_in_flight, "chunks in flight at once")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   bool tls = false;
   app.add_flag("--tls", tls, "TLS (with the system's CAs unless --ca)");
-  CLI::Option* ca = app.add_option("--ca", c.options.tls.ca_file, "PEM CA of the server's certificate (TLS)");
-  CLI::Option* cert = app.add_option("--cert", c.options.tls.cert_file, "PEM client certificate for mutual TLS");
+  CLI::Option* ca =
+      app.add_option("--ca", c.options.tls.ca_file, "PEM CA of the server's certificate (TLS)");
+  CLI::Option* cert =
+      app.add_option("--cert", c.options.tls.cert_file, "PEM client certificate for mutual TLS");
   app.add_option("--key", c.options.tls.key_file, "PEM private key of --cert");
   app.add_option("--token-file", c.token_file,
-                 "send 'authorization: Bearer <token>' with the token in this file (env GRASP_TOKEN: the token)");
-  CLI::Option* format =
-      app.add_option("--format", c.format,
-                     "table, json (proto3 JSON, every field) or csv (a row per condition, units in the column "
-                     "names; predict, evaluate and fit); docs/output-formats.md")
-          ->check(CLI::IsMember({"table", "json", "csv"}))->capture_default_str();
+                 "send 'authorization: Bearer <token>' with the token in this file (env "
+                 "GRASP_TOKEN: the token)");
+  CLI::Option* format = app.add_option("--format", c.format,
+                                       "table, json (proto3 JSON, every field) or csv (a row per "
+                                       "condition, units in the column "
+                                       "names; predict, evaluate and fit); docs/output-formats.md")
+                            ->check(CLI::IsMember({"table", "json", "csv"}))
+                            ->capture_default_str();
   CLI::Option* json = app.add_flag("--json", c.json, "--format json");
 
-  CLI::App* predict = app.add_subcommand(
-      "predict",
-      "one condition: FILE is a PredictGraspRequest in proto3 JSON (- for stdin), or give it by flags; "
-      "--grip-forces predicts at each grip force (SweepGripForce)");
+  CLI::App* predict =
+      app.add_subcommand("predict",
+                         "one condition: FILE is a PredictGraspRequest in proto3 JSON (- for "
+                         "stdin), or give it by flags; "
+                         "--grip-forces predicts at each grip force (SweepGripForce)");
   predict->add_option("FILE", c.file, "PredictGraspRequest in proto3 JSON, - for stdin");
   predict
       ->add_option("--contact", c.contacts,
-                   "px,py,pz,nx,ny,nz,mu three times (thumb, index, middle; m); an 8th value gamma (m) makes it "
+                   "px,py,pz,nx,ny,nz,mu three times (thumb, index, middle; m); an 8th value gamma "
+                   "(m) makes it "
                    "a soft finger with that torsional friction")
-      ->allow_extra_args(false)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   const std::vector<std::string> presets = CommandLineNames<grasp::v1::WeightPreset>();
   AddOptional(*predict, "--weights", c.weights, "weight preset: " + Alternatives(presets))
       ->check(CLI::IsMember(presets));
   AddOptional(*predict, "--weight-n", c.weight_n, "object weight (gravity), N");
   AddOptional(*predict, "--grip-force", c.grip_force_n, "grip force, N");
   const std::vector<std::string> models = CommandLineModelNames();
-  AddOptional(*predict, "--model", c.model, Alternatives(models) + " (all but min-torque need --grip-force)")
+  AddOptional(*predict, "--model", c.model,
+              Alternatives(models) + " (all but min-torque need --grip-force)")
       ->check(CLI::IsMember(models));
   AddOptional(*predict, "--margin-rad", c.margin_rad,
               "stable-min-torque: each force at least this far inside its friction cone, rad");
-  AddOptional(*predict, "--stability-weight", c.stability_weight_nm_per_rad, "tradeoff: N m per rad");
+  AddOptional(*predict, "--stability-weight", c.stability_weight_nm_per_rad,
+              "tradeoff: N m per rad");
   AddOptional(*predict, "--grip-forces", c.grip_forces_n, "G1,G2,...: grip forces to predict at, N")
-      ->delimiter(',')->allow_extra_args(false)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  AddOptional(*predict, "--palm-pose", c.palm_pose,
-              "x,y,z,rx,ry,rz: the palm's origin in the object frame (m) and its orientation as a rotation "
-              "vector (axis times angle, rad); default the default hand's, printed with each prediction")
-      ->delimiter(',')->allow_extra_args(false)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+      ->delimiter(',')
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  AddOptional(
+      *predict, "--palm-pose", c.palm_pose,
+      "x,y,z,rx,ry,rz: the palm's origin in the object frame (m) and its orientation as a rotation "
+      "vector (axis times angle, rad); default the default hand's, printed with each prediction")
+      ->delimiter(',')
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   CLI::Option* palm_pose = predict->get_option("--palm-pose");
-  AddOptional(*predict, "--thumb-ip-rad", c.thumb_ip_rad, "the thumb's IP angle for inverse kinematics, rad (with --palm-pose)")
+  AddOptional(*predict, "--thumb-ip-rad", c.thumb_ip_rad,
+              "the thumb's IP angle for inverse kinematics, rad (with --palm-pose)")
       ->needs(palm_pose);
 
   CLI::App* evaluate = app.add_subcommand(
       "evaluate", "a batch: an EvaluateConditionsRequest in proto3 JSON; prints a summary");
   evaluate->add_option("FILE", c.file, "EvaluateConditionsRequest in proto3 JSON")->required();
   evaluate->add_flag("--per-condition", c.per_condition, "a row per condition");
-  evaluate->add_flag("--allow-partial", c.allow_partial,
-                     "exit 0 when some conditions failed (the others' results printed); else exit 4");
+  evaluate->add_flag(
+      "--allow-partial", c.allow_partial,
+      "exit 0 when some conditions failed (the others' results printed); else exit 4");
   evaluate->add_flag("--timing", c.timing, "the call's time (file reading excluded) on stderr");
 
-  CLI::App* fit = app.add_subcommand(
-      "fit", "fits K to a batch's observed forces (FitWeights); prints the fitted K, its errors and each start's");
-  fit->add_option("FILE", c.file, "EvaluateConditionsRequest in proto3 JSON, with observed forces")->required();
+  CLI::App* fit = app.add_subcommand("fit",
+                                     "fits K to a batch's observed forces (FitWeights); prints the "
+                                     "fitted K, its errors and each start's");
+  fit->add_option("FILE", c.file, "EvaluateConditionsRequest in proto3 JSON, with observed forces")
+      ->required();
   fit->add_option("--free", c.free_joints, "J1,J2,...: the joints (0..11) to fit (default all)")
-      ->delimiter(',')->allow_extra_args(false)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+      ->delimiter(',')
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   AddOptional(*fit, "--evaluations", c.max_evaluations_per_start, "evaluations per start")
       ->check(CLI::PositiveNumber);
 
   CLI::App* health = app.add_subcommand("health", "grpc.health.v1 Check; exit 0 when SERVING");
   health->add_option("--service", c.service, "the service to ask for (default: the server)");
 
-  CLI::App* load = app.add_subcommand(
-      "load", "load test; prints QPS and latency percentiles (predict uses the batch's first condition as given, "
-              "evaluate the whole batch in one call)");
-  load->add_option("--rpc", c.rpc, "the call")->check(CLI::IsMember({"predict", "check", "evaluate"}))
+  CLI::App* load = app.add_subcommand("load",
+                                      "load test; prints QPS and latency percentiles (predict uses "
+                                      "the batch's first condition as given, "
+                                      "evaluate the whole batch in one call)");
+  load->add_option("--rpc", c.rpc, "the call")
+      ->check(CLI::IsMember({"predict", "check", "evaluate"}))
       ->capture_default_str();
-  load->add_option("--concurrency", c.concurrency, "calls at once")->check(CLI::PositiveNumber)
+  load->add_option("--concurrency", c.concurrency, "calls at once")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  load->add_option("--duration", c.duration_s, "seconds to run")->check(CLI::PositiveNumber)->capture_default_str();
-  load->add_option("--count", c.count, "calls to make, 0: run for --duration")->check(CLI::NonNegativeNumber)
+  load->add_option("--duration", c.duration_s, "seconds to run")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  load->add_option("--batch", c.batch, "EvaluateConditionsRequest in proto3 JSON")->capture_default_str();
+  load->add_option("--count", c.count, "calls to make, 0: run for --duration")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  load->add_option("--batch", c.batch, "EvaluateConditionsRequest in proto3 JSON")
+      ->capture_default_str();
 
   std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 parses a reversed vector
   try {
@@ -214,8 +254,10 @@ ParsedCommandLine ParseCommandLine(const std::vector<std::string>& args,
   }
   if (c.json) c.format = "json";
   c.json = c.format == "json";
-  const bool tables = c.command.empty() || c.command == "predict" || c.command == "evaluate" || c.command == "fit";
-  if (c.format == "csv" && !tables) return "--format csv: only predict, evaluate and fit print tables (see --help)";
+  const bool tables =
+      c.command.empty() || c.command == "predict" || c.command == "evaluate" || c.command == "fit";
+  if (c.format == "csv" && !tables)
+    return "--format csv: only predict, evaluate and fit print tables (see --help)";
   c.options.tls.enabled = tls || ca->count() > 0 || cert->count() > 0;
   return c;
 }

@@ -41,31 +41,35 @@ struct CommandLine {
   // predict
   /// --contact, each px,py,pz,nx,ny,nz,mu[,gamma] (m, unit normal, 1, m), in the order given.
   std::vector<std::string> contacts;
-  std::optional<std::string> weights;  ///< --weights NAME, one of CommandLineNames<WeightPreset>() (kb, kh)
-  std::optional<std::string> model;    ///< --model NAME, one of CommandLineModelNames() (model_names.h)
-  std::optional<double> weight_n;      ///< --weight-n, N
-  std::optional<double> grip_force_n;  ///< --grip-force, N
-  std::optional<double> margin_rad;    ///< --margin-rad, rad
+  std::optional<std::string>
+      weights;  ///< --weights NAME, one of CommandLineNames<WeightPreset>() (kb, kh)
+  std::optional<std::string>
+      model;                       ///< --model NAME, one of CommandLineModelNames() (model_names.h)
+  std::optional<double> weight_n;  ///< --weight-n, N
+  std::optional<double> grip_force_n;                 ///< --grip-force, N
+  std::optional<double> margin_rad;                   ///< --margin-rad, rad
   std::optional<double> stability_weight_nm_per_rad;  ///< --stability-weight, N m/rad
   /// --grip-forces G1,G2,... (N): predict at each grip force (SweepGripForce) when given.
   std::optional<std::vector<double>> grip_forces_n;
   /// --palm-pose x,y,z,rx,ry,rz: X_OP, the palm's origin in the object frame O (m) and its
-  /// orientation as a rotation vector (axis times angle, rad); 6 numbers (Predict checks the count).
+  /// orientation as a rotation vector (axis times angle, rad); 6 numbers (Predict checks the
+  /// count).
   std::optional<std::vector<double>> palm_pose;
-  std::optional<double> thumb_ip_rad;  ///< --thumb-ip-rad, rad: the thumb's IP angle for inverse kinematics
+  std::optional<double>
+      thumb_ip_rad;  ///< --thumb-ip-rad, rad: the thumb's IP angle for inverse kinematics
 
   // fit
-  std::vector<int> free_joints;                     ///< --free J1,J2,... (0..11, checked by the server)
-  std::optional<int> max_evaluations_per_start;     ///< --evaluations N, N >= 1
+  std::vector<int> free_joints;  ///< --free J1,J2,... (0..11, checked by the server)
+  std::optional<int> max_evaluations_per_start;  ///< --evaluations N, N >= 1
 
   // health
   std::string service;  ///< --service NAME; empty asks for the server as a whole
 
   // load
-  std::string rpc = "predict";  ///< --rpc predict|check|evaluate
-  int concurrency = 4;          ///< --concurrency, >= 1
-  double duration_s = 10.0;     ///< --duration, s > 0
-  long count = 0;               ///< --count, calls; 0: run for the duration
+  std::string rpc = "predict";                    ///< --rpc predict|check|evaluate
+  int concurrency = 4;                            ///< --concurrency, >= 1
+  double duration_s = 10.0;                       ///< --duration, s > 0
+  long count = 0;                                 ///< --count, calls; 0: run for the duration
   std::string batch = "data/example-batch.json";  ///< --batch FILE
 };
 
@@ -77,9 +81,10 @@ struct CommandLineHelp {
 using ParsedCommandLine = std::variant<CommandLine, CommandLineHelp, std::string /* usage error */>;
 
 /// Parses grasp-client's arguments (without the program name); `--flag value` and `--flag=value`.
-/// `env` gives GRASP_ADDRESS. A usage error names the flag and what it accepts; an unknown flag also
-/// the flags close to it; a malformed address (AddressError) is one too.
-ParsedCommandLine ParseCommandLine(const std::vector<std::string>& args,
-                                   const std::function<std::optional<std::string>(const std::string&)>& env);
+/// `env` gives GRASP_ADDRESS. A usage error names the flag and what it accepts; an unknown flag
+/// also the flags close to it; a malformed address (AddressError) is one too.
+ParsedCommandLine ParseCommandLine(
+    const std::vector<std::string>& args,
+    const std::function<std::optional<std::string>(const std::string&)>& env);
 
 }  // namespace grasp::client

@@ -31,12 +31,14 @@ std::string CommandLineEnumName(const google::protobuf::EnumValueDescriptor& val
 std::vector<std::string> CommandLineEnumNames(const google::protobuf::EnumDescriptor& descriptor) {
   std::vector<std::string> names;
   for (int i = 0; i < descriptor.value_count(); ++i) {
-    if (descriptor.value(i)->number() != 0) names.push_back(CommandLineEnumName(*descriptor.value(i)));
+    if (descriptor.value(i)->number() != 0)
+      names.push_back(CommandLineEnumName(*descriptor.value(i)));
   }
   return names;
 }
 
-std::optional<int> ParseCommandLineEnum(const google::protobuf::EnumDescriptor& descriptor, std::string_view name) {
+std::optional<int> ParseCommandLineEnum(const google::protobuf::EnumDescriptor& descriptor,
+                                        std::string_view name) {
   for (int i = 0; i < descriptor.value_count(); ++i) {
     const google::protobuf::EnumValueDescriptor& value = *descriptor.value(i);
     if (value.number() != 0 && CommandLineEnumName(value) == name) return value.number();

@@ -49,16 +49,18 @@ bool IsRetryable(const grpc::Status& status, const std::optional<std::chrono::mi
 // after it) when no server answered: UNAVAILABLE (nothing listening, the connection failed or was
 // refused, or a server draining), or a deadline that passed while the channel was still trying to
 // connect (a stopped server, a host that drops packets). Other failures are returned as they are.
-grpc::Status SayWhenUnanswered(const grpc::Status& status, grpc::Channel& channel, const std::string& target) {
+grpc::Status SayWhenUnanswered(const grpc::Status& status, grpc::Channel& channel,
+                               const std::string& target) {
   bool unanswered = status.error_code() == grpc::StatusCode::UNAVAILABLE;
   if (status.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) {
     const grpc_connectivity_state state = channel.GetState(/*try_to_connect=*/false);
     unanswered = state == GRPC_CHANNEL_CONNECTING || state == GRPC_CHANNEL_TRANSIENT_FAILURE;
   }
   if (!unanswered) return status;
-  return grpc::Status(status.error_code(),
-                      "no grasp-server answering at " + target + " (is it running?): " + status.error_message(),
-                      status.error_details());
+  return grpc::Status(
+      status.error_code(),
+      "no grasp-server answering at " + target + " (is it running?): " + status.error_message(),
+      status.error_details());
 }
 
 // "" when `host_port` is HOST:PORT or [IPV6]:PORT with a port in 1..65535; else what is wrong with
@@ -80,11 +82,13 @@ std::string HostPortError(std::string_view host_port, const std::string& shown) 
     if (colon == npos) return quoted + " has no port (HOST:PORT, e.g. " + shown + ":50051)";
     host = host_port.substr(0, colon);
     port = host_port.substr(colon + 1);
-    if (host.find(':') != npos) return quoted + ": an IPv6 address goes in brackets, e.g. [::1]:50051";
+    if (host.find(':') != npos)
+      return quoted + ": an IPv6 address goes in brackets, e.g. [::1]:50051";
   }
   if (host.empty()) return quoted + " has no host before its port";
-  const bool digits = !port.empty() && port.size() <= 5 &&
-                      std::all_of(port.begin(), port.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
+  const bool digits =
+      !port.empty() && port.size() <= 5 &&
+      std::all_of(port.begin(), port.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
   if (!digits || std::stoi(std::string(port)) < 1 || std::stoi(std::string(port)) > 65535) {
     return quoted + ": port \"" + std::string(port) + "\" is not in 1-65535";
   }
@@ -113,12 +117,14 @@ std::string TargetError(const std::string& target) {
     std::string_view name = std::string_view(target).substr(4);
     if (name.starts_with("//")) {
       const size_t slash = name.find('/', 2);
-      if (slash == std::string_view::npos) return "address \"" + target + "\": expected dns:///HOST:PORT";
+      if (slash == std::string_view::npos)
+        return "address \"" + target + "\": expected dns:///HOST:PORT";
       name.remove_prefix(slash + 1);
     }
     return HostPortError(name, target);
   }
-  if (target.find("://") != std::string::npos) return "";  // another resolver's URI (xds:///...): gRPC's
+  if (target.find("://") != std::string::npos)
+    return "";  // another resolver's URI (xds:///...): gRPC's
   return HostPortError(target, target);
 }
 
@@ -171,7 +177,8 @@ std::string AddressError(const std::string& address) {
 
 GraspClient::GraspClient(ClientOptions options)
     : options_(std::move(options)), targets_(SplitAddresses(options_.address)) {
-  if (const std::string error = AddressError(options_.address); !error.empty()) throw std::runtime_error(error);
+  if (const std::string error = AddressError(options_.address); !error.empty())
+    throw std::runtime_error(error);
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(MaxMessageBytes(options_.chunk_size));
   args.SetMaxSendMessageSize(MaxMessageBytes(options_.chunk_size));
@@ -196,12 +203,13 @@ int GraspClient::NextReplica() {
 }
 
 void GraspClient::PrepareContext(grpc::ClientContext* context) const {
-  if (!options_.bearer_token.empty()) context->AddMetadata("authorization", "Bearer " + options_.bearer_token);
+  if (!options_.bearer_token.empty())
+    context->AddMetadata("authorization", "Bearer " + options_.bearer_token);
 }
 
-grpc::Status GraspClient::WithRetries(int first,
-                                      const std::function<grpc::Status(grpc::ClientContext*, int)>& call,
-                                      const std::function<void(int)>& on_retry, int* served_by) {
+grpc::Status GraspClient::WithRetries(
+    int first, const std::function<grpc::Status(grpc::ClientContext*, int)>& call,
+    const std::function<void(int)>& on_retry, int* served_by) {
   auto backoff = options_.initial_backoff;
   const int replicas = replica_count();
   const auto deadline = std::chrono::system_clock::now() + options_.deadline;  // the retries' too
@@ -214,9 +222,11 @@ grpc::Status GraspClient::WithRetries(int first,
     status = call(&context, replica);
     // Another replica is tried at once; a full round of failures waits before the next round, the
     // backoff and at least as long as the server asked (RetryInfo, grpc-retry-pushback-ms).
-    const std::optional<std::chrono::milliseconds> hint = RetryHint(status, context.GetServerTrailingMetadata());
-    const auto wait = attempt % replicas == 0 ? std::max(backoff, hint.value_or(std::chrono::milliseconds(0)))
-                                              : std::chrono::milliseconds(0);
+    const std::optional<std::chrono::milliseconds> hint =
+        RetryHint(status, context.GetServerTrailingMetadata());
+    const auto wait = attempt % replicas == 0
+                          ? std::max(backoff, hint.value_or(std::chrono::milliseconds(0)))
+                          : std::chrono::milliseconds(0);
     if (!IsRetryable(status, hint) || attempt >= options_.max_attempts ||
         std::chrono::system_clock::now() + wait >= deadline) {
       if (served_by != nullptr) *served_by = replica;
@@ -245,7 +255,8 @@ grpc::Status GraspClient::SweepGripForce(const v1::SweepGripForceRequest& reques
   });
 }
 
-grpc::Status GraspClient::FitWeights(const v1::FitWeightsRequest& request, v1::FitWeightsResponse* response) {
+grpc::Status GraspClient::FitWeights(const v1::FitWeightsRequest& request,
+                                     v1::FitWeightsResponse* response) {
   return WithRetries(NextReplica(), [&](grpc::ClientContext* context, int replica) {
     response->Clear();
     return stubs_[replica]->FitWeights(context, request, response);
@@ -254,8 +265,10 @@ grpc::Status GraspClient::FitWeights(const v1::FitWeightsRequest& request, v1::F
 
 grpc::Status GraspClient::EvaluateConditions(const v1::EvaluateConditionsRequest& request,
                                              v1::EvaluateConditionsResponse* response,
-                                             const ProgressCallback& progress, BatchSpread* spread) {
-  const std::vector<v1::EvaluateConditionsRequest> chunks = SplitBatch(request, options_.chunk_size);
+                                             const ProgressCallback& progress,
+                                             BatchSpread* spread) {
+  const std::vector<v1::EvaluateConditionsRequest> chunks =
+      SplitBatch(request, options_.chunk_size);
   std::vector<v1::EvaluateConditionsResponse> results(chunks.size());
   std::atomic<int> next{0};
   std::atomic<bool> failed{false};
@@ -282,10 +295,11 @@ grpc::Status GraspClient::EvaluateConditions(const v1::EvaluateConditionsRequest
       std::lock_guard lock(mutex);
       if (!status.ok()) {
         if (!failed.exchange(true)) {
-          first_error = grpc::Status(status.error_code(),
-                                     "chunk " + std::to_string(k + 1) + " of " +
-                                         std::to_string(chunks.size()) + ": " + status.error_message(),
-                                     status.error_details());
+          first_error =
+              grpc::Status(status.error_code(),
+                           "chunk " + std::to_string(k + 1) + " of " +
+                               std::to_string(chunks.size()) + ": " + status.error_message(),
+                           status.error_details());
         }
         return;
       }
@@ -294,7 +308,8 @@ grpc::Status GraspClient::EvaluateConditions(const v1::EvaluateConditionsRequest
       if (progress) progress(done, static_cast<int>(chunks.size()));
     }
   };
-  const int threads = std::max(1, std::min<int>(options_.max_in_flight, static_cast<int>(chunks.size())));
+  const int threads =
+      std::max(1, std::min<int>(options_.max_in_flight, static_cast<int>(chunks.size())));
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
   worker();
@@ -326,7 +341,8 @@ grpc::Status GraspClient::CheckHealth(const std::string& service, bool* serving)
       context.set_deadline(deadline);
       PrepareContext(&context);
       status = health->Check(&context, request, &response);
-      if (status.error_code() != grpc::StatusCode::UNAVAILABLE || attempt >= options_.max_attempts ||
+      if (status.error_code() != grpc::StatusCode::UNAVAILABLE ||
+          attempt >= options_.max_attempts ||
           std::chrono::system_clock::now() + backoff >= deadline) {
         status = SayWhenUnanswered(status, *channels_[r], targets_[r]);
         break;
@@ -334,7 +350,8 @@ grpc::Status GraspClient::CheckHealth(const std::string& service, bool* serving)
       std::this_thread::sleep_for(backoff);
       backoff = std::min(2 * backoff, options_.max_backoff);
     }
-    const bool ok = status.ok() && response.status() == grpc::health::v1::HealthCheckResponse::SERVING;
+    const bool ok =
+        status.ok() && response.status() == grpc::health::v1::HealthCheckResponse::SERVING;
     *serving = *serving && ok;
     if (!status.ok() && result.ok()) result = status;
   }

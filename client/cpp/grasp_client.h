@@ -1,9 +1,12 @@
 #pragma once
 /// @file
-/// A client of grasp.v1.GraspService: deadlines, retries of UNAVAILABLE and of "busy" with exponential backoff,
-/// TLS, one or several server replicas, and batches split into chunks sent several at a time,
-/// spread over the replicas and merged back in input order. A call that no server answers ends within its
-/// deadline, saying "no grasp-server answering at ADDRESS (is it running?): " and gRPC's detail.
+/// A client of grasp.v1.GraspService: deadlines, retries of UNAVAILABLE and of "busy" with
+/// exponential backoff, TLS, one or several server replicas, and batches split into chunks sent
+/// several at a time, spread over the replicas and merged back in input order. A call that no
+/// server answers ends within its deadline, saying "no grasp-server answering at ADDRESS (is it
+/// running?): " and gRPC's detail.
+
+#include <grpcpp/grpcpp.h>
 
 #include <atomic>
 #include <chrono>
@@ -11,8 +14,6 @@
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <grpcpp/grpcpp.h>
 
 #include "grasp/v1/grasp_service.grpc.pb.h"
 
@@ -73,15 +74,18 @@ std::string AddressError(const std::string& address);
 
 class GraspClient {
  public:
-  /// @throws std::runtime_error when the address is malformed (AddressError) or a TLS file cannot be read.
+  /// @throws std::runtime_error when the address is malformed (AddressError) or a TLS file cannot
+  /// be read.
   explicit GraspClient(ClientOptions options);
 
   const ClientOptions& options() const { return options_; }
 
-  grpc::Status PredictGrasp(const v1::PredictGraspRequest& request, v1::PredictGraspResponse* response);
+  grpc::Status PredictGrasp(const v1::PredictGraspRequest& request,
+                            v1::PredictGraspResponse* response);
 
   /// One condition at several grip forces (SweepGripForce), with the same retries as PredictGrasp.
-  grpc::Status SweepGripForce(const v1::SweepGripForceRequest& request, v1::SweepGripForceResponse* response);
+  grpc::Status SweepGripForce(const v1::SweepGripForceRequest& request,
+                              v1::SweepGripForceResponse* response);
 
   /// Fits K to an experiment (FitWeights) in one call (a fit needs all its conditions at once:
   /// no chunks), with the same retries as PredictGrasp. Give it a deadline for seconds of work.
@@ -95,7 +99,8 @@ class GraspClient {
   /// retries) fails the call; the others are then not sent. `spread`, when given, says who served.
   grpc::Status EvaluateConditions(const v1::EvaluateConditionsRequest& request,
                                   v1::EvaluateConditionsResponse* response,
-                                  const ProgressCallback& progress = {}, BatchSpread* spread = nullptr);
+                                  const ProgressCallback& progress = {},
+                                  BatchSpread* spread = nullptr);
 
   /// grpc.health.v1 Check of `service` ("" for the server as a whole) on every replica; `serving`
   /// is true when all of them answer SERVING. The status is the first failure, or OK.
@@ -115,7 +120,8 @@ class GraspClient {
  private:
   // Runs `call(context, replica)` with a fresh context per attempt, starting at replica `first`
   // and moving to the next one on each UNAVAILABLE; `on_retry(replica)` hears of each.
-  grpc::Status WithRetries(int first, const std::function<grpc::Status(grpc::ClientContext*, int)>& call,
+  grpc::Status WithRetries(int first,
+                           const std::function<grpc::Status(grpc::ClientContext*, int)>& call,
                            const std::function<void(int)>& on_retry = {}, int* served_by = nullptr);
 
   ClientOptions options_;

@@ -1,11 +1,11 @@
 #include "client/cpp/json_files.h"
 
+#include <google/protobuf/util/json_util.h>
+
 #include <algorithm>
 #include <fstream>
 #include <iostream>
 #include <sstream>
-
-#include <google/protobuf/util/json_util.h>
 
 namespace grasp::client {
 

@@ -3,9 +3,9 @@
 /// Batch and condition files: the canonical proto3 JSON of the request messages, read and written
 /// with protobuf's own JSON mapping.
 
-#include <string>
-
 #include <google/protobuf/message.h>
+
+#include <string>
 
 namespace grasp::client {
 

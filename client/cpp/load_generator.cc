@@ -1,13 +1,13 @@
 #include "client/cpp/load_generator.h"
 
-#include "client/cpp/status_names.h"
-
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <map>
 #include <mutex>
 #include <thread>
+
+#include "client/cpp/status_names.h"
 
 namespace grasp::client {
 namespace {
@@ -78,18 +78,20 @@ std::string FormatLoadReport(const LoadReport& r) {
                 r.rpc.c_str(), r.concurrency, r.calls, r.errors, r.elapsed_s, r.qps, 1e3 * r.mean_s,
                 1e3 * r.p50_s, 1e3 * r.p90_s, 1e3 * r.p99_s, 1e3 * r.max_s);
   std::string out = buffer;
-  for (const auto& [name, count] : r.error_codes) out += "  " + name + ": " + std::to_string(count) + "\n";
+  for (const auto& [name, count] : r.error_codes)
+    out += "  " + name + ": " + std::to_string(count) + "\n";
   return out;
 }
 
 std::string LoadReportJson(const LoadReport& r) {
   char buffer[512];
-  std::snprintf(buffer, sizeof buffer,
-                "{\"rpc\":\"%s\",\"concurrency\":%d,\"calls\":%ld,\"errors\":%ld,\"elapsed_s\":%.6f,"
-                "\"qps\":%.3f,\"latency_s\":{\"mean\":%.9f,\"p50\":%.9f,\"p90\":%.9f,\"p99\":%.9f,"
-                "\"max\":%.9f}}",
-                r.rpc.c_str(), r.concurrency, r.calls, r.errors, r.elapsed_s, r.qps, r.mean_s, r.p50_s,
-                r.p90_s, r.p99_s, r.max_s);
+  std::snprintf(
+      buffer, sizeof buffer,
+      "{\"rpc\":\"%s\",\"concurrency\":%d,\"calls\":%ld,\"errors\":%ld,\"elapsed_s\":%.6f,"
+      "\"qps\":%.3f,\"latency_s\":{\"mean\":%.9f,\"p50\":%.9f,\"p90\":%.9f,\"p99\":%.9f,"
+      "\"max\":%.9f}}",
+      r.rpc.c_str(), r.concurrency, r.calls, r.errors, r.elapsed_s, r.qps, r.mean_s, r.p50_s,
+      r.p90_s, r.p99_s, r.max_s);
   return buffer;
 }
 

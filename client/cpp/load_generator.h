@@ -3,12 +3,12 @@
 /// A load generator in the manner of ghz: one RPC, a number of concurrent callers, for a duration
 /// or a count of calls; QPS and latency percentiles.
 
+#include <grpcpp/grpcpp.h>
+
 #include <chrono>
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <grpcpp/grpcpp.h>
 
 namespace grasp::client {
 

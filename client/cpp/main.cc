@@ -1,16 +1,16 @@
 // grasp-client: predict one condition, evaluate a batch file, or check a server's health.
 //   grasp-client [common flags] predict [FILE.json] [--contact px,py,pz,nx,ny,nz,mu]x3 ...
-//   grasp-client [common flags] evaluate BATCH.json [--format table|json|csv] [--per-condition] [--allow-partial]
-//   grasp-client [common flags] fit BATCH.json [--free 4,5,6,7] [--evaluations N]
+//   grasp-client [common flags] evaluate BATCH.json [--format table|json|csv] [--per-condition]
+//   [--allow-partial] grasp-client [common flags] fit BATCH.json [--free 4,5,6,7] [--evaluations N]
 //   grasp-client [common flags] health [--service NAME]
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <cstdlib>
-#include <algorithm>
+#include <fstream>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -24,10 +24,10 @@
 #include "client/cpp/model_names.h"
 #include "client/cpp/output_formats.h"
 #include "client/cpp/progress_bar.h"
-#include "grpc/health/v1/health.grpc.pb.h"
 #include "client/cpp/report.h"
 #include "client/cpp/rotation_vector.h"
 #include "client/cpp/status_names.h"
+#include "grpc/health/v1/health.grpc.pb.h"
 
 namespace {
 
@@ -50,7 +50,8 @@ int FailStatus(const grpc::Status& status) {
   for (char& c : message) {
     if (c == '\n') c = ' ';
   }
-  return Fail(kExitRpcError, std::string(grasp::client::StatusCodeName(status.error_code())) + ": " + message);
+  return Fail(kExitRpcError,
+              std::string(grasp::client::StatusCodeName(status.error_code())) + ": " + message);
 }
 
 std::optional<double> Number(const std::string& s) {
@@ -70,7 +71,8 @@ std::string ParseContact(const std::string& text, grasp::v1::Contact* contact) {
     v.push_back(*n);
   }
   if (v.size() != 7 && v.size() != 8) {
-    return "--contact needs px,py,pz,nx,ny,nz,mu[,gamma] (7 numbers, or 8 for a soft finger), got " +
+    return "--contact needs px,py,pz,nx,ny,nz,mu[,gamma] (7 numbers, or 8 for a soft finger), "
+           "got " +
            std::to_string(v.size());
   }
   if (v.size() == 8) {  // a soft finger with torsional friction coefficient gamma (m)
@@ -93,7 +95,8 @@ std::chrono::steady_clock::time_point g_evaluate_start = std::chrono::steady_clo
 /// The chunks' progress bar with its ETA (progress_bar.h), on stderr and only when it is a TTY.
 void ShowProgress(int done, int total) {
   if (total < 2 || !isatty(STDERR_FILENO)) return;
-  const double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - g_evaluate_start).count();
+  const double elapsed_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - g_evaluate_start).count();
   // padded so that a shorter line overwrites the longer one before it
   std::fprintf(stderr, "\r%-60s", grasp::client::ProgressLine(done, total, elapsed_s).c_str());
   if (done == total) std::fprintf(stderr, "\n");
@@ -102,7 +105,8 @@ void ShowProgress(int done, int total) {
 int Predict(GraspClient& client, const CommandLine& args) {
   grasp::v1::PredictGraspRequest request;
   if (!args.file.empty()) {
-    if (const std::string error = grasp::client::ReadJsonFile(args.file, &request); !error.empty()) {
+    if (const std::string error = grasp::client::ReadJsonFile(args.file, &request);
+        !error.empty()) {
       return Fail(kExitInput, error);
     }
   }
@@ -126,7 +130,8 @@ int Predict(GraspClient& client, const CommandLine& args) {
   if (args.palm_pose) {
     const std::vector<double>& v = *args.palm_pose;
     if (v.size() != 6) {
-      return Fail(kExitUsage, "--palm-pose needs 6 numbers x,y,z,rx,ry,rz (m, rad), got " + std::to_string(v.size()));
+      return Fail(kExitUsage, "--palm-pose needs 6 numbers x,y,z,rx,ry,rz (m, rad), got " +
+                                  std::to_string(v.size()));
     }
     grasp::v1::Pose* pose = condition->mutable_palm_pose()->mutable_pose();
     pose->mutable_position_m()->set_x(v[0]);
@@ -138,7 +143,8 @@ int Predict(GraspClient& client, const CommandLine& args) {
   if (args.weight_n) condition->mutable_object_weight()->set_weight_n(*args.weight_n);
   if (args.grip_force_n) condition->set_grip_force_n(*args.grip_force_n);
   if (args.model) {
-    const std::optional<grasp::v1::Model> model = ParseCommandLineModel(*args.model);  // checked by the parser
+    const std::optional<grasp::v1::Model> model =
+        ParseCommandLineModel(*args.model);  // checked by the parser
     if (!model) return Fail(kExitUsage, "--model: unknown model " + *args.model);
     condition->set_model(*model);
   }
@@ -161,12 +167,13 @@ int Predict(GraspClient& client, const CommandLine& args) {
       std::fputs(grasp::client::SweepCsv(swept).c_str(), stdout);
       return 0;
     }
-    std::printf("%10s %10s %7s %10s %10s   thumb / index / middle force (N, x y z)\n", "grip (N)", "cost (Nm)",
-                "stable", "focus x mm", "focus y mm");
+    std::printf("%10s %10s %7s %10s %10s   thumb / index / middle force (N, x y z)\n", "grip (N)",
+                "cost (Nm)", "stable", "focus x mm", "focus y mm");
     for (int i = 0; i < swept.predictions_size(); ++i) {
       const auto& p = swept.predictions(i);
-      std::printf("%10.3f %10.5f %7s %10.2f %10.2f  ", sweep.grip_forces_n(i), p.cost_nm(), p.stable() ? "yes" : "no",
-                  1e3 * p.focus().position_m().x(), 1e3 * p.focus().position_m().y());
+      std::printf("%10.3f %10.5f %7s %10.2f %10.2f  ", sweep.grip_forces_n(i), p.cost_nm(),
+                  p.stable() ? "yes" : "no", 1e3 * p.focus().position_m().x(),
+                  1e3 * p.focus().position_m().y());
       for (const auto& f : p.fingers()) {
         std::printf(" (%.3f %.3f %.3f)", f.force_n().x(), f.force_n().y(), f.force_n().z());
       }
@@ -202,15 +209,18 @@ int Evaluate(GraspClient& client, const CommandLine& args) {
   g_evaluate_start = start;
   grasp::client::BatchSpread spread;
   const grpc::Status status = client.EvaluateConditions(request, &response, ShowProgress, &spread);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!status.ok()) return FailStatus(status);
   if (args.timing) {
-    std::fprintf(stderr, "evaluate: %d conditions in %.3f s (%.1f us per condition; chunks of %d, %d in flight)\n",
-                 request.conditions_size(), seconds, 1e6 * seconds / std::max(1, request.conditions_size()),
-                 client.options().chunk_size, client.options().max_in_flight);
+    std::fprintf(
+        stderr,
+        "evaluate: %d conditions in %.3f s (%.1f us per condition; chunks of %d, %d in flight)\n",
+        request.conditions_size(), seconds, 1e6 * seconds / std::max(1, request.conditions_size()),
+        client.options().chunk_size, client.options().max_in_flight);
     for (size_t r = 0; spread.addresses.size() > 1 && r < spread.addresses.size(); ++r) {
-      std::fprintf(stderr, "evaluate: %s served %d chunks (%d retried elsewhere)\n", spread.addresses[r].c_str(),
-                   spread.chunks_served[r], spread.chunks_retried[r]);
+      std::fprintf(stderr, "evaluate: %s served %d chunks (%d retried elsewhere)\n",
+                   spread.addresses[r].c_str(), spread.chunks_served[r], spread.chunks_retried[r]);
     }
   }
   if (args.json) {
@@ -233,7 +243,8 @@ int Fit(GraspClient& client, const CommandLine& args) {
   *request.mutable_conditions() = batch.conditions();
   *request.mutable_options() = batch.options();
   for (const int j : args.free_joints) request.add_free_joints(j);  // the server checks 0..11
-  if (args.max_evaluations_per_start) request.set_max_evaluations_per_start(*args.max_evaluations_per_start);
+  if (args.max_evaluations_per_start)
+    request.set_max_evaluations_per_start(*args.max_evaluations_per_start);
   grasp::v1::FitWeightsResponse response;
   const grpc::Status status = client.FitWeights(request, &response);
   if (!status.ok()) return FailStatus(status);
@@ -250,16 +261,20 @@ int Fit(GraspClient& client, const CommandLine& args) {
   for (int j = 0; j < response.weights().values_size(); ++j) {
     std::printf("%s %.4g", j % 4 == 0 && j > 0 ? " |" : "", response.weights().values(j));
   }
-  std::printf("\nmean angular error %.3f deg over %d finger forces (thumb %.3f, index %.3f, middle %.3f deg)\n",
-              kDeg * response.mean_error_rad(), response.overall().count(),
-              kDeg * response.per_finger(0).mean_rad(), kDeg * response.per_finger(1).mean_rad(),
-              kDeg * response.per_finger(2).mean_rad());
-  std::printf("%-10s %14s %14s %11s  %s\n", "start", "start (deg)", "fitted (deg)", "evaluations", "status");
+  std::printf(
+      "\nmean angular error %.3f deg over %d finger forces (thumb %.3f, index %.3f, middle %.3f "
+      "deg)\n",
+      kDeg * response.mean_error_rad(), response.overall().count(),
+      kDeg * response.per_finger(0).mean_rad(), kDeg * response.per_finger(1).mean_rad(),
+      kDeg * response.per_finger(2).mean_rad());
+  std::printf("%-10s %14s %14s %11s  %s\n", "start", "start (deg)", "fitted (deg)", "evaluations",
+              "status");
   for (int r = 0; r < response.runs_size(); ++r) {
     const auto& run = response.runs(r);
-    std::printf("%-10s %14.3f %14.3f %11d  %s%s\n", run.name().c_str(), kDeg * run.initial_mean_error_rad(),
-                kDeg * run.final_mean_error_rad(), run.evaluations(),
-                grasp::v1::SolverStatus_Name(run.status()).c_str(), r == response.best_run() ? "  (best)" : "");
+    std::printf("%-10s %14.3f %14.3f %11d  %s%s\n", run.name().c_str(),
+                kDeg * run.initial_mean_error_rad(), kDeg * run.final_mean_error_rad(),
+                run.evaluations(), grasp::v1::SolverStatus_Name(run.status()).c_str(),
+                r == response.best_run() ? "  (best)" : "");
   }
   return 0;
 }
@@ -289,27 +304,31 @@ int Load(GraspClient& client, const CommandLine& args) {
   grasp::client::LoadReport report;
   if (rpc == "check") {
     std::vector<std::unique_ptr<grpc::health::v1::Health::Stub>> health;
-    for (int r = 0; r < client.replica_count(); ++r) health.push_back(grpc::health::v1::Health::NewStub(client.channel(r)));
+    for (int r = 0; r < client.replica_count(); ++r)
+      health.push_back(grpc::health::v1::Health::NewStub(client.channel(r)));
     grpc::health::v1::HealthCheckRequest request;
-    report = grasp::client::RunLoad("grpc.health.v1.Health/Check", options, [&](grpc::ClientContext* c) {
-      grpc::health::v1::HealthCheckResponse response;
-      client.PrepareContext(c);
-      return health[client.NextReplica()]->Check(c, request, &response);
-    });
+    report =
+        grasp::client::RunLoad("grpc.health.v1.Health/Check", options, [&](grpc::ClientContext* c) {
+          grpc::health::v1::HealthCheckResponse response;
+          client.PrepareContext(c);
+          return health[client.NextReplica()]->Check(c, request, &response);
+        });
   } else if (rpc == "predict") {
     grasp::v1::PredictGraspRequest request;
     *request.mutable_condition() = batch.conditions(0).condition();
-    report = grasp::client::RunLoad("grasp.v1.GraspService/PredictGrasp", options, [&](grpc::ClientContext* c) {
-      grasp::v1::PredictGraspResponse response;
-      client.PrepareContext(c);
-      return client.stub(client.NextReplica()).PredictGrasp(c, request, &response);
-    });
+    report = grasp::client::RunLoad(
+        "grasp.v1.GraspService/PredictGrasp", options, [&](grpc::ClientContext* c) {
+          grasp::v1::PredictGraspResponse response;
+          client.PrepareContext(c);
+          return client.stub(client.NextReplica()).PredictGrasp(c, request, &response);
+        });
   } else if (rpc == "evaluate") {
-    report = grasp::client::RunLoad("grasp.v1.GraspService/EvaluateConditions", options, [&](grpc::ClientContext* c) {
-      grasp::v1::EvaluateConditionsResponse response;
-      client.PrepareContext(c);
-      return client.stub(client.NextReplica()).EvaluateConditions(c, batch, &response);
-    });
+    report = grasp::client::RunLoad(
+        "grasp.v1.GraspService/EvaluateConditions", options, [&](grpc::ClientContext* c) {
+          grasp::v1::EvaluateConditionsResponse response;
+          client.PrepareContext(c);
+          return client.stub(client.NextReplica()).EvaluateConditions(c, batch, &response);
+        });
   } else {
     return Fail(kExitUsage, "--rpc: predict, check or evaluate");
   }
@@ -322,12 +341,13 @@ int Load(GraspClient& client, const CommandLine& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const grasp::client::ParsedCommandLine parsed = grasp::client::ParseCommandLine(
-      std::vector<std::string>(argv + 1, argv + argc), [](const std::string& name) -> std::optional<std::string> {
-        const char* value = std::getenv(name.c_str());
-        if (value == nullptr) return std::nullopt;
-        return std::string(value);
-      });
+  const grasp::client::ParsedCommandLine parsed =
+      grasp::client::ParseCommandLine(std::vector<std::string>(argv + 1, argv + argc),
+                                      [](const std::string& name) -> std::optional<std::string> {
+                                        const char* value = std::getenv(name.c_str());
+                                        if (value == nullptr) return std::nullopt;
+                                        return std::string(value);
+                                      });
   if (const auto* help = std::get_if<grasp::client::CommandLineHelp>(&parsed)) {
     std::fputs(help->text.c_str(), stdout);
     return 0;
@@ -341,11 +361,13 @@ int main(int argc, char** argv) {
     std::ifstream in(args.token_file);
     if (!in) return Fail(kExitInput, "cannot read the token file " + args.token_file);
     std::getline(in, options.bearer_token);
-    while (!options.bearer_token.empty() && std::isspace(static_cast<unsigned char>(options.bearer_token.back()))) {
+    while (!options.bearer_token.empty() &&
+           std::isspace(static_cast<unsigned char>(options.bearer_token.back()))) {
       options.bearer_token.pop_back();
     }
   }
-  if (command.empty()) return Fail(kExitUsage, "no command (predict, evaluate, fit or health; see --help)");
+  if (command.empty())
+    return Fail(kExitUsage, "no command (predict, evaluate, fit or health; see --help)");
   try {
     GraspClient client(options);
     if (command == "predict") return Predict(client, args);

@@ -1,7 +1,8 @@
 #pragma once
 /// @file
-/// The command line's names of the models, derived from the proto enum grasp.v1.Model (enum_names.h): a model
-/// added to the proto is named here with no edit ("MODEL_STABLE_MIN_TORQUE" -> "stable-min-torque").
+/// The command line's names of the models, derived from the proto enum grasp.v1.Model
+/// (enum_names.h): a model added to the proto is named here with no edit ("MODEL_STABLE_MIN_TORQUE"
+/// -> "stable-min-torque").
 
 #include <optional>
 #include <string>

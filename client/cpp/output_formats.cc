@@ -1,13 +1,13 @@
 #include "client/cpp/output_formats.h"
 
+#include <google/protobuf/util/json_util.h>
+
 #include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
 #include <numbers>
 #include <optional>
-
-#include <google/protobuf/util/json_util.h>
 
 #include "client/cpp/status_names.h"
 
@@ -32,10 +32,12 @@ const std::vector<std::string>& FingerNames() {
 }
 
 // Per finger, in this order after its name (docs/output-formats.md).
-const char* const kFingerColumns[] = {
-    "force_x_n",       "force_y_n",          "force_z_n",         "internal_force_x_n",
-    "internal_force_y_n", "internal_force_z_n", "normal_force_n",  "tangential_force_n",
-    "friction_margin_n", "friction_angle_margin_deg", "angular_error_deg"};
+const char* const kFingerColumns[] = {"force_x_n",          "force_y_n",
+                                      "force_z_n",          "internal_force_x_n",
+                                      "internal_force_y_n", "internal_force_z_n",
+                                      "normal_force_n",     "tangential_force_n",
+                                      "friction_margin_n",  "friction_angle_margin_deg",
+                                      "angular_error_deg"};
 const char* const kPredictionColumns[] = {"stable",    "grip_force_n", "cost_nm",   "solver_status",
                                           "focus_x_m", "focus_y_m",    "focus_z_m", "warnings"};
 
@@ -43,7 +45,8 @@ std::string Cell(const std::optional<double>& value) { return value ? CsvNumber(
 
 std::string Bool(bool value) { return value ? "true" : "false"; }
 
-/// Quoted as Python's csv module quotes (QUOTE_MINIMAL): when it holds a comma, quote or line break.
+/// Quoted as Python's csv module quotes (QUOTE_MINIMAL): when it holds a comma, quote or line
+/// break.
 std::string Quote(const std::string& cell) {
   if (cell.find_first_of(",\"\r\n") == std::string::npos) return cell;
   std::string out = "\"";
@@ -60,9 +63,12 @@ std::string Line(const std::vector<std::string>& cells) {
 std::optional<double> Error(const v1::AngularErrors* e, int finger) {
   if (e == nullptr) return std::nullopt;
   switch (finger) {
-    case 0: return e->has_thumb_rad() ? std::optional(kDeg * e->thumb_rad()) : std::nullopt;
-    case 1: return e->has_index_rad() ? std::optional(kDeg * e->index_rad()) : std::nullopt;
-    default: return e->has_middle_rad() ? std::optional(kDeg * e->middle_rad()) : std::nullopt;
+    case 0:
+      return e->has_thumb_rad() ? std::optional(kDeg * e->thumb_rad()) : std::nullopt;
+    case 1:
+      return e->has_index_rad() ? std::optional(kDeg * e->index_rad()) : std::nullopt;
+    default:
+      return e->has_middle_rad() ? std::optional(kDeg * e->middle_rad()) : std::nullopt;
   }
 }
 
@@ -77,26 +83,30 @@ std::vector<std::string> PredictionRow(const std::string& id, const v1::Predicti
     }
     const v1::FingerPrediction& f = p.fingers(i);
     const v1::ContactConstraints& c = f.constraints();
-    for (const double v : {f.force_n().x(), f.force_n().y(), f.force_n().z(), f.internal_force_n().x(),
-                           f.internal_force_n().y(), f.internal_force_n().z(), c.normal_force_n(),
-                           c.tangential_force_n(), c.friction_margin_n()}) {
+    for (const double v :
+         {f.force_n().x(), f.force_n().y(), f.force_n().z(), f.internal_force_n().x(),
+          f.internal_force_n().y(), f.internal_force_n().z(), c.normal_force_n(),
+          c.tangential_force_n(), c.friction_margin_n()}) {
       row.push_back(CsvNumber(v));
     }
-    row.push_back(Cell(c.has_friction_angle_margin_rad() ? std::optional(kDeg * c.friction_angle_margin_rad())
-                                                         : std::nullopt));
+    row.push_back(Cell(c.has_friction_angle_margin_rad()
+                           ? std::optional(kDeg * c.friction_angle_margin_rad())
+                           : std::nullopt));
     row.push_back(Cell(Error(errors, i)));
   }
   row.push_back(Bool(p.stable()));
   row.push_back(CsvNumber(p.grip_force_n()));
   row.push_back(CsvNumber(p.cost_nm()));
   row.push_back(v1::SolverStatus_Name(p.solver_status()));
-  for (const double v : {p.focus().position_m().x(), p.focus().position_m().y(), p.focus().position_m().z()}) {
+  for (const double v :
+       {p.focus().position_m().x(), p.focus().position_m().y(), p.focus().position_m().z()}) {
     row.push_back(p.focus().defined() ? CsvNumber(v) : "");
   }
   std::vector<std::string> reasons;  // each reason once, in the order first found
   for (const v1::Warning& w : p.warnings()) {
     const std::string reason = v1::WarningReason_Name(w.reason());
-    if (std::find(reasons.begin(), reasons.end(), reason) == reasons.end()) reasons.push_back(reason);
+    if (std::find(reasons.begin(), reasons.end(), reason) == reasons.end())
+      reasons.push_back(reason);
   }
   std::string joined;
   for (const std::string& reason : reasons) joined += (joined.empty() ? "" : ";") + reason;
@@ -129,8 +139,9 @@ const std::vector<std::string>& ResultColumns() {
 
 const std::vector<std::string>& FitColumns() {
   static const std::vector<std::string> columns = [] {
-    std::vector<std::string> out = {"run", "solver_status", "initial_mean_error_deg", "final_mean_error_deg",
-                                    "evaluations", "best"};
+    std::vector<std::string> out = {
+        "run",         "solver_status", "initial_mean_error_deg", "final_mean_error_deg",
+        "evaluations", "best"};
     for (const std::string& finger : FingerNames()) {
       for (int joint = 1; joint <= 4; ++joint) out.push_back(finger + "_k" + std::to_string(joint));
     }
@@ -168,9 +179,11 @@ std::string FitCsv(const v1::FitWeightsResponse& response) {
   std::string out = Line(FitColumns());
   for (int r = 0; r < response.runs_size(); ++r) {
     const v1::WeightFitRun& run = response.runs(r);
-    std::vector<std::string> row = {run.name(), v1::SolverStatus_Name(run.status()),
+    std::vector<std::string> row = {run.name(),
+                                    v1::SolverStatus_Name(run.status()),
                                     CsvNumber(kDeg * run.initial_mean_error_rad()),
-                                    CsvNumber(kDeg * run.final_mean_error_rad()), std::to_string(run.evaluations()),
+                                    CsvNumber(kDeg * run.final_mean_error_rad()),
+                                    std::to_string(run.evaluations()),
                                     Bool(r == response.best_run())};
     for (int k = 0; k < kFingers * 4; ++k) {  // joints 1..4 of each finger
       row.push_back(k < run.fitted().values_size() ? CsvNumber(run.fitted().values(k)) : "");
@@ -182,7 +195,8 @@ std::string FitCsv(const v1::FitWeightsResponse& response) {
 
 std::string CsvNumber(double value) {
   char buffer[64];
-  const auto scientific = std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::scientific);
+  const auto scientific =
+      std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::scientific);
   const std::string text(buffer, scientific.ptr);
   if (!std::isfinite(value)) return text;  // inf, -inf, nan
   const int exponent = std::atoi(text.c_str() + text.find('e') + 1);

@@ -5,10 +5,10 @@
 /// values are the server's, never recomputed; angles only are converted, rad to deg. The Python
 /// client (grasp_client/output_formats.py) writes the same CSV, byte for byte.
 
+#include <google/protobuf/message.h>
+
 #include <string>
 #include <vector>
-
-#include <google/protobuf/message.h>
 
 #include "grasp/v1/grasp_service.pb.h"
 
@@ -30,7 +30,8 @@ const std::vector<std::string>& FitColumns();
 /// The result table of one prediction: the header and one row (id empty, status OK).
 std::string PredictionCsv(const v1::Prediction& prediction);
 
-/// The result table of a grip-force sweep: the header and a row per prediction, in order (ids empty).
+/// The result table of a grip-force sweep: the header and a row per prediction, in order (ids
+/// empty).
 std::string SweepCsv(const v1::SweepGripForceResponse& response);
 
 /// The result table of a batch: the header and a row per condition, in order. A failed condition's

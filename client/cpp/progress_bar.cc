@@ -16,7 +16,8 @@ std::string ProgressLine(int done, int total, double elapsed_s) {
   std::string line = "[" + std::string(filled, '#') + std::string(kWidth - filled, ' ') + "] " +
                      std::to_string(done) + "/" + std::to_string(total) + " chunks";
   const double eta = EtaSeconds(elapsed_s, done, total);
-  if (eta >= 0 && done < total) line += "  ETA " + std::to_string(static_cast<long>(std::ceil(eta))) + " s";
+  if (eta >= 0 && done < total)
+    line += "  ETA " + std::to_string(static_cast<long>(std::ceil(eta))) + " s";
   return line;
 }
 

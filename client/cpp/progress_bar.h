@@ -1,5 +1,6 @@
 #pragma once
-// The progress bar of a batch sent in chunks: "[####      ] 3/10 chunks  ETA 12 s", on a TTY's stderr.
+// The progress bar of a batch sent in chunks: "[####      ] 3/10 chunks  ETA 12 s", on a TTY's
+// stderr.
 #include <string>
 
 namespace grasp::client {

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <map>
 #include <cstdio>
+#include <map>
 #include <numbers>
 #include <set>
 
@@ -26,11 +26,16 @@ std::string Format(const char* format, Args... args) {
 
 const char* SolverName(v1::SolverStatus s) {
   switch (s) {
-    case v1::SOLVER_STATUS_CONVERGED: return "converged";
-    case v1::SOLVER_STATUS_ITERATION_LIMIT: return "iteration limit";
-    case v1::SOLVER_STATUS_FAILURE: return "FAILURE";
-    case v1::SOLVER_STATUS_INFEASIBLE: return "INFEASIBLE (no solution meets the constraints; the closest shown)";
-    default: return "unspecified";
+    case v1::SOLVER_STATUS_CONVERGED:
+      return "converged";
+    case v1::SOLVER_STATUS_ITERATION_LIMIT:
+      return "iteration limit";
+    case v1::SOLVER_STATUS_FAILURE:
+      return "FAILURE";
+    case v1::SOLVER_STATUS_INFEASIBLE:
+      return "INFEASIBLE (no solution meets the constraints; the closest shown)";
+    default:
+      return "unspecified";
   }
 }
 
@@ -45,8 +50,8 @@ std::string WarningName(v1::WarningReason reason) {
 std::string FormatWarnings(const v1::Prediction& p, const char* indent) {
   std::string out;
   for (const v1::Warning& w : p.warnings()) {
-    out += std::string(indent) + "warning (" + WarningName(w.reason()) + "): " +
-           (w.field().empty() ? "" : w.field() + ": ") + w.message() + "\n";
+    out += std::string(indent) + "warning (" + WarningName(w.reason()) +
+           "): " + (w.field().empty() ? "" : w.field() + ": ") + w.message() + "\n";
   }
   return out;
 }
@@ -60,10 +65,11 @@ std::string FormatPrediction(const v1::Prediction& p) {
     const v1::FingerPrediction& f = p.fingers(i);
     const v1::Vector3& F = f.force_n();
     const double norm = std::sqrt(F.x() * F.x() + F.y() * F.y() + F.z() * F.z());
-    out += Format("%-7s (%7.3f, %7.3f, %7.3f) %8.3f %9.3f %9.3f %5s %5s\n", kFingers[i], F.x(),
-                  F.y(), F.z(), norm, f.constraints().normal_force_n(),
-                  f.constraints().friction_margin_n(), f.constraints().unilateral_holds() ? "yes" : "NO",
-                  f.constraints().friction_holds() ? "yes" : "NO");
+    out +=
+        Format("%-7s (%7.3f, %7.3f, %7.3f) %8.3f %9.3f %9.3f %5s %5s\n", kFingers[i], F.x(), F.y(),
+               F.z(), norm, f.constraints().normal_force_n(), f.constraints().friction_margin_n(),
+               f.constraints().unilateral_holds() ? "yes" : "NO",
+               f.constraints().friction_holds() ? "yes" : "NO");
   }
   if (p.focus().defined()) {
     out += Format("force focus (mm, in O): (%.1f, %.1f, %.1f), residual %.2g mm\n",
@@ -73,23 +79,28 @@ std::string FormatPrediction(const v1::Prediction& p) {
     out += "force focus: undefined\n";
   }
   out += Format("grip force %.4f N   cost %.6f N m   stable %s   solver %s (%d evaluations)\n",
-                p.grip_force_n(), p.cost_nm(), p.stable() ? "yes" : "no", SolverName(p.solver_status()),
-                p.evaluations());
-  if (p.solver_status() == v1::SOLVER_STATUS_INFEASIBLE) out += "solver: " + p.solver_message() + "\n";
+                p.grip_force_n(), p.cost_nm(), p.stable() ? "yes" : "no",
+                SolverName(p.solver_status()), p.evaluations());
+  if (p.solver_status() == v1::SOLVER_STATUS_INFEASIBLE)
+    out += "solver: " + p.solver_message() + "\n";
   bool soft = false;
   for (const auto& f : p.fingers()) soft = soft || f.normal_torque_nm() != 0.0;
   if (soft && p.fingers_size() == 3) {
-    out += Format("normal torques (N m): thumb %.5f, index %.5f, middle %.5f; within torsional friction: %s %s %s\n",
-                  p.fingers(0).normal_torque_nm(), p.fingers(1).normal_torque_nm(), p.fingers(2).normal_torque_nm(),
-                  p.fingers(0).constraints().torsional_holds() ? "yes" : "NO",
-                  p.fingers(1).constraints().torsional_holds() ? "yes" : "NO",
-                  p.fingers(2).constraints().torsional_holds() ? "yes" : "NO");
+    out += Format(
+        "normal torques (N m): thumb %.5f, index %.5f, middle %.5f; within torsional friction: %s "
+        "%s %s\n",
+        p.fingers(0).normal_torque_nm(), p.fingers(1).normal_torque_nm(),
+        p.fingers(2).normal_torque_nm(),
+        p.fingers(0).constraints().torsional_holds() ? "yes" : "NO",
+        p.fingers(1).constraints().torsional_holds() ? "yes" : "NO",
+        p.fingers(2).constraints().torsional_holds() ? "yes" : "NO");
   }
   if (p.has_posture() && p.posture().has_palm_pose()) {
     const v1::Pose& palm = p.posture().palm_pose();
     const std::array<double, 3> r = RotationVectorFromQuaternion(palm.orientation());
-    out += Format("palm pose (--palm-pose, m and rad): %.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n", palm.position_m().x(),
-                  palm.position_m().y(), palm.position_m().z(), r[0], r[1], r[2]);
+    out += Format("palm pose (--palm-pose, m and rad): %.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n",
+                  palm.position_m().x(), palm.position_m().y(), palm.position_m().z(), r[0], r[1],
+                  r[2]);
   }
   out += "joint torques (N m) / angles (deg), joints 1..4\n";
   for (int i = 0; i < p.fingers_size() && i < 3; ++i) {
@@ -119,12 +130,15 @@ std::string FormatBatch(const v1::EvaluateConditionsResponse& r, bool per_condit
                               ? Format("(%.1f, %.1f)", 1e3 * p.focus().position_m().x(),
                                        1e3 * p.focus().position_m().y())
                               : "undefined";
-      auto angle = [](bool has, double v) { return has ? Format("%7.1f", kDeg * v) : std::string("      -"); };
+      auto angle = [](bool has, double v) {
+        return has ? Format("%7.1f", kDeg * v) : std::string("      -");
+      };
       const v1::AngularErrors& e = c.angular_errors();
-      out += Format("%-14s %-6s %9.3f %22s %8s %8s %8s\n", c.id().c_str(), p.stable() ? "yes" : "no",
-                    p.grip_force_n(), focus.c_str(), angle(e.has_thumb_rad(), e.thumb_rad()).c_str(),
-                    angle(e.has_index_rad(), e.index_rad()).c_str(),
-                    angle(e.has_middle_rad(), e.middle_rad()).c_str());
+      out +=
+          Format("%-14s %-6s %9.3f %22s %8s %8s %8s\n", c.id().c_str(), p.stable() ? "yes" : "no",
+                 p.grip_force_n(), focus.c_str(), angle(e.has_thumb_rad(), e.thumb_rad()).c_str(),
+                 angle(e.has_index_rad(), e.index_rad()).c_str(),
+                 angle(e.has_middle_rad(), e.middle_rad()).c_str());
       out += FormatWarnings(p, "    ");
     }
     out += "\n";
@@ -141,7 +155,8 @@ std::string FormatBatch(const v1::EvaluateConditionsResponse& r, bool per_condit
   }
   if (conditions_warned > 0) {
     std::string counts;
-    for (const auto& [reason, n] : warned) counts += (counts.empty() ? "" : ", ") + reason + Format(" %d", n);
+    for (const auto& [reason, n] : warned)
+      counts += (counts.empty() ? "" : ", ") + reason + Format(" %d", n);
     out += Format("warnings   %d conditions (", conditions_warned) + counts + ")" +
            (per_condition ? "" : "; --per-condition lists them") + "\n";
   }
@@ -150,7 +165,8 @@ std::string FormatBatch(const v1::EvaluateConditionsResponse& r, bool per_condit
     auto degrees = [&a](bool has, double rad) {
       return has && a.count() > 0 ? Format("%.2f", kDeg * rad) : std::string("-");
     };
-    return Format("%-22s %6d %9s %9s\n", name, a.count(), degrees(a.has_mean_rad(), a.mean_rad()).c_str(),
+    return Format("%-22s %6d %9s %9s\n", name, a.count(),
+                  degrees(a.has_mean_rad(), a.mean_rad()).c_str(),
                   degrees(a.has_sd_rad(), a.sd_rad()).c_str());
   };
   for (int i = 0; i < s.per_finger_size() && i < 3; ++i) out += row(kFingers[i], s.per_finger(i));
@@ -162,8 +178,9 @@ int BatchExitCode(const v1::EvaluateConditionsResponse& response, bool allow_par
   int failed = 0;
   for (const v1::ConditionResult& c : response.results()) failed += c.status().code() != 0 ? 1 : 0;
   if (failed == 0 || allow_partial) return 0;
-  std::fprintf(stderr, "grasp-client: %d of %d conditions failed (exit %d; --allow-partial exits 0)\n", failed,
-               response.results_size(), kExitSomeConditionsFailed);
+  std::fprintf(stderr,
+               "grasp-client: %d of %d conditions failed (exit %d; --allow-partial exits 0)\n",
+               failed, response.results_size(), kExitSomeConditionsFailed);
   return kExitSomeConditionsFailed;
 }
 

@@ -10,7 +10,8 @@ namespace {
 
 std::optional<std::chrono::milliseconds> RetryInfoDelay(const grpc::Status& status) {
   v1::RpcStatus details;
-  if (status.error_details().empty() || !details.ParseFromString(status.error_details())) return std::nullopt;
+  if (status.error_details().empty() || !details.ParseFromString(status.error_details()))
+    return std::nullopt;
   for (const google::protobuf::Any& any : details.details()) {
     if (any.type_url() != "type.googleapis.com/google.rpc.RetryInfo") continue;
     v1::RetryInfo retry;
@@ -22,8 +23,8 @@ std::optional<std::chrono::milliseconds> RetryInfoDelay(const grpc::Status& stat
   return std::nullopt;
 }
 
-std::optional<std::chrono::milliseconds> TrailerDelay(const std::multimap<grpc::string_ref, grpc::string_ref>& trailers,
-                                                      std::string_view key) {
+std::optional<std::chrono::milliseconds> TrailerDelay(
+    const std::multimap<grpc::string_ref, grpc::string_ref>& trailers, std::string_view key) {
   const auto it = trailers.find(grpc::string_ref(key.data(), key.size()));
   if (it == trailers.end()) return std::nullopt;
   long ms = 0;
@@ -36,8 +37,8 @@ std::optional<std::chrono::milliseconds> TrailerDelay(const std::multimap<grpc::
 
 }  // namespace
 
-std::optional<std::chrono::milliseconds> RetryHint(const grpc::Status& status,
-                                                   const std::multimap<grpc::string_ref, grpc::string_ref>& trailers) {
+std::optional<std::chrono::milliseconds> RetryHint(
+    const grpc::Status& status, const std::multimap<grpc::string_ref, grpc::string_ref>& trailers) {
   if (auto delay = RetryInfoDelay(status)) return delay;
   if (auto delay = TrailerDelay(trailers, "grpc-retry-pushback-ms")) return delay;
   return TrailerDelay(trailers, "grasp-retry-after-ms");

@@ -2,9 +2,9 @@
 // Serialised requests in, (code, message, details, response) out, so the Python side uses the
 // same generated messages and result types as over gRPC (grasp_client.LocalEngine).
 
-#include <string>
-
 #include <pybind11/pybind11.h>
+
+#include <string>
 
 #include "server/local_engine.h"
 
@@ -18,7 +18,8 @@ PYBIND11_MODULE(_engine, m) {
       .def_property_readonly("threads", &grasp::server::LocalEngine::threads)
       .def(
           "call",
-          [](grasp::server::LocalEngine& engine, const std::string& method, const py::bytes& request) {
+          [](grasp::server::LocalEngine& engine, const std::string& method,
+             const py::bytes& request) {
             std::string bytes = request;
             grasp::server::LocalAnswer answer;
             {

@@ -7,8 +7,8 @@
 #include <numbers>
 #include <string>
 
-#include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/models/predict_grasp.h"
+#include "grasp/core/statics/external_wrench.h"
 
 namespace {
 
@@ -28,8 +28,9 @@ void Print(const grasp::core::GraspCondition& condition, const grasp::core::Pred
                 c.friction_holds ? "yes" : "NO");
   }
   if (s.focus.defined) {
-    std::printf("force focus: (%.1f, %.1f, %.1f) mm in O, residual %.2g mm\n", 1e3 * s.focus.p_OF.x(),
-                1e3 * s.focus.p_OF.y(), 1e3 * s.focus.p_OF.z(), 1e3 * s.focus.residual_m);
+    std::printf("force focus: (%.1f, %.1f, %.1f) mm in O, residual %.2g mm\n",
+                1e3 * s.focus.p_OF.x(), 1e3 * s.focus.p_OF.y(), 1e3 * s.focus.p_OF.z(),
+                1e3 * s.focus.residual_m);
   } else {
     std::printf("force focus: undefined (parallel or missing force lines)\n");
   }
@@ -61,8 +62,9 @@ int main(int argc, char** argv) {
       condition.grip_force_n = std::atof(argv[++i]);
     } else if (arg == "--weights" && i + 1 < argc) {
       const std::string w = argv[++i];
-      condition.weights = grasp::core::PresetWeights(w == "kh" ? grasp::core::WeightPreset::kHeuristic
-                                                         : grasp::core::WeightPreset::kBiomechanical);
+      condition.weights =
+          grasp::core::PresetWeights(w == "kh" ? grasp::core::WeightPreset::kHeuristic
+                                               : grasp::core::WeightPreset::kBiomechanical);
     } else {
       std::fprintf(stderr, "usage: %s [--gravity] [--grip-force N] [--weights kb|kh]\n", argv[0]);
       return 2;
@@ -70,11 +72,13 @@ int main(int argc, char** argv) {
   }
   if (gravity) condition.w_ext = grasp::core::GravityWrench(grasp::core::DefaultObjectWeight());
   try {
-    std::printf("example grasp: %s, %s weights, grip force %s\n",
-                gravity ? "gravity on (2 N object)" : "no gravity",
-                condition.weights == grasp::core::PresetWeights(grasp::core::WeightPreset::kHeuristic) ? "Kh" : "Kb",
-                condition.grip_force_n ? (std::to_string(*condition.grip_force_n) + " N").c_str()
-                                       : "free");
+    std::printf(
+        "example grasp: %s, %s weights, grip force %s\n",
+        gravity ? "gravity on (2 N object)" : "no gravity",
+        condition.weights == grasp::core::PresetWeights(grasp::core::WeightPreset::kHeuristic)
+            ? "Kh"
+            : "Kb",
+        condition.grip_force_n ? (std::to_string(*condition.grip_force_n) + " N").c_str() : "free");
     Print(condition, grasp::core::PredictGrasp(condition));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -1,11 +1,11 @@
 // grasp-consumer ADDRESS: the example tripod at 2 N and a 5 N grip, predicted by the grasp-server
 // at ADDRESS through the installed grasp::client; prints the fingers' forces and the prediction as
 // JSON. Exit status 0 when the server answered with a converged prediction.
-#include <cstdio>
-#include <iostream>
-
 #include <grasp/client/grasp_client.h>
 #include <grasp/client/json_files.h>
+
+#include <cstdio>
+#include <iostream>
 
 namespace v1 = grasp::v1;
 
@@ -49,8 +49,8 @@ int main(int argc, char** argv) {
   }
   const v1::Prediction& prediction = response.prediction();
   for (const v1::FingerPrediction& finger : prediction.fingers()) {
-    std::printf("%s force (N): %.4f %.4f %.4f\n", v1::Finger_Name(finger.finger()).c_str(), finger.force_n().x(),
-                finger.force_n().y(), finger.force_n().z());
+    std::printf("%s force (N): %.4f %.4f %.4f\n", v1::Finger_Name(finger.finger()).c_str(),
+                finger.force_n().x(), finger.force_n().y(), finger.force_n().z());
   }
   std::printf("cost (N m): %.6f\n", prediction.cost_nm());
   std::cout << grasp::client::ToJson(response) << "\n";

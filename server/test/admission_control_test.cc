@@ -1,9 +1,9 @@
 #include "server/admission_control.h"
 
+#include <gtest/gtest.h>
+
 #include <thread>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 namespace grasp::server {
 namespace {

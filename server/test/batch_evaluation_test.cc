@@ -1,8 +1,8 @@
 #include "server/batch_evaluation.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "grasp/core/models/predict_grasp.h"
 #include "server/proto_conversion.h"
@@ -23,7 +23,8 @@ TEST(BatchEvaluation, AveragePostureUsesOneJacobianForEveryCondition) {
   for (const auto& r : outcome.response.results()) {
     const auto& posture = r.prediction().posture();
     ASSERT_EQ(posture.hand_jacobian().values_size(), 108);
-    for (int k = 0; k < 108; ++k) EXPECT_EQ(posture.hand_jacobian().values(k), first.hand_jacobian().values(k));
+    for (int k = 0; k < 108; ++k)
+      EXPECT_EQ(posture.hand_jacobian().values(k), first.hand_jacobian().values(k));
     for (int k = 0; k < 12; ++k) EXPECT_EQ(posture.joint_angles_rad(k), first.joint_angles_rad(k));
   }
   // The average posture is that of the mean contacts (the thumb shifts are symmetric about 0).
@@ -36,7 +37,8 @@ TEST(BatchEvaluation, AveragePostureUsesOneJacobianForEveryCondition) {
       ASSERT_EQ(r.prediction().fingers(f).joint_positions_m_size(), 5);
       const v1::Vector3& tip = r.prediction().fingers(f).joint_positions_m(4);
       const core::Vector3& mean = middle.contacts[f].p_OC;
-      EXPECT_LT(std::hypot(tip.x() - mean.x(), tip.y() - mean.y(), tip.z() - mean.z()), 1e-9) << "finger " << f;
+      EXPECT_LT(std::hypot(tip.x() - mean.x(), tip.y() - mean.y(), tip.z() - mean.z()), 1e-9)
+          << "finger " << f;
     }
   }
 }

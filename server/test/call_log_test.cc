@@ -11,8 +11,9 @@ TEST(CallLog, TextIsKeyValueAndJsonIsEscaped) {
                                         {"message", "bad \"normal\"\n at contacts[1]"}};
   EXPECT_EQ(FormatEvent(LogFormat::kText, "call", fields),
             R"(call method=PredictGrasp conditions=3 message="bad \"normal\"\n at contacts[1]")");
-  EXPECT_EQ(FormatEvent(LogFormat::kJson, "call", fields),
-            R"("event":"call","method":"PredictGrasp","conditions":3,"message":"bad \"normal\"\n at contacts[1]")");
+  EXPECT_EQ(
+      FormatEvent(LogFormat::kJson, "call", fields),
+      R"("event":"call","method":"PredictGrasp","conditions":3,"message":"bad \"normal\"\n at contacts[1]")");
 }
 
 }  // namespace

@@ -1,10 +1,10 @@
 #include "server/error_status.h"
 
+#include <gtest/gtest.h>
+
 #include <chrono>
 #include <optional>
 #include <string>
-
-#include <gtest/gtest.h>
 
 namespace grasp::server {
 namespace {
@@ -12,7 +12,8 @@ namespace {
 FieldViolations ManyViolations(int count, size_t description_bytes) {
   FieldViolations violations;
   for (int i = 0; i < count; ++i) {
-    violations.push_back({"free_joints[" + std::to_string(i) + "]", std::string(description_bytes, 'x')});
+    violations.push_back(
+        {"free_joints[" + std::to_string(i) + "]", std::string(description_bytes, 'x')});
   }
   return violations;
 }
@@ -30,8 +31,9 @@ TEST(InvalidArgumentStatus, FewViolationsAreListedInFull) {
 // Every status carries an ErrorInfo (AIP-193) packed under google.rpc's type URL, so that standard
 // error-details decoders read it; a busy refusal also a RetryInfo.
 TEST(ErrorStatus, CarriesAnErrorInfoAndARetryInfoUnderGoogleRpcTypeUrls) {
-  const grpc::Status busy = ErrorStatus(grpc::StatusCode::RESOURCE_EXHAUSTED, "server busy", error_reason::kServerBusy,
-                                        {{"limit", "20000"}}, std::chrono::milliseconds(1250));
+  const grpc::Status busy =
+      ErrorStatus(grpc::StatusCode::RESOURCE_EXHAUSTED, "server busy", error_reason::kServerBusy,
+                  {{"limit", "20000"}}, std::chrono::milliseconds(1250));
   EXPECT_EQ(busy.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_EQ(busy.error_message(), "server busy");
   v1::RpcStatus details;
@@ -47,7 +49,8 @@ TEST(ErrorStatus, CarriesAnErrorInfoAndARetryInfoUnderGoogleRpcTypeUrls) {
   EXPECT_EQ(info->metadata().at("limit"), "20000");
   EXPECT_EQ(RetryDelayOf(busy), std::chrono::milliseconds(1250));
 
-  const grpc::Status internal = ErrorStatus(grpc::StatusCode::INTERNAL, "boom", error_reason::kInternalError);
+  const grpc::Status internal =
+      ErrorStatus(grpc::StatusCode::INTERNAL, "boom", error_reason::kInternalError);
   EXPECT_EQ(ErrorInfoOf(internal)->reason(), "INTERNAL_ERROR");
   EXPECT_FALSE(RetryDelayOf(internal).has_value());
   EXPECT_FALSE(ErrorInfoOf(grpc::Status(grpc::StatusCode::INTERNAL, "no details")).has_value());
@@ -63,7 +66,8 @@ TEST(InvalidArgumentStatus, CarriesAnErrorInfoWithTheCountBesideTheBadRequest) {
   ASSERT_TRUE(details.ParseFromString(status.error_details()));
   ASSERT_EQ(details.details_size(), 2);
   EXPECT_EQ(details.details(1).type_url(), "type.googleapis.com/google.rpc.BadRequest");
-  EXPECT_EQ(BadRequestOf(status).field_violations_size(), static_cast<int>(kMaxDetailedViolations) + 1);
+  EXPECT_EQ(BadRequestOf(status).field_violations_size(),
+            static_cast<int>(kMaxDetailedViolations) + 1);
 }
 
 // A BadRequest packed as grasp.v1's own type (older servers) still decodes.
@@ -84,8 +88,10 @@ TEST(InvalidArgumentStatus, AMillionViolationsStayWithinTheStatusBound) {
   ASSERT_EQ(details.field_violations_size(), static_cast<int>(kMaxDetailedViolations) + 1);
   const v1::FieldViolation& rest = details.field_violations(details.field_violations_size() - 1);
   EXPECT_EQ(rest.field(), "");
-  EXPECT_EQ(rest.description(), "and " + std::to_string(1000000 - kMaxDetailedViolations) + " more violations, not listed");
-  EXPECT_NE(status.error_message().find("and 999995 more"), std::string::npos) << status.error_message();
+  EXPECT_EQ(rest.description(), "and " + std::to_string(1000000 - kMaxDetailedViolations) +
+                                    " more violations, not listed");
+  EXPECT_NE(status.error_message().find("and 999995 more"), std::string::npos)
+      << status.error_message();
 }
 
 TEST(InvalidArgumentStatus, LongFieldsAndDescriptionsAreCutButStillCounted) {

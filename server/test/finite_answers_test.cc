@@ -3,6 +3,10 @@
 // of every OK response, found by protobuf reflection, must be finite. Magnitudes whose products
 // would overflow are refused naming their field, and so is a hand whose Jacobian is zero at the
 // contacts, with a grip force as without one.
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/message.h>
+#include <gtest/gtest.h>
+
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -10,10 +14,6 @@
 #include <iterator>
 #include <string>
 #include <vector>
-
-#include <google/protobuf/descriptor.h>
-#include <google/protobuf/message.h>
-#include <gtest/gtest.h>
 
 #include "server/error_status.h"
 #include "tests/support/example_requests.h"
@@ -26,7 +26,8 @@ using google::protobuf::FieldDescriptor;
 using google::protobuf::Message;
 
 // The path of every double or float in `message` (recursively) that is NaN or infinite.
-void CollectNonFinite(const Message& message, const std::string& path, std::vector<std::string>* out) {
+void CollectNonFinite(const Message& message, const std::string& path,
+                      std::vector<std::string>* out) {
   const auto* reflection = message.GetReflection();
   std::vector<const FieldDescriptor*> fields;
   reflection->ListFields(message, &fields);
@@ -71,13 +72,21 @@ TEST(FiniteAnswers, TheWalkFindsANonFiniteDoubleAnywhere) {
   EXPECT_TRUE(NonFinite(response).empty());
   auto* finger = response.add_results()->mutable_prediction()->add_fingers();
   finger->mutable_force_n()->set_y(std::nan(""));
-  response.mutable_results(0)->mutable_prediction()->mutable_posture()->mutable_hand_jacobian()->add_values(1.0);
-  response.mutable_results(0)->mutable_prediction()->mutable_posture()->mutable_hand_jacobian()->add_values(
-      -INFINITY);
+  response.mutable_results(0)
+      ->mutable_prediction()
+      ->mutable_posture()
+      ->mutable_hand_jacobian()
+      ->add_values(1.0);
+  response.mutable_results(0)
+      ->mutable_prediction()
+      ->mutable_posture()
+      ->mutable_hand_jacobian()
+      ->add_values(-INFINITY);
   const std::vector<std::string> found = NonFinite(response);
   ASSERT_EQ(found.size(), 2u);
   EXPECT_EQ(found[0].rfind("results[0].prediction.fingers[0].force_n.y", 0), 0u) << found[0];
-  EXPECT_EQ(found[1].rfind("results[0].prediction.posture.hand_jacobian.values[1]", 0), 0u) << found[1];
+  EXPECT_EQ(found[1].rfind("results[0].prediction.posture.hand_jacobian.values[1]", 0), 0u)
+      << found[1];
 }
 
 template <typename Call>
@@ -93,19 +102,23 @@ struct Tally {
 };
 
 // One answer: OK and finite, or any error (the fuzzer's business is the rest).
-void Check(const std::string& what, const grpc::Status& status, const Message& response, Tally* tally) {
+void Check(const std::string& what, const grpc::Status& status, const Message& response,
+           Tally* tally) {
   if (!status.ok()) {
     ++tally->refused;
-    EXPECT_NE(status.error_code(), grpc::StatusCode::INTERNAL) << what << ": " << status.error_message();
+    EXPECT_NE(status.error_code(), grpc::StatusCode::INTERNAL)
+        << what << ": " << status.error_message();
     return;
   }
   ++tally->ok;
   const std::vector<std::string> bad = NonFinite(response);
-  EXPECT_TRUE(bad.empty()) << what << ": " << bad.size() << " non-finite numbers, the first " << bad.front();
+  EXPECT_TRUE(bad.empty()) << what << ": " << bad.size() << " non-finite numbers, the first "
+                           << bad.front();
   // A batch's failed conditions are refusals too: none may be internal errors.
   if (const auto* batch = dynamic_cast<const v1::EvaluateConditionsResponse*>(&response)) {
     for (const v1::ConditionResult& r : batch->results()) {
-      EXPECT_NE(r.status().code(), static_cast<int>(grpc::StatusCode::INTERNAL)) << what << ": " << r.id();
+      EXPECT_NE(r.status().code(), static_cast<int>(grpc::StatusCode::INTERNAL))
+          << what << ": " << r.id();
     }
   }
 }
@@ -130,7 +143,9 @@ TEST(FiniteAnswers, EveryOkAnswerToTheFuzzCorpusIsFinite) {
         v1::PredictGraspRequest request;
         if (!request.ParseFromString(bytes)) break;
         v1::PredictGraspResponse response;
-        Check(name, WithDeadline([&](auto* c) { return server.stub().PredictGrasp(c, request, &response); }),
+        Check(name, WithDeadline([&](auto* c) {
+                return server.stub().PredictGrasp(c, request, &response);
+              }),
               response, &tally);
         // The same condition swept over grip forces up to the largest accepted.
         v1::SweepGripForceRequest sweep;
@@ -138,14 +153,17 @@ TEST(FiniteAnswers, EveryOkAnswerToTheFuzzCorpusIsFinite) {
         for (double g : {0.5, 5.0, 1e3, 1e5}) sweep.add_grip_forces_n(g);
         v1::SweepGripForceResponse swept;
         Check(name + " (swept)",
-              WithDeadline([&](auto* c) { return server.stub().SweepGripForce(c, sweep, &swept); }), swept, &tally);
+              WithDeadline([&](auto* c) { return server.stub().SweepGripForce(c, sweep, &swept); }),
+              swept, &tally);
         break;
       }
       case 1: {
         v1::EvaluateConditionsRequest request;
         if (!request.ParseFromString(bytes)) break;
         v1::EvaluateConditionsResponse response;
-        Check(name, WithDeadline([&](auto* c) { return server.stub().EvaluateConditions(c, request, &response); }),
+        Check(name, WithDeadline([&](auto* c) {
+                return server.stub().EvaluateConditions(c, request, &response);
+              }),
               response, &tally);
         break;
       }
@@ -153,8 +171,9 @@ TEST(FiniteAnswers, EveryOkAnswerToTheFuzzCorpusIsFinite) {
         v1::ComputeValidFocusMapRequest request;
         if (!request.ParseFromString(bytes)) break;
         v1::ComputeValidFocusMapResponse response;
-        Check(name,
-              WithDeadline([&](auto* c) { return server.stub().ComputeValidFocusMap(c, request, &response); }),
+        Check(name, WithDeadline([&](auto* c) {
+                return server.stub().ComputeValidFocusMap(c, request, &response);
+              }),
               response, &tally);
         break;
       }
@@ -162,14 +181,16 @@ TEST(FiniteAnswers, EveryOkAnswerToTheFuzzCorpusIsFinite) {
         v1::FitWeightsRequest request;
         if (!request.ParseFromString(bytes)) break;
         v1::FitWeightsResponse response;
-        Check(name, WithDeadline([&](auto* c) { return server.stub().FitWeights(c, request, &response); }), response,
-              &tally);
+        Check(name, WithDeadline([&](auto* c) {
+                return server.stub().FitWeights(c, request, &response);
+              }),
+              response, &tally);
         break;
       }
     }
   }
-  std::printf("finite answers: %d corpus files, %d OK answers (all finite), %d refused\n", files, tally.ok,
-              tally.refused);
+  std::printf("finite answers: %d corpus files, %d OK answers (all finite), %d refused\n", files,
+              tally.ok, tally.refused);
   EXPECT_GE(files, 18);
   // The seeds at the largest accepted magnitudes are answered, those beyond them refused.
   EXPECT_GE(tally.ok, 20);
@@ -198,9 +219,11 @@ TEST(FiniteAnswers, MagnitudesWhoseProductsOverflowAreRefusedNamingTheirField) {
 
   v1::GraspCondition torque = base;
   torque.mutable_external_wrench()->mutable_torque_nm()->set_x(1e308);
-  EXPECT_EQ(RefusedField(Predict(server, torque, &response)), "condition.external_wrench.torque_nm");
+  EXPECT_EQ(RefusedField(Predict(server, torque, &response)),
+            "condition.external_wrench.torque_nm");
   torque.mutable_external_wrench()->mutable_torque_nm()->set_x(1.0000001e6);  // just beyond 1e6 N m
-  EXPECT_EQ(RefusedField(Predict(server, torque, &response)), "condition.external_wrench.torque_nm");
+  EXPECT_EQ(RefusedField(Predict(server, torque, &response)),
+            "condition.external_wrench.torque_nm");
   torque.mutable_external_wrench()->mutable_torque_nm()->set_x(1e6);  // the largest accepted
   torque.mutable_external_wrench()->mutable_force_n()->set_z(-1e5);
   torque.set_grip_force_n(1e5);
@@ -208,8 +231,10 @@ TEST(FiniteAnswers, MagnitudesWhoseProductsOverflowAreRefusedNamingTheirField) {
   EXPECT_TRUE(NonFinite(response).empty());
 
   v1::GraspCondition weights = base;
-  for (int j = 0; j < 12; ++j) weights.mutable_weights()->mutable_custom()->add_values(j == 3 ? 1e308 : 1.0);
-  EXPECT_EQ(RefusedField(Predict(server, weights, &response)), "condition.weights.custom.values[3]");
+  for (int j = 0; j < 12; ++j)
+    weights.mutable_weights()->mutable_custom()->add_values(j == 3 ? 1e308 : 1.0);
+  EXPECT_EQ(RefusedField(Predict(server, weights, &response)),
+            "condition.weights.custom.values[3]");
   weights.mutable_weights()->mutable_custom()->set_values(3, 1e6);
   ASSERT_TRUE(Predict(server, weights, &response).ok());
   EXPECT_TRUE(NonFinite(response).empty());
@@ -218,12 +243,14 @@ TEST(FiniteAnswers, MagnitudesWhoseProductsOverflowAreRefusedNamingTheirField) {
     signs.mutable_weights()->mutable_sign_dependent()->add_positive_torque(1.0);
     signs.mutable_weights()->mutable_sign_dependent()->add_negative_torque(j == 5 ? 1e308 : 1.0);
   }
-  EXPECT_EQ(RefusedField(Predict(server, signs, &response)), "condition.weights.sign_dependent.negative_torque[5]");
+  EXPECT_EQ(RefusedField(Predict(server, signs, &response)),
+            "condition.weights.sign_dependent.negative_torque[5]");
 
   v1::GraspCondition friction = base;
   friction.set_model(v1::MODEL_STABLE_MIN_TORQUE);
   friction.mutable_contacts(1)->set_friction_coefficient(1e308);
-  EXPECT_EQ(RefusedField(Predict(server, friction, &response)), "condition.contacts[1].friction_coefficient");
+  EXPECT_EQ(RefusedField(Predict(server, friction, &response)),
+            "condition.contacts[1].friction_coefficient");
   for (int i = 0; i < 3; ++i) friction.mutable_contacts(i)->set_friction_coefficient(1e3);
   ASSERT_TRUE(Predict(server, friction, &response).ok());
   EXPECT_TRUE(NonFinite(response).empty());
@@ -238,16 +265,25 @@ TEST(FiniteAnswers, MagnitudesWhoseProductsOverflowAreRefusedNamingTheirField) {
       finger->add_joint_angles_rad(0.0);
     }
   }
-  EXPECT_EQ(RefusedField(Predict(server, links, &response)), "condition.full_hand.fingers[0].joint_rows[0]");
+  EXPECT_EQ(RefusedField(Predict(server, links, &response)),
+            "condition.full_hand.fingers[0].joint_rows[0]");
 
   // In a batch, such a condition fails alone, naming its field.
   v1::EvaluateConditionsRequest batch = test::ExampleBatch(2);
-  batch.mutable_conditions(1)->mutable_condition()->mutable_external_wrench()->mutable_torque_nm()->set_z(-1e308);
+  batch.mutable_conditions(1)
+      ->mutable_condition()
+      ->mutable_external_wrench()
+      ->mutable_torque_nm()
+      ->set_z(-1e308);
   v1::EvaluateConditionsResponse evaluated;
-  ASSERT_TRUE(WithDeadline([&](auto* c) { return server.stub().EvaluateConditions(c, batch, &evaluated); }).ok());
+  ASSERT_TRUE(WithDeadline([&](auto* c) {
+                return server.stub().EvaluateConditions(c, batch, &evaluated);
+              }).ok());
   EXPECT_EQ(evaluated.results(0).status().code(), 0);
-  EXPECT_EQ(evaluated.results(1).status().code(), static_cast<int>(grpc::StatusCode::INVALID_ARGUMENT));
-  EXPECT_NE(evaluated.results(1).status().message().find("conditions[1].condition.external_wrench.torque_nm"),
+  EXPECT_EQ(evaluated.results(1).status().code(),
+            static_cast<int>(grpc::StatusCode::INVALID_ARGUMENT));
+  EXPECT_NE(evaluated.results(1).status().message().find(
+                "conditions[1].condition.external_wrench.torque_nm"),
             std::string::npos)
       << evaluated.results(1).status().message();
   EXPECT_TRUE(NonFinite(evaluated).empty());
@@ -268,7 +304,9 @@ TEST(FiniteAnswers, MagnitudesWhoseProductsOverflowAreRefusedNamingTheirField) {
   EXPECT_EQ(BadRequestOf(refused).field_violations(1).field(), "grid.u_max_m");
   map.mutable_grid()->set_u_min_m(-10.0);
   map.mutable_grid()->set_u_max_m(10.0);
-  ASSERT_TRUE(WithDeadline([&](auto* c) { return server.stub().ComputeValidFocusMap(c, map, &mapped); }).ok());
+  ASSERT_TRUE(WithDeadline([&](auto* c) {
+                return server.stub().ComputeValidFocusMap(c, map, &mapped);
+              }).ok());
   EXPECT_TRUE(NonFinite(mapped).empty());
 }
 
@@ -291,16 +329,19 @@ TEST(FiniteAnswers, AHandWhoseJacobianIsZeroAtTheContactsIsRefusedWithAGripForce
   const grpc::Status free = Predict(server, zero, &response);
   ASSERT_EQ(free.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << free.error_message();
   EXPECT_NE(free.error_message().find("rank below 3"), std::string::npos) << free.error_message();
-  for (v1::Model model : {v1::MODEL_MIN_TORQUE, v1::MODEL_STABLE_MIN_TORQUE, v1::MODEL_TORQUE_STABILITY_TRADEOFF}) {
+  for (v1::Model model :
+       {v1::MODEL_MIN_TORQUE, v1::MODEL_STABLE_MIN_TORQUE, v1::MODEL_TORQUE_STABILITY_TRADEOFF}) {
     v1::GraspCondition at = zero;
     at.set_grip_force_n(5.0);
     at.set_model(model);
     const grpc::Status status = Predict(server, at, &response);
     ASSERT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT)
         << v1::Model_Name(model) << " answered " << response.ShortDebugString();
-    EXPECT_NE(status.error_message().find("rank below 3"), std::string::npos) << status.error_message();
+    EXPECT_NE(status.error_message().find("rank below 3"), std::string::npos)
+        << status.error_message();
     at.clear_object_weight();  // no load: the cost is then zero everywhere
-    EXPECT_EQ(Predict(server, at, &response).error_code(), grpc::StatusCode::INVALID_ARGUMENT) << v1::Model_Name(model);
+    EXPECT_EQ(Predict(server, at, &response).error_code(), grpc::StatusCode::INVALID_ARGUMENT)
+        << v1::Model_Name(model);
   }
   v1::GraspCondition soft = zero;
   soft.set_grip_force_n(5.0);

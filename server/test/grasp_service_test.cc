@@ -1,4 +1,8 @@
 // The service in process, through a real channel: each RPC and each error path.
+#include <google/protobuf/util/message_differencer.h>
+#include <grpcpp/generic/generic_stub.h>
+#include <gtest/gtest.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -6,10 +10,6 @@
 #include <limits>
 #include <numbers>
 #include <thread>
-
-#include <google/protobuf/util/message_differencer.h>
-#include <grpcpp/generic/generic_stub.h>
-#include <gtest/gtest.h>
 
 #include "grasp/core/models/predict_grasp.h"
 #include "server/error_status.h"
@@ -70,7 +70,8 @@ TEST(GraspService, JointPositionsComeWithAPredictionAndWithABatchThatAsks) {
     ASSERT_EQ(finger.joint_positions_m_size(), 5);
     const v1::Vector3& tip = finger.joint_positions_m(4);
     const v1::Vector3& contact = request.condition().contacts(f).position_m();
-    EXPECT_LT(std::hypot(tip.x() - contact.x(), tip.y() - contact.y(), tip.z() - contact.z()), 1e-9) << "finger " << f;
+    EXPECT_LT(std::hypot(tip.x() - contact.x(), tip.y() - contact.y(), tip.z() - contact.z()), 1e-9)
+        << "finger " << f;
   }
   v1::EvaluateConditionsRequest batch;
   *batch.add_conditions()->mutable_condition() = request.condition();
@@ -80,7 +81,8 @@ TEST(GraspService, JointPositionsComeWithAPredictionAndWithABatchThatAsks) {
   batch.mutable_options()->set_include_joint_positions(true);
   ASSERT_TRUE(Evaluate(server, batch, &with).ok());
   for (int f = 0; f < 3; ++f) {
-    EXPECT_TRUE(MessageDifferencer::Equals(with.results(0).prediction().fingers(f), single.prediction().fingers(f)))
+    EXPECT_TRUE(MessageDifferencer::Equals(with.results(0).prediction().fingers(f),
+                                           single.prediction().fingers(f)))
         << "finger " << f;
   }
 }
@@ -110,7 +112,8 @@ TEST(GraspService, WarningsReachTheWireAndANearUnitNormalIsNormalised) {
   EXPECT_EQ(near.prediction().warnings(0).reason(), v1::WARNING_REASON_NORMAL_NORMALISED);
   EXPECT_EQ(near.prediction().warnings(0).field(), "contacts[1].normal");
   for (int f = 0; f < 3; ++f) {
-    EXPECT_NEAR(near.prediction().fingers(f).force_n().y(), exact.prediction().fingers(f).force_n().y(), 1e-12);
+    EXPECT_NEAR(near.prediction().fingers(f).force_n().y(),
+                exact.prediction().fingers(f).force_n().y(), 1e-12);
   }
 
   n->set_x(n->x() * 1.01);
@@ -119,10 +122,12 @@ TEST(GraspService, WarningsReachTheWireAndANearUnitNormalIsNormalised) {
   v1::PredictGraspResponse refused;
   const grpc::Status status = Predict(server, request, &refused);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_NE(status.error_message().find("condition.contacts[1].normal"), std::string::npos) << status.error_message();
+  EXPECT_NE(status.error_message().find("condition.contacts[1].normal"), std::string::npos)
+      << status.error_message();
 
   v1::EvaluateConditionsRequest batch = test::ExampleBatch(3);
-  v1::Vector3* batch_n = batch.mutable_conditions(2)->mutable_condition()->mutable_contacts(0)->mutable_normal();
+  v1::Vector3* batch_n =
+      batch.mutable_conditions(2)->mutable_condition()->mutable_contacts(0)->mutable_normal();
   batch_n->set_x(batch_n->x() * (1 - 4e-4));
   batch_n->set_y(batch_n->y() * (1 - 4e-4));
   batch_n->set_z(batch_n->z() * (1 - 4e-4));
@@ -130,7 +135,8 @@ TEST(GraspService, WarningsReachTheWireAndANearUnitNormalIsNormalised) {
   ASSERT_TRUE(Evaluate(server, batch, &response).ok());
   EXPECT_EQ(response.results(0).prediction().warnings_size(), 0);
   ASSERT_EQ(response.results(2).prediction().warnings_size(), 1);
-  EXPECT_EQ(response.results(2).prediction().warnings(0).reason(), v1::WARNING_REASON_NORMAL_NORMALISED);
+  EXPECT_EQ(response.results(2).prediction().warnings(0).reason(),
+            v1::WARNING_REASON_NORMAL_NORMALISED);
   EXPECT_EQ(response.results(2).prediction().warnings(0).field(), "contacts[0].normal");
 }
 
@@ -187,10 +193,12 @@ TEST(GraspService, SweepGripForceReturnsTheCoresPredictionAtEachGripForce) {
   grpc::ClientContext bad;
   const grpc::Status status = server.stub().SweepGripForce(&bad, request, &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_NE(status.error_message().find("grip_forces_n[1]"), std::string::npos) << status.error_message();
+  EXPECT_NE(status.error_message().find("grip_forces_n[1]"), std::string::npos)
+      << status.error_message();
   request.clear_grip_forces_n();
   grpc::ClientContext empty;
-  EXPECT_EQ(server.stub().SweepGripForce(&empty, request, &response).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(server.stub().SweepGripForce(&empty, request, &response).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
 }
 
 TEST(GraspService, SignDependentWeightsReachTheCoreFromConditionsAndBatchOptions) {
@@ -229,7 +237,8 @@ TEST(GraspService, SignDependentWeightsReachTheCoreFromConditionsAndBatchOptions
   from_batch.weights = positive;
   from_batch.weights_negative = negative;
   from_batch.grip_force_n = 5.0;
-  EXPECT_NEAR(results.results(0).prediction().cost_nm(), core::PredictGrasp(from_batch).solution.cost, 1e-12);
+  EXPECT_NEAR(results.results(0).prediction().cost_nm(),
+              core::PredictGrasp(from_batch).solution.cost, 1e-12);
 }
 
 // A fit request whose observed forces the model made with `truth` (gravity on, grip force free
@@ -248,7 +257,9 @@ v1::FitWeightsRequest FitRequestGeneratedWith(const core::JointWeights& truth, i
     core_condition.weights = truth;
     const core::Prediction p = core::PredictGrasp(core_condition);
     c->clear_observed();
-    for (int f = 0; f < 3; ++f) ToProto(core::FingerForce(p.solution.forces, core::kAllFingers[f]), c->mutable_observed()->add_forces_n());
+    for (int f = 0; f < 3; ++f)
+      ToProto(core::FingerForce(p.solution.forces, core::kAllFingers[f]),
+              c->mutable_observed()->add_forces_n());
   }
   request.mutable_options()->set_gravity(true);
   return request;
@@ -294,7 +305,8 @@ TEST(GraspService, FitWeightsRecoversTheWeightsThatMadeTheForces) {
 
 TEST(GraspService, FitWeightsRefusesWhatItCannotFitNamingTheField) {
   test::InProcessServer server;
-  v1::FitWeightsRequest request = FitRequestGeneratedWith(core::PresetWeights(core::WeightPreset::kHeuristic), 3);
+  v1::FitWeightsRequest request =
+      FitRequestGeneratedWith(core::PresetWeights(core::WeightPreset::kHeuristic), 3);
   request.mutable_conditions(1)->clear_observed();
   request.add_free_joints(12);
   request.add_extra_starts()->add_values(1.0);
@@ -305,11 +317,16 @@ TEST(GraspService, FitWeightsRefusesWhatItCannotFitNamingTheField) {
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   for (const char* field : {"conditions[1].observed", "free_joints[0]", "extra_starts[0].values",
                             "conditions[2].condition.model"}) {
-    EXPECT_NE(status.error_message().find(field), std::string::npos) << field << ": " << status.error_message();
+    EXPECT_NE(status.error_message().find(field), std::string::npos)
+        << field << ": " << status.error_message();
   }
   // A contact the hand cannot reach fails the whole fit, named.
   request = FitRequestGeneratedWith(core::PresetWeights(core::WeightPreset::kHeuristic), 3);
-  request.mutable_conditions(2)->mutable_condition()->mutable_contacts(0)->mutable_position_m()->set_x(0.5);
+  request.mutable_conditions(2)
+      ->mutable_condition()
+      ->mutable_contacts(0)
+      ->mutable_position_m()
+      ->set_x(0.5);
   grpc::ClientContext unreachable;
   status = server.stub().FitWeights(&unreachable, request, &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
@@ -326,7 +343,8 @@ TEST(GraspService, FitWeightsRefusesWhatItCannotFitNamingTheField) {
   grpc::ClientContext huge;
   status = server.stub().FitWeights(&huge, request, &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_NE(status.error_message().find("predictions"), std::string::npos) << status.error_message();
+  EXPECT_NE(status.error_message().find("predictions"), std::string::npos)
+      << status.error_message();
   // A deadline too short for the fit ends it.
   request = FitRequestGeneratedWith(core::PresetWeights(core::WeightPreset::kHeuristic), 6);
   request.set_max_evaluations_per_start(100000);
@@ -352,7 +370,8 @@ TEST(GraspService, TheStabilityModelsAreOfferedAndReportInfeasibility) {
   v1::Prediction expected;
   ToProto(core::PredictGrasp(core_condition), kEveryPredictionField, &expected);
   EXPECT_TRUE(MessageDifferencer::Equals(response.prediction(), expected));
-  for (const auto& f : response.prediction().fingers()) EXPECT_GE(f.constraints().friction_angle_margin_rad(), 0.15 - 1e-12);
+  for (const auto& f : response.prediction().fingers())
+    EXPECT_GE(f.constraints().friction_angle_margin_rad(), 0.15 - 1e-12);
 
   // A margin no internal force can keep (mu = 1: atan(mu) = 0.785 rad) is reported, not an error.
   request.mutable_condition()->mutable_stability()->set_margin_rad(0.78);
@@ -373,11 +392,13 @@ TEST(GraspService, TheStabilityModelsAreOfferedAndReportInfeasibility) {
   ConditionDefaults defaults = DefaultsOf(batch.options());
   EXPECT_EQ(defaults.stability.weight_nm_per_rad, 0.05);
   EXPECT_NEAR(results.results(1).prediction().cost_nm(),
-              core::PredictGrasp(ToCore(batch.conditions(1).condition(), defaults)).solution.cost, 1e-15);
+              core::PredictGrasp(ToCore(batch.conditions(1).condition(), defaults)).solution.cost,
+              1e-15);
   batch.mutable_options()->mutable_stability()->set_margin_rad(2.0);
   const grpc::Status status = Evaluate(server, batch, &results);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_NE(status.error_message().find("options.stability.margin_rad"), std::string::npos) << status.error_message();
+  EXPECT_NE(status.error_message().find("options.stability.margin_rad"), std::string::npos)
+      << status.error_message();
   // Without a grip force these models are refused like the virtual finger.
   request.mutable_condition()->clear_grip_force_n();
   EXPECT_EQ(Predict(server, request, &response).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
@@ -404,22 +425,28 @@ TEST(GraspService, SoftFingerContactsCarryNormalTorquesWithinTheirTorsionalLimit
   const auto& fingers = response.prediction().fingers();
   EXPECT_EQ(fingers[1].normal_torque_nm(), 0.0);
   EXPECT_TRUE(fingers[1].constraints().torsional_holds());
-  EXPECT_GT(std::abs(fingers[0].normal_torque_nm()) + std::abs(fingers[2].normal_torque_nm()), 1e-6);
+  EXPECT_GT(std::abs(fingers[0].normal_torque_nm()) + std::abs(fingers[2].normal_torque_nm()),
+            1e-6);
   for (int i : {0, 2}) {
-    EXPECT_NEAR(fingers[i].constraints().torsional_margin_nm(),
-                0.004 * fingers[i].constraints().normal_force_n() - std::abs(fingers[i].normal_torque_nm()), 1e-15);
+    EXPECT_NEAR(
+        fingers[i].constraints().torsional_margin_nm(),
+        0.004 * fingers[i].constraints().normal_force_n() - std::abs(fingers[i].normal_torque_nm()),
+        1e-15);
   }
   // Only minimum torque models them; an unknown contact model is named.
   request.mutable_condition()->set_model(v1::MODEL_VIRTUAL_FINGER);
   grpc::Status status = Predict(server, request, &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_NE(status.error_message().find("condition.model"), std::string::npos) << status.error_message();
+  EXPECT_NE(status.error_message().find("condition.model"), std::string::npos)
+      << status.error_message();
   request.mutable_condition()->set_model(v1::MODEL_MIN_TORQUE);
   request.mutable_condition()->mutable_contacts(1)->set_model(static_cast<v1::ContactModel>(9));
   request.mutable_condition()->mutable_contacts(2)->set_torsional_friction_m(0.5);
   status = Predict(server, request, &response);
-  EXPECT_NE(status.error_message().find("condition.contacts[1].model"), std::string::npos) << status.error_message();
-  EXPECT_NE(status.error_message().find("condition.contacts[2].torsional_friction_m"), std::string::npos)
+  EXPECT_NE(status.error_message().find("condition.contacts[1].model"), std::string::npos)
+      << status.error_message();
+  EXPECT_NE(status.error_message().find("condition.contacts[2].torsional_friction_m"),
+            std::string::npos)
       << status.error_message();
 }
 
@@ -451,9 +478,10 @@ TEST(GraspService, InvalidRequestGetsInvalidArgumentWithEveryViolation) {
 TEST(GraspService, BytesThatDoNotParseAreInvalidArgumentNamingTheRequestType) {
   test::InProcessServer server;
   grpc::GenericStub generic(server.channel());
-  const std::string garbage("\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\x01", 12);  // a tag past the varint limit
-  for (const std::string method : {"PredictGrasp", "EvaluateConditions", "SweepGripForce", "FitWeights",
-                                   "ComputeValidFocusMap"}) {
+  const std::string garbage("\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\x01",
+                            12);  // a tag past the varint limit
+  for (const std::string method : {"PredictGrasp", "EvaluateConditions", "SweepGripForce",
+                                   "FitWeights", "ComputeValidFocusMap"}) {
     SCOPED_TRACE(method);
     grpc::Slice slice(garbage);
     const grpc::ByteBuffer request(&slice, 1);
@@ -461,11 +489,12 @@ TEST(GraspService, BytesThatDoNotParseAreInvalidArgumentNamingTheRequestType) {
     grpc::ClientContext context;
     context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
     std::promise<grpc::Status> done;
-    generic.UnaryCall(&context, "/grasp.v1.GraspService/" + method, grpc::StubOptions(), &request, &response,
-                      [&done](grpc::Status status) { done.set_value(status); });
+    generic.UnaryCall(&context, "/grasp.v1.GraspService/" + method, grpc::StubOptions(), &request,
+                      &response, [&done](grpc::Status status) { done.set_value(status); });
     const grpc::Status status = done.get_future().get();
     EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << status.error_message();
-    EXPECT_NE(status.error_message().find("not a valid grasp.v1." + method + "Request"), std::string::npos)
+    EXPECT_NE(status.error_message().find("not a valid grasp.v1." + method + "Request"),
+              std::string::npos)
         << status.error_message();
     ASSERT_TRUE(ErrorInfoOf(status).has_value());
     EXPECT_EQ(ErrorInfoOf(status)->reason(), "MALFORMED_REQUEST");
@@ -488,7 +517,8 @@ TEST(GraspService, UnreachableContactIsInvalidArgumentNamingTheContact) {
   const v1::BadRequest details = BadRequestOf(status);
   ASSERT_EQ(details.field_violations_size(), 1);
   EXPECT_EQ(details.field_violations(0).field(), "condition.contacts[1]");
-  EXPECT_NE(details.field_violations(0).description().find("index cannot reach"), std::string::npos);
+  EXPECT_NE(details.field_violations(0).description().find("index cannot reach"),
+            std::string::npos);
 
   // Every RPC names what the core refuses by its path from the request's root, the same way.
   v1::SweepGripForceRequest sweep;
@@ -519,8 +549,13 @@ TEST(GraspService, ManyLongViolationsStillArriveAsInvalidArgument) {
 TEST(GraspService, OneBadConditionDoesNotFailTheBatch) {
   test::InProcessServer server;
   v1::EvaluateConditionsRequest request = test::ExampleBatch(4);
-  request.mutable_conditions(1)->mutable_condition()->mutable_contacts(0)->set_friction_coefficient(0.0);
-  request.mutable_conditions(2)->mutable_condition()->mutable_contacts(2)->mutable_position_m()->set_x(0.3);
+  request.mutable_conditions(1)->mutable_condition()->mutable_contacts(0)->set_friction_coefficient(
+      0.0);
+  request.mutable_conditions(2)
+      ->mutable_condition()
+      ->mutable_contacts(2)
+      ->mutable_position_m()
+      ->set_x(0.3);
   v1::EvaluateConditionsResponse response;
   ASSERT_TRUE(Evaluate(server, request, &response).ok());
   ASSERT_EQ(response.results_size(), 4);
@@ -529,12 +564,14 @@ TEST(GraspService, OneBadConditionDoesNotFailTheBatch) {
   EXPECT_EQ(response.results(1).status().field_violations(0).field(),
             "conditions[1].condition.contacts[0].friction_coefficient");
   EXPECT_EQ(response.results(2).status().code(), 3);
-  EXPECT_EQ(response.results(2).status().field_violations(0).field(), "conditions[2].condition.contacts[2]");
+  EXPECT_EQ(response.results(2).status().field_violations(0).field(),
+            "conditions[2].condition.contacts[2]");
   EXPECT_EQ(response.results(3).status().code(), 0);
   EXPECT_EQ(response.summary().solved_count(), 2);
   EXPECT_EQ(response.summary().failed_count(), 2);
   EXPECT_EQ(response.summary().overall().count(), 6);  // two conditions x three fingers observed
-  for (int i = 0; i < response.results_size(); ++i) EXPECT_EQ(response.results(i).id(), "c" + std::to_string(i));
+  for (int i = 0; i < response.results_size(); ++i)
+    EXPECT_EQ(response.results(i).id(), "c" + std::to_string(i));
 }
 
 // A condition breaking dozens of rules gets a bounded status, as a call does: the first few in
@@ -568,7 +605,8 @@ TEST(GraspService, ABatchConditionsViolationsAreBoundedAsACallsAre) {
   const v1::ConditionStatus& status = response.results(1).status();
   ASSERT_EQ(status.code(), grpc::StatusCode::INVALID_ARGUMENT);
   ASSERT_EQ(status.field_violations_size(), 21) << status.DebugString();
-  EXPECT_NE(status.field_violations(20).description().find("more violations, not listed"), std::string::npos);
+  EXPECT_NE(status.field_violations(20).description().find("more violations, not listed"),
+            std::string::npos);
   EXPECT_NE(status.message().find("more (see details)"), std::string::npos) << status.message();
   EXPECT_LE(status.message().size(), 1024u);
   EXPECT_EQ(response.results(0).status().code(), 0) << "the good condition is solved";
@@ -587,13 +625,15 @@ TEST(GraspService, BatchPredictionsEqualSinglePredictionsAndErrorsAreTheAngles) 
     v1::PredictGraspResponse one;
     ASSERT_TRUE(Predict(server, single, &one).ok());
     v1::Prediction expected = one.prediction();
-    expected.mutable_posture()->clear_hand_jacobian();  // batches omit J and the joints unless asked
+    expected.mutable_posture()
+        ->clear_hand_jacobian();  // batches omit J and the joints unless asked
     for (v1::FingerPrediction& f : *expected.mutable_fingers()) f.clear_joint_positions_m();
     EXPECT_TRUE(MessageDifferencer::Equals(response.results(i).prediction(), expected));
     // The thumb's error is the in-plane angle between the observed and predicted forces.
     const v1::Vector3& F = one.prediction().fingers(0).force_n();
     const v1::Vector3& O = request.conditions(i).observed().forces_n(0);
-    const double angle = std::abs(std::atan2(F.x() * O.y() - F.y() * O.x(), F.x() * O.x() + F.y() * O.y()));
+    const double angle =
+        std::abs(std::atan2(F.x() * O.y() - F.y() * O.x(), F.x() * O.x() + F.y() * O.y()));
     EXPECT_NEAR(response.results(i).angular_errors().thumb_rad(), angle, 1e-12);
   }
 }
@@ -628,7 +668,8 @@ TEST(GraspService, AResponseOverTheSendLimitIsAClearErrorNotAFailedSend) {
   constexpr int kBatch = 1000;
   test::InProcessServer server(2, kBatch);
   v1::EvaluateConditionsRequest request = test::ExampleBatch(kBatch);
-  for (int i = 0; i < kBatch; ++i) request.mutable_conditions(i)->set_id(std::to_string(i) + std::string(4500, 'x'));
+  for (int i = 0; i < kBatch; ++i)
+    request.mutable_conditions(i)->set_id(std::to_string(i) + std::string(4500, 'x'));
   const size_t limit = static_cast<size_t>(MaxMessageBytes(kBatch));
   ASSERT_LT(request.ByteSizeLong(), limit) << "the request itself must fit";
   v1::EvaluateConditionsResponse response;
@@ -636,14 +677,16 @@ TEST(GraspService, AResponseOverTheSendLimitIsAClearErrorNotAFailedSend) {
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
   const grpc::Status status = server.stub().EvaluateConditions(&context, request, &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << status.error_message();
-  EXPECT_NE(status.error_message().find("over the send limit of " + std::to_string(limit)), std::string::npos)
+  EXPECT_NE(status.error_message().find("over the send limit of " + std::to_string(limit)),
+            std::string::npos)
       << status.error_message();
   ASSERT_TRUE(ErrorInfoOf(status).has_value());
   EXPECT_EQ(ErrorInfoOf(status)->reason(), "RESPONSE_TOO_LARGE");
   EXPECT_FALSE(RetryDelayOf(status).has_value()) << "not worth retrying as it is";
   EXPECT_EQ(context.GetServerTrailingMetadata().count(GraspServiceImpl::kRetryAfterKey), 0u);
   // Half the ids' length fits.
-  for (int i = 0; i < kBatch; ++i) request.mutable_conditions(i)->set_id(std::to_string(i) + std::string(1000, 'x'));
+  for (int i = 0; i < kBatch; ++i)
+    request.mutable_conditions(i)->set_id(std::to_string(i) + std::string(1000, 'x'));
   EXPECT_TRUE(Evaluate(server, request, &response, std::chrono::seconds(120)).ok());
 }
 
@@ -652,7 +695,8 @@ TEST(GraspService, WorkBeyondTheInFlightLimitIsRefusedAtOnceAsBusy) {
   test::InProcessServer server(2, 100, 10);
   v1::EvaluateConditionsResponse response;
   grpc::ClientContext context;
-  const grpc::Status busy = server.stub().EvaluateConditions(&context, test::ExampleBatch(11), &response);
+  const grpc::Status busy =
+      server.stub().EvaluateConditions(&context, test::ExampleBatch(11), &response);
   EXPECT_EQ(busy.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_NE(busy.error_message().find("server busy"), std::string::npos) << busy.error_message();
   EXPECT_NE(busy.error_message().find("limit of 10"), std::string::npos) << busy.error_message();
@@ -696,7 +740,8 @@ void ExpectServerFreeSoonAfter(test::InProcessServer& server, double seconds_per
   const auto start = std::chrono::steady_clock::now();
   v1::EvaluateConditionsResponse small;
   ASSERT_TRUE(Evaluate(server, test::ExampleBatch(2), &small).ok());
-  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double waited =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_LT(waited, 0.2 * seconds_per_condition * abandoned_conditions)
       << "the server seems to have kept working on the abandoned batch";
 }
@@ -708,14 +753,17 @@ void ExpectServerFreeSoonAfter(test::InProcessServer& server, double seconds_per
 TEST(GraspService, WorkThatCouldNotStartSoonIsRefusedAtOnceAsBusy) {
   test::InProcessServer server(2);
   // 30 conditions x 3 starts x 100,001 evaluations, every weight free: minutes of work.
-  v1::FitWeightsRequest long_fit = FitRequestGeneratedWith(core::PresetWeights(core::WeightPreset::kHeuristic), 30);
+  v1::FitWeightsRequest long_fit =
+      FitRequestGeneratedWith(core::PresetWeights(core::WeightPreset::kHeuristic), 30);
   long_fit.set_max_evaluations_per_start(100000);
-  for (auto& c : *long_fit.mutable_conditions()) c.mutable_observed()->mutable_forces_n(0)->set_z(0.3);  // no exact fit
+  for (auto& c : *long_fit.mutable_conditions())
+    c.mutable_observed()->mutable_forces_n(0)->set_z(0.3);  // no exact fit
   grpc::ClientContext fit_context;
   fit_context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(300));
   v1::FitWeightsResponse fit_response;
-  auto fit = std::async(std::launch::async,
-                        [&] { return server.stub().FitWeights(&fit_context, long_fit, &fit_response); });
+  auto fit = std::async(std::launch::async, [&] {
+    return server.stub().FitWeights(&fit_context, long_fit, &fit_response);
+  });
   const v1::EvaluateConditionsRequest batch = test::ExampleBatch(100);
   v1::EvaluateConditionsResponse response;
   grpc::Status refused;
@@ -725,16 +773,18 @@ TEST(GraspService, WorkThatCouldNotStartSoonIsRefusedAtOnceAsBusy) {
          fit.wait_for(std::chrono::milliseconds(20)) == std::future_status::timeout) {
     const auto start = std::chrono::steady_clock::now();
     refused = Evaluate(server, batch, &response, std::chrono::seconds(60));
-    refused_after_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    refused_after_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (refused.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) break;
   }
   ASSERT_EQ(fit.wait_for(std::chrono::seconds(0)), std::future_status::timeout)
       << "the fit ended before the batch was refused: " << fit.get().error_message();
   ASSERT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << refused.error_message();
-  std::printf("behind a long fit, a 100-condition batch refused after %.1f ms: %s\n", 1e3 * refused_after_s,
-              refused.error_message().c_str());
+  std::printf("behind a long fit, a 100-condition batch refused after %.1f ms: %s\n",
+              1e3 * refused_after_s, refused.error_message().c_str());
   EXPECT_LT(refused_after_s, 1.0) << "refused at once, not after waiting";
-  EXPECT_NE(refused.error_message().find("of work ahead"), std::string::npos) << refused.error_message();
+  EXPECT_NE(refused.error_message().find("of work ahead"), std::string::npos)
+      << refused.error_message();
   ASSERT_TRUE(ErrorInfoOf(refused).has_value());
   EXPECT_EQ(ErrorInfoOf(refused)->reason(), "SERVER_BUSY");
   EXPECT_TRUE(RetryDelayOf(refused).has_value()) << "a busy refusal says when to retry";
@@ -811,7 +861,8 @@ TEST(GraspService, AMaximalBatchFitsTheMessageLimits) {
   ASSERT_TRUE(Evaluate(server, example, &response).ok());
   v1::ConditionResult result = response.results(0);
   result.set_id(std::string(36, 'x'));
-  EXPECT_LT((result.ByteSizeLong() + 4) * 10000 + 1000, static_cast<size_t>(MaxMessageBytes(10000)));
+  EXPECT_LT((result.ByteSizeLong() + 4) * 10000 + 1000,
+            static_cast<size_t>(MaxMessageBytes(10000)));
 }
 
 }  // namespace
@@ -833,7 +884,8 @@ TEST(GraspService, ValidFocusMapIsTheCoresMap) {
   v1::ComputeValidFocusMapResponse response;
   grpc::ClientContext context;
   ASSERT_TRUE(server.stub().ComputeValidFocusMap(&context, request, &response).ok());
-  const core::ValidFocusMap map = core::ComputeValidFocusMap(core::ExampleContacts(), ToCore(request.grid(), true));
+  const core::ValidFocusMap map =
+      core::ComputeValidFocusMap(core::ExampleContacts(), ToCore(request.grid(), true));
   v1::ComputeValidFocusMapResponse expected;
   ToProto(map, &expected);
   EXPECT_TRUE(MessageDifferencer::Equals(response, expected));

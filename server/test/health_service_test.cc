@@ -1,14 +1,15 @@
 // grpc.health.v1 served by HealthService through a real channel: Check, Watch updates, and the
 // bound on Watch streams open at once.
-#include <chrono>
-#include <memory>
-#include <thread>
+#include "server/health_service.h"
 
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <memory>
+#include <thread>
+
 #include "grpc/health/v1/health.grpc.pb.h"
-#include "server/health_service.h"
 
 namespace grasp::server {
 namespace {
@@ -26,7 +27,8 @@ class HealthServer {
     server_ = builder.BuildAndStart();
     health.SetServingStatus("", true);
     health.SetServingStatus("grasp.v1.GraspService", true);
-    stub = Health::NewStub(grpc::CreateChannel("127.0.0.1:" + std::to_string(port_), grpc::InsecureChannelCredentials()));
+    stub = Health::NewStub(grpc::CreateChannel("127.0.0.1:" + std::to_string(port_),
+                                               grpc::InsecureChannelCredentials()));
   }
   ~HealthServer() {
     health.FinishWatches();
@@ -53,7 +55,8 @@ struct Watch {
 };
 
 bool WaitFor(const std::function<bool()>& done) {
-  for (int i = 0; i < 500 && !done(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  for (int i = 0; i < 500 && !done(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   return done();
 }
 
@@ -75,7 +78,8 @@ TEST(HealthService, CheckAnswersTheStatusOfKnownServicesAndNotFoundOtherwise) {
   EXPECT_EQ(response.status(), HealthCheckResponse::NOT_SERVING);
   grpc::ClientContext unknown_context;
   request.set_service("no.such.Service");
-  EXPECT_EQ(server.stub->Check(&unknown_context, request, &response).error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(server.stub->Check(&unknown_context, request, &response).error_code(),
+            grpc::StatusCode::NOT_FOUND);
 }
 
 TEST(HealthService, AWatchGetsTheStatusAtOnceAndEveryChange) {
@@ -124,7 +128,8 @@ TEST(HealthService, WatchStreamsBeyondTheBoundAreRefusedAndACancelledOneFreesIts
   EXPECT_FALSE(first->reader->Read(&response));
   first->reader->Finish();
   first.reset();
-  ASSERT_TRUE(WaitFor([&] { return server.health.open_watches() == 1; })) << server.health.open_watches();
+  ASSERT_TRUE(WaitFor([&] { return server.health.open_watches() == 1; }))
+      << server.health.open_watches();
   Watch again(*server.stub, "");
   ASSERT_TRUE(again.reader->Read(&response));
   EXPECT_EQ(response.status(), HealthCheckResponse::SERVING);

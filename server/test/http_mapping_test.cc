@@ -1,13 +1,13 @@
 #include "server/http_mapping.h"
 
-#include <fstream>
-#include <sstream>
-#include <stdexcept>
-
 #include <gmock/gmock.h>
 #include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
 
 #include "grasp/v1/grasp_service.pb.h"
 #include "server/error_status.h"
@@ -25,19 +25,31 @@ google::protobuf::Struct Parsed(const std::string& json) {
 
 TEST(HttpMapping, StatusCodesFollowTheStandardMapping) {
   using grpc::StatusCode;
-  const std::pair<StatusCode, int> expected[] = {
-      {StatusCode::OK, 200}, {StatusCode::CANCELLED, 499}, {StatusCode::UNKNOWN, 500},
-      {StatusCode::INVALID_ARGUMENT, 400}, {StatusCode::DEADLINE_EXCEEDED, 504}, {StatusCode::NOT_FOUND, 404},
-      {StatusCode::ALREADY_EXISTS, 409}, {StatusCode::PERMISSION_DENIED, 403}, {StatusCode::RESOURCE_EXHAUSTED, 429},
-      {StatusCode::FAILED_PRECONDITION, 400}, {StatusCode::ABORTED, 409}, {StatusCode::OUT_OF_RANGE, 400},
-      {StatusCode::UNIMPLEMENTED, 501}, {StatusCode::INTERNAL, 500}, {StatusCode::UNAVAILABLE, 503},
-      {StatusCode::DATA_LOSS, 500}, {StatusCode::UNAUTHENTICATED, 401}};
-  for (const auto& [code, http] : expected) EXPECT_EQ(HttpStatusOf(code), http) << "gRPC code " << code;
+  const std::pair<StatusCode, int> expected[] = {{StatusCode::OK, 200},
+                                                 {StatusCode::CANCELLED, 499},
+                                                 {StatusCode::UNKNOWN, 500},
+                                                 {StatusCode::INVALID_ARGUMENT, 400},
+                                                 {StatusCode::DEADLINE_EXCEEDED, 504},
+                                                 {StatusCode::NOT_FOUND, 404},
+                                                 {StatusCode::ALREADY_EXISTS, 409},
+                                                 {StatusCode::PERMISSION_DENIED, 403},
+                                                 {StatusCode::RESOURCE_EXHAUSTED, 429},
+                                                 {StatusCode::FAILED_PRECONDITION, 400},
+                                                 {StatusCode::ABORTED, 409},
+                                                 {StatusCode::OUT_OF_RANGE, 400},
+                                                 {StatusCode::UNIMPLEMENTED, 501},
+                                                 {StatusCode::INTERNAL, 500},
+                                                 {StatusCode::UNAVAILABLE, 503},
+                                                 {StatusCode::DATA_LOSS, 500},
+                                                 {StatusCode::UNAUTHENTICATED, 401}};
+  for (const auto& [code, http] : expected)
+    EXPECT_EQ(HttpStatusOf(code), http) << "gRPC code " << code;
 }
 
 // The JSON error is google.rpc.Status: code, message, and each detail with its @type.
 TEST(HttpMapping, ErrorBodyCarriesTheStatusAndItsDetails) {
-  const grpc::Status status = InvalidArgumentStatus({{"condition.contacts[1].normal", "must be a unit vector"}});
+  const grpc::Status status =
+      InvalidArgumentStatus({{"condition.contacts[1].normal", "must be a unit vector"}});
   const google::protobuf::Struct body = Parsed(ErrorBodyJson(status));
   EXPECT_EQ(body.fields().at("code").number_value(), 3);
   EXPECT_EQ(body.fields().at("message").string_value(), status.error_message());
@@ -53,14 +65,16 @@ TEST(HttpMapping, ErrorBodyCarriesTheStatusAndItsDetails) {
   EXPECT_EQ(violation.at("field").string_value(), "condition.contacts[1].normal");
   EXPECT_EQ(violation.at("description").string_value(), "must be a unit vector");
 
-  const grpc::Status busy = ErrorStatus(grpc::StatusCode::RESOURCE_EXHAUSTED, "server busy", error_reason::kServerBusy,
-                                        {{"limit", "10"}}, std::chrono::milliseconds(100));
+  const grpc::Status busy =
+      ErrorStatus(grpc::StatusCode::RESOURCE_EXHAUSTED, "server busy", error_reason::kServerBusy,
+                  {{"limit", "10"}}, std::chrono::milliseconds(100));
   const google::protobuf::Struct refused = Parsed(ErrorBodyJson(busy));
   const auto& retry = refused.fields().at("details").list_value().values(1).struct_value().fields();
   EXPECT_EQ(retry.at("@type").string_value(), "type.googleapis.com/google.rpc.RetryInfo");
   EXPECT_EQ(retry.at("retryDelay").string_value(), "0.100s");
   // A status without details still has the shape.
-  const google::protobuf::Struct bare = Parsed(ErrorBodyJson(grpc::Status(grpc::StatusCode::UNAVAILABLE, "gone")));
+  const google::protobuf::Struct bare =
+      Parsed(ErrorBodyJson(grpc::Status(grpc::StatusCode::UNAVAILABLE, "gone")));
   EXPECT_EQ(bare.fields().at("code").number_value(), 14);
   EXPECT_EQ(bare.fields().at("details").list_value().values_size(), 0);
 }
@@ -108,7 +122,8 @@ TEST(HttpMapping, EveryMethodHasOneRouteAndTheCheckedInRulesAreThem) {
   ASSERT_TRUE(in) << "deploy/grpc-gateway/http-rules.yaml is missing";
   std::stringstream text;
   text << in.rdbuf();
-  EXPECT_EQ(text.str(), HttpRulesYaml()) << "regenerate it: grasp-server --print-http-rules > deploy/grpc-gateway/http-rules.yaml";
+  EXPECT_EQ(text.str(), HttpRulesYaml())
+      << "regenerate it: grasp-server --print-http-rules > deploy/grpc-gateway/http-rules.yaml";
 }
 
 }  // namespace

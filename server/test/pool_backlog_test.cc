@@ -1,10 +1,10 @@
 #include "server/pool_backlog.h"
 
+#include <gtest/gtest.h>
+
 #include <chrono>
 #include <optional>
 #include <thread>
-
-#include <gtest/gtest.h>
 
 namespace grasp::server {
 namespace {
@@ -41,10 +41,13 @@ TEST(PoolBacklog, TimeRunTakesOffTheEstimateButNeverBelowZero) {
   EXPECT_LT(wait, 0.41);
   EXPECT_GE(wait, 0.3) << "the queued call has not started: all of its estimate is ahead";
   std::this_thread::sleep_for(std::chrono::milliseconds(150));
-  EXPECT_NEAR(backlog.WaitSeconds(), 0.3, 1e-9) << "a call past its estimate counts as about to end";
+  EXPECT_NEAR(backlog.WaitSeconds(), 0.3, 1e-9)
+      << "a call past its estimate counts as about to end";
 }
 
-TEST(PoolBacklog, RefusesAPoolWithoutWorkers) { EXPECT_THROW(PoolBacklog(0), std::invalid_argument); }
+TEST(PoolBacklog, RefusesAPoolWithoutWorkers) {
+  EXPECT_THROW(PoolBacklog(0), std::invalid_argument);
+}
 
 }  // namespace
 }  // namespace grasp::server

@@ -1,9 +1,10 @@
 // The conversion of core results to the wire: what is undefined stays unset.
+#include "server/proto_conversion.h"
+
 #include <google/protobuf/descriptor.h>
 #include <gtest/gtest.h>
 
 #include "grasp/core/models/predict_grasp.h"
-#include "server/proto_conversion.h"
 
 namespace grasp::server {
 namespace {
@@ -50,7 +51,8 @@ TEST(ProtoConversion, EveryModelHasAWireValueAndBack) {
     EXPECT_TRUE(FindCoreModel(wire).has_value()) << v1::Model_Name(wire) << " has no core model";
   }
   EXPECT_FALSE(FindCoreModel(v1::MODEL_UNSPECIFIED).has_value());
-  EXPECT_EQ(ToCore(v1::MODEL_UNSPECIFIED, core::GraspModel::kStableMinTorque), core::GraspModel::kStableMinTorque);
+  EXPECT_EQ(ToCore(v1::MODEL_UNSPECIFIED, core::GraspModel::kStableMinTorque),
+            core::GraspModel::kStableMinTorque);
   EXPECT_FALSE(FindCoreModel(static_cast<v1::Model>(99)).has_value());
 }
 

@@ -1,9 +1,9 @@
 #include "server/request_validation.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <limits>
-
-#include <gtest/gtest.h>
 
 #include "tests/support/example_requests.h"
 
@@ -16,11 +16,10 @@ const double kInf = std::numeric_limits<double>::infinity();
 // The fields named by the violations of a condition under "condition".
 std::vector<std::string> Fields(const v1::GraspCondition& condition) {
   std::vector<std::string> fields;
-  for (const FieldViolation& v : ValidateCondition(condition, "condition")) fields.push_back(v.field);
+  for (const FieldViolation& v : ValidateCondition(condition, "condition"))
+    fields.push_back(v.field);
   return fields;
 }
-
-
 
 TEST(RequestValidation, TheExampleIsValid) {
   EXPECT_TRUE(ValidateCondition(test::ExampleConditionMessage(), "condition").empty());
@@ -74,8 +73,8 @@ TEST(RequestValidation, WrongCounts) {
   v1::GraspCondition c = test::ExampleConditionMessage();
   c.mutable_contacts()->RemoveLast();
   c.mutable_weights()->mutable_custom()->add_values(1.0);
-  EXPECT_EQ(Fields(c), (std::vector<std::string>{"condition.contacts",
-                                                 "condition.weights.custom.values"}));
+  EXPECT_EQ(Fields(c),
+            (std::vector<std::string>{"condition.contacts", "condition.weights.custom.values"}));
   c = test::ExampleConditionMessage();
   c.mutable_full_hand()->add_fingers();
   EXPECT_EQ(Fields(c), std::vector<std::string>{"condition.full_hand.fingers"});
@@ -86,8 +85,9 @@ TEST(RequestValidation, SignDependentWeightsNeedTwelvePositiveValuesEach) {
   auto* w = c.mutable_weights()->mutable_sign_dependent();
   for (int j = 0; j < 12; ++j) w->add_positive_torque(j == 4 ? 0.0 : 1.0);
   for (int j = 0; j < 11; ++j) w->add_negative_torque(1.0);
-  EXPECT_EQ(Fields(c), (std::vector<std::string>{"condition.weights.sign_dependent.positive_torque[4]",
-                                                 "condition.weights.sign_dependent.negative_torque"}));
+  EXPECT_EQ(Fields(c),
+            (std::vector<std::string>{"condition.weights.sign_dependent.positive_torque[4]",
+                                      "condition.weights.sign_dependent.negative_torque"}));
   w->set_positive_torque(4, 2.0);
   w->add_negative_torque(3.0);
   EXPECT_TRUE(Fields(c).empty());
@@ -142,7 +142,8 @@ TEST(RequestValidation, AListFarTooLongIsOneViolationWithItsCount) {
   FieldViolations v = ValidateFitWeightsRequest(fit, 10000);
   std::vector<std::string> on_free_joints;
   for (const FieldViolation& one : v) {
-    if (one.field.rfind("free_joints", 0) == 0) on_free_joints.push_back(one.field + ": " + one.description);
+    if (one.field.rfind("free_joints", 0) == 0)
+      on_free_joints.push_back(one.field + ": " + one.description);
   }
   ASSERT_EQ(on_free_joints.size(), 1u);
   EXPECT_EQ(on_free_joints[0], "free_joints: at most 12 joints, each once, got 1000000 entries");

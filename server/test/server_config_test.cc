@@ -1,8 +1,8 @@
 #include "server/server_config.h"
 
-#include <map>
-
 #include <gtest/gtest.h>
+
+#include <map>
 
 namespace grasp::server {
 namespace {
@@ -26,7 +26,8 @@ TEST(ServerConfig, DefaultsAreSafeForALaptop) {
 
 TEST(ServerConfig, FlagsOverrideTheEnvironment) {
   const auto c = std::get<ServerConfig>(
-      Parse({"--address", "0.0.0.0:7000", "--max-batch=50", "--log-format", "json", "--reflection", "false"},
+      Parse({"--address", "0.0.0.0:7000", "--max-batch=50", "--log-format", "json", "--reflection",
+             "false"},
             {{"GRASP_ADDRESS", "127.0.0.1:1"}, {"GRASP_THREADS", "3"}, {"GRASP_MAX_BATCH", "20"}}));
   EXPECT_EQ(c.address, "0.0.0.0:7000");
   EXPECT_EQ(c.threads, 3);
@@ -36,15 +37,19 @@ TEST(ServerConfig, FlagsOverrideTheEnvironment) {
 }
 
 TEST(ServerConfig, BadValuesAreErrorsThatNameTheFlag) {
-  EXPECT_NE(std::get<std::string>(Parse({"--threads", "many"})).find("--threads"), std::string::npos);
+  EXPECT_NE(std::get<std::string>(Parse({"--threads", "many"})).find("--threads"),
+            std::string::npos);
   EXPECT_NE(std::get<std::string>(Parse({"--bogus", "1"})).find("not expected"), std::string::npos);
   EXPECT_NE(std::get<std::string>(Parse({}, {{"GRASP_LOG_LEVEL", "loud"}})).find("GRASP_LOG_LEVEL"),
             std::string::npos);
   EXPECT_TRUE(std::holds_alternative<std::string>(Parse({"--max-batch"})));
   EXPECT_TRUE(std::holds_alternative<HelpRequested>(Parse({"--help"})));
   EXPECT_EQ(std::get<ServerConfig>(Parse({"--max-in-flight", "50000"})).max_in_flight, 50000);
-  const std::string too_small = std::get<std::string>(Parse({"--max-batch", "500", "--max-in-flight", "100"}));
-  EXPECT_NE(too_small.find("--max-in-flight (100) must be at least --max-batch (500)"), std::string::npos) << too_small;
+  const std::string too_small =
+      std::get<std::string>(Parse({"--max-batch", "500", "--max-in-flight", "100"}));
+  EXPECT_NE(too_small.find("--max-in-flight (100) must be at least --max-batch (500)"),
+            std::string::npos)
+      << too_small;
   EXPECT_NE(ServerUsage().find("GRASP_MAX_BATCH"), std::string::npos);
 }
 
@@ -88,45 +93,59 @@ TEST(ServerConfig, AnUnknownFlagIsNotAMissingValue) {
 }
 
 TEST(ServerConfig, BadValuesNameTheFlagAndWhatItAccepts) {
-  auto error = [](std::vector<std::string> args) { return std::get<std::string>(Parse(std::move(args))); };
-  EXPECT_NE(error({"--max-batch=0"}).find("--max-batch: Value 0 not in range 1 to 500000"), std::string::npos)
+  auto error = [](std::vector<std::string> args) {
+    return std::get<std::string>(Parse(std::move(args)));
+  };
+  EXPECT_NE(error({"--max-batch=0"}).find("--max-batch: Value 0 not in range 1 to 500000"),
+            std::string::npos)
       << error({"--max-batch=0"});
   EXPECT_NE(error({"--log-level", "loud"}).find("--log-level"), std::string::npos);
-  EXPECT_NE(error({"--log-level", "loud"}).find("critical"), std::string::npos) << error({"--log-level", "loud"});
+  EXPECT_NE(error({"--log-level", "loud"}).find("critical"), std::string::npos)
+      << error({"--log-level", "loud"});
   EXPECT_NE(error({"--log-format", "xml"}).find("--log-format"), std::string::npos);
   EXPECT_NE(error({"--address", "50051"}).find("--address: expected host:port"), std::string::npos)
       << error({"--address", "50051"});
   EXPECT_NE(error({"--metrics-address", "9464"}).find("host:port or empty"), std::string::npos);
   EXPECT_NE(error({"--reflection", "yes"}).find("--reflection"), std::string::npos);
   // NaN passes every comparison, so a plain range check would let it through.
-  EXPECT_NE(error({"--grace-period", "nan"}).find("--grace-period: expected seconds in 0..3600"), std::string::npos)
+  EXPECT_NE(error({"--grace-period", "nan"}).find("--grace-period: expected seconds in 0..3600"),
+            std::string::npos)
       << error({"--grace-period", "nan"});
   EXPECT_NE(error({"--shutdown-delay", "-1"}).find("--shutdown-delay"), std::string::npos);
   EXPECT_NE(error({"--max-in-flight", "100000001"}).find("--max-in-flight"), std::string::npos);
   EXPECT_NE(error({"--threads", "1.5"}).find("--threads"), std::string::npos);
   // A port beyond 65535 would be wrapped by gRPC to another one; a name is not a port.
-  for (const char* address : {"127.0.0.1:99999", "127.0.0.1:65536", "127.0.0.1:", "127.0.0.1:http", "[::]:-1"}) {
+  for (const char* address :
+       {"127.0.0.1:99999", "127.0.0.1:65536", "127.0.0.1:", "127.0.0.1:http", "[::]:-1"}) {
     EXPECT_NE(error({"--address", address}).find("with a port in 0..65535"), std::string::npos)
         << address << ": " << error({"--address", address});
   }
-  EXPECT_NE(error({"--metrics-address", "0.0.0.0:70000"}).find("--metrics-address"), std::string::npos);
-  for (const char* address : {"127.0.0.1:0", "0.0.0.0:65535", "[::]:50051", "localhost:1", "unix:/tmp/grasp.sock"}) {
+  EXPECT_NE(error({"--metrics-address", "0.0.0.0:70000"}).find("--metrics-address"),
+            std::string::npos);
+  for (const char* address :
+       {"127.0.0.1:0", "0.0.0.0:65535", "[::]:50051", "localhost:1", "unix:/tmp/grasp.sock"}) {
     EXPECT_TRUE(std::holds_alternative<ServerConfig>(Parse({"--address", address}))) << address;
   }
   // GRASP_AUTH_TOKEN set but empty is a secret that did not arrive, not "no authentication".
-  EXPECT_NE(std::get<std::string>(Parse({}, {{"GRASP_AUTH_TOKEN", ""}})).find("GRASP_AUTH_TOKEN is set but empty"),
+  EXPECT_NE(std::get<std::string>(Parse({}, {{"GRASP_AUTH_TOKEN", ""}}))
+                .find("GRASP_AUTH_TOKEN is set but empty"),
             std::string::npos);
-  EXPECT_EQ(std::get<ServerConfig>(Parse({}, {{"GRASP_AUTH_TOKEN", "s3cret"}})).auth_token, "s3cret");
+  EXPECT_EQ(std::get<ServerConfig>(Parse({}, {{"GRASP_AUTH_TOKEN", "s3cret"}})).auth_token,
+            "s3cret");
   // ... unless a token file gives the token.
   EXPECT_TRUE(std::holds_alternative<ServerConfig>(
       Parse({"--auth-token-file", "/run/token"}, {{"GRASP_AUTH_TOKEN", ""}})));
 }
 
 TEST(ServerConfig, CrossFlagRules) {
-  EXPECT_TRUE(std::holds_alternative<ServerConfig>(Parse({"--max-batch", "500", "--max-in-flight", "500"})));
-  EXPECT_NE(std::get<std::string>(Parse({"--tls-cert", "c.pem"})).find("go together"), std::string::npos);
-  EXPECT_NE(std::get<std::string>(Parse({}, {{"GRASP_TLS_KEY", "k.pem"}})).find("go together"), std::string::npos);
-  EXPECT_NE(std::get<std::string>(Parse({"--tls-client-ca", "ca.pem"})).find("mutual TLS is TLS"), std::string::npos);
+  EXPECT_TRUE(std::holds_alternative<ServerConfig>(
+      Parse({"--max-batch", "500", "--max-in-flight", "500"})));
+  EXPECT_NE(std::get<std::string>(Parse({"--tls-cert", "c.pem"})).find("go together"),
+            std::string::npos);
+  EXPECT_NE(std::get<std::string>(Parse({}, {{"GRASP_TLS_KEY", "k.pem"}})).find("go together"),
+            std::string::npos);
+  EXPECT_NE(std::get<std::string>(Parse({"--tls-client-ca", "ca.pem"})).find("mutual TLS is TLS"),
+            std::string::npos);
   const auto tls = std::get<ServerConfig>(
       Parse({"--tls-cert", "c.pem", "--tls-key=k.pem"}, {{"GRASP_TLS_CLIENT_CA", "ca.pem"}}));
   EXPECT_EQ(tls.tls_client_ca_file, "ca.pem");
@@ -135,13 +154,16 @@ TEST(ServerConfig, CrossFlagRules) {
 
 TEST(ServerConfig, UsageListsEveryFlagWithItsVariableAndTheActualDefault) {
   const std::string usage = ServerUsage();
-  for (const char* line : {"  --address (GRASP_ADDRESS)\n", "  --tls-client-ca (GRASP_TLS_CLIENT_CA)\n",
-                           "  --auth-token-file (GRASP_AUTH_TOKEN_FILE)\n", "  --evaluate (GRASP_EVALUATE)\n"}) {
+  for (const char* line :
+       {"  --address (GRASP_ADDRESS)\n", "  --tls-client-ca (GRASP_TLS_CLIENT_CA)\n",
+        "  --auth-token-file (GRASP_AUTH_TOKEN_FILE)\n", "  --evaluate (GRASP_EVALUATE)\n"}) {
     EXPECT_NE(usage.find(line), std::string::npos) << line << usage;
   }
   const ServerConfig defaults;
   EXPECT_NE(usage.find("(default " + defaults.address + ")"), std::string::npos) << usage;
-  EXPECT_NE(usage.find("(default " + std::to_string(defaults.max_in_flight) + ")"), std::string::npos) << usage;
+  EXPECT_NE(usage.find("(default " + std::to_string(defaults.max_in_flight) + ")"),
+            std::string::npos)
+      << usage;
   EXPECT_NE(usage.find("(default text)"), std::string::npos) << usage;
   EXPECT_NE(usage.find("(default true)"), std::string::npos) << usage;
 }

@@ -1,9 +1,9 @@
 #include "server/thread_pool.h"
 
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 namespace grasp::server {
 namespace {
@@ -11,7 +11,8 @@ namespace {
 TEST(ThreadPool, ParallelForRunsEveryIndexOnce) {
   ThreadPool pool(3);
   std::vector<std::atomic<int>> hits(1000);
-  const int ran = pool.ParallelFor(1000, [&](int i) { hits[i].fetch_add(1); }, [] { return false; });
+  const int ran = pool.ParallelFor(
+      1000, [&](int i) { hits[i].fetch_add(1); }, [] { return false; });
   EXPECT_EQ(ran, 1000);
   for (const auto& h : hits) EXPECT_EQ(h.load(), 1);
 }
@@ -22,7 +23,8 @@ TEST(ThreadPool, ParallelLoopsInsidePoolTasksDoNotDeadlock) {
   std::atomic<int> finished{0};
   for (int t = 0; t < 4; ++t) {
     pool.Submit([&] {
-      pool.ParallelFor(100, [&](int) { total.fetch_add(1); }, [] { return false; });
+      pool.ParallelFor(
+          100, [&](int) { total.fetch_add(1); }, [] { return false; });
       finished.fetch_add(1);
     });
   }
@@ -33,8 +35,8 @@ TEST(ThreadPool, ParallelLoopsInsidePoolTasksDoNotDeadlock) {
 TEST(ThreadPool, StopSkipsTheRemainingItems) {
   ThreadPool pool(2);
   std::atomic<int> count{0};
-  const int ran = pool.ParallelFor(10000, [&](int) { count.fetch_add(1); },
-                                   [&] { return count.load() >= 50; });
+  const int ran = pool.ParallelFor(
+      10000, [&](int) { count.fetch_add(1); }, [&] { return count.load() >= 50; });
   EXPECT_GE(ran, 50);
   EXPECT_LT(ran, 10000);
   EXPECT_EQ(ran, count.load());

@@ -19,7 +19,9 @@ TEST(TlsCertificate, ExpiryWarningsAreSaidInWholeDays) {
 
 TEST(TlsCertificate, TextWithoutACertificateHasNoExpiry) {
   EXPECT_FALSE(CertificateNotAfter("").has_value());
-  EXPECT_FALSE(CertificateNotAfter("-----BEGIN CERTIFICATE-----\nnot base64\n-----END CERTIFICATE-----\n").has_value());
+  EXPECT_FALSE(
+      CertificateNotAfter("-----BEGIN CERTIFICATE-----\nnot base64\n-----END CERTIFICATE-----\n")
+          .has_value());
 }
 
 }  // namespace

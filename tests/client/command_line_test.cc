@@ -1,9 +1,8 @@
 #include "client/cpp/command_line.h"
-#include "client/cpp/enum_names.h"
-#include "client/cpp/model_names.h"
-#include "client/cpp/output_formats.h"
 
 #include <arpa/inet.h>
+#include <google/protobuf/descriptor.h>
+#include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -13,14 +12,15 @@
 #include <cstdlib>
 #include <map>
 
-#include <google/protobuf/descriptor.h>
-
-#include <gtest/gtest.h>
+#include "client/cpp/enum_names.h"
+#include "client/cpp/model_names.h"
+#include "client/cpp/output_formats.h"
 
 namespace grasp::client {
 namespace {
 
-ParsedCommandLine Parse(std::vector<std::string> args, std::map<std::string, std::string> env = {}) {
+ParsedCommandLine Parse(std::vector<std::string> args,
+                        std::map<std::string, std::string> env = {}) {
   return ParseCommandLine(args, [&](const std::string& name) -> std::optional<std::string> {
     const auto it = env.find(name);
     if (it == env.end()) return std::nullopt;
@@ -34,16 +34,17 @@ std::string Error(std::vector<std::string> args) {
 }
 
 TEST(ClientCommandLine, ConnectionFlagsGoBeforeOrAfterTheCommand) {
-  const auto before = std::get<CommandLine>(
-      Parse({"--address", "10.0.0.1:1", "--json", "--deadline=2.5", "evaluate", "b.json", "--per-condition"}));
+  const auto before =
+      std::get<CommandLine>(Parse({"--address", "10.0.0.1:1", "--json", "--deadline=2.5",
+                                   "evaluate", "b.json", "--per-condition"}));
   EXPECT_EQ(before.command, "evaluate");
   EXPECT_EQ(before.file, "b.json");
   EXPECT_EQ(before.options.address, "10.0.0.1:1");
   EXPECT_EQ(before.options.deadline, std::chrono::milliseconds(2500));
   EXPECT_TRUE(before.json);
   EXPECT_TRUE(before.per_condition);
-  const auto after = std::get<CommandLine>(
-      Parse({"health", "--address=10.0.0.2:2", "--retries", "1", "--service", "grasp.v1.GraspService"}));
+  const auto after = std::get<CommandLine>(Parse(
+      {"health", "--address=10.0.0.2:2", "--retries", "1", "--service", "grasp.v1.GraspService"}));
   EXPECT_EQ(after.command, "health");
   EXPECT_EQ(after.options.address, "10.0.0.2:2");
   EXPECT_EQ(after.options.max_attempts, 1);
@@ -52,18 +53,21 @@ TEST(ClientCommandLine, ConnectionFlagsGoBeforeOrAfterTheCommand) {
 }
 
 TEST(ClientCommandLine, TheAddressFlagWinsOverTheEnvironment) {
-  EXPECT_EQ(std::get<CommandLine>(Parse({"health"}, {{"GRASP_ADDRESS", "env:1"}})).options.address, "env:1");
-  EXPECT_EQ(std::get<CommandLine>(Parse({"health", "--address", "flag:2"}, {{"GRASP_ADDRESS", "env:1"}}))
-                .options.address,
-            "flag:2");
+  EXPECT_EQ(std::get<CommandLine>(Parse({"health"}, {{"GRASP_ADDRESS", "env:1"}})).options.address,
+            "env:1");
+  EXPECT_EQ(
+      std::get<CommandLine>(Parse({"health", "--address", "flag:2"}, {{"GRASP_ADDRESS", "env:1"}}))
+          .options.address,
+      "flag:2");
   EXPECT_EQ(std::get<CommandLine>(Parse({"health"}, {{"GRASP_ADDRESS", ""}})).options.address,
             ClientOptions().address);  // empty means unset
 }
 
 TEST(ClientCommandLine, PredictCollectsContactsAndTypedValues) {
-  const auto c = std::get<CommandLine>(Parse({"predict", "--contact", "0,-0.035,0,0,1,0,1", "--contact=1,2,3",
-                                              "--contact", "4,5,6", "--weights", "kh", "--grip-force", "5",
-                                              "--grip-forces", "1,5.5,10", "--model", "tradeoff", "req.json"}));
+  const auto c = std::get<CommandLine>(
+      Parse({"predict", "--contact", "0,-0.035,0,0,1,0,1", "--contact=1,2,3", "--contact", "4,5,6",
+             "--weights", "kh", "--grip-force", "5", "--grip-forces", "1,5.5,10", "--model",
+             "tradeoff", "req.json"}));
   EXPECT_EQ(c.command, "predict");
   ASSERT_EQ(c.contacts.size(), 3u);
   EXPECT_EQ(c.contacts[1], "1,2,3");
@@ -79,10 +83,12 @@ TEST(ClientCommandLine, PredictCollectsContactsAndTypedValues) {
 }
 
 TEST(ClientCommandLine, FitAndLoadFlags) {
-  const auto fit = std::get<CommandLine>(Parse({"fit", "b.json", "--free", "4,5,6,7", "--evaluations", "40"}));
+  const auto fit =
+      std::get<CommandLine>(Parse({"fit", "b.json", "--free", "4,5,6,7", "--evaluations", "40"}));
   EXPECT_EQ(fit.free_joints, (std::vector<int>{4, 5, 6, 7}));
   EXPECT_EQ(fit.max_evaluations_per_start, 40);
-  const auto load = std::get<CommandLine>(Parse({"--json", "load", "--rpc", "check", "--count", "40"}));
+  const auto load =
+      std::get<CommandLine>(Parse({"--json", "load", "--rpc", "check", "--count", "40"}));
   EXPECT_EQ(load.rpc, "check");
   EXPECT_EQ(load.count, 40);
   EXPECT_EQ(load.concurrency, 4);
@@ -94,13 +100,15 @@ TEST(ClientCommandLine, FitAndLoadFlags) {
 
 TEST(ClientCommandLine, UsageErrorsNameTheFlagAndWhatItAccepts) {
   EXPECT_NE(Error({"--retries", "0", "health"}).find("--retries"), std::string::npos);
-  EXPECT_NE(Error({"load", "--rpc", "stream"}).find("--rpc: stream not in {predict,check,evaluate}"),
-            std::string::npos)
+  EXPECT_NE(
+      Error({"load", "--rpc", "stream"}).find("--rpc: stream not in {predict,check,evaluate}"),
+      std::string::npos)
       << Error({"load", "--rpc", "stream"});
   EXPECT_NE(Error({"predict", "--weights", "kx"}).find("--weights"), std::string::npos);
   EXPECT_NE(Error({"predict", "--grip-force", "five"}).find("--grip-force"), std::string::npos);
   EXPECT_NE(Error({"fit", "b.json", "--free", "4,x"}).find("--free"), std::string::npos);
-  EXPECT_NE(Error({"fit", "b.json", "--evaluations", "0"}).find("--evaluations"), std::string::npos);
+  EXPECT_NE(Error({"fit", "b.json", "--evaluations", "0"}).find("--evaluations"),
+            std::string::npos);
   EXPECT_NE(Error({"load", "--duration", "-1"}).find("--duration"), std::string::npos);
   EXPECT_NE(Error({"evaluate"}).find("FILE is required"), std::string::npos) << Error({"evaluate"});
 }
@@ -112,14 +120,15 @@ TEST(ClientCommandLine, UnknownFlagsAndCommandsAreNotMissingValues) {
   EXPECT_NE(Error({"bogus"}).find("not expected: bogus"), std::string::npos) << Error({"bogus"});
   // A command's own flag belongs after the command.
   EXPECT_NE(Error({"health", "--per-condition"}).find("not expected"), std::string::npos);
-  EXPECT_NE(Error({"evaluate", "a.json", "b.json"}).find("not expected: b.json"), std::string::npos);
+  EXPECT_NE(Error({"evaluate", "a.json", "b.json"}).find("not expected: b.json"),
+            std::string::npos);
   EXPECT_TRUE(std::get<CommandLine>(Parse({})).command.empty());  // main reports "no command"
 }
 
 TEST(ClientCommandLine, HelpListsTheCommandsOrOneCommandsFlags) {
   const std::string top = std::get<CommandLineHelp>(Parse({"--help"})).text;
-  for (const char* word : {"predict", "evaluate", "fit", "health", "load", "--address", "GRASP_ADDRESS",
-                           "GRASP_TOKEN", "exit codes"}) {
+  for (const char* word : {"predict", "evaluate", "fit", "health", "load", "--address",
+                           "GRASP_ADDRESS", "GRASP_TOKEN", "exit codes"}) {
     EXPECT_NE(top.find(word), std::string::npos) << word << "\n" << top;
   }
   const std::string predict = std::get<CommandLineHelp>(Parse({"predict", "--help"})).text;
@@ -145,7 +154,8 @@ TEST(ClientCommandLine, ModelNamesComeFromTheProtoEnum) {
   EXPECT_EQ(CommandLineModelName(grasp::v1::MODEL_STABLE_MIN_TORQUE), "stable-min-torque");
   EXPECT_EQ(CommandLineModelName(grasp::v1::MODEL_MIN_TORQUE), "min-torque");
   EXPECT_EQ(ParseCommandLineModel("tradeoff"), grasp::v1::MODEL_TORQUE_STABILITY_TRADEOFF);
-  EXPECT_EQ(ParseCommandLineModel("torque-stability-tradeoff"), grasp::v1::MODEL_TORQUE_STABILITY_TRADEOFF);
+  EXPECT_EQ(ParseCommandLineModel("torque-stability-tradeoff"),
+            grasp::v1::MODEL_TORQUE_STABILITY_TRADEOFF);
   EXPECT_EQ(ParseCommandLineModel("stable"), std::nullopt);
   EXPECT_EQ(static_cast<int>(names.size()), models + 1);  // + the alias
   const std::string error = Error({"predict", "--model", "stable", "req.json"});
@@ -192,19 +202,20 @@ TEST(ClientCommandLine, AnAddressNeedsAHostAndAPortIn1To65535) {
   error = std::get<std::string>(Parse({"health"}, {{"GRASP_ADDRESS", "grasp.example"}}));
   EXPECT_NE(error.find("GRASP_ADDRESS"), std::string::npos) << error;
   EXPECT_NE(error.find("\"grasp.example\" has no port"), std::string::npos) << error;
-  for (const char* bad : {"h:0", "h:65536", "h:-1", "h:50051x", "h:", ":50051", "::1", "[::1]", "[::1:50051",
-                          "a:1,b", "dns:///grasp", "dns:grasp", "ipv4:127.0.0.1", "ipv4:127.0.0.1:1,127.0.0.2",
-                          "ipv6:[::1]:0", "unix:", " , "}) {
+  for (const char* bad : {"h:0", "h:65536", "h:-1", "h:50051x", "h:", ":50051", "::1", "[::1]",
+                          "[::1:50051", "a:1,b", "dns:///grasp", "dns:grasp", "ipv4:127.0.0.1",
+                          "ipv4:127.0.0.1:1,127.0.0.2", "ipv6:[::1]:0", "unix:", " , "}) {
     EXPECT_NE(AddressError(bad), "") << bad;
     EXPECT_TRUE(std::holds_alternative<std::string>(Parse({"--address", bad, "health"}))) << bad;
   }
   EXPECT_NE(AddressError("h:65536").find("port \"65536\" is not in 1-65535"), std::string::npos)
       << AddressError("h:65536");
   EXPECT_NE(AddressError("a:1, b ,c:3").find("address \"b\" has no port"), std::string::npos);
-  for (const char* good : {"h:1", "h:65535", "127.0.0.1:50051", "localhost:50051", "[::1]:50051",
-                           " a:1, b:2 ", "dns:///grasp:50051", "dns://8.8.8.8/grasp:50051", "dns:grasp:50051",
-                           "ipv4:127.0.0.1:1,127.0.0.2:2", "ipv6:[::1]:1,[::2]:2", "unix:/tmp/grasp.sock",
-                           "unix-abstract:grasp", "xds:///grasp"}) {
+  for (const char* good :
+       {"h:1", "h:65535", "127.0.0.1:50051", "localhost:50051", "[::1]:50051", " a:1, b:2 ",
+        "dns:///grasp:50051", "dns://8.8.8.8/grasp:50051", "dns:grasp:50051",
+        "ipv4:127.0.0.1:1,127.0.0.2:2", "ipv6:[::1]:1,[::2]:2", "unix:/tmp/grasp.sock",
+        "unix-abstract:grasp", "xds:///grasp"}) {
     EXPECT_EQ(AddressError(good), "") << good;
     EXPECT_EQ(std::get<CommandLine>(Parse({"--address", good, "health"})).options.address, good);
   }
@@ -249,14 +260,16 @@ TEST(GraspClientUnanswered, APortNobodyListensOnIsSaidWithinTheDeadline) {
   options.deadline = std::chrono::milliseconds(500);
   options.max_attempts = 100;
   GraspClient client(options);
-  const std::string said = "no grasp-server answering at " + closed.Address() + " (is it running?): ";
+  const std::string said =
+      "no grasp-server answering at " + closed.Address() + " (is it running?): ";
   auto start = std::chrono::steady_clock::now();
   bool serving = true;
   grpc::Status status = client.CheckHealth("", &serving);
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(1000));
   EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE);
   EXPECT_NE(status.error_message().find(said), std::string::npos) << status.error_message();
-  EXPECT_NE(status.error_message().find("onnect"), std::string::npos) << status.error_message();  // gRPC's
+  EXPECT_NE(status.error_message().find("onnect"), std::string::npos)
+      << status.error_message();  // gRPC's
   start = std::chrono::steady_clock::now();
   v1::PredictGraspResponse response;
   status = client.PredictGrasp(v1::PredictGraspRequest(), &response);
@@ -279,7 +292,8 @@ TEST(GraspClientUnanswered, AServerThatNeverAnswersIsSaidAtTheDeadline) {
   const grpc::Status status = client.EvaluateConditions(request, &response);
   const auto elapsed = std::chrono::steady_clock::now() - start;
   EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << status.error_message();
-  EXPECT_NE(status.error_message().find("no grasp-server answering at " + silent.Address() + " (is it running?)"),
+  EXPECT_NE(status.error_message().find("no grasp-server answering at " + silent.Address() +
+                                        " (is it running?)"),
             std::string::npos)
       << status.error_message();
   EXPECT_GE(elapsed, std::chrono::milliseconds(600));
@@ -295,21 +309,26 @@ TEST(ClientCommandLine, FormatChoosesTableJsonOrCsvAndJsonIsItsAlias) {
   EXPECT_EQ(csv.format, "csv");
   EXPECT_FALSE(csv.json);
   EXPECT_EQ(std::get<CommandLine>(Parse({"fit", "b.json", "--format=csv"})).format, "csv");
-  EXPECT_EQ(std::get<CommandLine>(Parse({"predict", "r.json", "--format", "csv", "--grip-forces", "1,2"})).format,
-            "csv");
-  for (const std::vector<std::string>& args : {std::vector<std::string>{"evaluate", "b.json", "--json"},
-                                               std::vector<std::string>{"--format", "json", "evaluate", "b.json"},
-                                               std::vector<std::string>{"--json", "--format", "json", "fit", "b.json"},
-                                               std::vector<std::string>{"--json", "load"}}) {
+  EXPECT_EQ(
+      std::get<CommandLine>(Parse({"predict", "r.json", "--format", "csv", "--grip-forces", "1,2"}))
+          .format,
+      "csv");
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"evaluate", "b.json", "--json"},
+        std::vector<std::string>{"--format", "json", "evaluate", "b.json"},
+        std::vector<std::string>{"--json", "--format", "json", "fit", "b.json"},
+        std::vector<std::string>{"--json", "load"}}) {
     const auto json = std::get<CommandLine>(Parse(args));
     EXPECT_EQ(json.format, "json") << args[0];
     EXPECT_TRUE(json.json) << args[0];
   }
   EXPECT_NE(Error({"--format", "xml", "evaluate", "b.json"}).find("--format"), std::string::npos);
-  EXPECT_NE(Error({"--json", "--format", "csv", "evaluate", "b.json"}).find("conflicts with --format csv"),
+  EXPECT_NE(Error({"--json", "--format", "csv", "evaluate", "b.json"})
+                .find("conflicts with --format csv"),
             std::string::npos);
-  EXPECT_NE(Error({"--format", "csv", "health"}).find("--format csv: only predict, evaluate and fit"),
-            std::string::npos);
+  EXPECT_NE(
+      Error({"--format", "csv", "health"}).find("--format csv: only predict, evaluate and fit"),
+      std::string::npos);
   EXPECT_NE(Error({"--format", "csv", "load"}).find("--format csv"), std::string::npos);
 }
 
@@ -326,7 +345,8 @@ TEST(OutputFormats, NumbersAreShortestRoundTripInPythonsNotation) {
   EXPECT_EQ(CsvNumber(1e15), "1000000000000000");
   EXPECT_EQ(CsvNumber(1e16), "1e+16");
   EXPECT_EQ(CsvNumber(123456.789), "123456.789");
-  for (const double v : {-0.036407643746175, 2.4759356353070463, 5.000000000000001, 1.0 / 3.0, 6.02e23}) {
+  for (const double v :
+       {-0.036407643746175, 2.4759356353070463, 5.000000000000001, 1.0 / 3.0, 6.02e23}) {
     EXPECT_EQ(std::strtod(CsvNumber(v).c_str(), nullptr), v) << CsvNumber(v);
   }
   // A failed condition: id and status, every other cell empty; a value with a comma is quoted.
@@ -336,9 +356,12 @@ TEST(OutputFormats, NumbersAreShortestRoundTripInPythonsNotation) {
   failed->mutable_status()->set_code(3);
   const std::string csv = BatchCsv(response);
   const std::string header = csv.substr(0, csv.find('\n'));
-  EXPECT_EQ(csv.substr(header.size() + 1),
-            "\"a,\"\"b\"\"\",INVALID_ARGUMENT" + std::string(ResultColumns().size() - 2, ',') + "\n");
-  EXPECT_EQ(header.rfind("id,status,thumb_force_x_n,thumb_force_y_n,thumb_force_z_n,thumb_internal_force_x_n,", 0), 0u);
+  EXPECT_EQ(csv.substr(header.size() + 1), "\"a,\"\"b\"\"\",INVALID_ARGUMENT" +
+                                               std::string(ResultColumns().size() - 2, ',') + "\n");
+  EXPECT_EQ(
+      header.rfind(
+          "id,status,thumb_force_x_n,thumb_force_y_n,thumb_force_z_n,thumb_internal_force_x_n,", 0),
+      0u);
   EXPECT_EQ(ResultColumns().size(), 2u + 3u * 11u + 8u);
 }
 

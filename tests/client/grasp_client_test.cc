@@ -1,4 +1,7 @@
 // The C++ client against a real grasp-server: chunking, failures, and the CLI.
+#include <google/protobuf/util/message_differencer.h>
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -7,9 +10,6 @@
 #include <future>
 #include <sstream>
 #include <vector>
-
-#include <google/protobuf/util/message_differencer.h>
-#include <gtest/gtest.h>
 
 #include "client/cpp/batch_chunks.h"
 #include "client/cpp/json_files.h"
@@ -54,18 +54,21 @@ TEST(BatchChunks, MergedSummariesAreTheSummaryOfTheUnion) {
   std::vector<v1::BatchSummary> summaries(parts.size());
   std::vector<double> all;
   for (size_t p = 0; p < parts.size(); ++p) {
-    for (int f = 0; f < 3; ++f) *summaries[p].add_per_finger() = StatisticsOf(parts[p], /*with_m2=*/p != 3);
+    for (int f = 0; f < 3; ++f)
+      *summaries[p].add_per_finger() = StatisticsOf(parts[p], /*with_m2=*/p != 3);
     *summaries[p].mutable_overall() = StatisticsOf(parts[p]);
     summaries[p].set_solved_count(static_cast<int>(parts[p].size()));
     summaries[p].set_stable_count(1);
     summaries[p].set_failed_count(2);
     all.insert(all.end(), parts[p].begin(), parts[p].end());
   }
-  const v1::BatchSummary merged = client::MergeSummaries({&summaries[0], &summaries[1], &summaries[2], &summaries[3]});
+  const v1::BatchSummary merged =
+      client::MergeSummaries({&summaries[0], &summaries[1], &summaries[2], &summaries[3]});
   const v1::AngleStatistics expected = StatisticsOf(all);
   EXPECT_TRUE(test::SameStatistics(merged.overall(), expected, 1e-14, "overall"));
   // The last part's per-finger statistics lack M2 (an older server): sd^2 (n - 1) stands in.
-  for (int f = 0; f < 3; ++f) EXPECT_TRUE(test::SameStatistics(merged.per_finger(f), expected, 1e-14, "finger"));
+  for (int f = 0; f < 3; ++f)
+    EXPECT_TRUE(test::SameStatistics(merged.per_finger(f), expected, 1e-14, "finger"));
   EXPECT_EQ(merged.solved_count(), 6);
   EXPECT_EQ(merged.stable_count(), 4);
   EXPECT_EQ(merged.failed_count(), 8);
@@ -137,10 +140,13 @@ TEST(GraspClient, ChunkedBatchGivesExactlyTheUnsplitResult) {
   pieces.max_in_flight = 3;
   client::GraspClient split(pieces);
   int last_done = 0, total = 0;
-  ASSERT_TRUE(split.EvaluateConditions(batch, &chunked, [&](int done, int all) {
-    last_done = done;
-    total = all;
-  }).ok());
+  ASSERT_TRUE(split
+                  .EvaluateConditions(batch, &chunked,
+                                      [&](int done, int all) {
+                                        last_done = done;
+                                        total = all;
+                                      })
+                  .ok());
   EXPECT_EQ(total, 8);
   EXPECT_EQ(last_done, 8);
   EXPECT_TRUE(test::SameBatchResponse(chunked, expected));  // results bit for bit, summary to 1e-12
@@ -160,11 +166,14 @@ TEST(GraspClient, ServerStoppedMidBatchGivesAClearErrorNotAHang) {
   v1::EvaluateConditionsResponse response;
   // Seconds of work on one thread (grip-constrained), so the kill comes while chunks are in flight.
   const v1::EvaluateConditionsRequest batch = test::ExampleBatch(30000);
-  auto call = std::async(std::launch::async, [&] { return client.EvaluateConditions(batch, &response); });
+  auto call =
+      std::async(std::launch::async, [&] { return client.EvaluateConditions(batch, &response); });
   std::this_thread::sleep_for(std::chrono::milliseconds(400));
-  ASSERT_EQ(call.wait_for(std::chrono::seconds(0)), std::future_status::timeout) << "finished before the kill";
+  ASSERT_EQ(call.wait_for(std::chrono::seconds(0)), std::future_status::timeout)
+      << "finished before the kill";
   server->Signal(SIGKILL);
-  ASSERT_EQ(call.wait_for(std::chrono::seconds(30)), std::future_status::ready) << "the client hangs";
+  ASSERT_EQ(call.wait_for(std::chrono::seconds(30)), std::future_status::ready)
+      << "the client hangs";
   const grpc::Status status = call.get();
   EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE);
   EXPECT_NE(status.error_message().find("chunk"), std::string::npos) << status.error_message();
@@ -182,10 +191,13 @@ TEST(GraspClient, AServerSlowToAnswerTheHandshakeIsStillReached) {
   client::GraspClient client(options);
   v1::EvaluateConditionsResponse response;
   const v1::EvaluateConditionsRequest batch = test::ExampleBatch(3);
-  auto call = std::async(std::launch::async, [&] { return client.EvaluateConditions(batch, &response); });
-  const bool finished_early = call.wait_for(std::chrono::milliseconds(2500)) == std::future_status::ready;
+  auto call =
+      std::async(std::launch::async, [&] { return client.EvaluateConditions(batch, &response); });
+  const bool finished_early =
+      call.wait_for(std::chrono::milliseconds(2500)) == std::future_status::ready;
   server.Signal(SIGCONT);
-  ASSERT_FALSE(finished_early) << "gave up while the server was stopped: " << call.get().error_message();
+  ASSERT_FALSE(finished_early) << "gave up while the server was stopped: "
+                               << call.get().error_message();
   const grpc::Status status = call.get();
   ASSERT_TRUE(status.ok()) << status.error_message();
   EXPECT_EQ(response.results_size(), 3);
@@ -194,19 +206,23 @@ TEST(GraspClient, AServerSlowToAnswerTheHandshakeIsStillReached) {
 // A busy refusal is retried no sooner than the server asked (its RetryInfo and trailers say
 // 100 ms), however short the client's own backoff.
 TEST(GraspClient, ABusyRefusalIsRetriedNoSoonerThanTheServerAsked) {
-  test::ServerProcess server({"--threads", "1", "--max-batch", "20000", "--max-in-flight", "20005"});
+  test::ServerProcess server(
+      {"--threads", "1", "--max-batch", "20000", "--max-in-flight", "20005"});
   client::ClientOptions filler_options = server.ClientOptionsFor();
-  filler_options.chunk_size = 20000;  // one call holding 20,000 of the 20,005 conditions admitted at once
+  filler_options.chunk_size =
+      20000;  // one call holding 20,000 of the 20,005 conditions admitted at once
   // A probe in flight refuses the long batch as the long batch refuses a probe: the long batch
   // retries (after the server's 100 ms) until it finds the server free.
-  filler_options.max_attempts = 30;  // (each a few per cent likely to meet a probe; after the kill, ~3 s of retries)
+  filler_options.max_attempts =
+      30;  // (each a few per cent likely to meet a probe; after the kill, ~3 s of retries)
   filler_options.max_backoff = std::chrono::milliseconds(100);
   filler_options.deadline = std::chrono::seconds(300);
   client::GraspClient filler(filler_options);
   ASSERT_TRUE(test::WaitHealthy(filler));
   v1::EvaluateConditionsRequest long_batch = test::ExampleBatch(20000);  // seconds on one thread
   v1::EvaluateConditionsResponse long_response;
-  auto occupying = std::async(std::launch::async, [&] { return filler.EvaluateConditions(long_batch, &long_response); });
+  auto occupying = std::async(
+      std::launch::async, [&] { return filler.EvaluateConditions(long_batch, &long_response); });
   // Until the long batch is admitted (validating 20,000 conditions takes a moment), a small call
   // gets through: probe with single attempts until one is refused.
   client::ClientOptions probe_options = server.ClientOptionsFor();
@@ -223,7 +239,8 @@ TEST(GraspClient, ABusyRefusalIsRetriedNoSoonerThanTheServerAsked) {
               grpc::StatusCode::RESOURCE_EXHAUSTED;
   }
   if (!refused && occupying.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
-    FAIL() << "the long batch ended before it was seen admitted: " << occupying.get().error_message();
+    FAIL() << "the long batch ended before it was seen admitted: "
+           << occupying.get().error_message();
   }
   ASSERT_TRUE(refused) << "the long batch was never admitted";
   client::ClientOptions options = server.ClientOptionsFor();
@@ -234,9 +251,11 @@ TEST(GraspClient, ABusyRefusalIsRetriedNoSoonerThanTheServerAsked) {
   const auto start = std::chrono::steady_clock::now();
   const grpc::Status busy = client.EvaluateConditions(test::ExampleBatch(10), &response);
   const auto waited = std::chrono::steady_clock::now() - start;
-  ASSERT_EQ(occupying.wait_for(std::chrono::seconds(0)), std::future_status::timeout) << "the long batch ended early";
+  ASSERT_EQ(occupying.wait_for(std::chrono::seconds(0)), std::future_status::timeout)
+      << "the long batch ended early";
   EXPECT_EQ(busy.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << busy.error_message();
-  EXPECT_GE(waited, std::chrono::milliseconds(200)) << "two retries, each after the server's 100 ms";
+  EXPECT_GE(waited, std::chrono::milliseconds(200))
+      << "two retries, each after the server's 100 ms";
   server.Signal(SIGKILL);
   occupying.wait();
 }
@@ -274,16 +293,20 @@ TEST(GraspClientCli, EvaluatesTheBundledBatchAndReportsMalformedFiles) {
   out = RunCommand(cli + " evaluate " + bad, &code);
   EXPECT_EQ(code, 3);
   EXPECT_NE(out.find("line 3, column 14"), std::string::npos) << out;
-  std::ofstream(bad) << R"({"conditions": [{"condition": {"contacts": [{"frictionCoefficient": "high"}]}}]})";
+  std::ofstream(bad)
+      << R"({"conditions": [{"condition": {"contacts": [{"frictionCoefficient": "high"}]}}]})";
   out = RunCommand(cli + " evaluate " + bad, &code);
   EXPECT_EQ(code, 3);
-  EXPECT_NE(out.find("conditions[0].condition.contacts[0].friction_coefficient"), std::string::npos) << out;
+  EXPECT_NE(out.find("conditions[0].condition.contacts[0].friction_coefficient"), std::string::npos)
+      << out;
   out = RunCommand(cli + " evaluate /nonexistent.json", &code);
   EXPECT_EQ(code, 3);
   out = RunCommand(cli + " --json load --rpc check --count 40 --concurrency 2", &code);
   EXPECT_EQ(code, 0) << out;
   EXPECT_NE(out.find("\"calls\":40"), std::string::npos) << out;
-  out = RunCommand(cli + " load --rpc predict --count 10 --batch " + GRASP_DATA_DIR + "/example-batch.json", &code);
+  out = RunCommand(
+      cli + " load --rpc predict --count 10 --batch " + GRASP_DATA_DIR + "/example-batch.json",
+      &code);
   EXPECT_EQ(code, 0) << out;
   EXPECT_NE(out.find("calls 10  errors 0"), std::string::npos) << out;
   out = RunCommand(cli + " evaluate --timing " + GRASP_DATA_DIR + "/example-batch.json", &code);
@@ -298,12 +321,13 @@ TEST(GraspClientCli, EvaluatesTheBundledBatchAndReportsMalformedFiles) {
   EXPECT_EQ(SummaryRow(out, "overall").find(" -"), std::string::npos) << out;
 
   // A batch with one broken condition: the other's result, then exit 4 unless --allow-partial.
-  std::ofstream(bad) << R"({"conditions": [{"id": "good", "condition": {"contacts": [)"
-                        R"({"positionM": {"y": -0.035}, "normal": {"y": 1}, "frictionCoefficient": 1},)"
-                        R"({"positionM": {"x": -0.021, "y": 0.02}, "normal": {"x": 0.72413793, "y": -0.68965517}, "frictionCoefficient": 1},)"
-                        R"({"positionM": {"x": 0.021, "y": 0.02}, "normal": {"x": -0.72413793, "y": -0.68965517}, "frictionCoefficient": 1}]}},)"
-                        R"({"id": "broken", "condition": {"contacts": []}}],)"
-                        R"("options": {"gripForceN": 5}})";
+  std::ofstream(bad)
+      << R"({"conditions": [{"id": "good", "condition": {"contacts": [)"
+         R"({"positionM": {"y": -0.035}, "normal": {"y": 1}, "frictionCoefficient": 1},)"
+         R"({"positionM": {"x": -0.021, "y": 0.02}, "normal": {"x": 0.72413793, "y": -0.68965517}, "frictionCoefficient": 1},)"
+         R"({"positionM": {"x": 0.021, "y": 0.02}, "normal": {"x": -0.72413793, "y": -0.68965517}, "frictionCoefficient": 1}]}},)"
+         R"({"id": "broken", "condition": {"contacts": []}}],)"
+         R"("options": {"gripForceN": 5}})";
   out = RunCommand(cli + " evaluate --per-condition " + bad, &code);
   EXPECT_EQ(code, client::kExitSomeConditionsFailed) << out;
   EXPECT_NE(out.find("1 of 2 conditions failed"), std::string::npos) << out;
@@ -318,7 +342,9 @@ TEST(GraspClientCli, EvaluatesTheBundledBatchAndReportsMalformedFiles) {
   EXPECT_EQ(client::ParseJson(out, &partial), "") << out;
   EXPECT_FALSE(partial.summary().overall().has_mean_rad()) << out;
   EXPECT_FALSE(partial.summary().overall().has_sd_rad()) << out;
-  out = RunCommand(std::string(GRASP_CLIENT_PATH) + " --address 127.0.0.1:1 --retries 1 --deadline 2 health", &code);
+  out = RunCommand(
+      std::string(GRASP_CLIENT_PATH) + " --address 127.0.0.1:1 --retries 1 --deadline 2 health",
+      &code);
   EXPECT_EQ(code, 1);
   EXPECT_NE(out.find("UNAVAILABLE"), std::string::npos) << out;
   std::filesystem::remove(bad);
@@ -328,9 +354,10 @@ TEST(GraspClientCli, PredictsWithTheStabilityModels) {
   test::ServerProcess server;
   client::GraspClient client(server.ClientOptionsFor());
   ASSERT_TRUE(test::WaitHealthy(client));
-  const std::string predict = std::string(GRASP_CLIENT_PATH) + " --address " + server.address() +
-                              " predict --contact 0,-0.035,0,0,1,0,1 --contact -0.021,0.02,0,0.6,-0.8,0,1"
-                              " --contact 0.021,0.02,0,0,-1,0,1 --weight-n 2 --grip-force 5";
+  const std::string predict =
+      std::string(GRASP_CLIENT_PATH) + " --address " + server.address() +
+      " predict --contact 0,-0.035,0,0,1,0,1 --contact -0.021,0.02,0,0.6,-0.8,0,1"
+      " --contact 0.021,0.02,0,0,-1,0,1 --weight-n 2 --grip-force 5";
   int code = -1;
   std::string out = RunCommand(predict + " --model stable-min-torque --margin-rad 0.1", &code);
   EXPECT_EQ(code, 0) << out;
@@ -386,9 +413,10 @@ TEST(GraspClientCli, PredictsWithSoftFingers) {
   test::ServerProcess server;
   client::GraspClient client(server.ClientOptionsFor());
   ASSERT_TRUE(test::WaitHealthy(client));
-  const std::string predict = std::string(GRASP_CLIENT_PATH) + " --address " + server.address() +
-                              " predict --contact 0,-0.035,0,0,1,0,1,0.004 --contact -0.021,0.02,0,0,-1,0,1"
-                              " --contact 0.021,0.02,0,0,-1,0,1,0.004 --weight-n 2 --grip-force 5";
+  const std::string predict =
+      std::string(GRASP_CLIENT_PATH) + " --address " + server.address() +
+      " predict --contact 0,-0.035,0,0,1,0,1,0.004 --contact -0.021,0.02,0,0,-1,0,1"
+      " --contact 0.021,0.02,0,0,-1,0,1,0.004 --weight-n 2 --grip-force 5";
   int code = -1;
   std::string out = RunCommand(predict, &code);
   EXPECT_EQ(code, 0) << out;
@@ -406,27 +434,36 @@ TEST(GraspClientCli, PrintsTheWarningsOfPredictionsAndBatches) {
   client::GraspClient client(server.ClientOptionsFor());
   ASSERT_TRUE(test::WaitHealthy(client));
   const std::string cli = std::string(GRASP_CLIENT_PATH) + " --address " + server.address();
-  const std::string contacts = " --contact 0,-0.035,0,0,1,0,1 --contact -0.021,0.02,0,0.6,-0.8,0,1"
-                               " --contact 0.021,0.02,0,0,-1,0,1";
+  const std::string contacts =
+      " --contact 0,-0.035,0,0,1,0,1 --contact -0.021,0.02,0,0.6,-0.8,0,1"
+      " --contact 0.021,0.02,0,0,-1,0,1";
   int code = -1;
   std::string out = RunCommand(cli + " predict" + contacts, &code);
   EXPECT_EQ(code, 0) << out;
-  EXPECT_NE(out.find("warning (no load): no external wrench and no grip force"), std::string::npos) << out;
+  EXPECT_NE(out.find("warning (no load): no external wrench and no grip force"), std::string::npos)
+      << out;
   out = RunCommand(cli + " predict" + contacts + " --weight-n 2", &code);
   EXPECT_EQ(out.find("warning"), std::string::npos) << out;
-  out = RunCommand(cli + " predict --contact 0,-0.035,0,0,1.0004,0,1 --contact -0.021,0.02,0,0.6,-0.8,0,1"
-                         " --contact 0.021,0.02,0,0,-1,0,1 --weight-n 2", &code);
+  out = RunCommand(
+      cli +
+          " predict --contact 0,-0.035,0,0,1.0004,0,1 --contact -0.021,0.02,0,0.6,-0.8,0,1"
+          " --contact 0.021,0.02,0,0,-1,0,1 --weight-n 2",
+      &code);
   EXPECT_EQ(code, 0) << out;
   EXPECT_NE(out.find("warning (normal normalised): contacts[0].normal: normalised: |n| was 1.0004"),
-            std::string::npos) << out;
+            std::string::npos)
+      << out;
 
   v1::EvaluateConditionsRequest batch = test::ExampleBatch(3);
   batch.mutable_options()->clear_grip_force_n();  // no load and no grip force in any condition
   const std::string file = (std::filesystem::temp_directory_path() /
-                            ("grasp-warnings-" + std::to_string(::getpid()) + ".json")).string();
+                            ("grasp-warnings-" + std::to_string(::getpid()) + ".json"))
+                               .string();
   std::ofstream(file) << client::ToJson(batch);
   out = RunCommand(cli + " evaluate " + file, &code);
-  EXPECT_NE(out.find("warnings   3 conditions (no load 3); --per-condition lists them"), std::string::npos) << out;
+  EXPECT_NE(out.find("warnings   3 conditions (no load 3); --per-condition lists them"),
+            std::string::npos)
+      << out;
   out = RunCommand(cli + " evaluate --per-condition " + file, &code);
   EXPECT_NE(out.find("    warning (no load): "), std::string::npos) << out;
   std::filesystem::remove(file);
@@ -439,16 +476,18 @@ TEST(GraspClientCli, ThePalmPoseCanBeGivenAndAnUnreachableContactSaysWhereToMove
   test::ServerProcess server;
   client::GraspClient client(server.ClientOptionsFor());
   ASSERT_TRUE(test::WaitHealthy(client));
-  const std::string predict = std::string(GRASP_CLIENT_PATH) + " --address " + server.address() +
-                              " predict --contact 0,-0.035,0,0,1,0,1 --contact -0.021,0.02,0,0.6,-0.8,0,1"
-                              " --contact 0.021,0.02,0,0,-1,0,1 --weight-n 2";
+  const std::string predict =
+      std::string(GRASP_CLIENT_PATH) + " --address " + server.address() +
+      " predict --contact 0,-0.035,0,0,1,0,1 --contact -0.021,0.02,0,0.6,-0.8,0,1"
+      " --contact 0.021,0.02,0,0,-1,0,1 --weight-n 2";
   int code = -1;
   const std::string by_default = RunCommand(predict, &code);
   ASSERT_EQ(code, 0) << by_default;
   const std::string tag = "palm pose (--palm-pose, m and rad): ";
   const size_t at = by_default.find(tag);
   ASSERT_NE(at, std::string::npos) << by_default;
-  const std::string pose = by_default.substr(at + tag.size(), by_default.find('\n', at) - at - tag.size());
+  const std::string pose =
+      by_default.substr(at + tag.size(), by_default.find('\n', at) - at - tag.size());
   std::vector<double> v;
   std::stringstream in(pose);
   for (std::string part; std::getline(in, part, ',');) v.push_back(std::stod(part));
@@ -456,7 +495,8 @@ TEST(GraspClientCli, ThePalmPoseCanBeGivenAndAnUnreachableContactSaysWhereToMove
   const std::string given = RunCommand(predict + " --palm-pose " + pose, &code);
   EXPECT_EQ(code, 0) << given;
   // The same forces (the focus residual, at 1e-15 mm, may differ in its last digits).
-  EXPECT_EQ(given.substr(0, given.find("force focus")), by_default.substr(0, by_default.find("force focus")));
+  EXPECT_EQ(given.substr(0, given.find("force focus")),
+            by_default.substr(0, by_default.find("force focus")));
 
   auto pose_at = [&](double x, double y, double z) {
     std::ostringstream p;
@@ -464,7 +504,8 @@ TEST(GraspClientCli, ThePalmPoseCanBeGivenAndAnUnreachableContactSaysWhereToMove
     p << x << "," << y << "," << z << "," << v[3] << "," << v[4] << "," << v[5];
     return p.str();
   };
-  const std::string moved = RunCommand(predict + " --palm-pose " + pose_at(v[0], v[1] - 0.06, v[2]), &code);
+  const std::string moved =
+      RunCommand(predict + " --palm-pose " + pose_at(v[0], v[1] - 0.06, v[2]), &code);
   EXPECT_EQ(code, 1) << moved;
   const size_t reach = moved.find(" cannot reach its contact");
   ASSERT_NE(reach, std::string::npos) << moved;
@@ -473,9 +514,14 @@ TEST(GraspClientCli, ThePalmPoseCanBeGivenAndAnUnreachableContactSaysWhereToMove
   const size_t the = moved.rfind("the ", reach);
   const std::string finger = moved.substr(the + 4, reach - the - 4);
   double x = 0, y = 0, z = 0;
-  ASSERT_EQ(std::sscanf(moved.c_str() + to, " in the object frame, to (%lf, %lf, %lf) mm", &x, &y, &z), 3) << moved;
-  const std::string after = RunCommand(predict + " --palm-pose " + pose_at(x / 1e3, y / 1e3, z / 1e3), &code);
-  EXPECT_EQ(after.find("the " + finger + " cannot reach"), std::string::npos) << finger << " still misses:\n" << after;
+  ASSERT_EQ(
+      std::sscanf(moved.c_str() + to, " in the object frame, to (%lf, %lf, %lf) mm", &x, &y, &z), 3)
+      << moved;
+  const std::string after =
+      RunCommand(predict + " --palm-pose " + pose_at(x / 1e3, y / 1e3, z / 1e3), &code);
+  EXPECT_EQ(after.find("the " + finger + " cannot reach"), std::string::npos)
+      << finger << " still misses:\n"
+      << after;
 
   const std::string short_pose = RunCommand(predict + " --palm-pose 1,2,3", &code);
   EXPECT_EQ(code, 2) << short_pose;
@@ -496,7 +542,8 @@ TEST(GraspClientCli, FitsWeightsToABatchFile) {
   for (int i = 0; i < batch.conditions_size(); ++i) {
     v1::ObservedForces* observed = batch.mutable_conditions(i)->mutable_observed();
     observed->clear_forces_n();
-    for (const auto& f : generated.results(i).prediction().fingers()) *observed->add_forces_n() = f.force_n();
+    for (const auto& f : generated.results(i).prediction().fingers())
+      *observed->add_forces_n() = f.force_n();
   }
   v1::FitWeightsRequest request;
   *request.mutable_conditions() = batch.conditions();
@@ -513,8 +560,11 @@ TEST(GraspClientCli, FitsWeightsToABatchFile) {
   int code = -1;
   std::string out = RunCommand(cli + " fit " + file + " --free 4,5,6,7 --evaluations 40", &code);
   EXPECT_EQ(code, 0) << out;
-  EXPECT_NE(out.find("fitted K (thumb 1..4 | index 1..4 | middle 1..4): 0.1 0.1 0.5 1 | "), std::string::npos) << out;
-  EXPECT_NE(out.find("mean angular error 0.000 deg over 18 finger forces"), std::string::npos) << out;
+  EXPECT_NE(out.find("fitted K (thumb 1..4 | index 1..4 | middle 1..4): 0.1 0.1 0.5 1 | "),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("mean angular error 0.000 deg over 18 finger forces"), std::string::npos)
+      << out;
   EXPECT_NE(out.find("(best)"), std::string::npos) << out;
   out = RunCommand(cli + " fit " + file + " --free 4,x", &code);
   EXPECT_EQ(code, 2) << out;
@@ -525,8 +575,8 @@ TEST(GraspClientCli, FitsWeightsToABatchFile) {
   std::filesystem::remove(file);
 }
 
-// --format csv: the header of docs/output-formats.md, a row per condition (a failed one with its id,
-// status and empty cells), each value the JSON's exactly; --format json keeps 0.0 components.
+// --format csv: the header of docs/output-formats.md, a row per condition (a failed one with its
+// id, status and empty cells), each value the JSON's exactly; --format json keeps 0.0 components.
 TEST(GraspClientCli, PrintsResultsAsCsvAndJsonWithEveryField) {
   test::ServerProcess server;
   client::GraspClient client(server.ClientOptionsFor());
@@ -542,7 +592,8 @@ TEST(GraspClientCli, PrintsResultsAsCsvAndJsonWithEveryField) {
   std::ofstream(file) << client::ToJson(batch);
   const std::string cli = std::string(GRASP_CLIENT_PATH) + " --address " + server.address();
   int code = -1;
-  const std::string csv = RunCommand("(" + cli + " evaluate " + file + " --format csv 2>/dev/null)", &code);
+  const std::string csv =
+      RunCommand("(" + cli + " evaluate " + file + " --format csv 2>/dev/null)", &code);
   EXPECT_EQ(code, client::kExitSomeConditionsFailed) << csv;
   std::vector<std::vector<std::string>> rows;
   std::stringstream lines(csv);
@@ -566,7 +617,8 @@ TEST(GraspClientCli, PrintsResultsAsCsvAndJsonWithEveryField) {
   EXPECT_EQ(rows[16][1], "INVALID_ARGUMENT");
   for (size_t k = 2; k < rows[16].size(); ++k) EXPECT_EQ(rows[16][k], "") << header[k];
 
-  const std::string json = RunCommand("(" + cli + " evaluate " + file + " --format json 2>/dev/null)", &code);
+  const std::string json =
+      RunCommand("(" + cli + " evaluate " + file + " --format json 2>/dev/null)", &code);
   EXPECT_EQ(code, client::kExitSomeConditionsFailed);
   v1::EvaluateConditionsResponse response;
   ASSERT_EQ(client::ParseJson(json, &response), "") << json;
@@ -580,10 +632,12 @@ TEST(GraspClientCli, PrintsResultsAsCsvAndJsonWithEveryField) {
     const v1::ConditionResult& r = response.results(i);
     EXPECT_EQ(row[0], r.id());
     EXPECT_EQ(row[1], "OK");
-    EXPECT_EQ(std::strtod(row[column("index_force_y_n")].c_str(), nullptr), r.prediction().fingers(1).force_n().y());
+    EXPECT_EQ(std::strtod(row[column("index_force_y_n")].c_str(), nullptr),
+              r.prediction().fingers(1).force_n().y());
     EXPECT_EQ(std::strtod(row[column("middle_tangential_force_n")].c_str(), nullptr),
               r.prediction().fingers(2).constraints().tangential_force_n());
-    EXPECT_EQ(std::strtod(row[column("grip_force_n")].c_str(), nullptr), r.prediction().grip_force_n());
+    EXPECT_EQ(std::strtod(row[column("grip_force_n")].c_str(), nullptr),
+              r.prediction().grip_force_n());
     ASSERT_TRUE(r.angular_errors().has_thumb_rad());
     EXPECT_EQ(std::strtod(row[column("thumb_angular_error_deg")].c_str(), nullptr),
               kDeg * r.angular_errors().thumb_rad());
@@ -603,11 +657,15 @@ TEST(GraspClientCli, PrintsResultsAsCsvAndJsonWithEveryField) {
   EXPECT_NE(json.find("\"z\": 0\n"), std::string::npos) << json.substr(0, 2000);
 
   // No load: every force is zero, and the JSON still has each component and "stable": false.
-  const std::string predict = cli + " predict --contact 0,-0.035,0,0,1,0,1 --contact -0.021,0.02,0,0.6,-0.8,0,1"
-                                    " --contact 0.021,0.02,0,0,-1,0,1";
+  const std::string predict =
+      cli +
+      " predict --contact 0,-0.035,0,0,1,0,1 --contact -0.021,0.02,0,0.6,-0.8,0,1"
+      " --contact 0.021,0.02,0,0,-1,0,1";
   const std::string zero = RunCommand(predict + " --format json", &code);
   EXPECT_EQ(code, 0) << zero;
-  EXPECT_NE(zero.find("\"forceN\": {\n     \"x\": 0,\n     \"y\": 0,\n     \"z\": 0\n"), std::string::npos) << zero;
+  EXPECT_NE(zero.find("\"forceN\": {\n     \"x\": 0,\n     \"y\": 0,\n     \"z\": 0\n"),
+            std::string::npos)
+      << zero;
   EXPECT_NE(zero.find("\"stable\": false"), std::string::npos) << zero;
   EXPECT_EQ(RunCommand(predict + " --json", &code), zero);
   const std::string one = RunCommand(predict + " --format csv", &code);
@@ -615,11 +673,14 @@ TEST(GraspClientCli, PrintsResultsAsCsvAndJsonWithEveryField) {
   EXPECT_EQ(one.substr(0, one.find('\n')), csv.substr(0, csv.find('\n')));
   EXPECT_EQ(std::count(one.begin(), one.end(), '\n'), 2) << one;
   EXPECT_EQ(one.substr(one.find('\n') + 1, 5), ",OK,0") << one;
-  EXPECT_EQ(one.substr(one.rfind(',') + 1), "WARNING_REASON_NO_LOAD\n") << one;  // the warnings column
+  EXPECT_EQ(one.substr(one.rfind(',') + 1), "WARNING_REASON_NO_LOAD\n")
+      << one;  // the warnings column
   // A sweep: a row per grip force, each the JSON's.
-  const std::string sweep_csv = RunCommand(predict + " --weight-n 2 --grip-forces 1,5,12 --format csv", &code);
+  const std::string sweep_csv =
+      RunCommand(predict + " --weight-n 2 --grip-forces 1,5,12 --format csv", &code);
   EXPECT_EQ(code, 0) << sweep_csv;
-  const std::string sweep_json = RunCommand(predict + " --weight-n 2 --grip-forces 1,5,12 --format json", &code);
+  const std::string sweep_json =
+      RunCommand(predict + " --weight-n 2 --grip-forces 1,5,12 --format json", &code);
   v1::SweepGripForceResponse swept;
   ASSERT_EQ(client::ParseJson(sweep_json, &swept), "") << sweep_json;
   ASSERT_EQ(swept.predictions_size(), 3);
@@ -632,7 +693,8 @@ TEST(GraspClientCli, PrintsResultsAsCsvAndJsonWithEveryField) {
     std::stringstream in(line + ",");
     for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
     ASSERT_EQ(cells.size(), header.size()) << line;
-    EXPECT_EQ(std::strtod(cells[column("grip_force_n")].c_str(), nullptr), swept.predictions(i).grip_force_n());
+    EXPECT_EQ(std::strtod(cells[column("grip_force_n")].c_str(), nullptr),
+              swept.predictions(i).grip_force_n());
     EXPECT_EQ(std::strtod(cells[column("thumb_force_z_n")].c_str(), nullptr),
               swept.predictions(i).fingers(0).force_n().z());
   }

@@ -1,17 +1,18 @@
 // The client reads a busy server's retry hint: RetryInfo first, then the trailers.
 #include "client/cpp/retry_hint.h"
 
+#include <gtest/gtest.h>
+
 #include <map>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "grasp/v1/errors.pb.h"
 
 namespace grasp::client {
 namespace {
 
-grpc::Status WithRetryInfo(long ms, const std::string& type_url = "type.googleapis.com/google.rpc.RetryInfo") {
+grpc::Status WithRetryInfo(
+    long ms, const std::string& type_url = "type.googleapis.com/google.rpc.RetryInfo") {
   v1::RetryInfo retry;
   retry.mutable_retry_delay()->set_seconds(ms / 1000);
   retry.mutable_retry_delay()->set_nanos(static_cast<int>(ms % 1000) * 1000000);
@@ -29,7 +30,8 @@ TEST(RetryHint, RetryInfoFirstThenThePushbackTrailerThenTheOldOne) {
   std::multimap<grpc::string_ref, grpc::string_ref> trailers;
   EXPECT_EQ(RetryHint(WithRetryInfo(1250), trailers), std::chrono::milliseconds(1250));
   const grpc::Status plain(grpc::StatusCode::RESOURCE_EXHAUSTED, "message too large");
-  EXPECT_FALSE(RetryHint(plain, trailers).has_value()) << "gRPC's own RESOURCE_EXHAUSTED asks for nothing";
+  EXPECT_FALSE(RetryHint(plain, trailers).has_value())
+      << "gRPC's own RESOURCE_EXHAUSTED asks for nothing";
   trailers.emplace(after, v100);
   EXPECT_EQ(RetryHint(plain, trailers), std::chrono::milliseconds(100));
   trailers.emplace(pushback, v250);

@@ -1,10 +1,10 @@
 // Rotation vectors typed on the command line, to the wire's quaternions and back.
 #include "client/cpp/rotation_vector.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <numbers>
-
-#include <gtest/gtest.h>
 
 namespace grasp::client {
 namespace {
@@ -17,8 +17,9 @@ TEST(RotationVector, RoundTripsThroughTheQuaternionAndMatchesKnownRotations) {
   const v1::Quaternion half = QuaternionFromRotationVector(0, 0, std::numbers::pi);
   EXPECT_NEAR(half.w(), 0.0, 1e-15);
   EXPECT_NEAR(half.z(), 1.0, 1e-15);
-  for (const auto& r : {std::array<double, 3>{0.3, -0.2, 0.1}, std::array<double, 3>{-1.0, 2.0, 0.5},
-                        std::array<double, 3>{1e-9, 0.0, -2e-9}, std::array<double, 3>{0.0, 3.0, 0.0}}) {
+  for (const auto& r :
+       {std::array<double, 3>{0.3, -0.2, 0.1}, std::array<double, 3>{-1.0, 2.0, 0.5},
+        std::array<double, 3>{1e-9, 0.0, -2e-9}, std::array<double, 3>{0.0, 3.0, 0.0}}) {
     const v1::Quaternion q = QuaternionFromRotationVector(r[0], r[1], r[2]);
     EXPECT_NEAR(q.w() * q.w() + q.x() * q.x() + q.y() * q.y() + q.z() * q.z(), 1.0, 1e-15);
     const std::array<double, 3> back = RotationVectorFromQuaternion(q);

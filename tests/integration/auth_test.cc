@@ -1,8 +1,8 @@
 // Bearer-token authentication: checked on every grasp.v1 call, not on the health service.
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
-
-#include <gtest/gtest.h>
 
 #include "server/error_status.h"
 #include "tests/support/example_requests.h"
@@ -23,7 +23,8 @@ grpc::Status Predict(const test::ServerProcess& server, const std::string& token
 }
 
 TEST(BearerToken, MissingOrWrongTokenIsUnauthenticatedAndHealthStaysOpen) {
-  const auto file = std::filesystem::temp_directory_path() / ("grasp-token-" + std::to_string(::getpid()));
+  const auto file =
+      std::filesystem::temp_directory_path() / ("grasp-token-" + std::to_string(::getpid()));
   std::ofstream(file) << "s3cret-token-for-tests\n";
   test::ServerProcess server({"--auth-token-file", file.string()});
   client::GraspClient anonymous(server.ClientOptionsFor());
@@ -37,7 +38,8 @@ TEST(BearerToken, MissingOrWrongTokenIsUnauthenticatedAndHealthStaysOpen) {
   EXPECT_EQ(wrong.error_code(), grpc::StatusCode::UNAUTHENTICATED);
   ASSERT_TRUE(server::ErrorInfoOf(wrong).has_value());
   EXPECT_EQ(server::ErrorInfoOf(wrong)->reason(), "TOKEN_INVALID");
-  EXPECT_EQ(Predict(server, "s3cret-token-for-tests!").error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(Predict(server, "s3cret-token-for-tests!").error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
   v1::EvaluateConditionsResponse response;
   EXPECT_EQ(anonymous.EvaluateConditions(test::ExampleBatch(2), &response).error_code(),
             grpc::StatusCode::UNAUTHENTICATED);

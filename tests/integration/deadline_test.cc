@@ -1,9 +1,9 @@
 // A call whose deadline expires stops costing CPU soon after: measured on a real server process
 // from its CPU time in /proc.
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <thread>
-
-#include <gtest/gtest.h>
 
 #include "tests/support/example_requests.h"
 #include "tests/support/process_stats.h"
@@ -15,9 +15,9 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 struct AfterExpiry {
-  double needed_s;          // wall time the whole call would have taken
-  double cpu_after_s;       // server CPU in the 2 s after the client saw DEADLINE_EXCEEDED
-  double quiet_after_s;     // from then until a 100 ms window with under 10 ms of CPU; -1: never
+  double needed_s;       // wall time the whole call would have taken
+  double cpu_after_s;    // server CPU in the 2 s after the client saw DEADLINE_EXCEEDED
+  double quiet_after_s;  // from then until a 100 ms window with under 10 ms of CPU; -1: never
 };
 
 // The server's CPU from `expired_at` (when the client saw DEADLINE_EXCEEDED), sampled every 10 ms
@@ -42,7 +42,8 @@ AfterExpiry SampleAfterExpiry(pid_t server, Clock::time_point expired_at) {
   return result;
 }
 
-AfterExpiry Measure(test::ServerProcess& server, client::GraspClient& client, int n, double per_condition_s) {
+AfterExpiry Measure(test::ServerProcess& server, client::GraspClient& client, int n,
+                    double per_condition_s) {
   const v1::EvaluateConditionsRequest batch = test::ExampleBatch(n);
   v1::EvaluateConditionsResponse response;
   grpc::ClientContext context;
@@ -52,15 +53,18 @@ AfterExpiry Measure(test::ServerProcess& server, client::GraspClient& client, in
   EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
   AfterExpiry result = SampleAfterExpiry(server.pid(), expired_at);
   result.needed_s = per_condition_s * n;
-  std::printf("deadline: %d conditions (%.1f MB), 100 ms deadline, %.2f s of work needed: server CPU %.3f s "
-              "in the 2 s after expiry, quiet %.0f ms after it\n",
-              n, static_cast<double>(batch.ByteSizeLong()) / 1e6, result.needed_s, result.cpu_after_s,
-              1e3 * result.quiet_after_s);
+  std::printf(
+      "deadline: %d conditions (%.1f MB), 100 ms deadline, %.2f s of work needed: server CPU %.3f "
+      "s "
+      "in the 2 s after expiry, quiet %.0f ms after it\n",
+      n, static_cast<double>(batch.ByteSizeLong()) / 1e6, result.needed_s, result.cpu_after_s,
+      1e3 * result.quiet_after_s);
   return result;
 }
 
 TEST(Deadline, AnExpiredBatchStopsConsumingCpuSoonAfter) {
-  test::ServerProcess server({"--threads", "2", "--max-batch", "20000", "--max-in-flight", "20000"});
+  test::ServerProcess server(
+      {"--threads", "2", "--max-batch", "20000", "--max-in-flight", "20000"});
   client::ClientOptions options = server.ClientOptionsFor();
   options.chunk_size = 20000;  // sets the channel's message size limits
   client::GraspClient client(options);
@@ -68,7 +72,8 @@ TEST(Deadline, AnExpiredBatchStopsConsumingCpuSoonAfter) {
   v1::EvaluateConditionsResponse response;
   const auto probe_start = Clock::now();
   ASSERT_TRUE(client.EvaluateConditions(test::ExampleBatch(400), &response).ok());
-  const double per_condition_s = std::chrono::duration<double>(Clock::now() - probe_start).count() / 400;
+  const double per_condition_s =
+      std::chrono::duration<double>(Clock::now() - probe_start).count() / 400;
 
   // The largest batch by default. Had the server carried on, its two workers would have spent
   // about 2 x needed_s of CPU over needed_s of wall time; it must stop within a tenth of that
@@ -97,8 +102,10 @@ TEST(Deadline, AnExpiredSoftFingerSweepStopsConsumingCpuSoonAfter) {
   *sweep.mutable_condition() = test::ExampleConditionMessage();
   sweep.mutable_condition()->mutable_object_weight()->set_weight_n(2.0);
   for (int j = 0; j < 12; ++j) {  // sign-dependent weights: the costliest search per point
-    sweep.mutable_condition()->mutable_weights()->mutable_sign_dependent()->add_positive_torque(1.0);
-    sweep.mutable_condition()->mutable_weights()->mutable_sign_dependent()->add_negative_torque(3.0);
+    sweep.mutable_condition()->mutable_weights()->mutable_sign_dependent()->add_positive_torque(
+        1.0);
+    sweep.mutable_condition()->mutable_weights()->mutable_sign_dependent()->add_negative_torque(
+        3.0);
   }
   for (int i = 0; i < 3; ++i) {
     sweep.mutable_condition()->mutable_contacts(i)->set_model(v1::CONTACT_MODEL_SOFT_FINGER);
@@ -119,9 +126,11 @@ TEST(Deadline, AnExpiredSoftFingerSweepStopsConsumingCpuSoonAfter) {
   EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
   AfterExpiry after = SampleAfterExpiry(server.pid(), expired_at);
   after.needed_s = needed_s;
-  std::printf("deadline: soft-finger sweep of 1000 grip forces (%.2f ms each, %.2f s in all), 50 ms deadline: "
-              "server CPU %.3f s in the 2 s after expiry, quiet %.0f ms after it\n",
-              1e3 * per_point_s, after.needed_s, after.cpu_after_s, 1e3 * after.quiet_after_s);
+  std::printf(
+      "deadline: soft-finger sweep of 1000 grip forces (%.2f ms each, %.2f s in all), 50 ms "
+      "deadline: "
+      "server CPU %.3f s in the 2 s after expiry, quiet %.0f ms after it\n",
+      1e3 * per_point_s, after.needed_s, after.cpu_after_s, 1e3 * after.quiet_after_s);
   ASSERT_GT(after.needed_s, 0.6) << "the sweep is too short to show anything";
   // Had it carried on, one worker would have spent all but 50 ms of needed_s (up to the 2 s
   // sampled). Generous bounds (the machine is shared; the sanitizer build is several times

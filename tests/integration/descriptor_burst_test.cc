@@ -5,6 +5,7 @@
 // descriptors, so the server serves again soon after the burst closes.
 #include <arpa/inet.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/resource.h>
 #include <sys/socket.h>
@@ -15,14 +16,13 @@
 #include <thread>
 #include <vector>
 
-#include <gtest/gtest.h>
-
 #include "tests/support/server_process.h"
 
 namespace grasp {
 namespace {
 
-bool ServesWithin(const test::ServerProcess& server, std::chrono::milliseconds within, double* after_s) {
+bool ServesWithin(const test::ServerProcess& server, std::chrono::milliseconds within,
+                  double* after_s) {
   const auto start = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() - start < within) {
     client::ClientOptions options = server.ClientOptionsFor();
@@ -51,7 +51,8 @@ TEST(Connections, AServerOutOfDescriptorsServesAgainSoonAfterTheBurstCloses) {
   client::GraspClient client(server.ClientOptionsFor());
   ASSERT_TRUE(test::WaitHealthy(client));
   const rlimit lowered{512, 512};
-  ASSERT_EQ(prlimit(server.pid(), RLIMIT_NOFILE, &lowered, nullptr), 0) << "cannot lower the server's limit";
+  ASSERT_EQ(prlimit(server.pid(), RLIMIT_NOFILE, &lowered, nullptr), 0)
+      << "cannot lower the server's limit";
 
   sockaddr_in address{};
   address.sin_family = AF_INET;
@@ -61,7 +62,8 @@ TEST(Connections, AServerOutOfDescriptorsServesAgainSoonAfterTheBurstCloses) {
   for (int i = 0; i < 600; ++i) {
     const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_NONBLOCK, 0);
     ASSERT_GE(fd, 0);
-    (void)::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address);  // EINPROGRESS
+    (void)::connect(fd, reinterpret_cast<const sockaddr*>(&address),
+                    sizeof address);  // EINPROGRESS
     burst.push_back(fd);
   }
   std::this_thread::sleep_for(std::chrono::seconds(1));  // the server accepts what it can
@@ -70,8 +72,10 @@ TEST(Connections, AServerOutOfDescriptorsServesAgainSoonAfterTheBurstCloses) {
   double after_s = 0.0;
   ASSERT_TRUE(ServesWithin(server, std::chrono::seconds(5), &after_s))
       << "the server did not serve within 5 s after the burst closed";
-  std::printf("600 idle connections against a 512-descriptor server: serving again %.2f s after they closed\n",
-              after_s);
+  std::printf(
+      "600 idle connections against a 512-descriptor server: serving again %.2f s after they "
+      "closed\n",
+      after_s);
   EXPECT_EQ(::kill(server.pid(), 0), 0) << "the server is still running";
 }
 

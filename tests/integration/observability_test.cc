@@ -1,8 +1,8 @@
 // What operators see of a running grasp-server: reflection (for grpcurl) and Prometheus metrics.
+#include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
-
 #include <unistd.h>
 
 #include <algorithm>
@@ -14,8 +14,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "grpc/reflection/v1alpha/reflection.grpc.pb.h"
 #include "tests/support/example_requests.h"
@@ -61,7 +59,8 @@ TEST(Observability, ReflectionListsTheServiceAndCanBeSwitchedOff) {
 }
 
 std::string Scrape(int metrics_port) {
-  const std::string command = "curl -sf http://127.0.0.1:" + std::to_string(metrics_port) + "/metrics";
+  const std::string command =
+      "curl -sf http://127.0.0.1:" + std::to_string(metrics_port) + "/metrics";
   std::string text;
   FILE* pipe = ::popen(command.c_str(), "r");
   char buffer[4096];
@@ -77,8 +76,8 @@ TEST(Observability, ALogNobodyReadsNeverStallsTheService) {
   int log_pipe[2];
   ASSERT_EQ(::pipe(log_pipe), 0);
   const int metrics_port = test::FreePort();
-  test::ServerProcess server({"--metrics-address", "127.0.0.1:" + std::to_string(metrics_port), "--log-level",
-                              "info", "--log-queue-lines", "64"},
+  test::ServerProcess server({"--metrics-address", "127.0.0.1:" + std::to_string(metrics_port),
+                              "--log-level", "info", "--log-queue-lines", "64"},
                              0, log_pipe[1]);
   ::close(log_pipe[1]);  // the read end stays open and is never read
   client::ClientOptions options = server.ClientOptionsFor();
@@ -91,7 +90,8 @@ TEST(Observability, ALogNobodyReadsNeverStallsTheService) {
   int failed = 0;
   for (int i = 0; i < 1500; ++i) {
     v1::PredictGraspResponse response;
-    if (!client.PredictGrasp(request, &response).ok() && ++failed >= 3) break;  // stalled: stop early
+    if (!client.PredictGrasp(request, &response).ok() && ++failed >= 3)
+      break;  // stalled: stop early
   }
   EXPECT_EQ(failed, 0);
   const std::string text = Scrape(metrics_port);
@@ -122,12 +122,14 @@ int SlowMetricsClient(int port, const std::string& prefix) {
 
 using Clock = std::chrono::steady_clock;
 
-double SecondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
 
 // The seconds a whole scrape took, or -1 when curl failed or gave up after `max_s`.
 double TimedScrape(int port, double max_s) {
-  const std::string command = "curl -sf -o /dev/null -m " + std::to_string(max_s) + " http://127.0.0.1:" +
-                              std::to_string(port) + "/metrics";
+  const std::string command = "curl -sf -o /dev/null -m " + std::to_string(max_s) +
+                              " http://127.0.0.1:" + std::to_string(port) + "/metrics";
   const auto start = Clock::now();
   const int status = std::system(command.c_str());
   const double took = SecondsSince(start);
@@ -140,7 +142,8 @@ double ClosedAfter(int fd, Clock::time_point opened, double max_s) {
   char buffer[512];
   while (SecondsSince(opened) < max_s) {
     pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, 20) > 0 && ::recv(fd, buffer, sizeof buffer, 0) <= 0) return SecondsSince(opened);
+    if (::poll(&p, 1, 20) > 0 && ::recv(fd, buffer, sizeof buffer, 0) <= 0)
+      return SecondsSince(opened);
   }
   return -1.0;
 }
@@ -186,9 +189,11 @@ TEST(Observability, SlowMetricsClientsDoNotBlockAScrape) {
   EXPECT_GE(beside_twelve, 0.0) << "a scrape beside 12 slow clients failed or took over 8 s";
   EXPECT_LT(SecondsSince(flood_opened), 5.0);
   for (int fd : flood) ::close(fd);
-  std::printf("metrics: a scrape took %.3f s alone, %.3f s beside 4 slow clients (all closed by the server %.2f s "
-              "after they connected), %.3f s beside 12\n",
-              unloaded, beside_four, last_closed, beside_twelve);
+  std::printf(
+      "metrics: a scrape took %.3f s alone, %.3f s beside 4 slow clients (all closed by the server "
+      "%.2f s "
+      "after they connected), %.3f s beside 12\n",
+      unloaded, beside_four, last_closed, beside_twelve);
 }
 
 TEST(Observability, MetricsCountCallsErrorsAndConditions) {
@@ -202,10 +207,15 @@ TEST(Observability, MetricsCountCallsErrorsAndConditions) {
   EXPECT_FALSE(client.PredictGrasp(v1::PredictGraspRequest(), &predicted).ok());
   const std::string text = Scrape(metrics_port);
   EXPECT_NE(text.find("\ngrasp_log_lines_dropped_total 0\n"), std::string::npos) << text;
-  EXPECT_NE(text.find(R"(grasp_rpc_calls_total{code="0",method="EvaluateConditions"} 1)"), std::string::npos) << text;
-  EXPECT_NE(text.find(R"(grasp_rpc_calls_total{code="3",method="PredictGrasp"} 1)"), std::string::npos) << text;
+  EXPECT_NE(text.find(R"(grasp_rpc_calls_total{code="0",method="EvaluateConditions"} 1)"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find(R"(grasp_rpc_calls_total{code="3",method="PredictGrasp"} 1)"),
+            std::string::npos)
+      << text;
   EXPECT_NE(text.find("grasp_conditions_solved_total 7"), std::string::npos) << text;
-  EXPECT_NE(text.find(R"(grasp_rpc_latency_seconds_count{method="EvaluateConditions"} 1)"), std::string::npos);
+  EXPECT_NE(text.find(R"(grasp_rpc_latency_seconds_count{method="EvaluateConditions"} 1)"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -2,14 +2,14 @@
 // real server. It must stay up with bounded memory, refuse what it cannot take at once with
 // RESOURCE_EXHAUSTED instead of queueing it, keep serving what it admits, and be back to normal
 // latency within seconds after the load stops.
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <mutex>
 #include <thread>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "tests/support/example_requests.h"
 #include "tests/support/process_stats.h"
@@ -66,7 +66,8 @@ Outcome Load(client::GraspClient& client, const v1::EvaluateConditionsRequest& b
   return outcome;
 }
 
-double SequentialMedian(client::GraspClient& client, const v1::EvaluateConditionsRequest& batch, int calls) {
+double SequentialMedian(client::GraspClient& client, const v1::EvaluateConditionsRequest& batch,
+                        int calls) {
   std::vector<double> latency;
   for (int i = 0; i < calls; ++i) {
     v1::EvaluateConditionsResponse response;
@@ -107,29 +108,36 @@ TEST(Overload, TwiceTheCapacityIsRefusedFastWhileAdmittedWorkIsServed) {
   const auto start = Clock::now();
   // 64 callers, 12,800 conditions wanted at once against a limit of 2,000; a refused caller tries
   // again after 2 ms.
-  const Outcome over = Load(client, batch, 64, std::chrono::seconds(overload_s), std::chrono::milliseconds(2));
+  const Outcome over =
+      Load(client, batch, 64, std::chrono::seconds(overload_s), std::chrono::milliseconds(2));
   const double elapsed = Seconds(Clock::now() - start);
   loading = false;
   watcher.join();
 
-  const double offered_qps = static_cast<double>(over.ok_latency.size() + over.busy_latency.size()) / elapsed;
+  const double offered_qps =
+      static_cast<double>(over.ok_latency.size() + over.busy_latency.size()) / elapsed;
   const double served_qps = static_cast<double>(over.ok_latency.size()) / elapsed;
-  std::printf("overload: baseline %.1f ms per call, capacity %.1f calls/s; for %.0f s offered %.1f calls/s "
-              "(%.1fx), served %.1f/s; busy refusals p50 %.2f ms p99 %.2f ms; admitted p50 %.1f ms p99 %.1f ms "
-              "max %.1f ms; RSS %.1f MB before, %.1f MB peak\n",
-              1e3 * baseline_s, capacity_qps, elapsed, offered_qps, offered_qps / capacity_qps, served_qps,
-              1e3 * Percentile(over.busy_latency, 0.5), 1e3 * Percentile(over.busy_latency, 0.99),
-              1e3 * Percentile(over.ok_latency, 0.5), 1e3 * Percentile(over.ok_latency, 0.99),
-              1e3 * Percentile(over.ok_latency, 1.0), static_cast<double>(rss_before) / 1e6, static_cast<double>(rss_peak) / 1e6);
+  std::printf(
+      "overload: baseline %.1f ms per call, capacity %.1f calls/s; for %.0f s offered %.1f calls/s "
+      "(%.1fx), served %.1f/s; busy refusals p50 %.2f ms p99 %.2f ms; admitted p50 %.1f ms p99 "
+      "%.1f ms "
+      "max %.1f ms; RSS %.1f MB before, %.1f MB peak\n",
+      1e3 * baseline_s, capacity_qps, elapsed, offered_qps, offered_qps / capacity_qps, served_qps,
+      1e3 * Percentile(over.busy_latency, 0.5), 1e3 * Percentile(over.busy_latency, 0.99),
+      1e3 * Percentile(over.ok_latency, 0.5), 1e3 * Percentile(over.ok_latency, 0.99),
+      1e3 * Percentile(over.ok_latency, 1.0), static_cast<double>(rss_before) / 1e6,
+      static_cast<double>(rss_peak) / 1e6);
 
   // Under the sanitizers (GRASP_SANITIZED, set by the sanitize preset) the server is about 13x
   // slower, the 64 instrumented client threads starve it, and ASan's quarantine holds freed
   // memory: throughput, queueing latency and memory say nothing there, so only the behaviour is
-  // checked (every call served or refused as busy, refusals fast, the server up and back to normal).
+  // checked (every call served or refused as busy, refusals fast, the server up and back to
+  // normal).
   const bool sanitized = std::getenv("GRASP_SANITIZED") != nullptr;
   EXPECT_GE(offered_qps, 2.0 * capacity_qps) << "the load was not twice the capacity";
-  EXPECT_TRUE(over.other_codes.empty()) << over.other_codes.size() << " calls failed otherwise, first code "
-                                        << over.other_codes.front();
+  EXPECT_TRUE(over.other_codes.empty())
+      << over.other_codes.size() << " calls failed otherwise, first code "
+      << over.other_codes.front();
   EXPECT_FALSE(over.busy_latency.empty()) << "nothing was refused: the limit was never reached";
   // Fast refusals: typically quicker than half an unloaded call, and even the slowest ones (the
   // clients and the server share two cores) quicker than a typical admitted call, which waits.
@@ -138,7 +146,8 @@ TEST(Overload, TwiceTheCapacityIsRefusedFastWhileAdmittedWorkIsServed) {
   if (!sanitized) {
     // Admitted calls wait behind at most the limit's worth of work (10 calls on 2 workers).
     EXPECT_LT(Percentile(over.ok_latency, 0.99), 20 * baseline_s + 0.5);
-    EXPECT_GE(served_qps, 0.5 * capacity_qps) << "the server stopped doing useful work under overload";
+    EXPECT_GE(served_qps, 0.5 * capacity_qps)
+        << "the server stopped doing useful work under overload";
     EXPECT_LT(rss_peak, rss_before + 200'000'000L) << "memory grew under overload";
   }
   EXPECT_FALSE(over.ok_latency.empty()) << "nothing was served under overload";
@@ -146,8 +155,8 @@ TEST(Overload, TwiceTheCapacityIsRefusedFastWhileAdmittedWorkIsServed) {
   // Back to normal within seconds.
   std::this_thread::sleep_for(std::chrono::seconds(1));
   const double after_s = SequentialMedian(client, batch, 20);
-  std::printf("overload: 1 s after the load, median %.1f ms per call (baseline %.1f ms)\n", 1e3 * after_s,
-              1e3 * baseline_s);
+  std::printf("overload: 1 s after the load, median %.1f ms per call (baseline %.1f ms)\n",
+              1e3 * after_s, 1e3 * baseline_s);
   EXPECT_LT(after_s, 2.0 * baseline_s + 0.005);
   bool serving = false;
   EXPECT_TRUE(client.CheckHealth("", &serving).ok() && serving);

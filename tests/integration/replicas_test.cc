@@ -1,8 +1,8 @@
 // Scale-out: one client spreading a batch over three grasp-server replicas, and losing one.
-#include <set>
-
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
+
+#include <set>
 
 #include "tests/support/batch_comparison.h"
 #include "tests/support/example_requests.h"
@@ -20,7 +20,8 @@ constexpr int kChunk = 500;  // 40 chunks
 client::ClientOptions SpreadOver(const std::vector<test::ServerProcess*>& servers) {
   client::ClientOptions options = servers.front()->ClientOptionsFor();
   options.address.clear();
-  for (const test::ServerProcess* s : servers) options.address += (options.address.empty() ? "" : ",") + s->address();
+  for (const test::ServerProcess* s : servers)
+    options.address += (options.address.empty() ? "" : ",") + s->address();
   options.chunk_size = kChunk;
   options.max_in_flight = 3;
   return options;
@@ -96,7 +97,8 @@ TEST_F(Replicas, AReplicaKilledMidBatchLosesNothingAndDuplicatesNothing) {
   EXPECT_GT(spread.chunks_served[1], 0);
   EXPECT_LT(spread.chunks_served[1], 10);
   EXPECT_GT(spread.chunks_retried[1], 0);
-  EXPECT_EQ(spread.chunks_served[0] + spread.chunks_served[1] + spread.chunks_served[2], kConditions / kChunk);
+  EXPECT_EQ(spread.chunks_served[0] + spread.chunks_served[1] + spread.chunks_served[2],
+            kConditions / kChunk);
   ExpectEveryIdOnceInOrder(response);
   EXPECT_TRUE(test::SameBatchResponse(response, single_server_));
 }
@@ -109,8 +111,8 @@ TEST(RoundRobin, OneTargetResolvingToThreeServersSpreadsTheChunks) {
   std::string target = "ipv4:";
   for (int r = 0; r < 3; ++r) {
     metrics_ports[r] = test::FreePort();
-    servers.push_back(std::make_unique<test::ServerProcess>(
-        std::vector<std::string>{"--metrics-address", "127.0.0.1:" + std::to_string(metrics_ports[r])}));
+    servers.push_back(std::make_unique<test::ServerProcess>(std::vector<std::string>{
+        "--metrics-address", "127.0.0.1:" + std::to_string(metrics_ports[r])}));
     target += (r ? "," : "") + servers.back()->address();
   }
   client::ClientOptions options = servers[0]->ClientOptionsFor();

@@ -1,15 +1,15 @@
 // A server restarted (SIGTERM, then a new process on the same port) while clients are busy: every
 // call completes with the right answer or fails with a clean, retryable status, and batches sent
 // with retries complete with every condition id exactly once. Two restarts, 1.5 s apart.
+#include <google/protobuf/util/message_differencer.h>
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <map>
 #include <mutex>
 #include <set>
 #include <thread>
 #include <vector>
-
-#include <google/protobuf/util/message_differencer.h>
-#include <gtest/gtest.h>
 
 #include "tests/support/batch_comparison.h"
 #include "tests/support/example_requests.h"
@@ -65,8 +65,10 @@ TEST(RestartUnderLoad, EveryCallIsRightOrCleanlyRetryableAndBatchesLoseNothing) 
         const grpc::Status status = c.PredictGrasp(predict, &response);
         std::lock_guard lock(mutex);
         ++predict_codes[status.error_code()];
-        if (status.error_code() == grpc::StatusCode::CANCELLED) odd_messages.push_back(status.error_message());
-        if (status.ok() && !MessageDifferencer::Equals(response, expected_prediction)) ++wrong_answers;
+        if (status.error_code() == grpc::StatusCode::CANCELLED)
+          odd_messages.push_back(status.error_message());
+        if (status.ok() && !MessageDifferencer::Equals(response, expected_prediction))
+          ++wrong_answers;
         if (!status.ok()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
       }
     });
@@ -97,11 +99,15 @@ TEST(RestartUnderLoad, EveryCallIsRightOrCleanlyRetryableAndBatchesLoseNothing) 
     server->Signal(SIGTERM);
     ASSERT_EQ(server->Wait(std::chrono::seconds(30)), std::optional<int>(0));
     const double drained_s = std::chrono::duration<double>(Clock::now() - stop_start).count();
-    server = std::make_unique<test::ServerProcess>(std::vector<std::string>{"--threads", "2"}, port);
+    server =
+        std::make_unique<test::ServerProcess>(std::vector<std::string>{"--threads", "2"}, port);
     ASSERT_EQ(server->port(), port);
     ++restarts;
-    std::printf("restart %d: drained and exited 0 in %.2f s, serving again on port %d %.2f s after SIGTERM\n",
-                round + 1, drained_s, port, std::chrono::duration<double>(Clock::now() - stop_start).count());
+    std::printf(
+        "restart %d: drained and exited 0 in %.2f s, serving again on port %d %.2f s after "
+        "SIGTERM\n",
+        round + 1, drained_s, port,
+        std::chrono::duration<double>(Clock::now() - stop_start).count());
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   running = false;
@@ -109,11 +115,15 @@ TEST(RestartUnderLoad, EveryCallIsRightOrCleanlyRetryableAndBatchesLoseNothing) 
 
   std::lock_guard lock(mutex);
   std::string codes;
-  for (const auto& [code, n] : predict_codes) codes += " " + std::to_string(code) + ":" + std::to_string(n);
-  std::printf("restart under load: PredictGrasp calls by status code%s; %d batches complete (%d across a "
-              "restart), %zu failed\n", codes.c_str(), batches_done, batches_spanning_restart, batch_failures.size());
+  for (const auto& [code, n] : predict_codes)
+    codes += " " + std::to_string(code) + ":" + std::to_string(n);
+  std::printf(
+      "restart under load: PredictGrasp calls by status code%s; %d batches complete (%d across a "
+      "restart), %zu failed\n",
+      codes.c_str(), batches_done, batches_spanning_restart, batch_failures.size());
   EXPECT_EQ(wrong_answers, 0);
-  for (const std::string& m : odd_messages) std::printf("  CANCELLED by the server: %s\n", m.c_str());
+  for (const std::string& m : odd_messages)
+    std::printf("  CANCELLED by the server: %s\n", m.c_str());
   // OK, or what the clients retry (proto/grasp/v1/grasp_service.proto): UNAVAILABLE, and CANCELLED
   // (a call the old server had received but not started when it shut down; these clients never
   // cancel). Nothing else: no INTERNAL, no DEADLINE_EXCEEDED, no wrong answer.
@@ -123,7 +133,8 @@ TEST(RestartUnderLoad, EveryCallIsRightOrCleanlyRetryableAndBatchesLoseNothing) 
         << n << " calls ended with status code " << code << ", neither OK nor retryable";
   }
   EXPECT_GT(predict_codes[grpc::StatusCode::OK], 0);
-  for (const auto& failure : batch_failures) ADD_FAILURE() << "a batch failed: " << failure.error_message();
+  for (const auto& failure : batch_failures)
+    ADD_FAILURE() << "a batch failed: " << failure.error_message();
   EXPECT_GE(batches_spanning_restart, 1) << "no batch was in flight across a restart";
 }
 

@@ -1,5 +1,9 @@
 // The grasp-server binary: started on a free loopback port, health, both RPCs, SIGTERM drain.
+#include "tests/support/server_process.h"
+
 #include <fcntl.h>
+#include <google/protobuf/util/message_differencer.h>
+#include <gtest/gtest.h>
 #include <spawn.h>
 #include <sys/wait.h>
 
@@ -14,14 +18,10 @@
 #include <thread>
 #include <vector>
 
-#include <google/protobuf/util/message_differencer.h>
-#include <gtest/gtest.h>
-
 #include "grasp/core/models/predict_grasp.h"
 #include "server/batch_evaluation.h"
 #include "server/proto_conversion.h"
 #include "tests/support/example_requests.h"
-#include "tests/support/server_process.h"
 
 namespace grasp {
 namespace {
@@ -32,10 +32,12 @@ using google::protobuf::util::MessageDifferencer;
 // Returns its exit code, or -1 when it kept running.
 int RunServerToExit(std::vector<std::string> args, std::string* log) {
   const std::string log_path = (std::filesystem::temp_directory_path() /
-                                ("grasp-run-" + std::to_string(::getpid()) + ".log")).string();
+                                ("grasp-run-" + std::to_string(::getpid()) + ".log"))
+                                   .string();
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 2, log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  posix_spawn_file_actions_addopen(&actions, 2, log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0600);
   args.insert(args.begin(), GRASP_SERVER_PATH);
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
@@ -80,17 +82,25 @@ TEST(ServerProcess, ASecondServerOnAPortInUseFailsToStartNamingIt) {
 TEST(ServerProcess, StartupMistakesAreRefusedNamingTheFile) {
   std::string text;
   EXPECT_EQ(RunServerToExit({"--address", "127.0.0.1:0", "--metrics-address", "", "--port-file",
-                             "/nonexistent-dir/port"}, &text), 1);
+                             "/nonexistent-dir/port"},
+                            &text),
+            1);
   EXPECT_NE(text.find("cannot write --port-file /nonexistent-dir/port"), std::string::npos) << text;
 
-  const std::string not_pem = (std::filesystem::temp_directory_path() /
-                               ("grasp-not-pem-" + std::to_string(::getpid()))).string();
+  const std::string not_pem =
+      (std::filesystem::temp_directory_path() / ("grasp-not-pem-" + std::to_string(::getpid())))
+          .string();
   std::ofstream(not_pem) << "not a certificate\n";
-  EXPECT_EQ(RunServerToExit({"--address", "127.0.0.1:0", "--metrics-address", "", "--tls-cert", not_pem,
-                             "--tls-key", not_pem}, &text), 1);
-  EXPECT_NE(text.find("--tls-key " + not_pem + ": no PEM PRIVATE KEY in it"), std::string::npos) << text;
   EXPECT_EQ(RunServerToExit({"--address", "127.0.0.1:0", "--metrics-address", "", "--tls-cert",
-                             "/nonexistent-cert.pem", "--tls-key", "/nonexistent-key.pem"}, &text), 1);
+                             not_pem, "--tls-key", not_pem},
+                            &text),
+            1);
+  EXPECT_NE(text.find("--tls-key " + not_pem + ": no PEM PRIVATE KEY in it"), std::string::npos)
+      << text;
+  EXPECT_EQ(RunServerToExit({"--address", "127.0.0.1:0", "--metrics-address", "", "--tls-cert",
+                             "/nonexistent-cert.pem", "--tls-key", "/nonexistent-key.pem"},
+                            &text),
+            1);
   EXPECT_NE(text.find("--tls-key /nonexistent-key.pem: cannot read it"), std::string::npos) << text;
   std::filesystem::remove(not_pem);
 
@@ -140,7 +150,8 @@ TEST(ServerProcess, ServesBothRpcsAndFinishesABatchInFlightOnSigterm) {
   v1::PredictGraspResponse predicted;
   ASSERT_TRUE(client.PredictGrasp(predict, &predicted).ok());
   v1::Prediction in_process;  // the core's own prediction of the same condition, converted
-  server::ToProto(grasp::core::PredictGrasp(server::ToCore(predict.condition(), {})), server::kEveryPredictionField, &in_process);
+  server::ToProto(grasp::core::PredictGrasp(server::ToCore(predict.condition(), {})),
+                  server::kEveryPredictionField, &in_process);
   EXPECT_TRUE(MessageDifferencer::Equals(predicted.prediction(), in_process));
 
   // A batch that takes about 2 s on one thread (timed on this machine with a small one first), in
@@ -149,14 +160,16 @@ TEST(ServerProcess, ServesBothRpcsAndFinishesABatchInFlightOnSigterm) {
   ASSERT_TRUE(client.EvaluateConditions(test::ExampleBatch(20), &probe).ok());  // warm up
   const auto start = std::chrono::steady_clock::now();
   ASSERT_TRUE(client.EvaluateConditions(test::ExampleBatch(200), &probe).ok());
-  const double per_condition_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 200;
+  const double per_condition_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 200;
   const int n = std::clamp(static_cast<int>(2.0 / per_condition_s), 5000, 10000);
   const v1::EvaluateConditionsRequest batch = test::ExampleBatch(n);
   client::ClientOptions one_chunk = server.ClientOptionsFor();
   one_chunk.chunk_size = n;
   client::GraspClient batch_client(one_chunk);
   v1::EvaluateConditionsResponse response;
-  auto call = std::async(std::launch::async, [&] { return batch_client.EvaluateConditions(batch, &response); });
+  auto call = std::async(std::launch::async,
+                         [&] { return batch_client.EvaluateConditions(batch, &response); });
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ASSERT_EQ(call.wait_for(std::chrono::seconds(0)), std::future_status::timeout)
       << "the batch finished before SIGTERM (n = " << n << "): " << call.get().error_message();

@@ -1,5 +1,6 @@
 // TLS and mutual TLS between grasp-server and the C++ client, with certificates made at test time.
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -7,8 +8,6 @@
 #include <fstream>
 #include <iterator>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "tests/support/example_requests.h"
 #include "tests/support/server_process.h"
@@ -20,7 +19,8 @@ class Tls : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = std::filesystem::temp_directory_path() / ("grasp-certs-" + std::to_string(::getpid()));
-    const std::string command = std::string(GRASP_SOURCE_DIR) + "/tests/support/make-test-certs " + dir_.string();
+    const std::string command =
+        std::string(GRASP_SOURCE_DIR) + "/tests/support/make-test-certs " + dir_.string();
     ASSERT_EQ(std::system(command.c_str()), 0) << command;
   }
   static void TearDownTestSuite() { std::filesystem::remove_all(dir_); }
@@ -35,7 +35,8 @@ class Tls : public ::testing::Test {
     v1::PredictGraspRequest request;
     *request.mutable_condition() = test::ExampleConditionMessage();
     v1::PredictGraspResponse response;
-    return client.PredictGrasp(request, &response).ok() && response.prediction().fingers_size() == 3;
+    return client.PredictGrasp(request, &response).ok() &&
+           response.prediction().fingers_size() == 3;
   }
 
   static inline std::filesystem::path dir_;
@@ -64,13 +65,15 @@ TEST_F(Tls, ACertificateThatExpiresSoonIsSaidAtStart) {
   const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
   ASSERT_GE(fd, 0);
   {
-    test::ServerProcess server({"--tls-cert", File("server.pem"), "--tls-key", File("server.key")}, 0, fd);
+    test::ServerProcess server({"--tls-cert", File("server.pem"), "--tls-key", File("server.key")},
+                               0, fd);
     ::close(fd);
     EXPECT_TRUE(Predicts(server, {true, File("ca.pem"), "", ""}));
   }
   std::ifstream in(log);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_NE(text.find("warning certificate_expiry file=" + File("server.pem") + " certificate=\"expires in 1 days\""),
+  EXPECT_NE(text.find("warning certificate_expiry file=" + File("server.pem") +
+                      " certificate=\"expires in 1 days\""),
             std::string::npos)
       << text;
 }

@@ -2,21 +2,20 @@
 // that takes such messages (--max-batch 100000) must cost it no more than their metadata. Before,
 // every message was read and parsed in full before the token was checked: +300 - 450 MB (with
 // the handler parsing it after the token, still +116 MB read).
+#include <grpcpp/generic/generic_stub.h>
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <cstdlib>
-#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <future>
 #include <thread>
 #include <vector>
-
-#include <grpcpp/generic/generic_stub.h>
-#include <grpcpp/grpcpp.h>
-#include <gtest/gtest.h>
 
 #include "tests/support/process_stats.h"
 #include "tests/support/server_process.h"
@@ -28,8 +27,8 @@ TEST(Unauthenticated, LargeCallsWithoutATokenCostNoMoreThanTheirMetadata) {
   const auto token_file =
       std::filesystem::temp_directory_path() / ("grasp-token-load-" + std::to_string(::getpid()));
   std::ofstream(token_file) << "s3cret-token-for-load-tests\n";
-  test::ServerProcess server({"--auth-token-file", token_file.string(), "--max-batch", "100000", "--max-in-flight",
-                              "100000", "--threads", "1"});
+  test::ServerProcess server({"--auth-token-file", token_file.string(), "--max-batch", "100000",
+                              "--max-in-flight", "100000", "--threads", "1"});
   client::GraspClient probe(server.ClientOptionsFor());
   ASSERT_TRUE(test::WaitHealthy(probe));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -50,8 +49,9 @@ TEST(Unauthenticated, LargeCallsWithoutATokenCostNoMoreThanTheirMetadata) {
       grpc::ChannelArguments args;
       args.SetMaxSendMessageSize(200 << 20);
       args.SetInt("grpc.use_local_subchannel_pool", 1);  // a connection each, as 16 attackers
-      args.SetInt("grasp.test.channel", i);               // (and no channel shared between them)
-      auto channel = grpc::CreateCustomChannel(server.address(), grpc::InsecureChannelCredentials(), args);
+      args.SetInt("grasp.test.channel", i);              // (and no channel shared between them)
+      auto channel =
+          grpc::CreateCustomChannel(server.address(), grpc::InsecureChannelCredentials(), args);
       grpc::GenericStub stub(channel);
       grpc::Slice slice(body);  // shares the bytes
       const grpc::ByteBuffer request(&slice, 1);
@@ -59,7 +59,8 @@ TEST(Unauthenticated, LargeCallsWithoutATokenCostNoMoreThanTheirMetadata) {
       grpc::ClientContext context;
       context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
       std::promise<grpc::Status> finished;
-      stub.UnaryCall(&context, "/grasp.v1.GraspService/EvaluateConditions", grpc::StubOptions(), &request, &response,
+      stub.UnaryCall(&context, "/grasp.v1.GraspService/EvaluateConditions", grpc::StubOptions(),
+                     &request, &response,
                      [&finished](grpc::Status status) { finished.set_value(status); });
       return finished.get_future().get();
     }));

@@ -3,23 +3,27 @@
 // counts exactly, its mean, sd and sum of squared deviations to a relative tolerance (merged
 // summaries equal a single pass to rounding, not bit for bit).
 
-#include <cmath>
-#include <string>
-
 #include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
 
 #include "grasp/v1/grasp_service.pb.h"
 
 namespace grasp::test {
 
-inline ::testing::AssertionResult SameStatistics(const v1::AngleStatistics& a, const v1::AngleStatistics& b,
-                                                 double relative, const std::string& what) {
+inline ::testing::AssertionResult SameStatistics(const v1::AngleStatistics& a,
+                                                 const v1::AngleStatistics& b, double relative,
+                                                 const std::string& what) {
   auto near = [relative](double x, double y) { return std::abs(x - y) <= relative * std::abs(y); };
-  if (a.count() != b.count() || a.has_mean_rad() != b.has_mean_rad() || a.has_sd_rad() != b.has_sd_rad() ||
-      !near(a.mean_rad(), b.mean_rad()) || !near(a.sd_rad(), b.sd_rad()) ||
+  if (a.count() != b.count() || a.has_mean_rad() != b.has_mean_rad() ||
+      a.has_sd_rad() != b.has_sd_rad() || !near(a.mean_rad(), b.mean_rad()) ||
+      !near(a.sd_rad(), b.sd_rad()) ||
       !near(a.sum_squared_deviations_rad2(), b.sum_squared_deviations_rad2())) {
-    return ::testing::AssertionFailure() << what << " differs:\n" << a.DebugString() << "vs\n" << b.DebugString();
+    return ::testing::AssertionFailure() << what << " differs:\n"
+                                         << a.DebugString() << "vs\n"
+                                         << b.DebugString();
   }
   return ::testing::AssertionSuccess();
 }
@@ -30,10 +34,12 @@ inline ::testing::AssertionResult SameBatchResponse(const v1::EvaluateConditions
                                                     const v1::EvaluateConditionsResponse& expected,
                                                     double relative = 1e-12) {
   if (actual.results_size() != expected.results_size()) {
-    return ::testing::AssertionFailure() << actual.results_size() << " results, expected " << expected.results_size();
+    return ::testing::AssertionFailure()
+           << actual.results_size() << " results, expected " << expected.results_size();
   }
   for (int i = 0; i < expected.results_size(); ++i) {
-    if (!google::protobuf::util::MessageDifferencer::Equals(actual.results(i), expected.results(i))) {
+    if (!google::protobuf::util::MessageDifferencer::Equals(actual.results(i),
+                                                            expected.results(i))) {
       return ::testing::AssertionFailure() << "result " << i << " differs";
     }
   }
@@ -41,10 +47,13 @@ inline ::testing::AssertionResult SameBatchResponse(const v1::EvaluateConditions
   const v1::BatchSummary& e = expected.summary();
   if (a.solved_count() != e.solved_count() || a.stable_count() != e.stable_count() ||
       a.failed_count() != e.failed_count() || a.per_finger_size() != e.per_finger_size()) {
-    return ::testing::AssertionFailure() << "summary counts differ:\n" << a.DebugString() << "vs\n" << e.DebugString();
+    return ::testing::AssertionFailure() << "summary counts differ:\n"
+                                         << a.DebugString() << "vs\n"
+                                         << e.DebugString();
   }
   for (int f = 0; f < e.per_finger_size(); ++f) {
-    const auto same = SameStatistics(a.per_finger(f), e.per_finger(f), relative, "per_finger[" + std::to_string(f) + "]");
+    const auto same = SameStatistics(a.per_finger(f), e.per_finger(f), relative,
+                                     "per_finger[" + std::to_string(f) + "]");
     if (!same) return same;
   }
   return SameStatistics(a.overall(), e.overall(), relative, "overall");

@@ -1,10 +1,10 @@
 #pragma once
 // A grasp.v1 server in this process, on a free loopback port, called through a real channel.
 
+#include <grpcpp/grpcpp.h>
+
 #include <memory>
 #include <string>
-
-#include <grpcpp/grpcpp.h>
 
 #include "grasp/v1/grasp_service.grpc.pb.h"
 #include "server/grasp_service.h"

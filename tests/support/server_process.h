@@ -26,13 +26,23 @@ class ServerProcess {
  public:
   /// @param port 0 for a free one; another to start on that one (a restart).
   /// @param stderr_fd when >= 0, the server's stderr (its log) goes to this descriptor.
-  explicit ServerProcess(std::vector<std::string> extra_args = {}, int port = 0, int stderr_fd = -1) {
+  explicit ServerProcess(std::vector<std::string> extra_args = {}, int port = 0,
+                         int stderr_fd = -1) {
     dir_ = std::filesystem::temp_directory_path() /
            ("grasp-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter_++));
     std::filesystem::create_directories(dir_);
     const std::string port_file = (dir_ / "port").string();
-    std::vector<std::string> args = {GRASP_SERVER_PATH, "--address", "127.0.0.1:" + std::to_string(port), "--port-file",
-                                     port_file, "--metrics-address", "", "--http-address", "", "--log-level", "warn"};
+    std::vector<std::string> args = {GRASP_SERVER_PATH,
+                                     "--address",
+                                     "127.0.0.1:" + std::to_string(port),
+                                     "--port-file",
+                                     port_file,
+                                     "--metrics-address",
+                                     "",
+                                     "--http-address",
+                                     "",
+                                     "--log-level",
+                                     "warn"};
     args.insert(args.end(), extra_args.begin(), extra_args.end());
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
@@ -97,7 +107,8 @@ class ServerProcess {
 };
 
 /// Waits until the server answers SERVING.
-inline bool WaitHealthy(client::GraspClient& client, std::chrono::seconds timeout = std::chrono::seconds(20)) {
+inline bool WaitHealthy(client::GraspClient& client,
+                        std::chrono::seconds timeout = std::chrono::seconds(20)) {
   const auto until = std::chrono::steady_clock::now() + timeout;
   while (std::chrono::steady_clock::now() < until) {
     bool serving = false;

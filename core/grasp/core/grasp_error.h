@@ -29,7 +29,8 @@ class GraspError : public std::invalid_argument {
  public:
   /// @param field path of the offending input, relative to the call; may be empty.
   /// @param rule what the input broke, with the offending values.
-  GraspError(std::string field, std::string rule) : GraspError(RuleViolations{{std::move(field), std::move(rule)}}) {}
+  GraspError(std::string field, std::string rule)
+      : GraspError(RuleViolations{{std::move(field), std::move(rule)}}) {}
 
   /// @param violations at least one.
   explicit GraspError(RuleViolations violations)
@@ -70,7 +71,10 @@ bool CollectViolations(RuleViolations* out, const std::string& prefix, Validator
     return true;
   } catch (const GraspError& e) {
     for (const RuleViolation& v : e.violations()) {
-      out->push_back({prefix.empty() ? v.field : v.field.empty() ? prefix : prefix + "." + v.field, v.rule});
+      out->push_back({prefix.empty()    ? v.field
+                      : v.field.empty() ? prefix
+                                        : prefix + "." + v.field,
+                      v.rule});
     }
     return false;
   }
@@ -87,8 +91,9 @@ class IndexedGraspError : public GraspError {
   /// @param item_field path inside the item; empty for the whole item.
   /// @param rule what the input broke, with the offending values.
   IndexedGraspError(const std::string& list, int index, std::string item_field, std::string rule)
-      : GraspError(list + "[" + std::to_string(index) + "]" + (item_field.empty() ? "" : "." + item_field),
-                   std::move(rule)),
+      : GraspError(
+            list + "[" + std::to_string(index) + "]" + (item_field.empty() ? "" : "." + item_field),
+            std::move(rule)),
         index_(index),
         item_field_(std::move(item_field)) {}
 

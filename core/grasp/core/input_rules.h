@@ -6,8 +6,8 @@
 
 #include <string>
 
-#include "grasp/core/hand/finger_model.h"
 #include "grasp/core/grasp_error.h"
+#include "grasp/core/hand/finger_model.h"
 #include "grasp/core/models/stable_grasp.h"
 
 namespace grasp::core {
@@ -58,6 +58,7 @@ void CheckThumbIpAngle(const FingerModel& thumb, double thumb_ip_rad, const std:
 /// The options of the stability-aware models: margin_rad in [0, pi/2), weight_nm_per_rad finite,
 /// >= 0 and at most kMaxStabilityWeightNmPerRad, search settings positive (at least 8 coarse
 /// directions). Fields are named below `prefix` ("stability").
-void CheckStabilityOptions(const StabilityOptions& options, const std::string& prefix, RuleViolations* out);
+void CheckStabilityOptions(const StabilityOptions& options, const std::string& prefix,
+                           RuleViolations* out);
 
 }  // namespace grasp::core

@@ -1,14 +1,13 @@
 #pragma once
 /// @file
 /// Fixed-size Eigen types and counts shared by the whole core. Units are SI throughout (m, N, N m,
-/// rad). Frames follow Drake's monogram notation: p_OC is point C measured and expressed in frame O,
-/// X_OP is the pose of frame P in frame O.
-
-#include <array>
-#include <string_view>
+/// rad). Frames follow Drake's monogram notation: p_OC is point C measured and expressed in frame
+/// O, X_OP is the pose of frame P in frame O.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
+#include <string_view>
 
 namespace grasp::core {
 
@@ -20,10 +19,10 @@ inline constexpr int kNumFingers = 3;
 inline constexpr int kJointsPerFinger = 4;
 inline constexpr int kNumJoints = kNumFingers * kJointsPerFinger;  // 12
 inline constexpr int kNumForceComponents = 3 * kNumFingers;        // 9 (hard-finger contacts)
-inline constexpr int kNumInternalForceDofs = 3;                    // dim ker G for three hard fingers
+inline constexpr int kNumInternalForceDofs = 3;  // dim ker G for three hard fingers
 
 inline constexpr std::array<Finger, kNumFingers> kAllFingers = {Finger::kThumb, Finger::kIndex,
-                                                                 Finger::kMiddle};
+                                                                Finger::kMiddle};
 
 /// Lower-case English name ("thumb", "index", "middle").
 std::string_view FingerName(Finger finger);

@@ -6,11 +6,13 @@
 
 namespace grasp::core {
 
-AngleStatistics AngleStatistics::FromParts(int count, double mean_rad, double sum_squared_deviations_rad2) {
+AngleStatistics AngleStatistics::FromParts(int count, double mean_rad,
+                                           double sum_squared_deviations_rad2) {
   if (count < 0) throw GraspError("count", Describe("must be >= 0, got ", count));
   AngleStatistics s;
   if (count == 0) return s;
-  if (!std::isfinite(mean_rad)) throw GraspError("mean_rad", Describe("must be finite, got ", mean_rad));
+  if (!std::isfinite(mean_rad))
+    throw GraspError("mean_rad", Describe("must be finite, got ", mean_rad));
   if (!std::isfinite(sum_squared_deviations_rad2) || sum_squared_deviations_rad2 < 0.0) {
     throw GraspError("sum_squared_deviations_rad2",
                      Describe("must be finite and >= 0, got ", sum_squared_deviations_rad2));

@@ -28,7 +28,8 @@ class AngleStatistics {
   /// Adds every angle of `other`, a summary of a disjoint set (Chan et al.: with n = na + nb and
   /// d = mean_b - mean_a, mean = mean_a + d nb / n, M2 = M2_a + M2_b + d^2 na nb / n). Merging
   /// an empty summary changes nothing, bit for bit. In floating point the result equals a single
-  /// pass over the union to rounding (about 1e-15 relative for well-scaled angles), not bit for bit.
+  /// pass over the union to rounding (about 1e-15 relative for well-scaled angles), not bit for
+  /// bit.
   void Merge(const AngleStatistics& other);
 
   /// Number of angles.

@@ -20,7 +20,8 @@ ContactConstraintReport EvaluateContactConstraints(const Contact& contact, const
   report.friction_holds = report.unilateral_holds && report.friction_margin_n >= 0.0;
   if (contact.model == ContactModel::kSoftFinger) {
     report.normal_torque_nm = normal_torque_nm;
-    report.torsional_margin_nm = contact.torsional_friction_m * report.normal_force_n - std::abs(normal_torque_nm);
+    report.torsional_margin_nm =
+        contact.torsional_friction_m * report.normal_force_n - std::abs(normal_torque_nm);
     report.torsional_holds = report.unilateral_holds && report.torsional_margin_nm >= 0.0;
   }
   return report;

@@ -1,9 +1,8 @@
 #include "grasp/core/analysis/force_focus.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/Eigenvalues>
 
 #include "grasp/core/statics/contact_plane.h"
 

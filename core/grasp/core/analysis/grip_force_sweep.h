@@ -18,8 +18,8 @@ namespace grasp::core {
 /// nullopt.
 /// @throws GraspError naming "grip_forces_n" (empty list) or "grip_forces_n[i]" (a bad value), or
 /// whatever PredictGrasp throws for the rest of the condition.
-std::optional<std::vector<Prediction>> SweepGripForce(const GraspCondition& condition,
-                                                      const std::vector<double>& grip_forces_n,
-                                                      const std::function<bool()>& should_stop = {});
+std::optional<std::vector<Prediction>> SweepGripForce(
+    const GraspCondition& condition, const std::vector<double>& grip_forces_n,
+    const std::function<bool()>& should_stop = {});
 
 }  // namespace grasp::core

@@ -54,23 +54,26 @@ void CheckFocusGrid(const FocusGrid& grid, const std::string& prefix, RuleViolat
   const auto check_range = [&](const char* axis, double min_m, double max_m) {
     if (!std::isfinite(min_m) || !std::isfinite(max_m) || !(min_m < max_m)) {
       out->push_back({Describe(prefix, ".", axis, "_max_m"),
-                      Describe(axis, " range must be finite with ", axis, "_min_m < ", axis, "_max_m, got [", min_m,
-                               ", ", max_m, "] m")});
+                      Describe(axis, " range must be finite with ", axis, "_min_m < ", axis,
+                               "_max_m, got [", min_m, ", ", max_m, "] m")});
       return;
     }
     for (const auto& [bound, value] : {std::pair{"_min_m", min_m}, std::pair{"_max_m", max_m}}) {
       if (std::abs(value) > kMaxPositionM) {
-        out->push_back({Describe(prefix, ".", axis, bound),
-                        Describe("must lie within ", kMaxPositionM, " m of the contact plane's origin, got ", value,
-                                 " m (a unit mix-up? grid coordinates are in metres)")});
+        out->push_back(
+            {Describe(prefix, ".", axis, bound),
+             Describe("must lie within ", kMaxPositionM, " m of the contact plane's origin, got ",
+                      value, " m (a unit mix-up? grid coordinates are in metres)")});
       }
     }
   };
   check_range("u", grid.u_min_m, grid.u_max_m);
   check_range("v", grid.v_min_m, grid.v_max_m);
-  for (const auto& [name, count] : {std::pair{".u_count", grid.u_count}, std::pair{".v_count", grid.v_count}}) {
+  for (const auto& [name, count] :
+       {std::pair{".u_count", grid.u_count}, std::pair{".v_count", grid.v_count}}) {
     if (count < 1 || count > kMaxFocusGridCount) {
-      out->push_back({prefix + name, Describe("must lie in 1..", kMaxFocusGridCount, ", got ", count)});
+      out->push_back(
+          {prefix + name, Describe("must lie in 1..", kMaxFocusGridCount, ", got ", count)});
     }
   }
   const long cells = static_cast<long>(grid.u_count) * grid.v_count;
@@ -83,7 +86,8 @@ ValidFocusMap ComputeValidFocusMap(const TripodContacts& contacts, const FocusGr
   return *ComputeValidFocusMap(contacts, grid, {});
 }
 
-std::optional<ValidFocusMap> ComputeValidFocusMap(const TripodContacts& contacts, const FocusGrid& grid,
+std::optional<ValidFocusMap> ComputeValidFocusMap(const TripodContacts& contacts,
+                                                  const FocusGrid& grid,
                                                   const std::function<bool()>& should_stop) {
   RuleViolations violations;
   CheckContacts(contacts, &violations);

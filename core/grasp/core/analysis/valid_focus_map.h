@@ -56,7 +56,8 @@ inline constexpr int kMaxFocusGridCount = 4096;
 inline constexpr long kMaxFocusGridCells = 1000000;
 
 /// The grid rules: each range finite with min < max (violation named `prefix` + ".u_max_m" or
-/// ".v_max_m"), each bound within kMaxPositionM of the plane's origin (named by the bound, ".u_min_m"
+/// ".v_max_m"), each bound within kMaxPositionM of the plane's origin (named by the bound,
+/// ".u_min_m"
 /// ...: beyond it a cell's centre can overflow, and a focus that far is a unit mix-up), counts in
 /// 1..kMaxFocusGridCount (".u_count", ".v_count") and at most kMaxFocusGridCells cells (`prefix`).
 void CheckFocusGrid(const FocusGrid& grid, const std::string& prefix, RuleViolations* out);
@@ -68,7 +69,8 @@ ValidFocusMap ComputeValidFocusMap(const TripodContacts& contacts, const FocusGr
 
 /// The same, polling `should_stop` before each row of cells (up to 4,096 of them): nullopt once it
 /// returns true.
-std::optional<ValidFocusMap> ComputeValidFocusMap(const TripodContacts& contacts, const FocusGrid& grid,
+std::optional<ValidFocusMap> ComputeValidFocusMap(const TripodContacts& contacts,
+                                                  const FocusGrid& grid,
                                                   const std::function<bool()>& should_stop);
 
 }  // namespace grasp::core

@@ -1,8 +1,8 @@
 #include "grasp/core/experiment/experiment.h"
 
+#include "grasp/core/grasp_error.h"
 #include "grasp/core/hand/average_posture.h"
 #include "grasp/core/statics/contact_plane.h"
-#include "grasp/core/grasp_error.h"
 
 namespace grasp::core {
 namespace {
@@ -20,7 +20,9 @@ void RunAll(const ParallelFor& parallel_for, int count, const std::function<void
   }
 }
 
-bool StopRequested(const ExperimentOptions& options) { return options.should_stop && options.should_stop(); }
+bool StopRequested(const ExperimentOptions& options) {
+  return options.should_stop && options.should_stop();
+}
 
 // Where each condition is posed: on its own, or at the experiment's one average posture.
 class Posing {
@@ -51,7 +53,8 @@ class Posing {
   AveragePosture average_;
 };
 
-ConditionOutcome Evaluate(const ExperimentCondition& c, const Posing& posing, size_t i, AngularErrorMode mode) {
+ConditionOutcome Evaluate(const ExperimentCondition& c, const Posing& posing, size_t i,
+                          AngularErrorMode mode) {
   ConditionOutcome out;
   try {
     Prediction prediction;
@@ -62,14 +65,15 @@ ConditionOutcome Evaluate(const ExperimentCondition& c, const Posing& posing, si
       prediction = PredictGrasp(c.condition);
     }
     if (c.observed) {
-      out.angular_errors = ComputeAngularErrors(ComputeContactPlane(c.condition.contacts), *c.observed,
-                                                prediction.solution.forces, mode);
+      out.angular_errors = ComputeAngularErrors(ComputeContactPlane(c.condition.contacts),
+                                                *c.observed, prediction.solution.forces, mode);
     }
     out.prediction = std::move(prediction);
   } catch (const GraspError& e) {
     out.angular_errors.reset();
     RuleViolations violations;
-    for (const RuleViolation& v : e.violations()) violations.push_back({InCondition(v.field), v.rule});
+    for (const RuleViolation& v : e.violations())
+      violations.push_back({InCondition(v.field), v.rule});
     out.failure = ConditionFailure{ConditionFailure::Kind::kInvalid, violations.front().field,
                                    violations.front().rule, violations};
   } catch (const std::exception& e) {
@@ -99,7 +103,8 @@ ExperimentResult EvaluateExperiment(const std::vector<ExperimentCondition>& cond
                                     const ExperimentOptions& options) {
   ExperimentResult result;
   const int n = static_cast<int>(conditions.size());
-  const ConditionFailure not_run{ConditionFailure::Kind::kNotRun, "", "not solved: the experiment was stopped", {}};
+  const ConditionFailure not_run{
+      ConditionFailure::Kind::kNotRun, "", "not solved: the experiment was stopped", {}};
   result.conditions.assign(n, ConditionOutcome{std::nullopt, not_run, std::nullopt});
   const Posing posing(conditions, options.posture_mode);
   RunAll(options.parallel_for, n, [&](int i) {
@@ -125,7 +130,8 @@ std::optional<std::vector<WeightFitSample>> MakeWeightFitSamples(
     posed[i] = 1;
     const ExperimentCondition& c = conditions[i];
     if (!c.observed) {
-      failures[i].emplace("conditions", i, "observed", "a weight fit needs the forces observed in every condition");
+      failures[i].emplace("conditions", i, "observed",
+                          "a weight fit needs the forces observed in every condition");
       return;
     }
     GraspCondition fit = c.condition;

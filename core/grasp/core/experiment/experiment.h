@@ -14,14 +14,15 @@
 #include <vector>
 
 #include "grasp/core/analysis/angular_error.h"
-#include "grasp/core/models/predict_grasp.h"
 #include "grasp/core/experiment/weight_fit.h"
+#include "grasp/core/models/predict_grasp.h"
 
 namespace grasp::core {
 
 /// How the conditions of an experiment are posed.
 enum class PostureMode {
-  /// Each condition its own posture: its given joint angles, or inverse kinematics at its palm pose.
+  /// Each condition its own posture: its given joint angles, or inverse kinematics at its palm
+  /// pose.
   kPerCondition,
   /// One posture for every condition of the default hand: inverse kinematics at the mean palm pose,
   /// thumb IP angle and contacts, with its J_av (average_posture.h). A condition with its own
@@ -56,7 +57,7 @@ struct ExperimentOptions {
 /// Why a condition has no prediction.
 struct ConditionFailure {
   enum class Kind {
-    kInvalid,   ///< input the core cannot accept (a GraspError): a contact out of reach, a bad value
+    kInvalid,  ///< input the core cannot accept (a GraspError): a contact out of reach, a bad value
     kInternal,  ///< any other exception: a defect, not the input's fault
     kNotRun,    ///< `should_stop` stopped the experiment first
   };

@@ -1,5 +1,7 @@
 #include "grasp/core/experiment/weight_fit.h"
 
+#include <nlopt.h>
+
 #include <algorithm>
 #include <cmath>
 #include <exception>
@@ -7,12 +9,10 @@
 #include <memory>
 #include <numeric>
 
-#include <nlopt.h>
-
-#include "grasp/core/statics/contact_plane.h"
 #include "grasp/core/grasp_error.h"
-#include "grasp/core/statics/grip_force.h"
 #include "grasp/core/models/soft_finger.h"
+#include "grasp/core/statics/contact_plane.h"
+#include "grasp/core/statics/grip_force.h"
 
 namespace grasp::core {
 namespace {
@@ -49,8 +49,9 @@ ContactForces PredictedForces(const PreparedSample& s, const JointWeights& k) {
   problem.k = k;
   problem.k_negative = k;
   problem.sign_dependent = false;
-  const InternalForceCoordinates y = s.grip_force_n ? SolveMinTorqueAtGripForce(problem, *s.grip_force_n, s.search).y
-                                                    : SolveMinTorqueUnconstrained(problem);
+  const InternalForceCoordinates y =
+      s.grip_force_n ? SolveMinTorqueAtGripForce(problem, *s.grip_force_n, s.search).y
+                     : SolveMinTorqueUnconstrained(problem);
   return problem.t_v + InternalForces(problem.E, y);
 }
 
@@ -61,8 +62,9 @@ struct ErrorTotals {
   int count{0};
 };
 
-ErrorTotals Evaluate(const std::vector<PreparedSample>& samples, const JointWeights& k, AngularErrorMode mode,
-                     const std::function<void(int, const std::function<void(int)>&)>& parallel_for) {
+ErrorTotals Evaluate(
+    const std::vector<PreparedSample>& samples, const JointWeights& k, AngularErrorMode mode,
+    const std::function<void(int, const std::function<void(int)>&)>& parallel_for) {
   ErrorTotals totals;
   totals.errors.resize(samples.size());
   const auto body = [&](int i) {
@@ -123,7 +125,9 @@ struct Run {
   std::vector<double> best_z;
 
   double L() const { return options->max_log_change; }
-  unsigned Parameters() const { return static_cast<unsigned>(free_joints.size()) - (all_free ? 1 : 0); }
+  unsigned Parameters() const {
+    return static_cast<unsigned>(free_joints.size()) - (all_free ? 1 : 0);
+  }
   double ParameterBound() const { return L(); }
 
   std::vector<double> ZAt(const double* x) const {
@@ -142,7 +146,8 @@ struct Run {
     };
     // sum_at falls from nL to -nL over [min v - L, max v + L]: bisect, then solve exactly on the
     // piece where it is linear.
-    double lo = *std::min_element(v.begin(), v.end()) - L(), hi = *std::max_element(v.begin(), v.end()) + L();
+    double lo = *std::min_element(v.begin(), v.end()) - L(),
+           hi = *std::max_element(v.begin(), v.end()) + L();
     for (int iteration = 0; iteration < 200 && hi - lo > 0.0; ++iteration) {
       const double mid = 0.5 * (lo + hi);
       if (mid <= lo || mid >= hi) break;
@@ -174,13 +179,15 @@ struct Run {
 
   JointWeights WeightsAt(const std::vector<double>& z) const {
     JointWeights k = start;
-    for (size_t i = 0; i < free_joints.size(); ++i) k[free_joints[i]] = start[free_joints[i]] * std::exp(z[i]);
+    for (size_t i = 0; i < free_joints.size(); ++i)
+      k[free_joints[i]] = start[free_joints[i]] * std::exp(z[i]);
     return k;
   }
 
   // The objective of the current phase at z; the run keeps the point of least mean error.
   double Value(const std::vector<double>& z) {
-    const ErrorTotals totals = Evaluate(*samples, WeightsAt(z), options->angle_mode, options->parallel_for);
+    const ErrorTotals totals =
+        Evaluate(*samples, WeightsAt(z), options->angle_mode, options->parallel_for);
     ++evaluations;
     if (totals.mean < best_value) {
       best_value = totals.mean;
@@ -238,7 +245,8 @@ bool PolishByCoordinateSteps(Run& run) {
           std::vector<double> z = run.best_z;
           bool feasible = true;
           for (size_t i = 0; i < n; ++i) {
-            z[i] += sign * h * ((i == j ? 1.0 : 0.0) - (run.all_free ? 1.0 / static_cast<double>(n) : 0.0));
+            z[i] += sign * h *
+                    ((i == j ? 1.0 : 0.0) - (run.all_free ? 1.0 / static_cast<double>(n) : 0.0));
             feasible = feasible && std::abs(z[i]) <= run.L();
           }
           if (!feasible) continue;
@@ -257,7 +265,8 @@ double GeometricMean(const JointWeights& k) { return std::exp(k.array().log().me
 
 }  // namespace
 
-WeightFitSample MakeWeightFitSample(const GraspCondition& condition, const ContactForces& observed) {
+WeightFitSample MakeWeightFitSample(const GraspCondition& condition,
+                                    const ContactForces& observed) {
   ValidateGraspCondition(condition);
   WeightFitSample sample;
   sample.condition = condition;
@@ -277,7 +286,8 @@ double MeanAngularError(const std::vector<WeightFitSample>& samples, const Joint
   return totals.mean;
 }
 
-WeightFitResult FitWeights(const std::vector<WeightFitSample>& samples, const WeightFitOptions& options) {
+WeightFitResult FitWeights(const std::vector<WeightFitSample>& samples,
+                           const WeightFitOptions& options) {
   if (samples.empty()) throw GraspError("samples", "need at least one sample");
   ValidateWeights(options.base, "base");
   std::vector<PreparedSample> prepared;
@@ -290,20 +300,24 @@ WeightFitResult FitWeights(const std::vector<WeightFitSample>& samples, const We
                               "weights are fitted to minimum-torque predictions only");
     }
     if (HasSoftContacts(c.contacts)) {
-      throw IndexedGraspError("samples", index, "condition.contacts", "the fit supports hard-finger contacts only");
+      throw IndexedGraspError("samples", index, "condition.contacts",
+                              "the fit supports hard-finger contacts only");
     }
     if (!c.grip_force_n && c.w_ext.isZero(0.0)) {
-      throw IndexedGraspError("samples", index, "",
-                              "with neither a grip force nor a load the minimum-torque forces are zero "
-                              "and have no direction to compare");
+      throw IndexedGraspError(
+          "samples", index, "",
+          "with neither a grip force nor a load the minimum-torque forces are zero "
+          "and have no direction to compare");
     }
-    if (!samples[i].observed.allFinite()) throw IndexedGraspError("samples", index, "observed", "must be finite");
+    if (!samples[i].observed.allFinite())
+      throw IndexedGraspError("samples", index, "observed", "must be finite");
     prepared.push_back(Prepare(samples[i]));
     const Eigen::JacobiSVD<Matrix12x3> svd(prepared.back().B);
     const Vector3 s = svd.singularValues();
     if (!(s[2] > 1e-12 * s[0])) {
-      throw IndexedGraspError("samples", index, "",
-                              "J^T E has rank below 3: an internal force costs no torque in this posture");
+      throw IndexedGraspError(
+          "samples", index, "",
+          "J^T E has rank below 3: an internal force costs no torque in this posture");
     }
   }
   std::vector<int> free_joints;
@@ -312,7 +326,8 @@ WeightFitResult FitWeights(const std::vector<WeightFitSample>& samples, const We
   }
   if (free_joints.empty()) throw GraspError("free", "no weight is free");
   if (options.max_evaluations_per_start < 1) {
-    throw GraspError("max_evaluations_per_start", Describe("must be >= 1, got ", options.max_evaluations_per_start));
+    throw GraspError("max_evaluations_per_start",
+                     Describe("must be >= 1, got ", options.max_evaluations_per_start));
   }
 
   std::vector<WeightFitStart> starts = {
@@ -338,7 +353,8 @@ WeightFitResult FitWeights(const std::vector<WeightFitSample>& samples, const We
     WeightFitRun report;
     report.name = start.name;
     report.initial = run.start;
-    const ErrorTotals initial = Evaluate(prepared, run.start, options.angle_mode, options.parallel_for);
+    const ErrorTotals initial =
+        Evaluate(prepared, run.start, options.angle_mode, options.parallel_for);
     if (initial.count == 0) throw GraspError("samples", "no sample has a defined angular error");
     report.initial_error_rad = initial.mean;
     run.best_value = initial.mean;
@@ -364,10 +380,12 @@ WeightFitResult FitWeights(const std::vector<WeightFitSample>& samples, const We
         const double round_start = run.best_value;
         for (int phase = 0; phase < 2 && !run.stopped; ++phase) {
           const int remaining = budget - run.evaluations;
-          const int phase_budget = std::min(remaining, std::max(1, phase == 0 ? budget / 3 : budget / 6));
+          const int phase_budget =
+              std::min(remaining, std::max(1, phase == 0 ? budget / 3 : budget / 6));
           if (phase_budget <= 0) break;
           run.smooth_phase = phase == 0;
-          const NloptOptimizer opt = MakeOptimizer(phase == 0 ? NLOPT_LN_PRAXIS : NLOPT_LN_SBPLX, n);
+          const NloptOptimizer opt =
+              MakeOptimizer(phase == 0 ? NLOPT_LN_PRAXIS : NLOPT_LN_SBPLX, n);
           run.opt = opt.get();
           nlopt_set_min_objective(opt.get(), RunObjective, &run);
           nlopt_set_lower_bounds(opt.get(), lower.data());
@@ -411,7 +429,8 @@ WeightFitResult FitWeights(const std::vector<WeightFitSample>& samples, const We
     }
   }
   result.weights = result.runs[result.best_run].fitted;
-  const ErrorTotals best = Evaluate(prepared, result.weights, options.angle_mode, options.parallel_for);
+  const ErrorTotals best =
+      Evaluate(prepared, result.weights, options.angle_mode, options.parallel_for);
   result.mean_error_rad = best.mean;
   result.summary = SummariseAngularErrors(best.errors);
   return result;

@@ -108,6 +108,7 @@ double MeanAngularError(const std::vector<WeightFitSample>& samples, const Joint
 /// guarantee is its coordinate check, not a global optimum over the bounds.
 /// @throws GraspError for no samples, a sample that is not a minimum-torque condition, a sample
 /// without a defined angular error, no free weight, or a start with a non-positive weight.
-WeightFitResult FitWeights(const std::vector<WeightFitSample>& samples, const WeightFitOptions& options = {});
+WeightFitResult FitWeights(const std::vector<WeightFitSample>& samples,
+                           const WeightFitOptions& options = {});
 
 }  // namespace grasp::core

@@ -1,7 +1,7 @@
 #include "grasp/core/hand/average_posture.h"
 
-#include "grasp/core/hand/default_hand.h"
 #include "grasp/core/grasp_error.h"
+#include "grasp/core/hand/default_hand.h"
 #include "grasp/core/hand/inverse_kinematics.h"
 
 namespace grasp::core {

@@ -85,8 +85,8 @@ TripodContacts ExampleContacts() {
   // [Flan99] layout: thumb (0, -35, 0) mm, index (-21, 20, 0), middle (21, 20, 0): the fingers
   // 42 mm apart, the thumb about 55 mm from each. [A] each surface vertical, facing O's origin.
   TripodContacts contacts;
-  const Vector3 positions[3] = {{0.0, -35.0 * kMm, 0.0}, {-21.0 * kMm, 20.0 * kMm, 0.0},
-                                {21.0 * kMm, 20.0 * kMm, 0.0}};
+  const Vector3 positions[3] = {
+      {0.0, -35.0 * kMm, 0.0}, {-21.0 * kMm, 20.0 * kMm, 0.0}, {21.0 * kMm, 20.0 * kMm, 0.0}};
   for (int i = 0; i < kNumFingers; ++i) {
     contacts[i].p_OC = positions[i];
     Vector3 towards_centre = -positions[i];

@@ -3,8 +3,8 @@
 /// The default human hand, its default palm pose and the bundled example grasp. Every number lives
 /// in default_hand.cc with its source, or marked as an assumption.
 
-#include "grasp/core/statics/contact.h"
 #include "grasp/core/hand/hand_model.h"
+#include "grasp/core/statics/contact.h"
 
 namespace grasp::core {
 

@@ -11,28 +11,32 @@ namespace {
 
 // Field names are built only on failure: validation runs on every call, and formatting a name
 // through a stream for each of 15 rows cost a fifth of a whole prediction (callgrind).
-void CheckRow(const DhRow& row, const std::string& prefix, const char* name, int index, RuleViolations* out) {
+void CheckRow(const DhRow& row, const std::string& prefix, const char* name, int index,
+              RuleViolations* out) {
   if (!std::isfinite(row.a_m) || !std::isfinite(row.alpha_rad) || !std::isfinite(row.d_m) ||
-      !std::isfinite(row.theta_rad) || std::abs(row.a_m) > kMaxPositionM || std::abs(row.d_m) > kMaxPositionM) {
+      !std::isfinite(row.theta_rad) || std::abs(row.a_m) > kMaxPositionM ||
+      std::abs(row.d_m) > kMaxPositionM) {
     const std::string field = prefix + name + (index >= 0 ? "[" + std::to_string(index) + "]" : "");
     out->push_back({field, Describe("DH parameters must be finite, lengths at most ", kMaxPositionM,
-                                    " m, got a = ", row.a_m, " m, alpha = ", row.alpha_rad, " rad, d = ", row.d_m,
-                                    " m, theta = ", row.theta_rad, " rad")});
+                                    " m, got a = ", row.a_m, " m, alpha = ", row.alpha_rad,
+                                    " rad, d = ", row.d_m, " m, theta = ", row.theta_rad, " rad")});
   }
 }
 
 }  // namespace
 
-void CheckFingerModel(const FingerModel& finger, const std::string& field_prefix, RuleViolations* out) {
+void CheckFingerModel(const FingerModel& finger, const std::string& field_prefix,
+                      RuleViolations* out) {
   CheckRigidTransform(finger.X_PB, field_prefix + ".base_pose", out);
   CheckRow(finger.fixed_row, field_prefix, ".fixed_row", -1, out);
   for (int j = 0; j < kJointsPerFinger; ++j) {
     CheckRow(finger.joint_rows[j], field_prefix, ".joint_rows", j, out);
     const JointLimit& limit = finger.limits[j];
-    if (!std::isfinite(limit.lower_rad) || !std::isfinite(limit.upper_rad) || limit.lower_rad > limit.upper_rad) {
+    if (!std::isfinite(limit.lower_rad) || !std::isfinite(limit.upper_rad) ||
+        limit.lower_rad > limit.upper_rad) {
       out->push_back({Describe(field_prefix, ".limits[", j, "]"),
-                      Describe("must be finite with lower <= upper, got [", limit.lower_rad, ", ", limit.upper_rad,
-                               "] rad")});
+                      Describe("must be finite with lower <= upper, got [", limit.lower_rad, ", ",
+                               limit.upper_rad, "] rad")});
     }
   }
 }

@@ -6,8 +6,8 @@
 #include <array>
 #include <string>
 
-#include "grasp/core/hand/dh_row.h"
 #include "grasp/core/grasp_error.h"
+#include "grasp/core/hand/dh_row.h"
 #include "grasp/core/types.h"
 
 namespace grasp::core {
@@ -32,7 +32,8 @@ struct FingerModel {
 
 /// Checks finiteness of every number and lower <= upper for every limit. Appends every violation
 /// to `out`, named `field_prefix` + ".fixed_row", ".joint_rows[j]", ".limits[j]" or ".base_pose".
-void CheckFingerModel(const FingerModel& finger, const std::string& field_prefix, RuleViolations* out);
+void CheckFingerModel(const FingerModel& finger, const std::string& field_prefix,
+                      RuleViolations* out);
 
 /// CheckFingerModel, then @throws GraspError with every violation.
 void ValidateFingerModel(const FingerModel& finger, const std::string& field_prefix);

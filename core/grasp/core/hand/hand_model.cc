@@ -11,7 +11,8 @@ void CheckHandModel(const HandModel& hand, RuleViolations* out) {
     CheckFingerModel(hand.finger(f), "hand.fingers[" + std::to_string(FingerIndex(f)) + "]", out);
   }
   if (!std::isfinite(hand.dip_pip_ratio) || hand.dip_pip_ratio < 0.0) {
-    out->push_back({"hand.dip_pip_ratio", Describe("must be finite and >= 0, got ", hand.dip_pip_ratio)});
+    out->push_back(
+        {"hand.dip_pip_ratio", Describe("must be finite and >= 0, got ", hand.dip_pip_ratio)});
   }
 }
 
@@ -25,7 +26,8 @@ std::array<FingerKinematics, kNumFingers> ComputeHandKinematics(const HandModel&
                                                                 const HandPosture& posture) {
   std::array<FingerKinematics, kNumFingers> kin;
   for (Finger f : kAllFingers) {
-    kin[FingerIndex(f)] = ComputeFingerKinematics(hand.finger(f), posture.X_OP, posture.finger_q(f));
+    kin[FingerIndex(f)] =
+        ComputeFingerKinematics(hand.finger(f), posture.X_OP, posture.finger_q(f));
   }
   return kin;
 }

@@ -4,9 +4,9 @@
 
 #include <array>
 
-#include "grasp/core/statics/contact.h"
-#include "grasp/core/hand/finger_model.h"
 #include "grasp/core/grasp_error.h"
+#include "grasp/core/hand/finger_model.h"
+#include "grasp/core/statics/contact.h"
 #include "grasp/core/types.h"
 
 namespace grasp::core {
@@ -46,7 +46,8 @@ std::array<Vector3, kNumFingers> ComputeFingertipPositions(const HandModel& hand
                                                            const HandPosture& posture);
 
 /// Where a finger is: the origins of its joints 1..4 (p_OJ, joint 1 at the finger's base in the
-/// palm) and then its fingertip p_OT, m, in O; 5 points from base to tip, the segments of a drawing.
+/// palm) and then its fingertip p_OT, m, in O; 5 points from base to tip, the segments of a
+/// drawing.
 using FingerJointPositions = std::array<Vector3, kJointsPerFinger + 1>;
 
 /// Every finger's joint positions at `posture` (forward kinematics), thumb, index, middle.

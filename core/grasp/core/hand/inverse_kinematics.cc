@@ -1,13 +1,12 @@
 #include "grasp/core/hand/inverse_kinematics.h"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <optional>
 #include <string>
-
-#include <Eigen/LU>
 
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/input_rules.h"
@@ -97,7 +96,8 @@ Attempt DampedLeastSquares(const FingerModel& model, const PostureRule& rule,
 // (x, y, z) in mm to 0.1 mm: short enough for a status line, fine enough to type back.
 std::string Millimetres(const Vector3& p_m) {
   char text[96];
-  std::snprintf(text, sizeof text, "(%.1f, %.1f, %.1f) mm", 1e3 * p_m.x(), 1e3 * p_m.y(), 1e3 * p_m.z());
+  std::snprintf(text, sizeof text, "(%.1f, %.1f, %.1f) mm", 1e3 * p_m.x(), 1e3 * p_m.y(),
+                1e3 * p_m.z());
   return text;
 }
 
@@ -112,13 +112,16 @@ std::string UnreachableRule(Finger finger, double miss_distance_m, const Vector3
   const Vector3 shift = *palm_shift_O * (1.0 + kUnreachableMarginM / palm_shift_O->norm());
   return Describe("the ", FingerName(finger), " cannot reach its contact ", Millimetres(p_OC),
                   " within its joint limits: it misses by ", std::round(1e4 * miss_distance_m) / 10,
-                  " mm; move the palm by ", Millimetres(shift), " in the object frame, to ", Millimetres(p_OP + shift));
+                  " mm; move the palm by ", Millimetres(shift), " in the object frame, to ",
+                  Millimetres(p_OP + shift));
 }
 
 }  // namespace
 
-UnreachableContactError::UnreachableContactError(Finger finger, double miss_distance_m, const Vector3& p_OC,
-                                                 std::optional<Vector3> palm_shift_O, const Vector3& p_OP)
+UnreachableContactError::UnreachableContactError(Finger finger, double miss_distance_m,
+                                                 const Vector3& p_OC,
+                                                 std::optional<Vector3> palm_shift_O,
+                                                 const Vector3& p_OP)
     : GraspError(Describe("contacts[", FingerIndex(finger), "]"),
                  UnreachableRule(finger, miss_distance_m, p_OC, palm_shift_O, p_OP)),
       finger_(finger),
@@ -127,8 +130,7 @@ UnreachableContactError::UnreachableContactError(Finger finger, double miss_dist
 
 Vector4 SolveFingerInverseKinematics(const HandModel& hand, Finger finger,
                                      const RigidTransform& X_OP, const Vector3& p_OC,
-                                     double thumb_ip_rad,
-                                     const InverseKinematicsOptions& options) {
+                                     double thumb_ip_rad, const InverseKinematicsOptions& options) {
   const PostureRule rule = MakeRule(hand, finger, thumb_ip_rad);
   const FingerModel& model = hand.finger(finger);
   if ((rule.lower.array() > rule.upper.array()).any()) {
@@ -159,7 +161,9 @@ Vector4 SolveFingerInverseKinematics(const HandModel& hand, Finger finger,
   Attempt best = DampedLeastSquares(model, rule, X_OP, p_OC, starts[0].u, options);
   if (best.residual_m <= options.tolerance_m) return rule.M * best.u + rule.o;
   for (Start& start : starts) {
-    start.distance = (ComputeFingerKinematics(model, X_OP, rule.M * start.u + rule.o).X_OT.translation() - p_OC).norm();
+    start.distance =
+        (ComputeFingerKinematics(model, X_OP, rule.M * start.u + rule.o).X_OT.translation() - p_OC)
+            .norm();
   }
   std::sort(starts.begin() + 1, starts.end(), [](const Start& a, const Start& b) {
     return a.distance < b.distance || (a.distance == b.distance && a.rank < b.rank);
@@ -172,7 +176,8 @@ Vector4 SolveFingerInverseKinematics(const HandModel& hand, Finger finger,
   }
   // The palm carries the fingertip rigidly at fixed joint angles: shifting it by -miss puts the
   // closest fingertip found on the contact.
-  throw UnreachableContactError(finger, best.residual_m, p_OC, Vector3(-best.miss_O), X_OP.translation());
+  throw UnreachableContactError(finger, best.residual_m, p_OC, Vector3(-best.miss_O),
+                                X_OP.translation());
 }
 
 HandPosture SolveHandInverseKinematics(const HandModel& hand, const RigidTransform& X_OP,

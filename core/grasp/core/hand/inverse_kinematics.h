@@ -25,7 +25,8 @@ class UnreachableContactError : public GraspError {
   ///   on the contact; unset when no posture satisfies the limits at all.
   /// @param p_OP (3, m, in O) where the palm is: the message also says where to put it.
   UnreachableContactError(Finger finger, double miss_distance_m, const Vector3& p_OC,
-                          std::optional<Vector3> palm_shift_O = std::nullopt, const Vector3& p_OP = Vector3::Zero());
+                          std::optional<Vector3> palm_shift_O = std::nullopt,
+                          const Vector3& p_OP = Vector3::Zero());
   Finger finger() const { return finger_; }
   /// Distance (m) from the contact to the closest fingertip position found within the limits.
   double miss_distance_m() const { return miss_distance_m_; }

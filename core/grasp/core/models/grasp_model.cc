@@ -18,8 +18,9 @@ namespace {
 ModelOutput SolveMinimumTorque(const ModelInput& in) {
   const GraspCondition& c = in.condition;
   if (HasSoftContacts(c.contacts)) {
-    const SoftFingerProblem soft = MakeSoftFingerProblem(c.contacts, c.hand, in.posture, in.J, c.weights,
-                                                         c.weights_negative.value_or(c.weights), c.w_ext);
+    const SoftFingerProblem soft =
+        MakeSoftFingerProblem(c.contacts, c.hand, in.posture, in.J, c.weights,
+                              c.weights_negative.value_or(c.weights), c.w_ext);
     SoftFingerSolution solved = SolveSoftFingerMinTorque(soft, c.grip_force_n, c.search);
     return {DescribeSoftFingerSolution(soft, solved.z), std::move(solved.report)};
   }
@@ -33,19 +34,22 @@ ModelOutput SolveMinimumTorque(const ModelInput& in) {
 
 ModelOutput SolveVirtualFingerModel(const ModelInput& in) {
   const GraspCondition& c = in.condition;
-  VirtualFingerSolution solved = SolveVirtualFinger(c.contacts, in.problem, *c.grip_force_n, c.virtual_finger);
+  VirtualFingerSolution solved =
+      SolveVirtualFinger(c.contacts, in.problem, *c.grip_force_n, c.virtual_finger);
   return {DescribeSolution(c.contacts, in.problem, solved.y), std::move(solved.report)};
 }
 
 ModelOutput SolveStableMinTorqueModel(const ModelInput& in) {
   const GraspCondition& c = in.condition;
-  StableSolution solved = SolveStableMinTorque(c.contacts, in.problem, *c.grip_force_n, c.stability);
+  StableSolution solved =
+      SolveStableMinTorque(c.contacts, in.problem, *c.grip_force_n, c.stability);
   return {DescribeSolution(c.contacts, in.problem, solved.y), std::move(solved.report)};
 }
 
 ModelOutput SolveTorqueStabilityTradeoffModel(const ModelInput& in) {
   const GraspCondition& c = in.condition;
-  StableSolution solved = SolveTorqueStabilityTradeoff(c.contacts, in.problem, *c.grip_force_n, c.stability);
+  StableSolution solved =
+      SolveTorqueStabilityTradeoff(c.contacts, in.problem, *c.grip_force_n, c.stability);
   return {DescribeSolution(c.contacts, in.problem, solved.y), std::move(solved.report)};
 }
 

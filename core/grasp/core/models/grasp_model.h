@@ -3,14 +3,14 @@
 /// The table of models: one description per model (its names, what it needs and supports, its
 /// solve function). Validation and dispatch (predict_grasp.cc) and the wire mapping
 /// (server/proto_conversion.cc, by `key`) read it; the client's command-line names are derived from
-/// the proto enum, whose values follow the keys. Adding a model: its solver files, its test, a row here (grasp_model.cc), a proto enum value
-/// `MODEL_<key>`, the docs.
+/// the proto enum, whose values follow the keys. Adding a model: its solver files, its test, a row
+/// here (grasp_model.cc), a proto enum value `MODEL_<key>`, the docs.
 
 #include <span>
 #include <string_view>
 
-#include "grasp/core/models/grasp_solution.h"
 #include "grasp/core/hand/hand_model.h"
+#include "grasp/core/models/grasp_solution.h"
 #include "grasp/core/models/min_torque.h"
 #include "grasp/core/solvers/solver_report.h"
 

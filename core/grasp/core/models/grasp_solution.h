@@ -6,10 +6,10 @@
 #include <array>
 #include <string>
 
-#include "grasp/core/statics/contact.h"
 #include "grasp/core/analysis/contact_constraints.h"
 #include "grasp/core/analysis/force_focus.h"
 #include "grasp/core/models/min_torque.h"
+#include "grasp/core/statics/contact.h"
 #include "grasp/core/types.h"
 
 namespace grasp::core {

@@ -22,8 +22,9 @@ JointWeights PresetWeights(WeightPreset preset) {
 void CheckWeights(const JointWeights& k, const std::string& field_prefix, RuleViolations* out) {
   for (int j = 0; j < kNumJoints; ++j) {
     if (!std::isfinite(k[j]) || k[j] <= 0.0 || k[j] > kMaxJointWeight) {
-      out->push_back({Describe(field_prefix, "[", j, "]"),
-                      Describe("must be finite, > 0 and at most ", kMaxJointWeight, ", got ", k[j])});
+      out->push_back(
+          {Describe(field_prefix, "[", j, "]"),
+           Describe("must be finite, > 0 and at most ", kMaxJointWeight, ", got ", k[j])});
     }
   }
 }

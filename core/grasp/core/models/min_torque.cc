@@ -1,13 +1,12 @@
 #include "grasp/core/models/min_torque.h"
 
+#include <Eigen/SVD>
 #include <cmath>
 
-#include <Eigen/SVD>
-
 #include "grasp/core/grasp_error.h"
+#include "grasp/core/solvers/piecewise_quadratic.h"
 #include "grasp/core/statics/grasp_matrix.h"
 #include "grasp/core/statics/grip_force.h"
-#include "grasp/core/solvers/piecewise_quadratic.h"
 
 namespace grasp::core {
 namespace {
@@ -30,9 +29,10 @@ Matrix12x3 UnweightedTorqueMap(const MinTorqueProblem& problem) {
 // smallest above 1e-12 of the largest. `which` says which weights, for the message.
 void CheckRank(const Vector3& s, const char* which) {
   if (!(s[2] > 1e-12 * s[0])) {
-    throw GraspError("", Describe("K J^T E has rank below 3", which, " (singular values ", s.transpose(),
-                                  "): an internal force costs no torque in this posture, so the "
-                                  "minimum-torque forces are not unique"));
+    throw GraspError(
+        "", Describe("K J^T E has rank below 3", which, " (singular values ", s.transpose(),
+                     "): an internal force costs no torque in this posture, so the "
+                     "minimum-torque forces are not unique"));
   }
 }
 
@@ -40,14 +40,17 @@ void CheckRank(const Vector3& s, const char* which) {
 void CheckLighterRank(const MinTorqueProblem& problem) {
   if (!problem.sign_dependent) return;
   const JointWeights lighter = problem.k.cwiseMin(problem.k_negative);
-  CheckRank(Eigen::JacobiSVD<Matrix12x3>(lighter.asDiagonal() * UnweightedTorqueMap(problem)).singularValues(),
+  CheckRank(Eigen::JacobiSVD<Matrix12x3>(lighter.asDiagonal() * UnweightedTorqueMap(problem))
+                .singularValues(),
             " for the smaller of the sign-dependent weights");
 }
 
 // The sign-dependent minimum from y (piecewise_quadratic.h).
-InternalForceCoordinates SolvePiecewiseUnconstrained(const MinTorqueProblem& problem, const Vector3& y) {
-  return MinimizePiecewiseQuadratic(UnweightedTorqueMap(problem), JointTorques(problem.J.transpose() * problem.t_v),
-                                    problem.k, problem.k_negative, y);
+InternalForceCoordinates SolvePiecewiseUnconstrained(const MinTorqueProblem& problem,
+                                                     const Vector3& y) {
+  return MinimizePiecewiseQuadratic(UnweightedTorqueMap(problem),
+                                    JointTorques(problem.J.transpose() * problem.t_v), problem.k,
+                                    problem.k_negative, y);
 }
 
 }  // namespace
@@ -119,7 +122,8 @@ GripForceSolution SolveMinTorqueAtGripForce(const MinTorqueProblem& problem, dou
   // With a grip force as without one: on a rank-deficient map (a zero hand Jacobian at the
   // contacts, say) the search would return one of many equally cheap answers.
   ValidateTorqueMapRank(problem);
-  const GripForceSearchResult found = SearchGripForceSurface(MinTorqueSurface(problem), grip_force_n, options);
+  const GripForceSearchResult found =
+      SearchGripForceSurface(MinTorqueSurface(problem), grip_force_n, options);
   GripForceSolution solution;
   solution.y = found.z;
   solution.report = found.report;

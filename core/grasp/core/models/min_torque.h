@@ -4,15 +4,15 @@
 /// t = t_v + E y that minimise C(y) = ||K J^T t(y)||, either freely (eq. 11) or with the grip force
 /// held at a given value (eq. 13). K may depend on the sign of each joint torque (the paper's
 /// section 5: flexion and extension are produced by different muscles): C(y) = ||K(tau) tau||,
-/// K(tau)_jj = k_j for tau_j >= 0 and k_negative_j for tau_j < 0. C^2 is then a convex, continuously
-/// differentiable, piecewise quadratic function of y.
+/// K(tau)_jj = k_j for tau_j >= 0 and k_negative_j for tau_j < 0. C^2 is then a convex,
+/// continuously differentiable, piecewise quadratic function of y.
 
 #include <array>
 #include <string>
 
-#include "grasp/core/statics/contact.h"
 #include "grasp/core/solvers/grip_force_search.h"
 #include "grasp/core/solvers/solver_report.h"
+#include "grasp/core/statics/contact.h"
 #include "grasp/core/types.h"
 
 namespace grasp::core {

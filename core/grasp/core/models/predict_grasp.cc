@@ -3,11 +3,11 @@
 #include <cmath>
 #include <utility>
 
-#include "grasp/core/statics/external_wrench.h"
-#include "grasp/core/statics/grasp_matrix.h"
 #include "grasp/core/input_rules.h"
 #include "grasp/core/models/prediction_warnings.h"
 #include "grasp/core/models/soft_finger.h"
+#include "grasp/core/statics/external_wrench.h"
+#include "grasp/core/statics/grasp_matrix.h"
 
 namespace grasp::core {
 
@@ -17,12 +17,15 @@ namespace {
 void CheckModelRules(const GraspCondition& condition, RuleViolations* violations) {
   const ModelDescription& model = DescribeModel(condition.model);
   if (model.needs_grip_force && !condition.grip_force_n) {
-    violations->push_back({"grip_force", Describe("the ", model.display_name, " model needs a grip force")});
+    violations->push_back(
+        {"grip_force", Describe("the ", model.display_name, " model needs a grip force")});
   }
-  if (model.uses_stability_options) CheckStabilityOptions(condition.stability, "stability", violations);
+  if (model.uses_stability_options)
+    CheckStabilityOptions(condition.stability, "stability", violations);
   if (!model.supports_soft_fingers && HasSoftContacts(condition.contacts)) {
-    violations->push_back({"model", Describe("the ", model.display_name,
-                                             " model does not model soft-finger contacts (use hard fingers)")});
+    violations->push_back(
+        {"model", Describe("the ", model.display_name,
+                           " model does not model soft-finger contacts (use hard fingers)")});
   }
 }
 
@@ -41,7 +44,8 @@ void ValidateGraspCondition(const GraspCondition& condition) {
     violations.push_back({"joint_angles", "must be finite"});
   }
   CheckWeights(condition.weights, "weights", &violations);
-  if (condition.weights_negative) CheckWeights(*condition.weights_negative, "weights_negative", &violations);
+  if (condition.weights_negative)
+    CheckWeights(*condition.weights_negative, "weights_negative", &violations);
   CheckWrench(condition.w_ext, &violations);
   if (condition.grip_force_n) CheckGripForce(*condition.grip_force_n, "grip_force", &violations);
   CheckModelRules(condition, &violations);

@@ -5,16 +5,16 @@
 
 #include <optional>
 
-#include "grasp/core/statics/contact.h"
 #include "grasp/core/hand/default_hand.h"
-#include "grasp/core/models/grasp_model.h"
-#include "grasp/core/models/grasp_solution.h"
 #include "grasp/core/hand/hand_model.h"
 #include "grasp/core/hand/inverse_kinematics.h"
+#include "grasp/core/models/grasp_model.h"
+#include "grasp/core/models/grasp_solution.h"
 #include "grasp/core/models/joint_weights.h"
 #include "grasp/core/models/min_torque.h"
 #include "grasp/core/models/stable_grasp.h"
 #include "grasp/core/models/virtual_finger.h"
+#include "grasp/core/statics/contact.h"
 #include "grasp/core/warning.h"
 
 namespace grasp::core {

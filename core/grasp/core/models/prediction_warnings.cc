@@ -6,12 +6,14 @@
 
 namespace grasp::core {
 
-void AppendPredictionWarnings(const GraspCondition& condition, const Prediction& prediction, Warnings* out) {
+void AppendPredictionWarnings(const GraspCondition& condition, const Prediction& prediction,
+                              Warnings* out) {
   const bool no_load = condition.w_ext.isZero(0.0) && !condition.grip_force_n;
   if (no_load) {
-    out->push_back({WarningReason::kNoLoad, "",
-                    "no external wrench and no grip force: by the model every contact force is zero "
-                    "(give the object's weight, a wrench or a grip force)"});
+    out->push_back(
+        {WarningReason::kNoLoad, "",
+         "no external wrench and no grip force: by the model every contact force is zero "
+         "(give the object's weight, a wrench or a grip force)"});
   } else if (!prediction.solution.focus.defined) {
     out->push_back({WarningReason::kFocusUndefined, "focus",
                     Describe("the force focus is undefined: ", prediction.solution.focus.lines_used,
@@ -28,10 +30,12 @@ void AppendPredictionWarnings(const GraspCondition& condition, const Prediction&
       const bool beyond = q[j] < limit.lower_rad - kJointLimitToleranceRad ||
                           q[j] > limit.upper_rad + kJointLimitToleranceRad;
       const int k = kJointsPerFinger * FingerIndex(finger) + j;
-      out->push_back({WarningReason::kPostureAtJointLimit, "posture.joint_angles_rad[" + std::to_string(k) + "]",
-                      Describe(FingerName(finger), " joint ", j + 1, beyond ? " beyond" : " at", " its ",
-                               at_lower ? "lower" : "upper", " limit ", at_lower ? limit.lower_rad : limit.upper_rad,
-                               " rad (q = ", q[j], " rad)")});
+      out->push_back(
+          {WarningReason::kPostureAtJointLimit,
+           "posture.joint_angles_rad[" + std::to_string(k) + "]",
+           Describe(FingerName(finger), " joint ", j + 1, beyond ? " beyond" : " at", " its ",
+                    at_lower ? "lower" : "upper", " limit ",
+                    at_lower ? limit.lower_rad : limit.upper_rad, " rad (q = ", q[j], " rad)")});
     }
   }
 }

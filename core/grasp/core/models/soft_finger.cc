@@ -1,16 +1,15 @@
 #include "grasp/core/models/soft_finger.h"
 
+#include <Eigen/QR>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 
-#include <Eigen/QR>
-#include <Eigen/SVD>
-
 #include "grasp/core/analysis/force_focus.h"
 #include "grasp/core/grasp_error.h"
-#include "grasp/core/statics/grasp_matrix.h"
 #include "grasp/core/solvers/grip_force_search.h"
 #include "grasp/core/solvers/piecewise_quadratic.h"
+#include "grasp/core/statics/grasp_matrix.h"
 
 namespace grasp::core {
 namespace {
@@ -35,12 +34,14 @@ VectorXd Unconstrained(const SoftFingerProblem& p, const GripForceSurface& r) {
   const Eigen::JacobiSVD<MatrixXd> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const VectorXd s = svd.singularValues();
   if (!(s[s.size() - 1] > 1e-12 * s[0])) {
-    throw GraspError("", Describe("K [J^T E, J^T T + W] has rank below ", p.dimension(), " (singular values ",
-                                  s.transpose(), "): an internal force or normal torque costs no joint torque, so "
+    throw GraspError("", Describe("K [J^T E, J^T T + W] has rank below ", p.dimension(),
+                                  " (singular values ", s.transpose(),
+                                  "): an internal force or normal torque costs no joint torque, so "
                                   "the minimum-torque solution is not unique"));
   }
   VectorXd z = svd.solve(-(r.k_positive.asDiagonal() * r.a));
-  if (r.sign_dependent) z = MinimizePiecewiseQuadratic(MatrixXd(r.B), r.a, r.k_positive, r.k_negative, z);
+  if (r.sign_dependent)
+    z = MinimizePiecewiseQuadratic(MatrixXd(r.B), r.a, r.k_positive, r.k_negative, z);
   return z;
 }
 
@@ -53,7 +54,8 @@ bool HasSoftContacts(const TripodContacts& contacts) {
 
 SoftFingerProblem MakeSoftFingerProblem(const TripodContacts& contacts, const HandModel& hand,
                                         const HandPosture& posture, const HandJacobian& J,
-                                        const JointWeights& k, const JointWeights& k_negative, const Wrench& w_ext) {
+                                        const JointWeights& k, const JointWeights& k_negative,
+                                        const Wrench& w_ext) {
   SoftFingerProblem p;
   p.hard = MakeMinTorqueProblem(contacts, J, k, k_negative, w_ext);
   p.contacts = contacts;
@@ -97,7 +99,8 @@ double SoftFingerGripForce(const SoftFingerProblem& p, const VectorXd& z) {
   return g;
 }
 
-SoftFingerSolution SolveSoftFingerMinTorque(const SoftFingerProblem& p, std::optional<double> grip_force_n,
+SoftFingerSolution SolveSoftFingerMinTorque(const SoftFingerProblem& p,
+                                            std::optional<double> grip_force_n,
                                             const GripForceSearchOptions& options) {
   const GripForceSurface surface = SoftFingerSurface(p);
   SoftFingerSolution solution;
@@ -105,15 +108,17 @@ SoftFingerSolution SolveSoftFingerMinTorque(const SoftFingerProblem& p, std::opt
   if (!grip_force_n) {
     solution.z = z_free;
     solution.report.status = SolverStatus::kConverged;
-    solution.report.message = surface.sign_dependent ? "closed form per sign pattern (Newton on the pieces)"
-                                                     : "closed form (least squares)";
+    solution.report.message = surface.sign_dependent
+                                  ? "closed form per sign pattern (Newton on the pieces)"
+                                  : "closed form (least squares)";
     return solution;
   }
   // The hard-finger solution (m = 0) as a hint: soft fingers can always do what hard ones do.
   const GripForceSolution hard = SolveMinTorqueAtGripForce(p.hard, *grip_force_n, options);
   SurfaceVector hint = SurfaceVector::Zero(p.dimension());
   hint.head<3>() = hard.y;
-  const GripForceSearchResult found = SearchGripForceSurface(surface, *grip_force_n, options, {hint});
+  const GripForceSearchResult found =
+      SearchGripForceSurface(surface, *grip_force_n, options, {hint});
   solution.z = found.z;
   solution.report = found.report;
   solution.report.evaluations += hard.report.evaluations;
@@ -135,7 +140,8 @@ GraspSolution DescribeSoftFingerSolution(const SoftFingerProblem& p, const Vecto
   for (int k = 0; k < count; ++k) s.normal_torques_nm[p.soft[k]] = z[3 + k];
   s.stable = true;
   for (int i = 0; i < kNumFingers; ++i) {
-    s.constraints[i] = EvaluateContactConstraints(p.contacts[i], s.forces.segment<3>(3 * i), s.normal_torques_nm[i]);
+    s.constraints[i] = EvaluateContactConstraints(p.contacts[i], s.forces.segment<3>(3 * i),
+                                                  s.normal_torques_nm[i]);
     s.stable = s.stable && s.constraints[i].unilateral_holds && s.constraints[i].friction_holds &&
                s.constraints[i].torsional_holds;
   }

@@ -12,17 +12,16 @@
 /// force is the sum of the magnitudes of the internal forces E y + T m (the force part of the
 /// extended grasp matrix's null space).
 
+#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
-
-#include "grasp/core/statics/contact.h"
-#include "grasp/core/models/grasp_solution.h"
 #include "grasp/core/hand/hand_model.h"
+#include "grasp/core/models/grasp_solution.h"
 #include "grasp/core/models/min_torque.h"
 #include "grasp/core/solvers/solver_report.h"
+#include "grasp/core/statics/contact.h"
 
 namespace grasp::core {
 
@@ -48,7 +47,8 @@ struct SoftFingerProblem {
 /// @throws GraspError when no contact is soft or the layout is degenerate.
 SoftFingerProblem MakeSoftFingerProblem(const TripodContacts& contacts, const HandModel& hand,
                                         const HandPosture& posture, const HandJacobian& J,
-                                        const JointWeights& k, const JointWeights& k_negative, const Wrench& w_ext);
+                                        const JointWeights& k, const JointWeights& k_negative,
+                                        const Wrench& w_ext);
 
 /// The contact forces t(z) (9), N.
 ContactForces SoftFingerForces(const SoftFingerProblem& problem, const Eigen::VectorXd& z);
@@ -72,11 +72,13 @@ struct SoftFingerSolution {
 /// causes, so that the sample of directions covers forces and torques alike. With w_ext = 0 and
 /// symmetric weights the squeezing one of z and -z is returned.
 /// @throws GraspError when the weighted torque map has rank below 3 + s.
-SoftFingerSolution SolveSoftFingerMinTorque(const SoftFingerProblem& problem, std::optional<double> grip_force_n,
+SoftFingerSolution SolveSoftFingerMinTorque(const SoftFingerProblem& problem,
+                                            std::optional<double> grip_force_n,
                                             const GripForceSearchOptions& options = {});
 
 /// Every derived quantity of a solution (forces, torques, cost, grip force, focus, the constraint
 /// report with the torsional limit, the normal torques).
-GraspSolution DescribeSoftFingerSolution(const SoftFingerProblem& problem, const Eigen::VectorXd& z);
+GraspSolution DescribeSoftFingerSolution(const SoftFingerProblem& problem,
+                                         const Eigen::VectorXd& z);
 
 }  // namespace grasp::core

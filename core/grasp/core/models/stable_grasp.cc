@@ -1,5 +1,7 @@
 #include "grasp/core/models/stable_grasp.h"
 
+#include <nlopt.h>
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -7,15 +9,12 @@
 #include <numbers>
 #include <vector>
 
-#include <nlopt.h>
-
+#include "grasp/core/grasp_error.h"
 #include "grasp/core/input_rules.h"
 #include "grasp/core/solvers/grip_force_search.h"
 #include "grasp/core/solvers/nlopt_optimizer.h"
-
-#include "grasp/core/grasp_error.h"
-#include "grasp/core/statics/grip_force.h"
 #include "grasp/core/solvers/sphere_sampling.h"
+#include "grasp/core/statics/grip_force.h"
 
 namespace grasp::core {
 namespace {
@@ -25,7 +24,8 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // atan(mu) - angle(F, n), rad; -pi/2 for F = 0.
 double FrictionAngleMargin(const Contact& contact, const Vector3& F) {
   if (F.squaredNorm() == 0.0) return -std::numbers::pi / 2;
-  return std::atan(contact.friction_coefficient) - std::atan2(F.cross(contact.n_O).norm(), F.dot(contact.n_O));
+  return std::atan(contact.friction_coefficient) -
+         std::atan2(F.cross(contact.n_O).norm(), F.dot(contact.n_O));
 }
 
 // The surface of internal forces at grip force c, and what the models measure on it.
@@ -50,10 +50,11 @@ struct Surface {
 // Starts of the stability refinements: at least 0.3 rad apart.
 constexpr double kStartSeparationRad = 0.3;
 
-std::vector<Vector3> SeparatedBest(const std::vector<Vector3>& directions, const std::vector<double>& value,
-                                   int count) {
+std::vector<Vector3> SeparatedBest(const std::vector<Vector3>& directions,
+                                   const std::vector<double>& value, int count) {
   const std::vector<SurfaceVector> all(directions.begin(), directions.end());
-  const std::vector<SurfaceVector> best = surface_search::SeparatedBest(all, value, count, kStartSeparationRad);
+  const std::vector<SurfaceVector> best =
+      surface_search::SeparatedBest(all, value, count, kStartSeparationRad);
   return {best.begin(), best.end()};
 }
 
@@ -88,7 +89,8 @@ double ChartConstraint(unsigned, const double* u, double*, void* data) {
 }
 
 // Runs one refinement; returns the NLopt result. The caller's callbacks keep the best point.
-nlopt_result Refine(ChartRefinement* refinement, nlopt_algorithm algorithm, int constraint_count, int max_evaluations) {
+nlopt_result Refine(ChartRefinement* refinement, nlopt_algorithm algorithm, int constraint_count,
+                    int max_evaluations) {
   const NloptOptimizer optimizer(algorithm, 2);
   const nlopt_opt opt = optimizer.get();
   nlopt_set_min_objective(opt, ChartObjective, refinement);
@@ -106,7 +108,9 @@ nlopt_result Refine(ChartRefinement* refinement, nlopt_algorithm algorithm, int 
   return optimizer.Minimize(u, &value);
 }
 
-bool RanOut(nlopt_result result) { return result == NLOPT_MAXEVAL_REACHED || result == NLOPT_MAXTIME_REACHED; }
+bool RanOut(nlopt_result result) {
+  return result == NLOPT_MAXEVAL_REACHED || result == NLOPT_MAXTIME_REACHED;
+}
 
 // The most stable point: the largest smallest margin, by the same sampling and Sbplx.
 struct MostStable {
@@ -132,7 +136,8 @@ MostStable FindMostStable(Surface& surface, const std::vector<Vector3>& directio
       }
       return -m;
     };
-    best.ran_out = RanOut(Refine(&r, NLOPT_LN_SBPLX, 0, options.max_evaluations_per_start)) || best.ran_out;
+    best.ran_out =
+        RanOut(Refine(&r, NLOPT_LN_SBPLX, 0, options.max_evaluations_per_start)) || best.ran_out;
   }
   return best;
 }
@@ -147,7 +152,8 @@ void ValidateStabilityOptions(const StabilityOptions& options) {
 
 double SmallestFrictionAngleMargin(const TripodContacts& contacts, const ContactForces& t) {
   double smallest = kInfinity;
-  for (int i = 0; i < kNumFingers; ++i) smallest = std::min(smallest, FrictionAngleMargin(contacts[i], t.segment<3>(3 * i)));
+  for (int i = 0; i < kNumFingers; ++i)
+    smallest = std::min(smallest, FrictionAngleMargin(contacts[i], t.segment<3>(3 * i)));
   return smallest;
 }
 
@@ -161,13 +167,15 @@ StableSolution SolveStableMinTorque(const TripodContacts& contacts, const MinTor
   // The unconstrained minimum at this grip force: if it keeps the margin, it is the answer.
   const GripForceSolution free = SolveMinTorqueAtGripForce(problem, grip_force_n);
   surface.evaluations += free.report.evaluations;
-  if (surface.Margin(free.y) >= options.margin_rad && free.report.status != SolverStatus::kFailure) {
+  if (surface.Margin(free.y) >= options.margin_rad &&
+      free.report.status != SolverStatus::kFailure) {
     solution.y = free.y;
     solution.report.status = free.report.status;
     solution.min_margin_rad = surface.Margin(free.y);
     solution.report.evaluations = static_cast<int>(surface.evaluations);
-    solution.report.message = Describe("the minimum-torque forces keep the margin (smallest ", solution.min_margin_rad,
-                                " rad >= ", options.margin_rad, " rad): the stability constraint is inactive");
+    solution.report.message =
+        Describe("the minimum-torque forces keep the margin (smallest ", solution.min_margin_rad,
+                 " rad >= ", options.margin_rad, " rad): the stability constraint is inactive");
     return solution;
   }
 
@@ -195,9 +203,12 @@ StableSolution SolveStableMinTorque(const TripodContacts& contacts, const MinTor
       solution.report.status = SolverStatus::kInfeasible;
       solution.min_margin_rad = most.margin;
       solution.report.evaluations = static_cast<int>(surface.evaluations);
-      solution.report.message = Describe("no stable solution at ", grip_force_n, " N: the largest smallest friction angle "
-                                  "margin over every internal force is ", most.margin, " rad, below the required ",
-                                  options.margin_rad, " rad; the forces returned are the most stable ones");
+      solution.report.message =
+          Describe("no stable solution at ", grip_force_n,
+                   " N: the largest smallest friction angle "
+                   "margin over every internal force is ",
+                   most.margin, " rad, below the required ", options.margin_rad,
+                   " rad; the forces returned are the most stable ones");
       return solution;
     }
     directions.push_back(most.y.normalized());
@@ -222,27 +233,33 @@ StableSolution SolveStableMinTorque(const TripodContacts& contacts, const MinTor
       ++surface.evaluations;
       const Vector3 y = surface.Y(d);
       const double c = surface.Cost(y);
-      if (c < best_cost && surface.Margin(y) >= options.margin_rad) {  // the best point that keeps the margin
+      if (c < best_cost &&
+          surface.Margin(y) >= options.margin_rad) {  // the best point that keeps the margin
         best_cost = c;
         best_y = y;
       }
       return c;
     };
-    r.constraint = [&](const Vector3& d, int finger) { return options.margin_rad - surface.FingerMargin(surface.Y(d), finger); };
-    ran_out = RanOut(Refine(&r, NLOPT_LN_COBYLA, kNumFingers, options.max_evaluations_per_start)) || ran_out;
+    r.constraint = [&](const Vector3& d, int finger) {
+      return options.margin_rad - surface.FingerMargin(surface.Y(d), finger);
+    };
+    ran_out = RanOut(Refine(&r, NLOPT_LN_COBYLA, kNumFingers, options.max_evaluations_per_start)) ||
+              ran_out;
   }
   solution.y = best_y;
   solution.min_margin_rad = surface.Margin(best_y);
   solution.report.status = ran_out ? SolverStatus::kIterationLimit : SolverStatus::kConverged;
   solution.report.evaluations = static_cast<int>(surface.evaluations);
-  solution.report.message = Describe("stable minimum torque: margin ", options.margin_rad, " rad active (smallest ",
-                              solution.min_margin_rad, " rad); COBYLA from the best feasible of ", directions.size(),
-                              " directions");
+  solution.report.message =
+      Describe("stable minimum torque: margin ", options.margin_rad, " rad active (smallest ",
+               solution.min_margin_rad, " rad); COBYLA from the best feasible of ",
+               directions.size(), " directions");
   return solution;
 }
 
-StableSolution SolveTorqueStabilityTradeoff(const TripodContacts& contacts, const MinTorqueProblem& problem,
-                                            double grip_force_n, const StabilityOptions& options) {
+StableSolution SolveTorqueStabilityTradeoff(const TripodContacts& contacts,
+                                            const MinTorqueProblem& problem, double grip_force_n,
+                                            const StabilityOptions& options) {
   ValidateGripForce(grip_force_n);
   ValidateStabilityOptions(options);
   Surface surface{&contacts, &problem, grip_force_n};
@@ -255,7 +272,8 @@ StableSolution SolveTorqueStabilityTradeoff(const TripodContacts& contacts, cons
     solution.report.status = free.report.status;
     solution.min_margin_rad = surface.Margin(free.y);
     solution.report.evaluations = static_cast<int>(surface.evaluations);
-    solution.report.message = "trade-off with weight 0: minimum torque at the grip force (" + free.report.message + ")";
+    solution.report.message =
+        "trade-off with weight 0: minimum torque at the grip force (" + free.report.message + ")";
     return solution;
   }
   std::vector<Vector3> directions = SampleDirections(options.coarse_directions);
@@ -286,8 +304,9 @@ StableSolution SolveTorqueStabilityTradeoff(const TripodContacts& contacts, cons
   solution.min_margin_rad = surface.Margin(best_y);
   solution.report.status = ran_out ? SolverStatus::kIterationLimit : SolverStatus::kConverged;
   solution.report.evaluations = static_cast<int>(surface.evaluations);
-  solution.report.message = Describe("torque-stability trade-off: cost ", surface.Cost(best_y), " N m, smallest margin ",
-                              solution.min_margin_rad, " rad, weight ", lambda, " N m/rad");
+  solution.report.message =
+      Describe("torque-stability trade-off: cost ", surface.Cost(best_y), " N m, smallest margin ",
+               solution.min_margin_rad, " rad, weight ", lambda, " N m/rad");
   return solution;
 }
 

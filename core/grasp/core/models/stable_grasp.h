@@ -15,9 +15,9 @@
 
 #include <string>
 
-#include "grasp/core/statics/contact.h"
 #include "grasp/core/models/min_torque.h"
 #include "grasp/core/solvers/solver_report.h"
+#include "grasp/core/statics/contact.h"
 #include "grasp/core/types.h"
 
 namespace grasp::core {
@@ -61,7 +61,8 @@ StableSolution SolveStableMinTorque(const TripodContacts& contacts, const MinTor
 
 /// Minimises C(y) - options.weight_nm_per_rad * s(y) at `grip_force_n`.
 /// @throws GraspError for a grip force that is not finite and > 0, or bad options.
-StableSolution SolveTorqueStabilityTradeoff(const TripodContacts& contacts, const MinTorqueProblem& problem,
-                                            double grip_force_n, const StabilityOptions& options = {});
+StableSolution SolveTorqueStabilityTradeoff(const TripodContacts& contacts,
+                                            const MinTorqueProblem& problem, double grip_force_n,
+                                            const StabilityOptions& options = {});
 
 }  // namespace grasp::core

@@ -6,8 +6,8 @@
 #include <optional>
 
 #include "grasp/core/analysis/contact_constraints.h"
-#include "grasp/core/statics/contact_plane.h"
 #include "grasp/core/grasp_error.h"
+#include "grasp/core/statics/contact_plane.h"
 
 namespace grasp::core {
 namespace {
@@ -22,7 +22,8 @@ struct Candidate {
 
 }  // namespace
 
-ContactForces InternalForcesWithFocus(const TripodContacts& contacts, const Vector3& p_OF, double grip_force_n) {
+ContactForces InternalForcesWithFocus(const TripodContacts& contacts, const Vector3& p_OF,
+                                      double grip_force_n) {
   const ContactPlane plane = ComputeContactPlane(contacts);
   const Vector3 F = p_OF - plane.normal.dot(p_OF - plane.origin) * plane.normal;  // onto the plane
   std::array<Vector2, kNumFingers> u;
@@ -33,18 +34,22 @@ ContactForces InternalForcesWithFocus(const TripodContacts& contacts, const Vect
     if (u[i].norm() < 1e-12) return ContactForces::Zero();
   }
   // sum_i lambda_i u_i = 0: lambda = (u1 x u2, u2 x u0, u0 x u1) up to scale (2D cross products).
-  const auto cross = [](const Vector2& a, const Vector2& b) { return a.x() * b.y() - a.y() * b.x(); };
+  const auto cross = [](const Vector2& a, const Vector2& b) {
+    return a.x() * b.y() - a.y() * b.x();
+  };
   Vector3 lambda(cross(u[1], u[2]), cross(u[2], u[0]), cross(u[0], u[1]));
   if (std::abs(lambda[0]) < 1e-15) return ContactForces::Zero();  // the thumb's force would vanish
   lambda /= lambda[0];  // the thumb's force along +u0: from the thumb towards F
   double total = 0.0;
   for (int i = 0; i < kNumFingers; ++i) total += std::abs(lambda[i]) * u3[i].norm();
   ContactForces h;
-  for (int i = 0; i < kNumFingers; ++i) h.segment<3>(3 * i) = (grip_force_n / total) * lambda[i] * u3[i];
+  for (int i = 0; i < kNumFingers; ++i)
+    h.segment<3>(3 * i) = (grip_force_n / total) * lambda[i] * u3[i];
   return h;
 }
 
-ContactForces InternalForcesOnThumbLine(const TripodContacts& contacts, double u_rad, double grip_force_n) {
+ContactForces InternalForcesOnThumbLine(const TripodContacts& contacts, double u_rad,
+                                        double grip_force_n) {
   const ContactPlane plane = ComputeContactPlane(contacts);
   const Vector3 p_T = contacts[0].p_OC;
   const Vector3 V = 0.5 * (contacts[1].p_OC + contacts[2].p_OC);
@@ -71,14 +76,17 @@ ContactForces InternalForcesOnThumbLine(const TripodContacts& contacts, double u
   return (grip_force_n / total) * h;
 }
 
-VirtualFingerSolution SolveVirtualFinger(const TripodContacts& contacts, const MinTorqueProblem& problem,
-                                         double grip_force_n, const VirtualFingerOptions& options) {
+VirtualFingerSolution SolveVirtualFinger(const TripodContacts& contacts,
+                                         const MinTorqueProblem& problem, double grip_force_n,
+                                         const VirtualFingerOptions& options) {
   if (!std::isfinite(grip_force_n) || grip_force_n <= 0.0) {
-    throw GraspError("grip_force", Describe("the virtual-finger model needs a grip force, finite and > 0 N, got ",
-                                            grip_force_n));
+    throw GraspError("grip_force",
+                     Describe("the virtual-finger model needs a grip force, finite and > 0 N, got ",
+                              grip_force_n));
   }
   if (options.samples < 10 || options.samples > 1000000) {
-    throw GraspError("virtual_finger_options", Describe("samples must be in 10..1e6, got ", options.samples));
+    throw GraspError("virtual_finger_options",
+                     Describe("samples must be in 10..1e6, got ", options.samples));
   }
   constexpr double kHalfPi = std::numbers::pi / 2;
   VirtualFingerSolution best;
@@ -92,7 +100,8 @@ VirtualFingerSolution SolveVirtualFinger(const TripodContacts& contacts, const M
     const ContactForces t = problem.t_v + c.internal;
     double margin = std::numeric_limits<double>::infinity();
     for (int i = 0; i < kNumFingers; ++i) {
-      const std::optional<double> m = EvaluateContactConstraints(contacts[i], t.segment<3>(3 * i)).friction_angle_margin_rad;
+      const std::optional<double> m =
+          EvaluateContactConstraints(contacts[i], t.segment<3>(3 * i)).friction_angle_margin_rad;
       if (!m) return Candidate{};  // a finger without force has no margin: not a candidate
       margin = std::min(margin, *m);
     }
@@ -135,7 +144,8 @@ VirtualFingerSolution SolveVirtualFinger(const TripodContacts& contacts, const M
   if (refined > kHalfPi) refined -= std::numbers::pi;  // back into (-pi/2, pi/2]
   if (refined <= -kHalfPi) refined += std::numbers::pi;
   // Within 1e-9 rad of infinity (|s| > 1e9) the focus is at infinity if that is no worse.
-  if (std::abs(std::abs(refined) - kHalfPi) < 1e-9 && evaluate(kHalfPi).margin >= evaluate(refined).margin) {
+  if (std::abs(std::abs(refined) - kHalfPi) < 1e-9 &&
+      evaluate(kHalfPi).margin >= evaluate(refined).margin) {
     refined = kHalfPi;
   }
   const Candidate at_refined = evaluate(refined);
@@ -154,10 +164,13 @@ VirtualFingerSolution SolveVirtualFinger(const TripodContacts& contacts, const M
   best.report.message =
       best.s ? Describe("virtual finger: focus at s = ", *best.s,
                         " of the way from the thumb to the virtual finger (< 0: behind the thumb), "
-                        "smallest friction angle margin ", best.min_margin_rad, " rad")
-             : Describe("virtual finger: the internal forces are parallel to the line from the thumb to the "
-                        "virtual finger (focus at infinity), smallest friction angle margin ",
-                        best.min_margin_rad, " rad");
+                        "smallest friction angle margin ",
+                        best.min_margin_rad, " rad")
+             : Describe(
+                   "virtual finger: the internal forces are parallel to the line from the thumb to "
+                   "the "
+                   "virtual finger (focus at infinity), smallest friction angle margin ",
+                   best.min_margin_rad, " rad");
   return best;
 }
 

@@ -9,9 +9,9 @@
 
 #include <optional>
 
-#include "grasp/core/statics/contact.h"
 #include "grasp/core/models/min_torque.h"
 #include "grasp/core/solvers/solver_report.h"
+#include "grasp/core/statics/contact.h"
 #include "grasp/core/types.h"
 
 namespace grasp::core {
@@ -49,12 +49,14 @@ struct VirtualFingerSolution {
 /// and middle forces lie on the lines through F, and the three balance (force and moment); scaled
 /// to the grip force (the sum of their magnitudes). Zero when F = V (s = 1: the thumb's force
 /// would vanish).
-ContactForces InternalForcesOnThumbLine(const TripodContacts& contacts, double u_rad, double grip_force_n);
+ContactForces InternalForcesOnThumbLine(const TripodContacts& contacts, double u_rad,
+                                        double grip_force_n);
 
 /// The internal forces (9, N, in O) whose in-plane lines meet at p_OF (projected onto the contact
 /// plane), with the thumb's pointing from the thumb towards F, scaled to the grip force (the sum
 /// of their magnitudes). Zero when no such forces exist (F on a contact, or on the line of two).
-ContactForces InternalForcesWithFocus(const TripodContacts& contacts, const Vector3& p_OF, double grip_force_n);
+ContactForces InternalForcesWithFocus(const TripodContacts& contacts, const Vector3& p_OF,
+                                      double grip_force_n);
 
 /// The virtual-finger prediction for a problem (t_v and E; J and K are not used) at a grip force:
 /// the focus on the whole line, the point at infinity included, whose forces t_v + E y have the
@@ -62,7 +64,8 @@ ContactForces InternalForcesWithFocus(const TripodContacts& contacts, const Vect
 /// the sampling: the best of `samples` even samples of u, refined by golden section to 1e-12 rad in
 /// u within one sample spacing of it (tests compare with 100,000 samples of the whole line).
 /// @throws GraspError when grip_force_n is not finite and > 0, or the options are out of range.
-VirtualFingerSolution SolveVirtualFinger(const TripodContacts& contacts, const MinTorqueProblem& problem,
-                                         double grip_force_n, const VirtualFingerOptions& options = {});
+VirtualFingerSolution SolveVirtualFinger(const TripodContacts& contacts,
+                                         const MinTorqueProblem& problem, double grip_force_n,
+                                         const VirtualFingerOptions& options = {});
 
 }  // namespace grasp::core

@@ -27,6 +27,8 @@ double EstimatedSolveSeconds(const SolveShape& shape) {
   }
 }
 
-double EstimatedFocusMapSeconds(long cells) { return static_cast<double>(std::max(cells, 0L)) * 60e-9; }
+double EstimatedFocusMapSeconds(long cells) {
+  return static_cast<double>(std::max(cells, 0L)) * 60e-9;
+}
 
 }  // namespace grasp::core

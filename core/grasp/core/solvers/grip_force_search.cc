@@ -1,25 +1,24 @@
 #include "grasp/core/solvers/grip_force_search.h"
 
+#include <Eigen/Cholesky>
+#include <Eigen/QR>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
-#include <numbers>
-#include <numeric>
-#include <random>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <numbers>
+#include <numeric>
+#include <random>
 #include <string>
 #include <tuple>
 #include <utility>
 
-#include <Eigen/Cholesky>
-#include <Eigen/QR>
-#include <Eigen/SVD>
-
-#include "grasp/core/input_rules.h"
 #include "grasp/core/grasp_error.h"
+#include "grasp/core/input_rules.h"
 #include "grasp/core/solvers/nlopt_optimizer.h"
 #include "grasp/core/solvers/nlopt_status.h"
 #include "grasp/core/solvers/piecewise_quadratic.h"
@@ -34,10 +33,10 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr double kKinkSingularValue = 1e-9;
 // Seed of the Gaussian sample of the sphere for n > 3 (deterministic answers).
 constexpr unsigned kSphereSeed = 20261214;
-// The neighbourhood search of the kink points (SearchAroundKink): how many of the best are searched,
-// the angles of the rings from the kink point (rad), the directions per ring for a hard finger
-// (twice as many on a 2-sphere of exits), and how much above the best so far (relative, on C^2) a
-// ring's local minimum may lie and still be refined.
+// The neighbourhood search of the kink points (SearchAroundKink): how many of the best are
+// searched, the angles of the rings from the kink point (rad), the directions per ring for a hard
+// finger (twice as many on a 2-sphere of exits), and how much above the best so far (relative, on
+// C^2) a ring's local minimum may lie and still be refined.
 constexpr int kRingKinks = 2;
 constexpr std::array<double, 5> kKinkRingRadii{0.01, 0.03, 0.08, 0.18, 0.35};
 constexpr int kKinkRingDirections = 12;
@@ -60,9 +59,11 @@ struct Sizes {
 // Unknowns that move no internal force (Phi v = 0: with three soft fingers, normal torques that
 // cancel each other when the normals are coplanar): free on the surface, each solved for at every
 // point (in closed form for symmetric weights), so that the search runs over the rest.
-using NullMap = Eigen::Matrix<double, kNumJoints, Eigen::Dynamic, 0, kNumJoints, kMaxSurfaceDimension>;
+using NullMap =
+    Eigen::Matrix<double, kNumJoints, Eigen::Dynamic, 0, kNumJoints, kMaxSurfaceDimension>;
 using NullVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxSurfaceDimension, 1>;
-using NullSolve = Eigen::Matrix<double, Eigen::Dynamic, kNumJoints, 0, kMaxSurfaceDimension, kNumJoints>;
+using NullSolve =
+    Eigen::Matrix<double, Eigen::Dynamic, kNumJoints, 0, kMaxSurfaceDimension, kNumJoints>;
 
 // The problem after normalisation (grip_force_search.h, step 1): unknowns w = Sigma V_r' z and
 // t = V_0' z (Phi = U Sigma V'), internal forces Q w with orthonormal columns, weights divided by
@@ -97,7 +98,8 @@ struct Normalised {
       L.resize(0, kNumJoints);
     }
     if (piecewise) return;
-    Eigen::Matrix<double, kNumJoints, kNumJoints> project = Eigen::Matrix<double, kNumJoints, kNumJoints>::Identity();
+    Eigen::Matrix<double, kNumJoints, kNumJoints> project =
+        Eigen::Matrix<double, kNumJoints, kNumJoints>::Identity();
     if (NullDimension() > 0) project -= (kp.asDiagonal() * B0) * L;
     A = project * (kp.asDiagonal() * B);
     b = project * kp.cwiseProduct(a);
@@ -125,7 +127,8 @@ struct Normalised {
       return residual.squaredNorm();
     }
     JointTorques tau = a + B * w;
-    if (NullDimension() > 0) tau += B0 * NullPart(w);  // the gradient in w then ignores t (envelope)
+    if (NullDimension() > 0)
+      tau += B0 * NullPart(w);  // the gradient in w then ignores t (envelope)
     JointTorques w2tau;
     for (int j = 0; j < kNumJoints; ++j) {
       const double k = tau[j] >= 0.0 ? kp[j] : kn[j];
@@ -144,7 +147,8 @@ struct Normalised {
       const Vector3 f = Q.template middleRows<3>(3 * i) * d;
       const double ni = f.norm();
       g += ni;
-      if (gradient != nullptr && ni > 0.0) grad_g += Q.template middleRows<3>(3 * i).transpose() * (f / ni);
+      if (gradient != nullptr && ni > 0.0)
+        grad_g += Q.template middleRows<3>(3 * i).transpose() * (f / ni);
     }
     const Vector w = d / g;
     if (gradient == nullptr) return CostSquared(w, nullptr);
@@ -156,17 +160,20 @@ struct Normalised {
 };
 
 template <typename Vector>
-std::vector<Vector> SeparatedBestOf(const std::vector<Vector>& directions, const std::vector<double>& value,
-                                    int count, double min_angle_rad) {
+std::vector<Vector> SeparatedBestOf(const std::vector<Vector>& directions,
+                                    const std::vector<double>& value, int count,
+                                    double min_angle_rad) {
   std::vector<size_t> order(directions.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) { return value[x] < value[y]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t x, size_t y) { return value[x] < value[y]; });
   std::vector<Vector> starts;
   const double min_cos = std::cos(min_angle_rad);
   for (size_t i : order) {
     if (static_cast<int>(starts.size()) >= count || !std::isfinite(value[i])) break;
     const Vector d = directions[i].normalized();
-    if (std::all_of(starts.begin(), starts.end(), [&](const Vector& s) { return s.dot(d) < min_cos; })) {
+    if (std::all_of(starts.begin(), starts.end(),
+                    [&](const Vector& s) { return s.dot(d) < min_cos; })) {
       starts.push_back(d);
     }
   }
@@ -201,7 +208,8 @@ const Lattice& LatticeOf(int n, int count, bool antipodal) {
         if (n != 3 || d[n - 1] > 0.0) lattice->directions.push_back(d);
       }
       lattice->evaluated = static_cast<int>(lattice->directions.size());
-      for (int i = 0; i < lattice->evaluated; ++i) lattice->directions.push_back(-lattice->directions[i]);
+      for (int i = 0; i < lattice->evaluated; ++i)
+        lattice->directions.push_back(-lattice->directions[i]);
       count = static_cast<int>(lattice->directions.size());
     } else {
       lattice->directions = surface_search::SampleSphere(n, count);
@@ -210,7 +218,8 @@ const Lattice& LatticeOf(int n, int count, bool antipodal) {
     lattice->neighbours.resize(count);
     std::vector<std::pair<double, int>> by_angle(count);
     for (int i = 0; i < count; ++i) {
-      for (int j = 0; j < count; ++j) by_angle[j] = {-lattice->directions[i].dot(lattice->directions[j]), j};
+      for (int j = 0; j < count; ++j)
+        by_angle[j] = {-lattice->directions[i].dot(lattice->directions[j]), j};
       std::partial_sort(by_angle.begin(), by_angle.begin() + k + 1, by_angle.end());
       for (int m = 0; m <= k; ++m) {
         if (by_angle[m].second != i) lattice->neighbours[i].push_back(by_angle[m].second);
@@ -253,8 +262,11 @@ template <int N>
 double ChartObjective(unsigned m, const double* u, double* grad, void* data) {
   const auto* chart = static_cast<const ChartData<N>*>(data);
   typename Sizes<N>::Vector grad_d;
-  const double value = chart->problem->Evaluate(chart->At(u, m), grad != nullptr ? &grad_d : nullptr);
-  if (grad != nullptr) Eigen::Map<typename Sizes<N>::ChartVector>(grad, m) = chart->scale * (chart->U.transpose() * grad_d);
+  const double value =
+      chart->problem->Evaluate(chart->At(u, m), grad != nullptr ? &grad_d : nullptr);
+  if (grad != nullptr)
+    Eigen::Map<typename Sizes<N>::ChartVector>(grad, m) =
+        chart->scale * (chart->U.transpose() * grad_d);
   return chart->scale * value;
 }
 
@@ -265,8 +277,8 @@ double ChartObjective(unsigned m, const double* u, double* grad, void* data) {
 template <int N>
 typename Sizes<N>::Vector Polish(const Normalised<N>& problem, typename Sizes<N>::Vector d) {
   using ChartVector = typename Sizes<N>::ChartVector;
-  using ChartSquare = Eigen::Matrix<double, Sizes<N>::kChart, Sizes<N>::kChart, 0, Sizes<N>::kMax - 1,
-                                    Sizes<N>::kMax - 1>;
+  using ChartSquare = Eigen::Matrix<double, Sizes<N>::kChart, Sizes<N>::kChart, 0,
+                                    Sizes<N>::kMax - 1, Sizes<N>::kMax - 1>;
   const int m = problem.n - 1;
   constexpr double kStep = 1e-6;
   for (int iteration = 0; iteration < 4; ++iteration) {
@@ -320,8 +332,8 @@ Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& op
 
 // One L-BFGS refinement on the chart at `start`; keeps its end point in `best` when it is better.
 template <int N>
-void Refine(const Normalised<N>& problem, const GripForceSearchOptions& options, const typename Sizes<N>::Vector& start,
-            Outcome<N>* best) {
+void Refine(const Normalised<N>& problem, const GripForceSearchOptions& options,
+            const typename Sizes<N>::Vector& start, Outcome<N>* best) {
   using Vector = typename Sizes<N>::Vector;
   const int n = problem.n;
   ++best->starts;
@@ -339,7 +351,8 @@ void Refine(const Normalised<N>& problem, const GripForceSearchOptions& options,
   const Vector d = chart.At(u.data(), static_cast<unsigned>(n - 1));
   const double value = problem.Evaluate(d, nullptr);  // a failed run may leave its value unset
   // A refined point wins ties against the samples it started from.
-  if (value <= best->value || (best->source == Source::kSample && value <= best->value * (1.0 + 1e-12))) {
+  if (value <= best->value ||
+      (best->source == Source::kSample && value <= best->value * (1.0 + 1e-12))) {
     best->d = d;
     best->value = value;
     best->source = Source::kRefined;
@@ -365,8 +378,8 @@ struct Kink {
 // neighbour beats (its lattice neighbours on the ring, and the same direction on the rings inside
 // and outside) and within kKinkRingMargin of the best found so far is refined.
 template <int N>
-void SearchAroundKink(const Normalised<N>& problem, const GripForceSearchOptions& options, const Kink<N>& kink,
-                      Outcome<N>* best) {
+void SearchAroundKink(const Normalised<N>& problem, const GripForceSearchOptions& options,
+                      const Kink<N>& kink, Outcome<N>* best) {
   using Vector = typename Sizes<N>::Vector;
   const int r = static_cast<int>(kink.exits.cols());
   std::vector<Vector> ring_directions;
@@ -376,7 +389,8 @@ void SearchAroundKink(const Normalised<N>& problem, const GripForceSearchOptions
     ring_neighbours = {{}, {}};
   } else {
     const Lattice& lattice = LatticeOf(r, kKinkRingDirections << (r - 2), false);
-    for (const SurfaceVector& u : lattice.directions) ring_directions.emplace_back(kink.exits * Eigen::VectorXd(u));
+    for (const SurfaceVector& u : lattice.directions)
+      ring_directions.emplace_back(kink.exits * Eigen::VectorXd(u));
     ring_neighbours = lattice.neighbours;
   }
   const int m = static_cast<int>(ring_directions.size());
@@ -407,15 +421,19 @@ void SearchAroundKink(const Normalised<N>& problem, const GripForceSearchOptions
 // L-BFGS can stop with a failure code although its point is optimal: each is a candidate itself,
 // and the neighbourhoods of the kRingKinks best are searched (SearchAroundKink).
 template <int N>
-void TryKinks(const Normalised<N>& problem, const GripForceSearchOptions& options, Outcome<N>* best) {
+void TryKinks(const Normalised<N>& problem, const GripForceSearchOptions& options,
+              Outcome<N>* best) {
   using Vector = typename Sizes<N>::Vector;
   const int n = problem.n;
   std::vector<Kink<N>> kinks;
   for (int i = 0; i < kNumFingers; ++i) {
-    const Eigen::Matrix<double, 3, N, 0, 3, Sizes<N>::kMax> Qi = problem.Q.template middleRows<3>(3 * i);
-    const Eigen::JacobiSVD<Eigen::Matrix<double, 3, N, 0, 3, Sizes<N>::kMax>> svd(Qi, Eigen::ComputeFullV);
+    const Eigen::Matrix<double, 3, N, 0, 3, Sizes<N>::kMax> Qi =
+        problem.Q.template middleRows<3>(3 * i);
+    const Eigen::JacobiSVD<Eigen::Matrix<double, 3, N, 0, 3, Sizes<N>::kMax>> svd(
+        Qi, Eigen::ComputeFullV);
     int rank = 0;
-    for (int k = 0; k < svd.singularValues().size(); ++k) rank += svd.singularValues()[k] > kKinkSingularValue;
+    for (int k = 0; k < svd.singularValues().size(); ++k)
+      rank += svd.singularValues()[k] > kKinkSingularValue;
     const int null_dimension = n - rank;
     if (null_dimension == 0 || null_dimension == n) continue;
     std::vector<Vector> candidates;
@@ -423,8 +441,9 @@ void TryKinks(const Normalised<N>& problem, const GripForceSearchOptions& option
     if (null_dimension == 1) {
       candidates = {Vector(null_space), Vector(-null_space)};
     } else {
-      // The same search restricted to the null space (orthonormal columns, so Q N stays orthonormal;
-      // no further kinks: with two fingers' internal forces zero the third's is zero too).
+      // The same search restricted to the null space (orthonormal columns, so Q N stays
+      // orthonormal; no further kinks: with two fingers' internal forces zero the third's is zero
+      // too).
       Normalised<Eigen::Dynamic> sub;
       sub.n = null_dimension;
       sub.B = problem.B * null_space;
@@ -451,7 +470,8 @@ void TryKinks(const Normalised<N>& problem, const GripForceSearchOptions& option
       kinks.push_back(std::move(kink));
     }
   }
-  std::stable_sort(kinks.begin(), kinks.end(), [](const Kink<N>& x, const Kink<N>& y) { return x.value < y.value; });
+  std::stable_sort(kinks.begin(), kinks.end(),
+                   [](const Kink<N>& x, const Kink<N>& y) { return x.value < y.value; });
   if (static_cast<int>(kinks.size()) > kRingKinks) kinks.resize(kRingKinks);
   for (const Kink<N>& kink : kinks) SearchAroundKink(problem, options, kink, best);
 }
@@ -471,8 +491,10 @@ Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& op
     Eigen::MatrixXd B_all(kNumJoints, n + problem.NullDimension());
     B_all << problem.B, problem.B0;
     const Eigen::MatrixXd A = problem.kp.asDiagonal() * B_all;
-    Eigen::VectorXd x = A.completeOrthogonalDecomposition().solve(Eigen::VectorXd(-problem.kp.cwiseProduct(problem.a)));
-    if (problem.piecewise) x = MinimizePiecewiseQuadratic(B_all, problem.a, problem.kp, problem.kn, x);
+    Eigen::VectorXd x = A.completeOrthogonalDecomposition().solve(
+        Eigen::VectorXd(-problem.kp.cwiseProduct(problem.a)));
+    if (problem.piecewise)
+      x = MinimizePiecewiseQuadratic(B_all, problem.a, problem.kp, problem.kn, x);
     const Vector w = x.head(n);
     if (w.norm() > 0.0 && w.allFinite()) directions.push_back(w);
   }
@@ -483,7 +505,8 @@ Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& op
   // (the opposites of an antipodal lattice are not candidates of their own)
   std::vector<double> candidate_values(directions.size(), kInfinity);
   for (size_t k = 0; k < directions.size(); ++k) {
-    const bool opposite = static_cast<int>(k) >= lattice.evaluated && static_cast<int>(k) < lattice_size;
+    const bool opposite =
+        static_cast<int>(k) >= lattice.evaluated && static_cast<int>(k) < lattice_size;
     if (opposite) {
       values[k] = values[k - lattice.evaluated];
       continue;
@@ -503,16 +526,23 @@ Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& op
   std::vector<int> minima;
   for (int i = 0; i < lattice.evaluated; ++i) {
     const auto& around = lattice.neighbours[static_cast<size_t>(i)];
-    if (std::all_of(around.begin(), around.end(), [&](int j) { return values[i] <= values[j]; })) minima.push_back(i);
+    if (std::all_of(around.begin(), around.end(), [&](int j) { return values[i] <= values[j]; }))
+      minima.push_back(i);
   }
-  std::stable_sort(minima.begin(), minima.end(), [&](int x, int y) { return values[x] < values[y]; });
+  std::stable_sort(minima.begin(), minima.end(),
+                   [&](int x, int y) { return values[x] < values[y]; });
   if (static_cast<int>(minima.size()) > 2 * count) minima.resize(2 * count);
   std::vector<Vector> starts;
   for (int i : minima) starts.push_back(directions[i]);
-  for (size_t k = lattice_size; k < directions.size(); ++k) starts.push_back(directions[k].normalized());
-  for (const Vector& d : SeparatedBestOf(directions, candidate_values, count, options.start_separation_rad)) {
-    if (static_cast<int>(starts.size()) >= count + static_cast<int>(directions.size()) - lattice_size) break;
-    if (std::none_of(starts.begin(), starts.end(), [&](const Vector& s0) { return (s0 - d).norm() < 1e-12; })) {
+  for (size_t k = lattice_size; k < directions.size(); ++k)
+    starts.push_back(directions[k].normalized());
+  for (const Vector& d :
+       SeparatedBestOf(directions, candidate_values, count, options.start_separation_rad)) {
+    if (static_cast<int>(starts.size()) >=
+        count + static_cast<int>(directions.size()) - lattice_size)
+      break;
+    if (std::none_of(starts.begin(), starts.end(),
+                     [&](const Vector& s0) { return (s0 - d).norm() < 1e-12; })) {
       starts.push_back(d);
     }
   }
@@ -557,15 +587,17 @@ struct Coordinates {
 };
 
 template <int N>
-GripForceSearchResult Finish(const GripForceSurface& surface, double c, const Normalised<N>& problem,
-                             const Outcome<N>& best, const Coordinates& coordinates) {
+GripForceSearchResult Finish(const GripForceSurface& surface, double c,
+                             const Normalised<N>& problem, const Outcome<N>& best,
+                             const Coordinates& coordinates) {
   typename Sizes<N>::Vector w = best.d / problem.Grip(best.d);
   const bool symmetric = !surface.sign_dependent && surface.a.isZero(0.0);
   if (symmetric) {  // C(z) = C(-z): the squeezing one
     const Vector3 centroid = (surface.p_OC[0] + surface.p_OC[1] + surface.p_OC[2]) / 3.0;
     const ContactForces F = problem.Q * w;
     double squeeze = 0.0;
-    for (int i = 0; i < kNumFingers; ++i) squeeze += F.segment<3>(3 * i).dot(centroid - surface.p_OC[i]);
+    for (int i = 0; i < kNumFingers; ++i)
+      squeeze += F.segment<3>(3 * i).dot(centroid - surface.p_OC[i]);
     if (squeeze < 0.0) w = -w;
   }
   GripForceSearchResult result;
@@ -575,24 +607,27 @@ GripForceSearchResult Finish(const GripForceSurface& surface, double c, const No
   result.grip_force_error_n = std::abs(GripOf(surface.Phi, result.z) - c);
   SolverReport& report = result.report;
   report.evaluations = static_cast<int>(problem.evaluations);
-  report.message = Describe("best of ", best.samples, " directions, ", best.starts, " L-BFGS refinements and ",
-                            best.kinks, " kink directions: ", SourceName(best.source));
+  report.message =
+      Describe("best of ", best.samples, " directions, ", best.starts, " L-BFGS refinements and ",
+               best.kinks, " kink directions: ", SourceName(best.source));
   if (best.source == Source::kRefined) {
     report.message += Describe(" (NLopt result ", static_cast<int>(best.result), ")");
   } else if (best.source == Source::kKink) {
     report.message += Describe(" (finger ", best.kink_finger, "'s internal force zero)");
   }
   if (problem.NullDimension() > 0) {
-    report.message += Describe("; ", problem.NullDimension(), " unknown(s) moving no internal force solved at each point");
+    report.message += Describe("; ", problem.NullDimension(),
+                               " unknown(s) moving no internal force solved at each point");
   }
   if (!(result.grip_force_error_n <= 1e-9 * c)) {
     report.status = SolverStatus::kFailure;
-    report.message = Describe("grip force constraint violated by ", result.grip_force_error_n, " N (",
-                              report.message, ")");
+    report.message = Describe("grip force constraint violated by ", result.grip_force_error_n,
+                              " N (", report.message, ")");
   } else if (best.source == Source::kSample) {
     report.status = SolverStatus::kFailure;
     report.message = "no refinement reached the best sampled direction (" + report.message + ")";
-  } else if (best.source == Source::kRefined && SolverStatusOf(best.result) == SolverStatus::kIterationLimit) {
+  } else if (best.source == Source::kRefined &&
+             SolverStatusOf(best.result) == SolverStatus::kIterationLimit) {
     report.status = SolverStatus::kIterationLimit;
   } else {
     report.status = SolverStatus::kConverged;
@@ -601,11 +636,13 @@ GripForceSearchResult Finish(const GripForceSurface& surface, double c, const No
 }
 
 template <int N>
-GripForceSearchResult Run(const GripForceSurface& surface, double c, const GripForceSearchOptions& options,
+GripForceSearchResult Run(const GripForceSurface& surface, double c,
+                          const GripForceSearchOptions& options,
                           const std::vector<SurfaceVector>& hints, const Eigen::MatrixXd& U_r,
                           const Coordinates& coordinates) {
-  const double scale = surface.sign_dependent ? std::max(surface.k_positive.maxCoeff(), surface.k_negative.maxCoeff())
-                                              : surface.k_positive.maxCoeff();
+  const double scale = surface.sign_dependent
+                           ? std::max(surface.k_positive.maxCoeff(), surface.k_negative.maxCoeff())
+                           : surface.k_positive.maxCoeff();
   Normalised<N> problem;
   problem.n = static_cast<int>(U_r.cols());
   problem.B = surface.B * coordinates.Z_w;
@@ -632,26 +669,30 @@ GripForceSearchResult SearchGripForceSurface(const GripForceSurface& surface, do
   ValidateGripForce(grip_force_n);
   const int n = static_cast<int>(surface.Phi.cols());
   if (n < 2 || n > kMaxSurfaceDimension || surface.B.cols() != n) {
-    throw GraspError("", Describe("grip-force surface: B has ", surface.B.cols(), " and Phi ", n,
-                                  " columns; both need the same number, 2 to ", kMaxSurfaceDimension));
+    throw GraspError("",
+                     Describe("grip-force surface: B has ", surface.B.cols(), " and Phi ", n,
+                              " columns; both need the same number, 2 to ", kMaxSurfaceDimension));
   }
   for (const SurfaceVector& h : hints) {
-    if (h.size() != n) throw GraspError("", Describe("grip-force surface hint of size ", h.size(), ", not ", n));
+    if (h.size() != n)
+      throw GraspError("", Describe("grip-force surface hint of size ", h.size(), ", not ", n));
   }
   const JointWeights& kn = surface.sign_dependent ? surface.k_negative : surface.k_positive;
-  if (!(surface.k_positive.minCoeff() > 0.0) || !(kn.minCoeff() > 0.0) || !surface.k_positive.allFinite() ||
-      !kn.allFinite()) {
-    throw GraspError("weights", Describe("must be finite and > 0, got ", surface.k_positive.transpose()));
+  if (!(surface.k_positive.minCoeff() > 0.0) || !(kn.minCoeff() > 0.0) ||
+      !surface.k_positive.allFinite() || !kn.allFinite()) {
+    throw GraspError("weights",
+                     Describe("must be finite and > 0, got ", surface.k_positive.transpose()));
   }
-  // Phi = U Sigma V': w = Sigma V_r' z moves the internal forces U_r w (orthonormal columns), t = V_0' z none.
+  // Phi = U Sigma V': w = Sigma V_r' z moves the internal forces U_r w (orthonormal columns), t =
+  // V_0' z none.
   const Eigen::MatrixXd phi = surface.Phi;
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(phi, Eigen::ComputeThinU | Eigen::ComputeFullV);
   const Eigen::VectorXd sigma = svd.singularValues();
   int rank = 0;
   for (int k = 0; k < sigma.size(); ++k) rank += sigma[k] > 1e-10 * sigma[0];
   if (rank < 2) {
-    throw GraspError("", Describe("the internal-force map has rank ", rank, " (singular values ", sigma.transpose(),
-                                  "): no grip-force surface to search"));
+    throw GraspError("", Describe("the internal-force map has rank ", rank, " (singular values ",
+                                  sigma.transpose(), "): no grip-force surface to search"));
   }
   Coordinates coordinates;
   coordinates.Z_w = svd.matrixV().leftCols(rank) * sigma.head(rank).cwiseInverse().asDiagonal();
@@ -686,7 +727,8 @@ std::vector<SurfaceVector> SampleSphere(int n, int count) {
 }
 
 std::vector<SurfaceVector> SeparatedBest(const std::vector<SurfaceVector>& directions,
-                                         const std::vector<double>& value, int count, double min_angle_rad) {
+                                         const std::vector<double>& value, int count,
+                                         double min_angle_rad) {
   return SeparatedBestOf(directions, value, count, min_angle_rad);
 }
 

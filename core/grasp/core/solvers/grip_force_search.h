@@ -15,9 +15,10 @@
 /// 2. Samples directions of w: a Fibonacci lattice (n = 3), a seeded Gaussian sample of the sphere
 ///    (n > 3, 2^(n - 3) times as many; twice as many again with sign-dependent weights), the
 ///    unconstrained optimum's direction and the caller's hints. With no load and symmetric weights
-///    (C(-w) = C(w)) the lattice is antipodal: the cost is evaluated on half of it, so the same work
-///    samples twice as densely. C is computed from the weighted torques' residual itself, never from
-///    its expanded normal form (whose terms can cancel by orders of magnitude under a load).
+///    (C(-w) = C(w)) the lattice is antipodal: the cost is evaluated on half of it, so the same
+///    work samples twice as densely. C is computed from the weighted torques' residual itself,
+///    never from its expanded normal form (whose terms can cancel by orders of magnitude under a
+///    load).
 /// 3. Tries the kink points explicitly: directions where one finger's internal force vanishes
 ///    (Q_i w = 0), where grip(w) is not differentiable and L-BFGS can stop with a failure code
 ///    although its point is optimal: the two directions of a one-dimensional null space of Q_i, or
@@ -31,17 +32,17 @@
 /// 6. Reports kConverged when the returned z meets the constraint to 1e-9 c and no sampled or kink
 ///    direction beats it; kIterationLimit when the refinement that found it ran out of evaluations.
 
+#include <Eigen/Core>
 #include <array>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "grasp/core/solvers/solver_report.h"
 #include "grasp/core/types.h"
 
 namespace grasp::core {
 
-/// The largest number of unknowns on the surface: 3 internal-force coordinates and 3 normal torques.
+/// The largest number of unknowns on the surface: 3 internal-force coordinates and 3 normal
+/// torques.
 inline constexpr int kMaxSurfaceDimension = 6;
 
 /// A vector of the surface's unknowns z (n entries, 2 <= n <= 6): internal-force coordinates in N
@@ -70,7 +71,9 @@ struct GripForceSurface {
   /// Joint torques at z = 0 (12), N m: those of the manipulating forces.
   JointTorques a{JointTorques::Zero()};
   /// Internal forces per unit z, 9 x n (N per N, or per N m); full column rank.
-  Eigen::Matrix<double, kNumForceComponents, Eigen::Dynamic, 0, kNumForceComponents, kMaxSurfaceDimension> Phi;
+  Eigen::Matrix<double, kNumForceComponents, Eigen::Dynamic, 0, kNumForceComponents,
+                kMaxSurfaceDimension>
+      Phi;
   /// Diagonal of K for tau_j >= 0 (12), and for tau_j < 0 when `sign_dependent`.
   JointWeights k_positive{JointWeights::Ones()};
   JointWeights k_negative{JointWeights::Ones()};
@@ -105,9 +108,11 @@ std::vector<SurfaceVector> SampleSphere(int n, int count);
 /// The `count` best directions by `value` (ascending; non-finite values never chosen) that are
 /// pairwise at least `min_angle_rad` apart.
 std::vector<SurfaceVector> SeparatedBest(const std::vector<SurfaceVector>& directions,
-                                         const std::vector<double>& value, int count, double min_angle_rad);
+                                         const std::vector<double>& value, int count,
+                                         double min_angle_rad);
 
-/// n - 1 orthonormal columns orthogonal to the unit vector d (n): a chart d + U u of the sphere at d.
+/// n - 1 orthonormal columns orthogonal to the unit vector d (n): a chart d + U u of the sphere at
+/// d.
 Eigen::MatrixXd ChartBasis(const SurfaceVector& d);
 
 }  // namespace surface_search

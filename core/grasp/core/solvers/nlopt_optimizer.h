@@ -4,11 +4,11 @@
 /// owner, on every path, exceptions included), and its run without exceptions for NLopt's own
 /// failure codes (which the callers turn into a SolverStatus themselves, nlopt_status.h).
 
+#include <nlopt.h>
+
 #include <memory>
 #include <new>
 #include <vector>
-
-#include <nlopt.h>
 
 namespace grasp::core {
 

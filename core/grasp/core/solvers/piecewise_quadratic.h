@@ -17,8 +17,9 @@ namespace grasp::core {
 /// minimiser, where the continuous gradient vanishes: the global minimum. B must have full column
 /// rank.
 template <typename MatrixB, typename VectorZ>
-VectorZ MinimizePiecewiseQuadratic(const MatrixB& B, const JointTorques& a, const JointWeights& k_positive,
-                                   const JointWeights& k_negative, VectorZ z) {
+VectorZ MinimizePiecewiseQuadratic(const MatrixB& B, const JointTorques& a,
+                                   const JointWeights& k_positive, const JointWeights& k_negative,
+                                   VectorZ z) {
   const auto weights_squared = [&](const JointTorques& tau) {
     JointWeights w2;
     for (int j = 0; j < kNumJoints; ++j) {

@@ -12,7 +12,8 @@ enum class SolverStatus {
   kConverged,       ///< the search met its tolerance and no sampled point beats the answer
   kIterationLimit,  ///< the evaluation budget ran out first; the best point found is returned
   kFailure,         ///< the search failed or the result broke the model's constraint
-  kInfeasible,      ///< no solution meets the model's constraints (stable_grasp.h); the closest is returned
+  kInfeasible,      ///< no solution meets the model's constraints (stable_grasp.h); the closest is
+                    ///< returned
 };
 
 /// "converged", "iteration limit", "failure" or "infeasible".

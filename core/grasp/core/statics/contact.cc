@@ -20,19 +20,23 @@ int WrenchDimension(ContactModel model) {
 
 void CheckContact(const Contact& contact, const std::string& field_prefix, RuleViolations* out) {
   if (!contact.p_OC.allFinite()) {
-    out->push_back({field_prefix + ".position_m", Describe("must be finite, got (", contact.p_OC.transpose(), ")")});
+    out->push_back({field_prefix + ".position_m",
+                    Describe("must be finite, got (", contact.p_OC.transpose(), ")")});
   }
   if (!contact.n_O.allFinite()) {
-    out->push_back({field_prefix + ".normal", Describe("must be finite, got (", contact.n_O.transpose(), ")")});
-  } else if (const double norm = contact.n_O.norm(); std::abs(norm - 1.0) > kUnitNormalTolerance) {
     out->push_back({field_prefix + ".normal",
-                    Describe("must be a unit vector, got |n| = ", norm, " (normals within ", kNormalisableNormalTolerance,
-                             " of unit length are normalised, with a warning)")});
+                    Describe("must be finite, got (", contact.n_O.transpose(), ")")});
+  } else if (const double norm = contact.n_O.norm(); std::abs(norm - 1.0) > kUnitNormalTolerance) {
+    out->push_back(
+        {field_prefix + ".normal", Describe("must be a unit vector, got |n| = ", norm,
+                                            " (normals within ", kNormalisableNormalTolerance,
+                                            " of unit length are normalised, with a warning)")});
   }
   const double mu = contact.friction_coefficient;
   if (!std::isfinite(mu) || mu <= 0.0 || mu > kMaxFrictionCoefficient) {
-    out->push_back({field_prefix + ".friction_coefficient",
-                    Describe("must be finite, > 0 and at most ", kMaxFrictionCoefficient, ", got ", mu)});
+    out->push_back(
+        {field_prefix + ".friction_coefficient",
+         Describe("must be finite, > 0 and at most ", kMaxFrictionCoefficient, ", got ", mu)});
   }
   const double gamma = contact.torsional_friction_m;
   if (!std::isfinite(gamma) || gamma < 0.0 || gamma > kMaxTorsionalFrictionM) {
@@ -54,7 +58,8 @@ void NormaliseNearUnitNormals(TripodContacts* contacts, Warnings* out) {
     Vector3& n = (*contacts)[i].n_O;
     const double norm = n.norm();
     if (NormaliseNearUnitNormal(&n)) {
-      out->push_back({WarningReason::kNormalNormalised, "contacts[" + std::to_string(i) + "].normal",
+      out->push_back({WarningReason::kNormalNormalised,
+                      "contacts[" + std::to_string(i) + "].normal",
                       Describe("normalised: |n| was ", norm)});
     }
   }

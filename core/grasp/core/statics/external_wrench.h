@@ -16,7 +16,8 @@ inline constexpr double kStandardGravity = 9.80665;
 Wrench GravityWrench(double weight_n, const Vector3& p_OCm = Vector3::Zero());
 
 /// The load's rules (input_rules.h): its force finite and at most kMaxForceN, named
-/// "external_wrench.force_n"; its torque finite and at most kMaxTorqueNm, "external_wrench.torque_nm".
+/// "external_wrench.force_n"; its torque finite and at most kMaxTorqueNm,
+/// "external_wrench.torque_nm".
 void CheckWrench(const Wrench& w_ext, RuleViolations* out);
 
 /// CheckWrench, then @throws GraspError.

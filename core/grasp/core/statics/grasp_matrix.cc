@@ -1,9 +1,8 @@
 #include "grasp/core/statics/grasp_matrix.h"
 
-#include <algorithm>
-
 #include <Eigen/Cholesky>
 #include <Eigen/QR>
+#include <algorithm>
 
 #include "grasp/core/grasp_error.h"
 
@@ -24,9 +23,9 @@ void CheckContactLayout(const TripodContacts& contacts) {
     for (int j = i + 1; j < kNumFingers; ++j) {
       const double distance = (contacts[j].p_OC - contacts[i].p_OC).norm();
       if (distance < kMinContactSeparation) {
-        throw GraspError("contacts", Describe("contacts[", i, "] and contacts[", j,
-                                              "] coincide (", distance, " m apart, minimum ",
-                                              kMinContactSeparation, " m)"));
+        throw GraspError("contacts",
+                         Describe("contacts[", i, "] and contacts[", j, "] coincide (", distance,
+                                  " m apart, minimum ", kMinContactSeparation, " m)"));
       }
       longest = std::max(longest, distance);
     }
@@ -35,10 +34,10 @@ void CheckContactLayout(const TripodContacts& contacts) {
   const Vector3 e2 = contacts[2].p_OC - contacts[0].p_OC;
   const double shape = e1.cross(e2).norm() / (longest * longest);
   if (shape < kMinContactTriangleShape) {
-    throw GraspError("contacts",
-                     Describe("the three contact points are collinear (2*area/longest^2 = ", shape,
-                              ", minimum ", kMinContactTriangleShape,
-                              "): the grasp matrix is rank-deficient"));
+    throw GraspError(
+        "contacts",
+        Describe("the three contact points are collinear (2*area/longest^2 = ", shape, ", minimum ",
+                 kMinContactTriangleShape, "): the grasp matrix is rank-deficient"));
   }
 }
 
@@ -54,9 +53,9 @@ GraspMatrix ComputeGraspMatrix(const TripodContacts& contacts) {
 
 InternalForceBasis ComputeInternalForceBasis(const TripodContacts& contacts) {
   CheckContactLayout(contacts);
-  // Edge force (i, j): +u on contact i and -u on contact j, u the unit vector from i to j (a squeeze
-  // along the edge). It sums to zero and its moment (p_i - p_j) x u vanishes, so it lies in ker G;
-  // the three are independent for a non-degenerate triangle.
+  // Edge force (i, j): +u on contact i and -u on contact j, u the unit vector from i to j (a
+  // squeeze along the edge). It sums to zero and its moment (p_i - p_j) x u vanishes, so it lies in
+  // ker G; the three are independent for a non-degenerate triangle.
   constexpr std::array<std::array<int, 2>, 3> kEdges = {{{0, 1}, {1, 2}, {2, 0}}};
   InternalForceBasis edges = InternalForceBasis::Zero();
   for (int k = 0; k < 3; ++k) {
@@ -76,7 +75,8 @@ ContactForces ComputeManipulatingForces(const GraspMatrix& G, const Wrench& w_ex
   const Eigen::Matrix<double, 6, 6> gram = G * G.transpose();
   const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(gram);
   if (llt.info() != Eigen::Success) {
-    throw GraspError("contacts", "the grasp matrix is rank-deficient (G G^T not positive definite)");
+    throw GraspError("contacts",
+                     "the grasp matrix is rank-deficient (G G^T not positive definite)");
   }
   return -G.transpose() * llt.solve(w_ext);
 }

@@ -1,20 +1,20 @@
 // The reported quantities: constraints, force focus, angular error, the valid-focus map.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <numbers>
 #include <random>
 
-#include <gtest/gtest.h>
-
 #include "grasp/core/analysis/angular_error.h"
 #include "grasp/core/analysis/contact_constraints.h"
-#include "grasp/core/statics/contact_plane.h"
-#include "grasp/core/hand/default_hand.h"
 #include "grasp/core/analysis/force_focus.h"
+#include "grasp/core/analysis/valid_focus_map.h"
 #include "grasp/core/grasp_error.h"
-#include "grasp/core/statics/grasp_matrix.h"
+#include "grasp/core/hand/default_hand.h"
 #include "grasp/core/models/grasp_solution.h"
 #include "grasp/core/models/min_torque.h"
-#include "grasp/core/analysis/valid_focus_map.h"
+#include "grasp/core/statics/contact_plane.h"
+#include "grasp/core/statics/grasp_matrix.h"
 
 namespace grasp::core {
 namespace {
@@ -53,7 +53,8 @@ TEST(ContactConstraints, AVanishingForceIsZeroWithoutPushConeOrMargin) {
   c.n_O = Vector3::UnitY();
   c.friction_coefficient = 0.5;
   // 2e-10 N along the normal: inside the cone by its direction only.
-  for (const Vector3& F : {Vector3(0.0, 2e-10, 0.0), Vector3(0.0, 0.0, 0.0), Vector3(1e-9, -5e-9, 0.0)}) {
+  for (const Vector3& F :
+       {Vector3(0.0, 2e-10, 0.0), Vector3(0.0, 0.0, 0.0), Vector3(1e-9, -5e-9, 0.0)}) {
     const auto r = EvaluateContactConstraints(c, F);
     EXPECT_FALSE(r.unilateral_holds) << F.transpose();
     EXPECT_FALSE(r.friction_holds) << F.transpose();
@@ -72,18 +73,20 @@ TEST(ContactConstraints, AVanishingForceIsZeroWithoutPushConeOrMargin) {
 TEST(ContactConstraints, AGraspWithAFingerCarryingNoForceIsNotStable) {
   // No load, no internal force: every force is zero, so no finger pushes.
   const TripodContacts contacts = ExampleContacts();
-  const MinTorqueProblem problem =
-      MakeMinTorqueProblem(contacts, HandJacobian::Identity(), JointWeights::Ones(), Wrench::Zero());
+  const MinTorqueProblem problem = MakeMinTorqueProblem(contacts, HandJacobian::Identity(),
+                                                        JointWeights::Ones(), Wrench::Zero());
   const GraspSolution s = DescribeSolution(contacts, problem, Vector3(1e-12, -1e-12, 1e-12));
   EXPECT_FALSE(s.stable);
-  for (const ContactConstraintReport& r : s.constraints) EXPECT_FALSE(r.friction_angle_margin_rad.has_value());
+  for (const ContactConstraintReport& r : s.constraints)
+    EXPECT_FALSE(r.friction_angle_margin_rad.has_value());
 }
 
 TEST(ForceFocus, ConcurrentLinesMeetAtTheirCommonPoint) {
   const TripodContacts contacts = ExampleContacts();
   const Vector3 focus(0.004, 0.002, 0.0);
   ContactForces t;
-  for (int i = 0; i < 3; ++i) t.segment<3>(3 * i) = (i + 1.0) * (focus - contacts[i].p_OC) + Vector3(0, 0, 0.3);
+  for (int i = 0; i < 3; ++i)
+    t.segment<3>(3 * i) = (i + 1.0) * (focus - contacts[i].p_OC) + Vector3(0, 0, 0.3);
   const ForceFocus f = ComputeForceFocus(contacts, t);
   ASSERT_TRUE(f.defined);
   EXPECT_LT((f.p_OF - focus).norm(), 1e-12);
@@ -127,7 +130,8 @@ TEST(AngularError, InPlaneIgnoresTheNormalComponent) {
   EXPECT_NEAR(*in_plane[0], 0.0, 1e-15);
   EXPECT_NEAR(*in_plane[1], kPi / 2, 1e-15);
   EXPECT_NEAR(*in_plane[2], 0.0, 1e-15);
-  const FingerAngularErrors full = ComputeAngularErrors(plane, observed, predicted, AngularErrorMode::k3d);
+  const FingerAngularErrors full =
+      ComputeAngularErrors(plane, observed, predicted, AngularErrorMode::k3d);
   EXPECT_NEAR(*full[0], std::atan(5.0), 1e-15);
   // A vertical-only force has no in-plane direction.
   predicted << 0, 0, 1, 1, 0, 0, 1, 1, 0;
@@ -184,15 +188,16 @@ TEST(ValidFocusMap, ClassificationAgreesWithTheConstraintsOfTheForcesItImplies) 
           const auto r = EvaluateContactConstraints(contacts[i], t.segment<3>(3 * i));
           all_push = all_push && r.normal_force_n > 1e-12;  // a zero force does not push
           const double a = std::abs(r.normal_force_n);
-          all_cone = all_cone && r.tangential_force_n <= contacts[i].friction_coefficient * a + 1e-12;
+          all_cone =
+              all_cone && r.tangential_force_n <= contacts[i].friction_coefficient * a + 1e-12;
         }
         any_unilateral = any_unilateral || all_push;
         friction = all_cone;  // sign-free
       }
       const FocusValidity expected = any_unilateral && friction ? FocusValidity::kBoth
-                                     : friction               ? FocusValidity::kFrictionOnly
-                                     : any_unilateral         ? FocusValidity::kUnilateralOnly
-                                                              : FocusValidity::kNeither;
+                                     : friction                 ? FocusValidity::kFrictionOnly
+                                     : any_unilateral           ? FocusValidity::kUnilateralOnly
+                                                                : FocusValidity::kNeither;
       EXPECT_EQ(v, expected) << "cell " << iu << ", " << iv;
     }
   }

@@ -2,12 +2,12 @@
 // double, and merges of random splits against a single pass over the whole.
 #include "grasp/core/analysis/angle_statistics.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "grasp/core/analysis/angular_error.h"
 #include "grasp/core/grasp_error.h"
@@ -22,7 +22,8 @@ AngleStatistics Of(const std::vector<double>& angles, size_t begin, size_t end) 
 }
 
 void ExpectRelativelyNear(double actual, double expected, double relative) {
-  EXPECT_LE(std::abs(actual - expected), relative * std::abs(expected)) << actual << " vs " << expected;
+  EXPECT_LE(std::abs(actual - expected), relative * std::abs(expected))
+      << actual << " vs " << expected;
 }
 
 std::vector<double> RandomAngles(std::mt19937& rng, int n) {
@@ -61,7 +62,8 @@ TEST(AngleStatistics, SinglePassMatchesATwoPassReference) {
   const AngleStatistics s = Of(angles, 0, angles.size());
   ExpectRelativelyNear(*s.mean_rad(), static_cast<double>(mean), 1e-14);
   ExpectRelativelyNear(s.sum_squared_deviations_rad2(), static_cast<double>(m2), 1e-12);
-  ExpectRelativelyNear(*s.sd_rad(), std::sqrt(static_cast<double>(m2 / (angles.size() - 1))), 1e-12);
+  ExpectRelativelyNear(*s.sd_rad(), std::sqrt(static_cast<double>(m2 / (angles.size() - 1))),
+                       1e-12);
 }
 
 TEST(AngleStatistics, MergingRandomSplitsEqualsASinglePassToRounding) {
@@ -73,7 +75,8 @@ TEST(AngleStatistics, MergingRandomSplitsEqualsASinglePassToRounding) {
     // Cut points anywhere, repeated cuts giving empty parts and single elements too.
     std::vector<size_t> cuts = {0, static_cast<size_t>(n)};
     const int parts = std::uniform_int_distribution<int>(1, 12)(rng);
-    for (int p = 0; p < parts; ++p) cuts.push_back(std::uniform_int_distribution<size_t>(0, n)(rng));
+    for (int p = 0; p < parts; ++p)
+      cuts.push_back(std::uniform_int_distribution<size_t>(0, n)(rng));
     std::sort(cuts.begin(), cuts.end());
     AngleStatistics merged;
     for (size_t c = 0; c + 1 < cuts.size(); ++c) merged.Merge(Of(angles, cuts[c], cuts[c + 1]));
@@ -84,7 +87,8 @@ TEST(AngleStatistics, MergingRandomSplitsEqualsASinglePassToRounding) {
     }
     ExpectRelativelyNear(*merged.mean_rad(), *whole.mean_rad(), 1e-12);
     ExpectRelativelyNear(*merged.sd_rad(), *whole.sd_rad(), 1e-12);
-    ExpectRelativelyNear(merged.sum_squared_deviations_rad2(), whole.sum_squared_deviations_rad2(), 1e-12);
+    ExpectRelativelyNear(merged.sum_squared_deviations_rad2(), whole.sum_squared_deviations_rad2(),
+                         1e-12);
   }
 }
 
@@ -118,7 +122,8 @@ TEST(AngleStatistics, FromPartsRoundTripsAndRejectsImpossibleParts) {
   std::mt19937 rng(2);
   const std::vector<double> angles = RandomAngles(rng, 9);
   const AngleStatistics s = Of(angles, 0, angles.size());
-  const AngleStatistics back = AngleStatistics::FromParts(s.count(), *s.mean_rad(), s.sum_squared_deviations_rad2());
+  const AngleStatistics back =
+      AngleStatistics::FromParts(s.count(), *s.mean_rad(), s.sum_squared_deviations_rad2());
   EXPECT_EQ(*back.mean_rad(), *s.mean_rad());
   EXPECT_EQ(*back.sd_rad(), *s.sd_rad());
   EXPECT_THROW(AngleStatistics::FromParts(-1, 0.0, 0.0), GraspError);
@@ -128,8 +133,10 @@ TEST(AngleStatistics, FromPartsRoundTripsAndRejectsImpossibleParts) {
 }
 
 TEST(AngularErrorSummary, MergesPerFingerAndPooled) {
-  const std::vector<FingerAngularErrors> errors = {
-      {0.1, 0.2, std::nullopt}, {0.3, 0.4, 0.5}, {0.5, std::nullopt, 0.7}, {std::nullopt, 0.9, 0.2}};
+  const std::vector<FingerAngularErrors> errors = {{0.1, 0.2, std::nullopt},
+                                                   {0.3, 0.4, 0.5},
+                                                   {0.5, std::nullopt, 0.7},
+                                                   {std::nullopt, 0.9, 0.2}};
   const AngularErrorSummary whole = SummariseAngularErrors(errors);
   AngularErrorSummary merged = SummariseAngularErrors({errors[0]});
   merged.Merge(SummariseAngularErrors({errors[1], errors[2]}));

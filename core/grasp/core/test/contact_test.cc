@@ -1,12 +1,12 @@
 #include "grasp/core/statics/contact.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <limits>
 
-#include <gtest/gtest.h>
-
-#include "grasp/core/hand/default_hand.h"
 #include "grasp/core/grasp_error.h"
+#include "grasp/core/hand/default_hand.h"
 
 namespace grasp::core {
 namespace {

@@ -3,23 +3,24 @@
 // weight-fit samples posed from the same conditions.
 #include "grasp/core/experiment/experiment.h"
 
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <cmath>
 #include <thread>
 
-#include <gtest/gtest.h>
-
+#include "grasp/core/grasp_error.h"
 #include "grasp/core/hand/average_posture.h"
+#include "grasp/core/hand/inverse_kinematics.h"
 #include "grasp/core/statics/contact_plane.h"
 #include "grasp/core/statics/external_wrench.h"
-#include "grasp/core/grasp_error.h"
-#include "grasp/core/hand/inverse_kinematics.h"
 
 namespace grasp::core {
 namespace {
 
 // Variations of the example grasp on the default hand at its default palm pose, with a load and
-// every other one at a grip force; the observed forces are Kh's predictions (the conditions use Kb).
+// every other one at a grip force; the observed forces are Kh's predictions (the conditions use
+// Kb).
 std::vector<ExperimentCondition> Experiment(int n) {
   std::vector<ExperimentCondition> conditions;
   for (int i = 0; i < n; ++i) {
@@ -71,8 +72,9 @@ TEST(EvaluateExperiment, PerConditionEqualsPredictGraspWithErrorsAgainstTheObser
     const Prediction expected = PredictGrasp(conditions[i].condition);
     ExpectSamePrediction(*o.prediction, expected);
     stable += expected.solution.stable;
-    const FingerAngularErrors e = ComputeAngularErrors(ComputeContactPlane(conditions[i].condition.contacts),
-                                                       *conditions[i].observed, expected.solution.forces);
+    const FingerAngularErrors e =
+        ComputeAngularErrors(ComputeContactPlane(conditions[i].condition.contacts),
+                             *conditions[i].observed, expected.solution.forces);
     ASSERT_TRUE(o.angular_errors);
     EXPECT_EQ(*o.angular_errors, e);
     for (const auto& angle : e) {
@@ -88,7 +90,8 @@ TEST(EvaluateExperiment, PerConditionEqualsPredictGraspWithErrorsAgainstTheObser
   EXPECT_EQ(result.summary.angular_errors.overall.count(), 18);
   EXPECT_EQ(*result.summary.angular_errors.overall.mean_rad(), *expected.overall.mean_rad());
   EXPECT_EQ(*result.summary.angular_errors.overall.sd_rad(), *expected.overall.sd_rad());
-  EXPECT_EQ(*result.summary.angular_errors.per_finger[1].mean_rad(), *expected.per_finger[1].mean_rad());
+  EXPECT_EQ(*result.summary.angular_errors.per_finger[1].mean_rad(),
+            *expected.per_finger[1].mean_rad());
 }
 
 TEST(EvaluateExperiment, ObservingTheModelsOwnForcesGivesZeroErrorAndNoObservationNoError) {
@@ -112,8 +115,10 @@ TEST(EvaluateExperiment, AveragePostureIsOnePostureAtTheMeanForTheDefaultHandOnl
   // Independently: inverse kinematics at the mean contacts of the three (same palm pose, thumb IP).
   TripodContacts mean = conditions[0].condition.contacts;
   for (int f = 0; f < kNumFingers; ++f) {
-    mean[f].p_OC = (conditions[0].condition.contacts[f].p_OC + conditions[1].condition.contacts[f].p_OC +
-                    conditions[2].condition.contacts[f].p_OC) / 3.0;
+    mean[f].p_OC =
+        (conditions[0].condition.contacts[f].p_OC + conditions[1].condition.contacts[f].p_OC +
+         conditions[2].condition.contacts[f].p_OC) /
+        3.0;
   }
   const HandModel hand = DefaultHandModel();
   const HandPosture average =
@@ -123,9 +128,10 @@ TEST(EvaluateExperiment, AveragePostureIsOnePostureAtTheMeanForTheDefaultHandOnl
     ASSERT_TRUE(result.conditions[i].prediction);
     EXPECT_LT((result.conditions[i].prediction->posture.q - average.q).cwiseAbs().maxCoeff(), 1e-9);
     EXPECT_LT((result.conditions[i].prediction->J - J).cwiseAbs().maxCoeff(), 1e-9);
-    ExpectSamePrediction(*result.conditions[i].prediction,
-                         PredictGraspWithJacobian(conditions[i].condition, result.conditions[0].prediction->posture,
-                                                  result.conditions[0].prediction->J));
+    ExpectSamePrediction(
+        *result.conditions[i].prediction,
+        PredictGraspWithJacobian(conditions[i].condition, result.conditions[0].prediction->posture,
+                                 result.conditions[0].prediction->J));
   }
   ExpectSamePrediction(*result.conditions[3].prediction, PredictGrasp(conditions[3].condition));
   EXPECT_GT((result.conditions[3].prediction->posture.q - average.q).cwiseAbs().maxCoeff(), 1e-6);
@@ -147,7 +153,8 @@ TEST(EvaluateExperiment, AFailingConditionFailsAloneNamingItsField) {
   }
   EXPECT_EQ(result.conditions[2].failure->field, "condition.contacts[0].friction_coefficient");
   EXPECT_NE(result.conditions[2].failure->message.find("-1"), std::string::npos);
-  for (int i : {0, 3}) ExpectSamePrediction(*result.conditions[i].prediction, *good.conditions[i].prediction);
+  for (int i : {0, 3})
+    ExpectSamePrediction(*result.conditions[i].prediction, *good.conditions[i].prediction);
   EXPECT_EQ(result.summary.solved, 2);
   EXPECT_EQ(result.summary.failed, 2);
   EXPECT_EQ(result.summary.angular_errors.overall.count(), 6);
@@ -186,7 +193,9 @@ TEST(MakeWeightFitSamples, PosesEachConditionOnceForTheMinimumTorqueFit) {
     EXPECT_EQ(s.posture.q, PostureOf(conditions[i].condition).q);
   }
   // The fit accepts them, and at the generating weights the error vanishes.
-  EXPECT_LT(MeanAngularError(*samples, PresetWeights(WeightPreset::kHeuristic), AngularErrorMode::kInPlane), 1e-7);
+  EXPECT_LT(MeanAngularError(*samples, PresetWeights(WeightPreset::kHeuristic),
+                             AngularErrorMode::kInPlane),
+            1e-7);
 }
 
 TEST(MakeWeightFitSamples, AveragePostureIsTheOneTheEvaluationUses) {

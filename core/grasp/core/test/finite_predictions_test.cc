@@ -1,17 +1,17 @@
 // A prediction never holds NaN or Inf (issue 15 item 7): at the largest magnitudes the input rules
 // accept every model's prediction is finite, just beyond them the rules refuse, and a hand whose
 // Jacobian is zero at the contacts is refused at a grip force as it is without one.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <string>
 #include <vector>
 
-#include <gtest/gtest.h>
-
-#include "grasp/core/statics/external_wrench.h"
+#include "grasp/core/analysis/valid_focus_map.h"
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/input_rules.h"
 #include "grasp/core/models/predict_grasp.h"
-#include "grasp/core/analysis/valid_focus_map.h"
+#include "grasp/core/statics/external_wrench.h"
 
 namespace grasp::core {
 namespace {
@@ -20,8 +20,9 @@ namespace {
 bool AllFinite(const Prediction& p) {
   const GraspSolution& s = p.solution;
   bool finite = p.J.allFinite() && p.posture.q.allFinite() && s.forces.allFinite() &&
-                s.manipulating_forces.allFinite() && s.internal_forces.allFinite() && s.joint_torques.allFinite() &&
-                s.y.allFinite() && std::isfinite(s.cost) && std::isfinite(s.grip_force_n);
+                s.manipulating_forces.allFinite() && s.internal_forces.allFinite() &&
+                s.joint_torques.allFinite() && s.y.allFinite() && std::isfinite(s.cost) &&
+                std::isfinite(s.grip_force_n);
   for (int i = 0; i < kNumFingers; ++i) {
     const ContactConstraintReport& r = s.constraints[i];
     finite = finite && std::isfinite(r.normal_force_n) && std::isfinite(r.tangential_force_n) &&
@@ -29,7 +30,8 @@ bool AllFinite(const Prediction& p) {
              std::isfinite(s.normal_torques_nm[i]) &&
              (!r.friction_angle_margin_rad || std::isfinite(*r.friction_angle_margin_rad));
   }
-  if (s.focus.defined) finite = finite && s.focus.p_OF.allFinite() && std::isfinite(s.focus.residual_m);
+  if (s.focus.defined)
+    finite = finite && s.focus.p_OF.allFinite() && std::isfinite(s.focus.residual_m);
   return finite;
 }
 
@@ -49,14 +51,15 @@ GraspCondition AtTheLimits() {
 }
 
 TEST(FinitePredictions, EveryModelIsFiniteAtTheLargestAcceptedMagnitudes) {
-  for (GraspModel model : {GraspModel::kMinimumTorque, GraspModel::kVirtualFinger, GraspModel::kStableMinTorque,
-                           GraspModel::kTorqueStabilityTradeoff}) {
+  for (GraspModel model : {GraspModel::kMinimumTorque, GraspModel::kVirtualFinger,
+                           GraspModel::kStableMinTorque, GraspModel::kTorqueStabilityTradeoff}) {
     GraspCondition c = AtTheLimits();
     c.model = model;
     const Prediction p = PredictGrasp(c);
     EXPECT_TRUE(AllFinite(p)) << DescribeModel(model).display_name;
     c.weights_negative = JointWeights::Constant(1.0);  // sign-dependent, 1e6 apart
-    EXPECT_TRUE(AllFinite(PredictGrasp(c))) << DescribeModel(model).display_name << ", sign-dependent";
+    EXPECT_TRUE(AllFinite(PredictGrasp(c)))
+        << DescribeModel(model).display_name << ", sign-dependent";
   }
   GraspCondition soft = AtTheLimits();
   for (Contact& contact : soft.contacts) {
@@ -89,7 +92,8 @@ TEST(FinitePredictions, MagnitudesBeyondTheLimitsAreRefusedNamingTheirField) {
   c = GraspCondition{};
   c.weights[7] = 1e308;
   c.contacts[2].friction_coefficient = 1e308;
-  EXPECT_EQ(Refused(c), (std::vector<std::string>{"contacts[2].friction_coefficient", "weights[7]"}));
+  EXPECT_EQ(Refused(c),
+            (std::vector<std::string>{"contacts[2].friction_coefficient", "weights[7]"}));
   c = GraspCondition{};
   c.hand.fingers[1].joint_rows[0].a_m = 1e300;
   EXPECT_EQ(Refused(c), std::vector<std::string>{"hand.fingers[1].joint_rows[0]"});
@@ -114,10 +118,12 @@ TEST(FinitePredictions, MagnitudesBeyondTheLimitsAreRefusedNamingTheirField) {
 TEST(FinitePredictions, TheFocusMapStopsWhenAsked) {
   FocusGrid grid;
   int polls = 0;
-  EXPECT_TRUE(ComputeValidFocusMap(ExampleContacts(), grid, [&] { return ++polls > 1000; }).has_value());
+  EXPECT_TRUE(
+      ComputeValidFocusMap(ExampleContacts(), grid, [&] { return ++polls > 1000; }).has_value());
   EXPECT_EQ(polls, grid.v_count);
   polls = 0;
-  EXPECT_FALSE(ComputeValidFocusMap(ExampleContacts(), grid, [&] { return ++polls > 3; }).has_value());
+  EXPECT_FALSE(
+      ComputeValidFocusMap(ExampleContacts(), grid, [&] { return ++polls > 3; }).has_value());
   EXPECT_EQ(polls, 4);
 }
 

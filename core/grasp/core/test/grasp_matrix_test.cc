@@ -1,12 +1,12 @@
 #include "grasp/core/statics/grasp_matrix.h"
 
-#include <random>
-
 #include <gtest/gtest.h>
 
+#include <random>
+
+#include "grasp/core/grasp_error.h"
 #include "grasp/core/statics/contact_plane.h"
 #include "grasp/core/statics/external_wrench.h"
-#include "grasp/core/grasp_error.h"
 #include "grasp/core/test/test_grasps.h"
 
 namespace grasp::core {
@@ -63,7 +63,8 @@ TEST(GraspMatrix, ManipulatingForcesBalanceTheWrenchAndAreOrthogonalToInternalFo
 
 TEST(GraspMatrix, GravityIsBalancedByAnUpwardPush) {
   const TripodContacts contacts = ExampleContacts();
-  const ContactForces t_v = ComputeManipulatingForces(ComputeGraspMatrix(contacts), GravityWrench(2.0));
+  const ContactForces t_v =
+      ComputeManipulatingForces(ComputeGraspMatrix(contacts), GravityWrench(2.0));
   double up = 0.0;
   for (int i = 0; i < 3; ++i) up += t_v[3 * i + 2];
   EXPECT_NEAR(up, 2.0, 1e-12);

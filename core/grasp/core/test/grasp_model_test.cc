@@ -1,13 +1,13 @@
 // The table of models (grasp_model.h): its rows, and that validation and dispatch read it.
 #include "grasp/core/models/grasp_model.h"
 
+#include <gtest/gtest.h>
+
 #include <cctype>
 #include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/models/predict_grasp.h"
@@ -18,7 +18,8 @@ namespace {
 bool IsUpperSnakeCase(std::string_view key) {
   if (key.empty() || key.front() == '_' || key.back() == '_') return false;
   for (char c : key) {
-    if (!(std::isupper(static_cast<unsigned char>(c)) || std::isdigit(static_cast<unsigned char>(c)) || c == '_')) {
+    if (!(std::isupper(static_cast<unsigned char>(c)) ||
+          std::isdigit(static_cast<unsigned char>(c)) || c == '_')) {
       return false;
     }
   }
@@ -54,7 +55,8 @@ TEST(GraspModelTable, AValueOutsideTheEnumIsRefusedNamingIt) {
 }
 
 // Expects ValidateGraspCondition to refuse `condition` on `field`, its message naming `model`.
-void ExpectRefused(const GraspCondition& condition, const std::string& field, const ModelDescription& model) {
+void ExpectRefused(const GraspCondition& condition, const std::string& field,
+                   const ModelDescription& model) {
   try {
     ValidateGraspCondition(condition);
     ADD_FAILURE() << model.key << ": accepted, expected a violation of " << field;
@@ -100,11 +102,13 @@ TEST(GraspModelTable, EachModelPredictsAsItself) {
     condition.stability.weight_nm_per_rad = 0.05;
     const Prediction p = PredictGrasp(condition);
     for (std::size_t k = 0; k < forces.size(); ++k) {
-      EXPECT_GT((p.solution.forces - forces[k]).norm(), 1e-3) << m.key << " gives row " << k << "'s forces";
+      EXPECT_GT((p.solution.forces - forces[k]).norm(), 1e-3)
+          << m.key << " gives row " << k << "'s forces";
     }
     forces.push_back(p.solution.forces);
     EXPECT_EQ(p.model, m.model) << m.key;
-    EXPECT_EQ(p.solution.status, SolverStatus::kConverged) << m.key << ": " << p.solution.solver_message;
+    EXPECT_EQ(p.solution.status, SolverStatus::kConverged)
+        << m.key << ": " << p.solution.solver_message;
     EXPECT_NEAR(p.solution.grip_force_n, 5.0, 1e-6) << m.key;
     condition.stability.margin_rad = -1.0;
     if (m.uses_stability_options) {

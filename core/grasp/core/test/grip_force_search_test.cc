@@ -5,15 +5,15 @@
 // grip_force_search_full_check).
 #include "grasp/core/solvers/grip_force_search.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <numbers>
 
-#include <gtest/gtest.h>
-
-#include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/models/joint_weights.h"
 #include "grasp/core/models/predict_grasp.h"
+#include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/test/random_grip_conditions.h"
 
 namespace grasp::core {
@@ -31,7 +31,8 @@ TEST(GripForceSearch, RandomHardConditionsConvergeAndBeatADenseCheck) {
     const test::RandomGripCondition c = test::MakeRandomGripCondition(seed);
     const MinTorqueProblem p = test::HardProblem(c);
     const GripForceSolution s = SolveMinTorqueAtGripForce(p, c.grip_force_n);
-    ASSERT_EQ(s.report.status, SolverStatus::kConverged) << "seed " << seed << ": " << s.report.message;
+    ASSERT_EQ(s.report.status, SolverStatus::kConverged)
+        << "seed " << seed << ": " << s.report.message;
     EXPECT_LE(s.grip_force_error_n, 1e-9 * c.grip_force_n);
     const double dense = test::DenseHardMinimum(p, c.grip_force_n, 1000, seed);
     EXPECT_LE(MinTorqueCost(p, s.y), dense * (1.0 + kRelative)) << "seed " << seed;
@@ -46,7 +47,8 @@ TEST(GripForceSearch, FindsTheCheaperOfTheBasinsAroundAKink) {
     const test::RandomGripCondition c = test::MakeRandomGripCondition(seed);
     const MinTorqueProblem p = test::HardProblem(c);
     const GripForceSolution s = SolveMinTorqueAtGripForce(p, c.grip_force_n);
-    ASSERT_EQ(s.report.status, SolverStatus::kConverged) << "seed " << seed << ": " << s.report.message;
+    ASSERT_EQ(s.report.status, SolverStatus::kConverged)
+        << "seed " << seed << ": " << s.report.message;
     const double dense = test::DenseHardMinimum(p, c.grip_force_n, 1000, seed);
     EXPECT_LE(MinTorqueCost(p, s.y), dense * (1.0 + kRelative)) << "seed " << seed;
   }
@@ -58,9 +60,11 @@ TEST(GripForceSearch, TheOverallScaleOfKDoesNotChangeTheForces) {
     const MinTorqueProblem p = test::HardProblem(c);
     const Vector3 y = SolveMinTorqueAtGripForce(p, c.grip_force_n).y;
     for (double scale : {1e-3, 1e6}) {
-      const GripForceSolution scaled = SolveMinTorqueAtGripForce(test::HardProblem(c, scale), c.grip_force_n);
+      const GripForceSolution scaled =
+          SolveMinTorqueAtGripForce(test::HardProblem(c, scale), c.grip_force_n);
       EXPECT_EQ(scaled.report.status, SolverStatus::kConverged) << scaled.report.message;
-      EXPECT_LE(RelativeForceDifference(p, scaled.y, y), kRelative) << "seed " << seed << " K x " << scale;
+      EXPECT_LE(RelativeForceDifference(p, scaled.y, y), kRelative)
+          << "seed " << seed << " K x " << scale;
     }
   }
 }
@@ -71,15 +75,16 @@ TEST(GripForceSearch, RandomSoftConditionsConvergeAndBeatADenseCheck) {
     const test::RandomGripCondition c = test::MakeRandomGripCondition(1000 + seed, soft);
     const SoftFingerProblem p = test::SoftProblem(c);
     const SoftFingerSolution s = SolveSoftFingerMinTorque(p, c.grip_force_n);
-    ASSERT_EQ(s.report.status, SolverStatus::kConverged) << "seed " << seed << ": " << s.report.message;
+    ASSERT_EQ(s.report.status, SolverStatus::kConverged)
+        << "seed " << seed << ": " << s.report.message;
     EXPECT_NEAR(SoftFingerGripForce(p, s.z), c.grip_force_n, 1e-9 * c.grip_force_n);
     const double dense = test::DenseSoftMinimum(p, c.grip_force_n, 500 << soft, seed);
     EXPECT_LE(SoftFingerCost(p, s.z), dense * (1.0 + kRelative)) << "seed " << seed << ", " << soft;
   }
 }
 
-// Issue 22: the central layout, thumb facing the virtual finger, C surfaces, all three fingers soft,
-// Kb, 2 N weight, 5 N grip came back at 0.054984 N m where 0.049751 N m is feasible.
+// Issue 22: the central layout, thumb facing the virtual finger, C surfaces, all three fingers
+// soft, Kb, 2 N weight, 5 N grip came back at 0.054984 N m where 0.049751 N m is feasible.
 TEST(GripForceSearch, SoftFingersOnTheCentralLayoutReachTheCheaperMinimum) {
   GraspCondition condition;
   condition.contacts[0].p_OC = Vector3(0.0, -0.035, 0.0);
@@ -97,18 +102,22 @@ TEST(GripForceSearch, SoftFingersOnTheCentralLayoutReachTheCheaperMinimum) {
   condition.w_ext = GravityWrench(2.0);
   condition.grip_force_n = 5.0;
   const Prediction prediction = PredictGrasp(condition);
-  EXPECT_EQ(prediction.solution.status, SolverStatus::kConverged) << prediction.solution.solver_message;
+  EXPECT_EQ(prediction.solution.status, SolverStatus::kConverged)
+      << prediction.solution.solver_message;
   EXPECT_NEAR(prediction.solution.grip_force_n, 5.0, 5e-9);
-  EXPECT_LE(prediction.solution.cost, 0.049751 * (1.0 + 1e-5)) << prediction.solution.solver_message;
-  const SoftFingerProblem p = MakeSoftFingerProblem(condition.contacts, condition.hand, prediction.posture,
-                                                    prediction.J, condition.weights, condition.weights, condition.w_ext);
+  EXPECT_LE(prediction.solution.cost, 0.049751 * (1.0 + 1e-5))
+      << prediction.solution.solver_message;
+  const SoftFingerProblem p =
+      MakeSoftFingerProblem(condition.contacts, condition.hand, prediction.posture, prediction.J,
+                            condition.weights, condition.weights, condition.w_ext);
   EXPECT_LE(prediction.solution.cost, test::DenseSoftMinimum(p, 5.0, 20000, 7) * (1.0 + kRelative));
 }
 
 TEST(GripForceSearch, RejectsANonPositiveGripForceAndMismatchedSizes) {
   const MinTorqueProblem p = test::HardProblem(test::MakeRandomGripCondition(3));
   const GripForceSurface surface = MinTorqueSurface(p);
-  for (double c : {0.0, -1.0, std::nan("")}) EXPECT_THROW(SearchGripForceSurface(surface, c), GraspError);
+  for (double c : {0.0, -1.0, std::nan("")})
+    EXPECT_THROW(SearchGripForceSurface(surface, c), GraspError);
   EXPECT_THROW(SearchGripForceSurface(surface, 1.0, {}, {SurfaceVector::Ones(4)}), GraspError);
   GripForceSurface wrong = surface;
   wrong.B.conservativeResize(Eigen::NoChange, 4);
@@ -132,7 +141,8 @@ TEST(SurfaceSearchPieces, SamplesAreUnitStartsSeparatedChartsOrthonormal) {
     const std::vector<SurfaceVector> starts = surface_search::SeparatedBest(sample, value, 5, 0.4);
     ASSERT_FALSE(starts.empty());
     for (size_t a = 0; a < starts.size(); ++a) {
-      for (size_t b = a + 1; b < starts.size(); ++b) EXPECT_LT(starts[a].dot(starts[b]), std::cos(0.4));
+      for (size_t b = a + 1; b < starts.size(); ++b)
+        EXPECT_LT(starts[a].dot(starts[b]), std::cos(0.4));
     }
     // The first start is the lowest value.
     const auto lowest = std::min_element(value.begin(), value.end()) - value.begin();

@@ -1,12 +1,12 @@
 #include "grasp/core/analysis/grip_force_sweep.h"
 
+#include <gtest/gtest.h>
+
 #include <chrono>
 #include <cstdio>
 
-#include <gtest/gtest.h>
-
-#include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/grasp_error.h"
+#include "grasp/core/statics/external_wrench.h"
 
 namespace grasp::core {
 namespace {
@@ -50,7 +50,8 @@ TEST(SweepGripForce, StopsWhenAsked) {
   EXPECT_EQ(polls, 1 + static_cast<int>(grips.size()));
   for (int allowed : {0, 1, 3}) {
     polls = 0;
-    EXPECT_FALSE(SweepGripForce(condition, grips, [&] { return ++polls > allowed; }).has_value()) << allowed;
+    EXPECT_FALSE(SweepGripForce(condition, grips, [&] { return ++polls > allowed; }).has_value())
+        << allowed;
     EXPECT_EQ(polls, allowed + 1);  // not polled again once it said stop
   }
 }
@@ -73,11 +74,14 @@ TEST(SweepGripForce, ASoftFingerSweepStopsWithinOneSolveOfTheStop) {
   const double one_s = std::chrono::duration<double>(Clock::now() - one_start).count();
   const auto start = Clock::now();
   const auto stop_at = start + std::chrono::milliseconds(50);
-  EXPECT_FALSE(SweepGripForce(condition, grips, [&] { return Clock::now() >= stop_at; }).has_value());
+  EXPECT_FALSE(
+      SweepGripForce(condition, grips, [&] { return Clock::now() >= stop_at; }).has_value());
   const double after_s = std::chrono::duration<double>(Clock::now() - stop_at).count();
-  std::printf("soft-finger sweep: one point %.1f ms (with the posture), stopped %.1f ms after the stop\n",
-              1e3 * one_s, 1e3 * after_s);
-  EXPECT_LT(after_s, 2 * one_s + 0.05);  // the solve under way, and a generous margin for a loaded machine
+  std::printf(
+      "soft-finger sweep: one point %.1f ms (with the posture), stopped %.1f ms after the stop\n",
+      1e3 * one_s, 1e3 * after_s);
+  EXPECT_LT(after_s,
+            2 * one_s + 0.05);  // the solve under way, and a generous margin for a loaded machine
 }
 
 }  // namespace

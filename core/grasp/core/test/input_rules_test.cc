@@ -1,11 +1,11 @@
 // The input rules return every violation, not the first one: one call reports all that is wrong.
 #include "grasp/core/input_rules.h"
 
+#include <gtest/gtest.h>
+
 #include <limits>
 #include <set>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "grasp/core/models/predict_grasp.h"
 
@@ -21,14 +21,14 @@ std::set<std::string> Fields(const RuleViolations& violations) {
 TEST(InputRules, AConditionReportsEveryBrokenRuleAtOnce) {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   GraspCondition c;
-  c.contacts[0].n_O = Vector3(0.0, 2.0, 0.0);          // not unit
-  c.contacts[0].friction_coefficient = -1.0;           // and not > 0: the same contact, twice
-  c.contacts[2].p_OC.x() = kNaN;                       // another contact
-  c.hand.fingers[1].joint_rows[2].a_m = kNaN;          // two rows of one finger
+  c.contacts[0].n_O = Vector3(0.0, 2.0, 0.0);  // not unit
+  c.contacts[0].friction_coefficient = -1.0;   // and not > 0: the same contact, twice
+  c.contacts[2].p_OC.x() = kNaN;               // another contact
+  c.hand.fingers[1].joint_rows[2].a_m = kNaN;  // two rows of one finger
   c.hand.fingers[1].joint_rows[3].d_m = kNaN;
-  c.hand.fingers[2].limits[0].lower_rad = 1.0;         // lower > upper
+  c.hand.fingers[2].limits[0].lower_rad = 1.0;  // lower > upper
   c.hand.fingers[2].limits[0].upper_rad = 0.0;
-  c.X_OP.linear() *= 2.0;                              // not a rotation
+  c.X_OP.linear() *= 2.0;  // not a rotation
   c.weights[3] = 0.0;
   c.weights[7] = -2.0;
   c.w_ext[4] = kNaN;
@@ -65,8 +65,9 @@ TEST(InputRules, EachValidatorCollectsBeforeItThrows) {
   contact.torsional_friction_m = -1.0;
   RuleViolations out;
   CheckContact(contact, "c", &out);
-  EXPECT_EQ(Fields(out), (std::set<std::string>{"c.position_m", "c.normal", "c.friction_coefficient",
-                                                "c.torsional_friction_m"}));
+  EXPECT_EQ(Fields(out),
+            (std::set<std::string>{"c.position_m", "c.normal", "c.friction_coefficient",
+                                   "c.torsional_friction_m"}));
   EXPECT_EQ(out.size(), 4u);  // a non-finite normal is not also reported as not unit
   try {
     ValidateContact(contact, "c");

@@ -1,9 +1,9 @@
 #include "grasp/core/hand/inverse_kinematics.h"
 
+#include <gtest/gtest.h>
+
 #include <numbers>
 #include <random>
-
-#include <gtest/gtest.h>
 
 #include "grasp/core/hand/default_hand.h"
 
@@ -16,7 +16,8 @@ void ExpectInsideLimits(const HandModel& hand, const HandPosture& posture) {
   for (Finger f : kAllFingers) {
     for (int j = 0; j < 4; ++j) {
       const double q = posture.q[4 * FingerIndex(f) + j];
-      EXPECT_TRUE(hand.finger(f).limits[j].Contains(q)) << FingerName(f) << " joint " << j << " = " << q;
+      EXPECT_TRUE(hand.finger(f).limits[j].Contains(q))
+          << FingerName(f) << " joint " << j << " = " << q;
     }
   }
 }
@@ -46,7 +47,8 @@ TEST(InverseKinematics, RecoversRandomReachableTargets) {
       const FingerModel& model = hand.finger(f);
       Vector4 q;
       for (int j = 0; j < 3; ++j) {
-        std::uniform_real_distribution<double> d(model.limits[j].lower_rad, model.limits[j].upper_rad);
+        std::uniform_real_distribution<double> d(model.limits[j].lower_rad,
+                                                 model.limits[j].upper_rad);
         q[j] = d(rng);
       }
       q[3] = f == Finger::kThumb ? 20.0 * kDeg : hand.dip_pip_ratio * q[2];
@@ -82,7 +84,8 @@ TEST(InverseKinematics, UnreachableContactNamesTheFingerAndTheMissDistance) {
 // palm brings the finger onto the contact it could not reach.
 TEST(InverseKinematics, ThePalmShiftAnUnreachableContactSuggestsReachesIt) {
   const HandModel hand = DefaultHandModel();
-  for (const Vector3& offset : {Vector3(0.0, 0.04, 0.0), Vector3(0.03, 0.0, -0.02), Vector3(0.0, -0.02, 0.05)}) {
+  for (const Vector3& offset :
+       {Vector3(0.0, 0.04, 0.0), Vector3(0.03, 0.0, -0.02), Vector3(0.0, -0.02, 0.05)}) {
     const Vector3 target = ExampleContacts()[1].p_OC + offset;
     try {
       SolveFingerInverseKinematics(hand, Finger::kIndex, DefaultPalmPose(), target, 0.0);
@@ -95,8 +98,11 @@ TEST(InverseKinematics, ThePalmShiftAnUnreachableContactSuggestsReachesIt) {
       RigidTransform shifted = DefaultPalmPose();
       shifted.translation() += *e.palm_shift_O();
       const Vector4 q = SolveFingerInverseKinematics(hand, Finger::kIndex, shifted, target, 0.0);
-      EXPECT_LT((ComputeFingerKinematics(hand.finger(Finger::kIndex), shifted, q).X_OT.translation() - target).norm(),
-                1e-9);
+      EXPECT_LT(
+          (ComputeFingerKinematics(hand.finger(Finger::kIndex), shifted, q).X_OT.translation() -
+           target)
+              .norm(),
+          1e-9);
     }
   }
 }
@@ -114,7 +120,10 @@ TEST(InverseKinematics, ContactReachableOnlyOutsideTheLimitsIsUnreachable) {
   const Vector4 solution =
       SolveFingerInverseKinematics(unlimited, Finger::kIndex, DefaultPalmPose(), target, 0.0);
   EXPECT_LT((ComputeFingerKinematics(unlimited.finger(Finger::kIndex), DefaultPalmPose(), solution)
-                 .X_OT.translation() - target).norm(), 1e-9);
+                 .X_OT.translation() -
+             target)
+                .norm(),
+            1e-9);
 }
 
 TEST(InverseKinematics, ThumbIpOutsideItsLimitIsAnError) {

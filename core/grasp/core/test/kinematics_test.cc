@@ -1,8 +1,8 @@
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <numbers>
 #include <random>
-
-#include <gtest/gtest.h>
 
 #include "grasp/core/hand/default_hand.h"
 #include "grasp/core/hand/dh_row.h"
@@ -71,7 +71,8 @@ TEST(FingerKinematics, TableOneLayoutPutsJointsWhereTheRowsSay) {
   // Positive flexion bends the finger to the palmar side (-z of P).
   Vector4 q = Vector4::Zero();
   q[1] = 0.3;
-  EXPECT_LT(ComputeFingerKinematics(middle, RigidTransform::Identity(), q).X_OT.translation().z(), 0);
+  EXPECT_LT(ComputeFingerKinematics(middle, RigidTransform::Identity(), q).X_OT.translation().z(),
+            0);
 }
 
 TEST(HandJacobian, IsBlockDiagonalWithEachFingersJacobianAtItsContact) {
@@ -87,7 +88,8 @@ TEST(HandJacobian, IsBlockDiagonalWithEachFingersJacobianAtItsContact) {
         EXPECT_EQ((J.block<3, 4>(3 * i, 4 * k).norm()), 0.0);
       }
     }
-    const auto kin = ComputeFingerKinematics(hand.fingers[i], posture.X_OP, posture.finger_q(kAllFingers[i]));
+    const auto kin =
+        ComputeFingerKinematics(hand.fingers[i], posture.X_OP, posture.finger_q(kAllFingers[i]));
     const Eigen::Matrix<double, 3, 4> block = J.block<3, 4>(3 * i, 4 * i);
     EXPECT_TRUE(block.isApprox(ComputeFingerJacobian(kin, contacts[i].p_OC)));
   }
@@ -129,7 +131,8 @@ TEST(JointPositions, AreARigidChainFromTheBaseToTheFingertip) {
       EXPECT_LT((points[f][0] - at_rest[f][0]).norm(), 1e-12) << "finger " << f;
       EXPECT_LT((points[f][kJointsPerFinger] - tips[f]).norm(), 1e-12) << "finger " << f;
       for (int k = 0; k < kJointsPerFinger; ++k) {
-        EXPECT_NEAR((points[f][k + 1] - points[f][k]).norm(), (at_rest[f][k + 1] - at_rest[f][k]).norm(), 1e-12)
+        EXPECT_NEAR((points[f][k + 1] - points[f][k]).norm(),
+                    (at_rest[f][k + 1] - at_rest[f][k]).norm(), 1e-12)
             << "finger " << f << " segment " << k;
       }
       for (int j = 0; j < kJointsPerFinger; ++j) {
@@ -137,7 +140,8 @@ TEST(JointPositions, AreARigidChainFromTheBaseToTheFingertip) {
         moved.q[4 * f + j] += 0.2;
         const auto after = ComputeJointPositions(hand, moved);
         for (int k = 0; k <= j; ++k) {
-          EXPECT_LT((after[f][k] - points[f][k]).norm(), 1e-12) << "finger " << f << " joint " << j << " point " << k;
+          EXPECT_LT((after[f][k] - points[f][k]).norm(), 1e-12)
+              << "finger " << f << " joint " << j << " point " << k;
         }
       }
     }

@@ -1,17 +1,17 @@
 #include "grasp/core/models/min_torque.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <numbers>
 #include <random>
 
-#include <gtest/gtest.h>
-
-#include "grasp/core/hand/default_hand.h"
-#include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/grasp_error.h"
-#include "grasp/core/statics/grip_force.h"
+#include "grasp/core/hand/default_hand.h"
 #include "grasp/core/hand/inverse_kinematics.h"
 #include "grasp/core/models/joint_weights.h"
+#include "grasp/core/statics/external_wrench.h"
+#include "grasp/core/statics/grip_force.h"
 
 namespace grasp::core {
 namespace {

@@ -4,18 +4,18 @@
 // layout below is the same reconstruction: every number is an assumption listed there. Where the
 // paper compares with observations, the virtual-finger model stands in for them (there are no
 // public measurements), as in the reproduction.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <string>
 #include <vector>
 
-#include <gtest/gtest.h>
-
 #include "grasp/core/analysis/angular_error.h"
-#include "grasp/core/statics/contact_plane.h"
-#include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/hand/hand_model.h"
 #include "grasp/core/hand/inverse_kinematics.h"
 #include "grasp/core/models/predict_grasp.h"
+#include "grasp/core/statics/contact_plane.h"
+#include "grasp/core/statics/external_wrench.h"
 
 namespace grasp::core {
 namespace {
@@ -72,7 +72,8 @@ std::vector<Configuration> LateralConfigurations(double offset_m) {
   return out;
 }
 
-GraspCondition ConditionFor(const Configuration& c, WeightPreset k, bool gravity, std::optional<double> grip) {
+GraspCondition ConditionFor(const Configuration& c, WeightPreset k, bool gravity,
+                            std::optional<double> grip) {
   GraspCondition condition;
   condition.contacts = c.contacts;
   condition.weights = PresetWeights(k);
@@ -90,10 +91,12 @@ Average AveragePostureOf(const std::vector<Configuration>& configurations) {
   TripodContacts mean = configurations.front().contacts;
   for (int f = 0; f < 3; ++f) {
     mean[f].p_OC.setZero();
-    for (const auto& c : configurations) mean[f].p_OC += c.contacts[f].p_OC / double(configurations.size());
+    for (const auto& c : configurations)
+      mean[f].p_OC += c.contacts[f].p_OC / double(configurations.size());
   }
   Average a;
-  a.posture = SolveHandInverseKinematics(DefaultHandModel(), DefaultPalmPose(), mean, DefaultThumbIpAngle());
+  a.posture = SolveHandInverseKinematics(DefaultHandModel(), DefaultPalmPose(), mean,
+                                         DefaultThumbIpAngle());
   a.J = ComputeHandJacobian(DefaultHandModel(), a.posture, mean);
   return a;
 }
@@ -112,20 +115,28 @@ TEST(PaperClaims, TwoWithTheAveragePostureOnlyTheContactPositionsMatter) {
   const auto configurations = CentralConfigurations();  // one set of positions, 27 orientations
   const Average average = AveragePostureOf(configurations);
   const ContactForces first =
-      PredictGraspWithJacobian(ConditionFor(configurations[0], WeightPreset::kHeuristic, true, kGripN),
-                               average.posture, average.J).solution.forces;
+      PredictGraspWithJacobian(
+          ConditionFor(configurations[0], WeightPreset::kHeuristic, true, kGripN), average.posture,
+          average.J)
+          .solution.forces;
   for (const auto& c : configurations) {
-    const ContactForces t = PredictGraspWithJacobian(ConditionFor(c, WeightPreset::kHeuristic, true, kGripN),
-                                                     average.posture, average.J).solution.forces;
+    const ContactForces t =
+        PredictGraspWithJacobian(ConditionFor(c, WeightPreset::kHeuristic, true, kGripN),
+                                 average.posture, average.J)
+            .solution.forces;
     EXPECT_EQ(t, first) << c.id;
   }
   // ...while moving the thumb changes them.
   const auto lateral = LateralConfigurations(0.005);
   const Average lateral_average = AveragePostureOf(lateral);
-  const ContactForces left = PredictGraspWithJacobian(ConditionFor(lateral[0], WeightPreset::kHeuristic, true, kGripN),
-                                                      lateral_average.posture, lateral_average.J).solution.forces;
-  const ContactForces right = PredictGraspWithJacobian(ConditionFor(lateral[6], WeightPreset::kHeuristic, true, kGripN),
-                                                       lateral_average.posture, lateral_average.J).solution.forces;
+  const ContactForces left =
+      PredictGraspWithJacobian(ConditionFor(lateral[0], WeightPreset::kHeuristic, true, kGripN),
+                               lateral_average.posture, lateral_average.J)
+          .solution.forces;
+  const ContactForces right =
+      PredictGraspWithJacobian(ConditionFor(lateral[6], WeightPreset::kHeuristic, true, kGripN),
+                               lateral_average.posture, lateral_average.J)
+          .solution.forces;
   EXPECT_GT((left - right).norm(), 0.1);
 }
 
@@ -134,15 +145,19 @@ TEST(PaperClaims, ThreeAsTheGripForceGrowsGravityMattersLessAndLess) {
   for (double grip : {2.0, 5.0, 10.0, 20.0, 40.0}) {
     double worst = 0.0;
     for (const auto& c : CentralConfigurations()) {
-      const ContactForces with = PredictGrasp(ConditionFor(c, WeightPreset::kHeuristic, true, grip)).solution.forces;
-      const ContactForces without = PredictGrasp(ConditionFor(c, WeightPreset::kHeuristic, false, grip)).solution.forces;
-      const FingerAngularErrors e = ComputeAngularErrors(ComputeContactPlane(c.contacts), with, without);
+      const ContactForces with =
+          PredictGrasp(ConditionFor(c, WeightPreset::kHeuristic, true, grip)).solution.forces;
+      const ContactForces without =
+          PredictGrasp(ConditionFor(c, WeightPreset::kHeuristic, false, grip)).solution.forces;
+      const FingerAngularErrors e =
+          ComputeAngularErrors(ComputeContactPlane(c.contacts), with, without);
       for (const auto& angle : e) worst = std::max(worst, angle.value_or(M_PI));
     }
     EXPECT_LT(worst, previous) << "grip " << grip;
     previous = worst;
     if (grip >= 10.0) {
-      EXPECT_LT(worst, 1.0 * M_PI / 180) << "grip " << grip << " N: still " << worst * 180 / M_PI << " deg";
+      EXPECT_LT(worst, 1.0 * M_PI / 180)
+          << "grip " << grip << " N: still " << worst * 180 / M_PI << " deg";
     }
   }
 }
@@ -153,10 +168,12 @@ TEST(PaperClaims, FourWithoutGravityKhIsStableWithTheThumbBetweenTheFingers) {
   auto configurations = CentralConfigurations();
   for (const auto& c : LateralConfigurations(0.008)) configurations.push_back(c);
   for (const auto& c : configurations) {
-    const GraspSolution s = PredictGrasp(ConditionFor(c, WeightPreset::kHeuristic, false, kGripN)).solution;
+    const GraspSolution s =
+        PredictGrasp(ConditionFor(c, WeightPreset::kHeuristic, false, kGripN)).solution;
     EXPECT_TRUE(s.stable) << c.id;
     const Vector3 thumb = s.forces.segment<3>(0);
-    const Vector3 to_index = c.contacts[1].p_OC - c.contacts[0].p_OC, to_middle = c.contacts[2].p_OC - c.contacts[0].p_OC;
+    const Vector3 to_index = c.contacts[1].p_OC - c.contacts[0].p_OC,
+                  to_middle = c.contacts[2].p_OC - c.contacts[0].p_OC;
     EXPECT_GT(to_index.cross(thumb).z() * to_index.cross(to_middle).z(), 0.0) << c.id;
     EXPECT_GT(thumb.cross(to_middle).z() * to_index.cross(to_middle).z(), 0.0) << c.id;
   }
@@ -169,7 +186,8 @@ TEST(PaperClaims, FivePerConditionPosturesMoveTheFocusAlongTheThumbForce) {
   for (const auto& c : lateral) {
     const GraspCondition condition = ConditionFor(c, WeightPreset::kHeuristic, false, kGripN);
     const GraspSolution own = PredictGrasp(condition).solution;
-    const GraspSolution shared = PredictGraspWithJacobian(condition, average.posture, average.J).solution;
+    const GraspSolution shared =
+        PredictGraspWithJacobian(condition, average.posture, average.J).solution;
     ASSERT_TRUE(own.focus.defined && shared.focus.defined);
     const Vector3 d = own.focus.p_OF - shared.focus.p_OF;
     if (d.norm() < 5e-4) continue;
@@ -194,8 +212,10 @@ TEST(PaperClaims, SixKhWithoutGravityIsClosestToTheStandIn) {
     for (WeightPreset k : {WeightPreset::kBiomechanical, WeightPreset::kHeuristic}) {
       std::vector<FingerAngularErrors> errors;
       for (size_t i = 0; i < configurations.size(); ++i) {
-        const ContactForces t = PredictGrasp(ConditionFor(configurations[i], k, gravity, kGripN)).solution.forces;
-        errors.push_back(ComputeAngularErrors(ComputeContactPlane(configurations[i].contacts), stand_in[i], t));
+        const ContactForces t =
+            PredictGrasp(ConditionFor(configurations[i], k, gravity, kGripN)).solution.forces;
+        errors.push_back(
+            ComputeAngularErrors(ComputeContactPlane(configurations[i].contacts), stand_in[i], t));
       }
       const double mean = *SummariseAngularErrors(errors).overall.mean_rad();
       best = std::min(best, mean);

@@ -1,11 +1,11 @@
 #include "grasp/core/models/predict_grasp.h"
 
+#include <gtest/gtest.h>
+
 #include <limits>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/statics/grasp_matrix.h"
@@ -43,7 +43,8 @@ TEST(PredictGrasp, CarriesThePosturesJointPositionsWithTheFingertipsAtTheContact
   const auto expected = ComputeJointPositions(condition.hand, p.posture);
   for (int f = 0; f < kNumFingers; ++f) {
     for (int k = 0; k <= kJointsPerFinger; ++k) EXPECT_EQ(p.joint_positions[f][k], expected[f][k]);
-    EXPECT_LT((p.joint_positions[f][kJointsPerFinger] - condition.contacts[f].p_OC).norm(), 1e-9) << "finger " << f;
+    EXPECT_LT((p.joint_positions[f][kJointsPerFinger] - condition.contacts[f].p_OC).norm(), 1e-9)
+        << "finger " << f;
   }
 }
 
@@ -114,10 +115,12 @@ TEST(PredictGrasp, InvalidInputReportsEveryViolationAtOnce) {
   } catch (const GraspError& e) {
     std::vector<std::string> fields;
     for (const RuleViolation& v : e.violations()) fields.push_back(v.field);
-    EXPECT_EQ(fields, (std::vector<std::string>{"contacts[2].friction_coefficient", "weights[4]", "external_wrench.force_n",
-                                                "grip_force", "stability.margin_rad"}))
+    EXPECT_EQ(fields, (std::vector<std::string>{"contacts[2].friction_coefficient", "weights[4]",
+                                                "external_wrench.force_n", "grip_force",
+                                                "stability.margin_rad"}))
         << e.what();
-    EXPECT_EQ(e.field(), "contacts[2].friction_coefficient");  // the first, for callers that want one
+    EXPECT_EQ(e.field(),
+              "contacts[2].friction_coefficient");  // the first, for callers that want one
   }
 }
 

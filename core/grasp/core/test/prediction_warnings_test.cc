@@ -2,14 +2,14 @@
 // load, an undefined focus, a posture at a joint limit), through PredictGrasp for every model.
 #include "grasp/core/models/prediction_warnings.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <string>
 #include <vector>
 
-#include <gtest/gtest.h>
-
-#include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/grasp_error.h"
+#include "grasp/core/statics/external_wrench.h"
 
 namespace grasp::core {
 namespace {
@@ -30,7 +30,8 @@ TEST(PredictionWarnings, NoLoadAndNoGripForceSaysTheForcesAreZeroByTheModel) {
   const Prediction p = PredictGrasp(GraspCondition{});
   EXPECT_EQ(p.solution.forces.norm(), 0.0);
   ASSERT_EQ(Reasons(p.warnings), std::vector<WarningReason>{WarningReason::kNoLoad});
-  EXPECT_NE(p.warnings[0].message.find("every contact force is zero"), std::string::npos) << p.warnings[0].message;
+  EXPECT_NE(p.warnings[0].message.find("every contact force is zero"), std::string::npos)
+      << p.warnings[0].message;
 
   GraspCondition gripped;
   gripped.grip_force_n = 5.0;
@@ -43,7 +44,8 @@ TEST(PredictionWarnings, EveryModelCarriesThem) {
     if (model.needs_grip_force) continue;  // a grip force is a load
     GraspCondition condition;
     condition.model = model.model;
-    EXPECT_EQ(Reasons(PredictGrasp(condition).warnings), std::vector<WarningReason>{WarningReason::kNoLoad})
+    EXPECT_EQ(Reasons(PredictGrasp(condition).warnings),
+              std::vector<WarningReason>{WarningReason::kNoLoad})
         << model.key;
   }
 }
@@ -69,12 +71,14 @@ TEST(PredictionWarnings, AJointAtOrBeyondALimitIsNamed) {
   ASSERT_TRUE(PredictGrasp(condition).warnings.empty());
   const JointLimit& index2 = condition.hand.finger(Finger::kIndex).limits[1];
   (*condition.joint_angles)[5] = index2.upper_rad;  // index joint 2
-  (*condition.joint_angles)[8] = condition.hand.finger(Finger::kMiddle).limits[0].lower_rad - 0.1;  // middle joint 1
+  (*condition.joint_angles)[8] =
+      condition.hand.finger(Finger::kMiddle).limits[0].lower_rad - 0.1;  // middle joint 1
   const Prediction p = PredictGrasp(condition);
   ASSERT_EQ(Reasons(p.warnings), (std::vector<WarningReason>{WarningReason::kPostureAtJointLimit,
-                                                              WarningReason::kPostureAtJointLimit}));
+                                                             WarningReason::kPostureAtJointLimit}));
   EXPECT_EQ(p.warnings[0].field, "posture.joint_angles_rad[5]");
-  EXPECT_NE(p.warnings[0].message.find("index joint 2 at its upper limit"), std::string::npos) << p.warnings[0].message;
+  EXPECT_NE(p.warnings[0].message.find("index joint 2 at its upper limit"), std::string::npos)
+      << p.warnings[0].message;
   EXPECT_EQ(p.warnings[1].field, "posture.joint_angles_rad[8]");
   EXPECT_NE(p.warnings[1].message.find("middle joint 1 beyond its lower limit"), std::string::npos)
       << p.warnings[1].message;
@@ -89,7 +93,8 @@ TEST(NormaliseNearUnitNormals, WithinOnePerMilleMadeUnitWithAWarningBeyondRefuse
   ASSERT_EQ(near.input_warnings.size(), 1u);
   EXPECT_EQ(near.input_warnings[0].reason, WarningReason::kNormalNormalised);
   EXPECT_EQ(near.input_warnings[0].field, "contacts[1].normal");
-  EXPECT_NE(near.input_warnings[0].message.find("|n| was 1.0005"), std::string::npos) << near.input_warnings[0].message;
+  EXPECT_NE(near.input_warnings[0].message.find("|n| was 1.0005"), std::string::npos)
+      << near.input_warnings[0].message;
   EXPECT_NEAR(near.contacts[1].n_O.norm(), 1.0, 1e-15);
   EXPECT_LT((near.contacts[1].n_O - exact.contacts[1].n_O).norm(), 1e-15);
   EXPECT_EQ(near.contacts[2].n_O, exact.contacts[2].n_O * (1.0 - 5e-7));
@@ -110,7 +115,8 @@ TEST(NormaliseNearUnitNormals, WithinOnePerMilleMadeUnitWithAWarningBeyondRefuse
   } catch (const GraspError& e) {
     EXPECT_EQ(e.field(), "contacts[0].normal");
     EXPECT_NE(e.rule().find("|n| = 1.002"), std::string::npos) << e.rule();
-    EXPECT_NE(e.rule().find("within 0.001 of unit length are normalised"), std::string::npos) << e.rule();
+    EXPECT_NE(e.rule().find("within 0.001 of unit length are normalised"), std::string::npos)
+        << e.rule();
   }
   Vector3 not_finite(std::nan(""), 0.0, 1.0);
   EXPECT_FALSE(NormaliseNearUnitNormal(&not_finite));

@@ -5,6 +5,8 @@
 // functions. Shared by the fast gtest suite and the optimised full check
 // (grip_force_search_check.cc).
 
+#include <Eigen/Core>
+#include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -14,16 +16,13 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
-#include <Eigen/QR>
-
 #include "grasp/core/hand/default_hand.h"
-#include "grasp/core/statics/external_wrench.h"
-#include "grasp/core/statics/grip_force.h"
 #include "grasp/core/hand/hand_model.h"
 #include "grasp/core/models/joint_weights.h"
 #include "grasp/core/models/min_torque.h"
 #include "grasp/core/models/soft_finger.h"
+#include "grasp/core/statics/external_wrench.h"
+#include "grasp/core/statics/grip_force.h"
 
 namespace grasp::core::test {
 
@@ -51,7 +50,8 @@ inline RandomGripCondition MakeRandomGripCondition(unsigned seed, int soft_finge
     for (Finger f : kAllFingers) {
       for (int j = 0; j < kJointsPerFinger; ++j) {
         const JointLimit& l = hand.finger(f).limits[j];
-        c.posture.q[kJointsPerFinger * FingerIndex(f) + j] = l.lower_rad + unit(rng) * (l.upper_rad - l.lower_rad);
+        c.posture.q[kJointsPerFinger * FingerIndex(f) + j] =
+            l.lower_rad + unit(rng) * (l.upper_rad - l.lower_rad);
       }
     }
     const auto tips = ComputeFingertipPositions(hand, c.posture);
@@ -68,11 +68,15 @@ inline RandomGripCondition MakeRandomGripCondition(unsigned seed, int soft_finge
     for (int i = 0; i < 3; ++i) {
       Contact& contact = c.contacts[i];
       contact.p_OC = tips[i];
-      // Facing the centroid, turned in the plane by up to 30 deg and, when tilted, out of it by up to 40 deg.
+      // Facing the centroid, turned in the plane by up to 30 deg and, when tilted, out of it by up
+      // to 40 deg.
       const Vector3 inward = (centroid - tips[i]).normalized();
-      const double in_plane = (unit(rng) - 0.5) * 1.05, out_of_plane = tilted ? (unit(rng) - 0.5) * 1.4 : 0.0;
-      const Vector3 turned = std::cos(in_plane) * inward + std::sin(in_plane) * plane_normal.cross(inward);
-      contact.n_O = (std::cos(out_of_plane) * turned + std::sin(out_of_plane) * plane_normal).normalized();
+      const double in_plane = (unit(rng) - 0.5) * 1.05,
+                   out_of_plane = tilted ? (unit(rng) - 0.5) * 1.4 : 0.0;
+      const Vector3 turned =
+          std::cos(in_plane) * inward + std::sin(in_plane) * plane_normal.cross(inward);
+      contact.n_O =
+          (std::cos(out_of_plane) * turned + std::sin(out_of_plane) * plane_normal).normalized();
       contact.friction_coefficient = 0.5 + unit(rng);
       if (i < soft_fingers) {
         contact.model = ContactModel::kSoftFinger;
@@ -83,14 +87,16 @@ inline RandomGripCondition MakeRandomGripCondition(unsigned seed, int soft_finge
   }
   c.J = ComputeHandJacobian(hand, c.posture, c.contacts);
   const int weights = static_cast<int>(seed % 3);
-  c.k = weights == 0 ? PresetWeights(WeightPreset::kBiomechanical)
-                     : weights == 1 ? PresetWeights(WeightPreset::kHeuristic) : JointWeights::Zero();
+  c.k = weights == 0   ? PresetWeights(WeightPreset::kBiomechanical)
+        : weights == 1 ? PresetWeights(WeightPreset::kHeuristic)
+                       : JointWeights::Zero();
   c.k_negative = c.k;
   if (weights == 2) {
     for (int j = 0; j < kNumJoints; ++j) c.k[j] = std::exp(3.0 * (unit(rng) - 0.5));
     c.k_negative = c.k;
     if (unit(rng) < 1.0 / 3.0) {
-      for (int j = 0; j < kNumJoints; ++j) c.k_negative[j] = c.k[j] * std::exp(2.0 * (unit(rng) - 0.5));
+      for (int j = 0; j < kNumJoints; ++j)
+        c.k_negative[j] = c.k[j] * std::exp(2.0 * (unit(rng) - 0.5));
     }
   }
   if (unit(rng) < 0.5) {
@@ -103,11 +109,13 @@ inline RandomGripCondition MakeRandomGripCondition(unsigned seed, int soft_finge
 }
 
 inline MinTorqueProblem HardProblem(const RandomGripCondition& c, double weight_scale = 1.0) {
-  return MakeMinTorqueProblem(c.contacts, c.J, weight_scale * c.k, weight_scale * c.k_negative, c.w_ext);
+  return MakeMinTorqueProblem(c.contacts, c.J, weight_scale * c.k, weight_scale * c.k_negative,
+                              c.w_ext);
 }
 
 inline SoftFingerProblem SoftProblem(const RandomGripCondition& c) {
-  return MakeSoftFingerProblem(c.contacts, DefaultHandModel(), c.posture, c.J, c.k, c.k_negative, c.w_ext);
+  return MakeSoftFingerProblem(c.contacts, DefaultHandModel(), c.posture, c.J, c.k, c.k_negative,
+                               c.w_ext);
 }
 
 /// A direction of the check's search (n <= 6 entries, no heap allocation).
@@ -181,7 +189,8 @@ inline double DenseHardMinimum(const MinTorqueProblem& p, double c, int samples,
       3,
       [&](const DenseVector& d) {
         const double g = GripForce(p.E, Vector3(d));
-        return g > 0.0 ? MinTorqueCost(p, (c / g) * Vector3(d)) : std::numeric_limits<double>::infinity();
+        return g > 0.0 ? MinTorqueCost(p, (c / g) * Vector3(d))
+                       : std::numeric_limits<double>::infinity();
       },
       samples, 6, seed);
 }
@@ -193,7 +202,8 @@ inline double DenseHardMinimum(const MinTorqueProblem& p, double c, int samples,
 inline double DenseSoftMinimum(const SoftFingerProblem& p, double c, int samples, unsigned seed) {
   const int n = p.dimension();
   using Map12 = Eigen::Matrix<double, kNumJoints, Eigen::Dynamic, 0, kNumJoints, 6>;
-  using Map9 = Eigen::Matrix<double, kNumForceComponents, Eigen::Dynamic, 0, kNumForceComponents, 6>;
+  using Map9 =
+      Eigen::Matrix<double, kNumForceComponents, Eigen::Dynamic, 0, kNumForceComponents, 6>;
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
   const JointTorques tau0 = SoftFingerJointTorques(p, zero);
   const ContactForces t0 = SoftFingerForces(p, zero);
@@ -225,9 +235,13 @@ inline double DenseSoftMinimum(const SoftFingerProblem& p, double c, int samples
   double g = 0.0;
   const Eigen::VectorXd z = surface_point(best_direction, &g);
   const double public_cost = SoftFingerCost(p, z), public_grip = SoftFingerGripForce(p, z);
-  if (!(std::abs(public_cost - best) <= 1e-12 * best) || !(std::abs(public_grip - c) <= 1e-12 * c)) {
-    throw std::logic_error("dense soft check: its cost " + std::to_string(best) + " or grip force differs from the public "
-                           "functions' (" + std::to_string(public_cost) + ", " + std::to_string(public_grip) + " N)");
+  if (!(std::abs(public_cost - best) <= 1e-12 * best) ||
+      !(std::abs(public_grip - c) <= 1e-12 * c)) {
+    throw std::logic_error("dense soft check: its cost " + std::to_string(best) +
+                           " or grip force differs from the public "
+                           "functions' (" +
+                           std::to_string(public_cost) + ", " + std::to_string(public_grip) +
+                           " N)");
   }
   return best;
 }

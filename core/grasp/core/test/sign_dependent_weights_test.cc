@@ -1,18 +1,18 @@
 // Sign-dependent weights (paper section 5): K(tau) with one weight per joint for positive and one
 // for negative torques. The cost is a convex piecewise quadratic; these tests check the solver
 // against dense sampling, the symmetric case, and the sign convention of the default hand.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
 
-#include <gtest/gtest.h>
-
 #include "grasp/core/hand/default_hand.h"
-#include "grasp/core/statics/external_wrench.h"
-#include "grasp/core/statics/grip_force.h"
 #include "grasp/core/hand/inverse_kinematics.h"
 #include "grasp/core/models/joint_weights.h"
 #include "grasp/core/models/min_torque.h"
 #include "grasp/core/models/predict_grasp.h"
+#include "grasp/core/statics/external_wrench.h"
+#include "grasp/core/statics/grip_force.h"
 
 namespace grasp::core {
 namespace {
@@ -119,7 +119,8 @@ TEST(SignDependentWeights, AtGripForceBeatsDenseSamplingOfTheConstraintSurface) 
       const double theta = M_PI * (i + 0.5) / 200.0;
       for (int l = 0; l < 400; ++l) {
         const double phi = 2.0 * M_PI * l / 400.0;
-        const Vector3 d(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
+        const Vector3 d(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
+                        std::cos(theta));
         const Vector3 y = c * d / GripForce(p.E, d);
         sampled_best = std::min(sampled_best, DirectCost(p, y, kp, kn));
       }
@@ -133,8 +134,10 @@ TEST(SignDependentWeights, WithoutLoadTheCheaperOfSqueezingAndPullingWins) {
   const Example e;
   const JointWeights kp = PresetWeights(WeightPreset::kBiomechanical);
   // Extension much cheaper everywhere: pulling the contacts apart must be the prediction.
-  const MinTorqueProblem pulling = MakeMinTorqueProblem(e.contacts, e.J, kp, 0.2 * kp, Wrench::Zero());
-  const MinTorqueProblem pushing = MakeMinTorqueProblem(e.contacts, e.J, kp, 5.0 * kp, Wrench::Zero());
+  const MinTorqueProblem pulling =
+      MakeMinTorqueProblem(e.contacts, e.J, kp, 0.2 * kp, Wrench::Zero());
+  const MinTorqueProblem pushing =
+      MakeMinTorqueProblem(e.contacts, e.J, kp, 5.0 * kp, Wrench::Zero());
   const GripForceSolution a = SolveMinTorqueAtGripForce(pulling, 10.0);
   const GripForceSolution b = SolveMinTorqueAtGripForce(pushing, 10.0);
   EXPECT_LT(MinTorqueCost(pulling, a.y), MinTorqueCost(pulling, -a.y));
@@ -143,7 +146,8 @@ TEST(SignDependentWeights, WithoutLoadTheCheaperOfSqueezingAndPullingWins) {
     const ContactForces t = p.E * y;
     const Vector3 centroid = (e.contacts[0].p_OC + e.contacts[1].p_OC + e.contacts[2].p_OC) / 3.0;
     double s = 0.0;
-    for (int i = 0; i < kNumFingers; ++i) s += t.segment<3>(3 * i).dot(centroid - e.contacts[i].p_OC);
+    for (int i = 0; i < kNumFingers; ++i)
+      s += t.segment<3>(3 * i).dot(centroid - e.contacts[i].p_OC);
     return s;
   };
   EXPECT_GT(squeeze(pushing, b.y), 0.0);
@@ -167,8 +171,9 @@ TEST(SignDependentWeights, PositiveTorqueFlexesTheDefaultHandsFlexionJoints) {
       const Vector3 dp_P = X_PO.linear() * (ComputeFingertipPositions(e.hand, flexed)[finger] -
                                             ComputeFingertipPositions(e.hand, straight)[finger]);
       EXPECT_LT(dp_P.z(), -0.5 * dp_P.norm()) << "finger " << finger << " joint " << joint;
-      EXPECT_GT(straight_kinematics[finger].axis_O[joint].dot(example_kinematics[finger].axis_O[joint]),
-                0.9)
+      EXPECT_GT(
+          straight_kinematics[finger].axis_O[joint].dot(example_kinematics[finger].axis_O[joint]),
+          0.9)
           << "finger " << finger << " joint " << joint;
     }
   }
@@ -183,8 +188,9 @@ TEST(SignDependentWeights, PredictGraspUsesThemAndValidatesThem) {
   EXPECT_GT((signed_k.solution.y - symmetric.solution.y).norm(), 1e-3);
   const MinTorqueProblem p = MakeMinTorqueProblem(condition.contacts, signed_k.J, condition.weights,
                                                   *condition.weights_negative, condition.w_ext);
-  EXPECT_NEAR(signed_k.solution.cost, DirectCost(p, signed_k.solution.y, condition.weights,
-                                                 *condition.weights_negative), 1e-12);
+  EXPECT_NEAR(signed_k.solution.cost,
+              DirectCost(p, signed_k.solution.y, condition.weights, *condition.weights_negative),
+              1e-12);
   condition.weights_negative->coeffRef(3) = -1.0;
   try {
     PredictGrasp(condition);

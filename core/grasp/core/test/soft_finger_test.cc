@@ -1,17 +1,18 @@
 // Soft-finger contacts: equilibrium of the extended grasp matrix, the rotational Jacobian by finite
-// differences, the minimum against sampling, soft never costlier than hard, and the torsional report.
+// differences, the minimum against sampling, soft never costlier than hard, and the torsional
+// report.
 #include "grasp/core/models/soft_finger.h"
+
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
-#include <gtest/gtest.h>
-
-#include "grasp/core/hand/default_hand.h"
-#include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/grasp_error.h"
+#include "grasp/core/hand/default_hand.h"
 #include "grasp/core/hand/inverse_kinematics.h"
 #include "grasp/core/models/predict_grasp.h"
+#include "grasp/core/statics/external_wrench.h"
 
 namespace grasp::core {
 namespace {
@@ -142,7 +143,8 @@ TEST(SoftFinger, PredictGraspReportsTheNormalTorquesAndTheTorsionalLimit) {
   for (int i = 0; i < 3; ++i) {
     const ContactConstraintReport& r = p.solution.constraints[i];
     EXPECT_EQ(r.normal_torque_nm, p.solution.normal_torques_nm[i]);
-    EXPECT_NEAR(r.torsional_margin_nm, 0.002 * r.normal_force_n - std::abs(r.normal_torque_nm), 1e-15);
+    EXPECT_NEAR(r.torsional_margin_nm, 0.002 * r.normal_force_n - std::abs(r.normal_torque_nm),
+                1e-15);
     EXPECT_EQ(r.torsional_holds, r.normal_force_n > 0.0 && r.torsional_margin_nm >= 0.0);
     any_torque = any_torque || std::abs(p.solution.normal_torques_nm[i]) > 1e-6;
   }

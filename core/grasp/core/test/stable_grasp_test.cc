@@ -2,17 +2,17 @@
 // surface, infeasibility confirmed by sampling, and the trade-off's limits and monotonicity.
 #include "grasp/core/models/stable_grasp.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <numbers>
 
-#include <gtest/gtest.h>
-
-#include "grasp/core/hand/default_hand.h"
-#include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/grasp_error.h"
-#include "grasp/core/statics/grip_force.h"
+#include "grasp/core/hand/default_hand.h"
 #include "grasp/core/hand/inverse_kinematics.h"
 #include "grasp/core/models/predict_grasp.h"
+#include "grasp/core/statics/external_wrench.h"
+#include "grasp/core/statics/grip_force.h"
 
 namespace grasp::core {
 namespace {
@@ -26,11 +26,14 @@ struct Example {
     const Eigen::AngleAxisd turn(turn_index_rad, Vector3::UnitZ());
     contacts[1].n_O = turn * contacts[1].n_O;
     const HandModel hand = DefaultHandModel();
-    const HandPosture posture = SolveHandInverseKinematics(hand, DefaultPalmPose(), contacts, DefaultThumbIpAngle());
+    const HandPosture posture =
+        SolveHandInverseKinematics(hand, DefaultPalmPose(), contacts, DefaultThumbIpAngle());
     problem = MakeMinTorqueProblem(contacts, ComputeHandJacobian(hand, posture, contacts),
                                    PresetWeights(WeightPreset::kHeuristic), w_ext);
   }
-  double Margin(const Vector3& y) const { return SmallestFrictionAngleMargin(contacts, problem.t_v + problem.E * y); }
+  double Margin(const Vector3& y) const {
+    return SmallestFrictionAngleMargin(contacts, problem.t_v + problem.E * y);
+  }
 };
 
 // Every direction of a 200 x 400 grid on the sphere, scaled onto the grip-force surface.
@@ -40,7 +43,8 @@ void SampleSurface(const MinTorqueProblem& p, double c, Visit visit) {
     const double theta = std::numbers::pi * (i + 0.5) / 200.0;
     for (int l = 0; l < 400; ++l) {
       const double phi = 2.0 * std::numbers::pi * l / 400.0;
-      const Vector3 d(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
+      const Vector3 d(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
+                      std::cos(theta));
       visit(Vector3(c * d / GripForce(p.E, d)));
     }
   }
@@ -89,7 +93,8 @@ TEST(StableMinTorque, ReportsWhenNoStableSolutionExists) {
   const StableSolution s = SolveStableMinTorque(e.contacts, e.problem, 5.0, options);
   EXPECT_EQ(s.report.status, SolverStatus::kInfeasible);
   EXPECT_NE(s.report.message.find("no stable solution"), std::string::npos) << s.report.message;
-  // Sampling confirms: nothing reaches the margin, and nothing is more stable than what it returned.
+  // Sampling confirms: nothing reaches the margin, and nothing is more stable than what it
+  // returned.
   double most = -INFINITY;
   SampleSurface(e.problem, 5.0, [&](const Vector3& y) { most = std::max(most, e.Margin(y)); });
   EXPECT_LT(most, options.margin_rad);
@@ -97,7 +102,8 @@ TEST(StableMinTorque, ReportsWhenNoStableSolutionExists) {
   EXPECT_NEAR(GripForce(e.problem.E, s.y), 5.0, 1e-9);
   // The same layout with a margin it can keep is solved.
   options.margin_rad = std::max(0.0, most - 5 * kDeg);
-  EXPECT_NE(SolveStableMinTorque(e.contacts, e.problem, 5.0, options).report.status, SolverStatus::kInfeasible);
+  EXPECT_NE(SolveStableMinTorque(e.contacts, e.problem, 5.0, options).report.status,
+            SolverStatus::kInfeasible);
 }
 
 TEST(TorqueStabilityTradeoff, ZeroWeightIsMinimumTorqueAndMoreWeightBuysStabilityWithTorque) {
@@ -139,7 +145,8 @@ TEST(StabilityModels, ArePredictGraspModelsThatNeedAGripForceAndValidOptions) {
   const Prediction p = PredictGrasp(condition);
   EXPECT_EQ(p.model, GraspModel::kStableMinTorque);
   EXPECT_TRUE(p.solution.stable);
-  for (const auto& c : p.solution.constraints) EXPECT_GE(c.friction_angle_margin_rad.value(), 0.1 - 1e-12);
+  for (const auto& c : p.solution.constraints)
+    EXPECT_GE(c.friction_angle_margin_rad.value(), 0.1 - 1e-12);
   condition.stability.margin_rad = -0.1;
   try {
     PredictGrasp(condition);

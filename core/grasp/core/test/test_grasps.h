@@ -3,9 +3,9 @@
 
 #include <random>
 
-#include "grasp/core/statics/contact.h"
 #include "grasp/core/hand/default_hand.h"
 #include "grasp/core/models/predict_grasp.h"
+#include "grasp/core/statics/contact.h"
 
 namespace grasp::core::test {
 

@@ -1,19 +1,19 @@
 #include "grasp/core/models/virtual_finger.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <optional>
 #include <random>
 
-#include <gtest/gtest.h>
-
 #include "grasp/core/analysis/contact_constraints.h"
-#include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/analysis/force_focus.h"
 #include "grasp/core/grasp_error.h"
-#include "grasp/core/statics/grasp_matrix.h"
 #include "grasp/core/models/predict_grasp.h"
+#include "grasp/core/statics/external_wrench.h"
+#include "grasp/core/statics/grasp_matrix.h"
 #include "grasp/core/test/test_grasps.h"
 
 namespace grasp::core {
@@ -57,7 +57,8 @@ TEST(InternalForcesWithFocus, AreInternalMeetAtTheFocusAndSumToTheGripForce) {
     ASSERT_TRUE(focus.defined);
     EXPECT_LT(focus.residual_m, 1e-9);
     EXPECT_LT((focus.p_OF - F).norm(), 1e-9);  // F is in the plane of the contacts
-    EXPECT_GT(h.segment<3>(0).dot(F - contacts[0].p_OC), 0.0) << "the thumb's force points towards F";
+    EXPECT_GT(h.segment<3>(0).dot(F - contacts[0].p_OC), 0.0)
+        << "the thumb's force points towards F";
   }
 }
 
@@ -76,7 +77,8 @@ TEST(VirtualFinger, TheThumbForcePointsAtTheVirtualFinger) {
 double SmallestMargin(const TripodContacts& contacts, const ContactForces& t) {
   double margin = 10.0;
   for (int i = 0; i < 3; ++i) {
-    const std::optional<double> m = EvaluateContactConstraints(contacts[i], t.segment<3>(3 * i)).friction_angle_margin_rad;
+    const std::optional<double> m =
+        EvaluateContactConstraints(contacts[i], t.segment<3>(3 * i)).friction_angle_margin_rad;
     if (!m) return -10.0;
     margin = std::min(margin, *m);
   }
@@ -95,7 +97,8 @@ ContactForces ThumbLineForcesByHand(const TripodContacts& contacts, double s, do
     h << 0.5 * grip_force_n * d, -0.25 * grip_force_n * d, -0.25 * grip_force_n * d;
     return h;
   }
-  return (s < 0.0 ? -1.0 : 1.0) * InternalForcesWithFocus(contacts, p_T + s * (V - p_T), grip_force_n);
+  return (s < 0.0 ? -1.0 : 1.0) *
+         InternalForcesWithFocus(contacts, p_T + s * (V - p_T), grip_force_n);
 }
 
 TEST(InternalForcesOnThumbLine, AgreeWithTheFocusConstructionOnTheWholeLineAndAtInfinity) {
@@ -109,9 +112,12 @@ TEST(InternalForcesOnThumbLine, AgreeWithTheFocusConstructionOnTheWholeLineAndAt
     EXPECT_LT((h - ThumbLineForcesByHand(contacts, std::tan(u), 3.0)).norm(), 1e-9) << "u " << u;
     EXPECT_GT(h.segment<3>(0).dot(V - p_T), 0.0) << "the thumb presses towards V";
     // At infinity (both ends of the line) and pi-periodic.
-    const ContactForces parallel = ThumbLineForcesByHand(contacts, std::numeric_limits<double>::infinity(), 3.0);
-    EXPECT_LT((InternalForcesOnThumbLine(contacts, std::numbers::pi / 2, 3.0) - parallel).norm(), 1e-9);
-    EXPECT_LT((InternalForcesOnThumbLine(contacts, -std::numbers::pi / 2, 3.0) - parallel).norm(), 1e-9);
+    const ContactForces parallel =
+        ThumbLineForcesByHand(contacts, std::numeric_limits<double>::infinity(), 3.0);
+    EXPECT_LT((InternalForcesOnThumbLine(contacts, std::numbers::pi / 2, 3.0) - parallel).norm(),
+              1e-9);
+    EXPECT_LT((InternalForcesOnThumbLine(contacts, -std::numbers::pi / 2, 3.0) - parallel).norm(),
+              1e-9);
     EXPECT_LT((InternalForcesOnThumbLine(contacts, u + std::numbers::pi, 3.0) - h).norm(), 1e-9);
     // At the thumb (s = 0) too: internal, of the grip force, continuous.
     const ContactForces at_thumb = InternalForcesOnThumbLine(contacts, 0.0, 3.0);
@@ -130,11 +136,14 @@ TEST(VirtualFinger, TheFocusIsTheMostStableOnTheWholeLineByDenseSampling) {
   std::mt19937 rng(5);
   int behind_the_thumb = 0, beyond_four = 0;
   for (int trial = 0; trial < 8; ++trial) {
-    const TripodContacts contacts = trial < 6 ? TurnedFingerSurfaces(-0.5 + 0.2 * trial) : test::RandomContacts(rng);
-    const MinTorqueProblem problem = ProblemFor(contacts, trial % 2 ? GravityWrench(2.0) : Wrench::Zero());
+    const TripodContacts contacts =
+        trial < 6 ? TurnedFingerSurfaces(-0.5 + 0.2 * trial) : test::RandomContacts(rng);
+    const MinTorqueProblem problem =
+        ProblemFor(contacts, trial % 2 ? GravityWrench(2.0) : Wrench::Zero());
     const VirtualFingerSolution s = SolveVirtualFinger(contacts, problem, 6.0);
     // The whole line by s = tan(u), u in (-pi/2, pi/2], off the solver's grid, and infinity.
-    double densest = SmallestMargin(contacts, problem.t_v + ThumbLineForcesByHand(contacts, INFINITY, 6.0));
+    double densest =
+        SmallestMargin(contacts, problem.t_v + ThumbLineForcesByHand(contacts, INFINITY, 6.0));
     constexpr int kSamples = 60000;
     for (int k = 0; k < kSamples; ++k) {
       const double u = -std::numbers::pi / 2 + std::numbers::pi * (k + 0.37) / kSamples;
@@ -145,17 +154,20 @@ TEST(VirtualFinger, TheFocusIsTheMostStableOnTheWholeLineByDenseSampling) {
     EXPECT_GE(s.min_margin_rad, densest - 1e-9) << "trial " << trial;
     // The reported margin is the margin of the forces it returns, and s is where they meet.
     const ContactForces t = problem.t_v + problem.E * s.y;
-    EXPECT_NEAR(SmallestMargin(contacts, t), s.min_margin_rad, 1e-12) << "trial " << trial << " u " << s.u_rad;
+    EXPECT_NEAR(SmallestMargin(contacts, t), s.min_margin_rad, 1e-12)
+        << "trial " << trial << " u " << s.u_rad;
     ASSERT_EQ(s.s.has_value(), s.p_OF.has_value());
     if (s.s) {
-      // (The construction by hand loses accuracy as 1 / |1 - s| near V, where the thumb's force vanishes.)
+      // (The construction by hand loses accuracy as 1 / |1 - s| near V, where the thumb's force
+      // vanishes.)
       EXPECT_LT((problem.E * s.y - ThumbLineForcesByHand(contacts, *s.s, 6.0)).norm(),
                 1e-9 * (1.0 + 1e-6 / std::abs(1.0 - *s.s)));
       behind_the_thumb += *s.s < 0.0;
       beyond_four += *s.s > 4.0 ? 1 : 0;
     }
   }
-  EXPECT_GT(behind_the_thumb, 0) << "the old search domain (0, 4] would have sufficed (" << beyond_four << " beyond 4)";
+  EXPECT_GT(behind_the_thumb, 0) << "the old search domain (0, 4] would have sufficed ("
+                                 << beyond_four << " beyond 4)";
 }
 
 // Index and middle surfaces tilted 10 deg towards each other from facing the thumb, mu 1, no
@@ -230,11 +242,13 @@ TEST(VirtualFinger, IsAModelOfPredictGraspThatNeedsAGripForce) {
   condition.grip_force_n = 5.0;
   condition.w_ext = GravityWrench(2.0);
   const Prediction p = PredictGrasp(condition);
-  EXPECT_LT((ComputeGraspMatrix(condition.contacts) * p.solution.forces + condition.w_ext).norm(), 1e-9);
+  EXPECT_LT((ComputeGraspMatrix(condition.contacts) * p.solution.forces + condition.w_ext).norm(),
+            1e-9);
   EXPECT_NEAR(p.solution.grip_force_n, 5.0, 1e-9);
   EXPECT_NE(p.solution.solver_message.find("virtual finger"), std::string::npos);
   EXPECT_LT((p.solution.joint_torques - p.J.transpose() * p.solution.forces).norm(), 1e-12);
-  EXPECT_THROW((void)SolveVirtualFinger(condition.contacts, ProblemFor(condition.contacts), 0.0), GraspError);
+  EXPECT_THROW((void)SolveVirtualFinger(condition.contacts, ProblemFor(condition.contacts), 0.0),
+               GraspError);
 }
 
 }  // namespace

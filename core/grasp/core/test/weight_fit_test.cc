@@ -2,18 +2,18 @@
 // find weights whose predictions match them; no run may end worse than its start.
 #include "grasp/core/experiment/weight_fit.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
-#include <optional>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <string>
 
-#include <gtest/gtest.h>
-
+#include "grasp/core/grasp_error.h"
 #include "grasp/core/statics/contact_plane.h"
 #include "grasp/core/statics/external_wrench.h"
-#include "grasp/core/grasp_error.h"
 
 namespace grasp::core {
 namespace {
@@ -65,8 +65,9 @@ double PredictionError(const std::vector<WeightFitSample>& samples, const JointW
     c.weights = k;
     c.weights_negative.reset();
     const Prediction p = PredictGraspWithJacobian(c, sample.posture, sample.J);
-    for (const std::optional<double>& e : ComputeAngularErrors(ComputeContactPlane(c.contacts), sample.observed,
-                                                               p.solution.forces, AngularErrorMode::kInPlane)) {
+    for (const std::optional<double>& e :
+         ComputeAngularErrors(ComputeContactPlane(c.contacts), sample.observed, p.solution.forces,
+                              AngularErrorMode::kInPlane)) {
       if (e) {
         sum += *e;
         ++count;
@@ -80,10 +81,12 @@ double PredictionError(const std::vector<WeightFitSample>& samples, const JointW
 // no single weight's change by e^+-h (h = 1e-2 .. 1e-6) lowers the error of the predictions.
 void ExpectHonestRuns(const std::vector<WeightFitSample>& samples, const WeightFitOptions& options,
                       const WeightFitResult& fit) {
-  const bool all_free = std::all_of(options.free.begin(), options.free.end(), [](bool f) { return f; });
+  const bool all_free =
+      std::all_of(options.free.begin(), options.free.end(), [](bool f) { return f; });
   for (const WeightFitRun& run : fit.runs) {
     const Eigen::ArrayXd z = (run.fitted.array() / run.initial.array()).log();
-    EXPECT_LE(z.abs().maxCoeff(), options.max_log_change + 1e-12) << run.name << ": " << z.transpose();
+    EXPECT_LE(z.abs().maxCoeff(), options.max_log_change + 1e-12)
+        << run.name << ": " << z.transpose();
     EXPECT_NEAR(run.initial_error_rad, PredictionError(samples, run.initial), 1e-12) << run.name;
     EXPECT_NEAR(run.final_error_rad, PredictionError(samples, run.fitted), 1e-12) << run.name;
     if (run.status != SolverStatus::kConverged) continue;
@@ -93,10 +96,13 @@ void ExpectHonestRuns(const std::vector<WeightFitSample>& samples, const WeightF
         for (double sign : {1.0, -1.0}) {
           JointWeights k = run.fitted;
           k[j] *= std::exp(sign * h);
-          if (all_free) k *= std::exp((run.initial.array().log().sum() - k.array().log().sum()) / kNumJoints);
-          if (((k.array() / run.initial.array()).log().abs() > options.max_log_change).any()) continue;
+          if (all_free)
+            k *= std::exp((run.initial.array().log().sum() - k.array().log().sum()) / kNumJoints);
+          if (((k.array() / run.initial.array()).log().abs() > options.max_log_change).any())
+            continue;
           EXPECT_GE(PredictionError(samples, k), run.final_error_rad - 1e-12)
-              << run.name << " converged, but weight " << j << " times e^" << sign * h << " is better";
+              << run.name << " converged, but weight " << j << " times e^" << sign * h
+              << " is better";
         }
       }
     }
@@ -109,7 +115,8 @@ TEST(FitWeights, MeanAngularErrorIsZeroAtTheGeneratingWeightsAndAtAnyMultiple) {
   EXPECT_LT(MeanAngularError(samples, k, AngularErrorMode::kInPlane), 1e-7);
   EXPECT_LT(MeanAngularError(samples, 3.7 * k, AngularErrorMode::k3d), 1e-7);
   EXPECT_GT(MeanAngularError(samples, PresetWeights(WeightPreset::kBiomechanical),
-                             AngularErrorMode::kInPlane), 1.0 * kDeg);
+                             AngularErrorMode::kInPlane),
+            1.0 * kDeg);
 }
 
 class FitWeightsRecovery : public ::testing::TestWithParam<std::pair<WeightPreset, unsigned>> {};
@@ -153,8 +160,10 @@ INSTANTIATE_TEST_SUITE_P(AroundEitherPreset, FitWeightsRecovery,
                          ::testing::Values(std::pair{WeightPreset::kHeuristic, 7u},
                                            std::pair{WeightPreset::kBiomechanical, 8u}),
                          [](const auto& instance) {
-                           return std::string(instance.param.first == WeightPreset::kHeuristic ? "Kh" : "Kb") + "Seed" +
-                                  std::to_string(instance.param.second);
+                           return std::string(instance.param.first == WeightPreset::kHeuristic
+                                                  ? "Kh"
+                                                  : "Kb") +
+                                  "Seed" + std::to_string(instance.param.second);
                          });
 
 TEST(FitWeights, EveryRunStaysInItsBoundsAndReportsTheErrorOfItsPredictions) {
@@ -167,7 +176,8 @@ TEST(FitWeights, EveryRunStaysInItsBoundsAndReportsTheErrorOfItsPredictions) {
   ExpectHonestRuns(samples, options, fit);
   int at_a_bound = 0;
   for (const WeightFitRun& run : fit.runs) {
-    at_a_bound += (run.fitted.array() / run.initial.array()).log().abs().maxCoeff() > options.max_log_change - 1e-9;
+    at_a_bound += (run.fitted.array() / run.initial.array()).log().abs().maxCoeff() >
+                  options.max_log_change - 1e-9;
     EXPECT_NEAR(run.fitted.array().log().sum(), run.initial.array().log().sum(), 1e-9) << run.name;
   }
   EXPECT_GT(at_a_bound, 0) << "the bounds never bound: the test tests nothing";

@@ -20,7 +20,8 @@ TEST(WorkEstimate, CostsFollowTheMeasuredOrder) {
     previous = s;
   }
   EXPECT_GT(EstimatedSolveSeconds({GraspModel::kStableMinTorque, 0, true}), 5 * constrained_s);
-  EXPECT_GT(EstimatedSolveSeconds({GraspModel::kTorqueStabilityTradeoff, 0, true}), 5 * constrained_s);
+  EXPECT_GT(EstimatedSolveSeconds({GraspModel::kTorqueStabilityTradeoff, 0, true}),
+            5 * constrained_s);
   EXPECT_GE(EstimatedSolveSeconds({GraspModel::kVirtualFinger, 0, true}), constrained_s);
   EXPECT_DOUBLE_EQ(EstimatedFocusMapSeconds(1000000), 100 * EstimatedFocusMapSeconds(10000));
   EXPECT_EQ(EstimatedFocusMapSeconds(-5), 0.0);
