@@ -80,7 +80,7 @@ struct GripForceSolution {
 };
 
 /// Minimises C(y) subject to GripForce(E, y) = c (c > 0) by the one search on the grip-force
-/// surface (grip_force_search.h: samples, kink directions, L-BFGS on charts of the sphere, the
+/// surface (grip_force_search.h: samples, kink directions, Newton on charts of the sphere, the
 /// constraint checked on the returned y). Convention: with w_ext = 0 and symmetric weights,
 /// C(y) = C(-y); of the two the squeezing one is returned, the one with sum_i F_i . (centroid -
 /// p_OC_i) > 0 (fingers pushing towards the contacts' centroid). With sign-dependent weights the

@@ -1,6 +1,7 @@
 #include "grasp/core/solvers/grip_force_search.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 #include <Eigen/SVD>
 #include <algorithm>
@@ -19,8 +20,6 @@
 
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/input_rules.h"
-#include "grasp/core/solvers/nlopt_optimizer.h"
-#include "grasp/core/solvers/nlopt_status.h"
 #include "grasp/core/solvers/piecewise_quadratic.h"
 #include "grasp/core/solvers/sphere_sampling.h"
 
@@ -72,6 +71,7 @@ template <int N>
 struct Normalised {
   using S = Sizes<N>;
   using Vector = typename S::Vector;
+  using Square = typename S::Square;
   int n{0};
   typename S::Torques B;  // joint torques per unit w
   JointTorques a;         // joint torques at w = 0, divided by c
@@ -86,6 +86,7 @@ struct Normalised {
   // under a load (their cancellation would leave the minimiser uncertain to about sqrt(1e-16)).
   typename S::Torques A;
   JointTorques b;
+  typename S::Square AtA;  // A'A: half the Hessian of C^2 in w for symmetric weights
   mutable long evaluations{0};
 
   int NullDimension() const { return static_cast<int>(B0.cols()); }
@@ -103,6 +104,7 @@ struct Normalised {
     if (NullDimension() > 0) project -= (kp.asDiagonal() * B0) * L;
     A = project * (kp.asDiagonal() * B);
     b = project * kp.cwiseProduct(a);
+    AtA = A.transpose() * A;
   }
 
   // The best t at w (n0 entries): closed form, or Newton on the pieces.
@@ -155,6 +157,92 @@ struct Normalised {
     Vector grad_w;
     const double value = CostSquared(w, &grad_w);
     *gradient = (grad_w - grad_g * (d.dot(grad_w) / g)) / g;
+    return value;
+  }
+
+  // At a kink point d (unit, Q_i d = 0 for finger i): the one-sided slopes of C^2 out of it. Along
+  // a unit tangent v, C^2 changes at the rate c . v + beta |Q_i v|, with c the gradient of the
+  // smooth part (finger i's magnitude left out of grip's gradient), beta = -s / g, s = w . grad_h.
+  void KinkSlopes(const Vector& d, int finger, Vector* c, double* beta) const {
+    double g = 0.0;
+    Vector grad_g = Vector::Zero(n);
+    for (int i = 0; i < kNumFingers; ++i) {
+      const Vector3 f = Q.template middleRows<3>(3 * i) * d;
+      const double ni = f.norm();
+      g += ni;
+      if (i != finger && ni > 0.0) grad_g += Q.template middleRows<3>(3 * i).transpose() * (f / ni);
+    }
+    ++evaluations;
+    const Vector w = d / g;
+    Vector grad_h;
+    CostSquared(w, &grad_h);
+    const double s = w.dot(grad_h);
+    *c = (grad_h - grad_g * s) / g;
+    *beta = -s / g;
+  }
+
+  // C^2 at w, its gradient and its Hessian in w. With sign-dependent weights the Hessian is that of
+  // the quadratic piece at w (the weights of the torques' signs there), t eliminated by its Schur
+  // complement (the envelope of the minimum over t).
+  double CostSecondOrder(const Vector& w, Vector* grad_w, Square* hessian_w) const {
+    if (!piecewise) {
+      const JointTorques residual = A * w + b;
+      *grad_w = 2.0 * (A.transpose() * residual);
+      *hessian_w = 2.0 * AtA;
+      return residual.squaredNorm();
+    }
+    JointTorques tau = a + B * w;
+    if (NullDimension() > 0) tau += B0 * NullPart(w);
+    JointWeights k2;
+    for (int j = 0; j < kNumJoints; ++j) {
+      const double k = tau[j] >= 0.0 ? kp[j] : kn[j];
+      k2[j] = k * k;
+    }
+    const JointTorques w2tau = k2.cwiseProduct(tau);
+    *grad_w = 2.0 * (B.transpose() * w2tau);
+    const typename S::Torques WB = k2.asDiagonal() * B;
+    Square H = B.transpose() * WB;
+    if (NullDimension() > 0) {
+      const NullMap WB0 = k2.asDiagonal() * B0;
+      const Eigen::MatrixXd cross = B0.transpose() * WB;  // n0 x n
+      const Eigen::MatrixXd null_block = B0.transpose() * WB0;
+      H -= cross.transpose() * null_block.ldlt().solve(cross);
+    }
+    *hessian_w = 2.0 * H;
+    return tau.dot(w2tau);
+  }
+
+  // C^2 at the surface point d / grip(d), its gradient and its Hessian with respect to d: with
+  // f(d) = h(w(d)), w = d / g, g = grip(d), J = dw/dd = (I - w grad_g') / g and s = w . grad_h,
+  //   grad f = J' grad_h,
+  //   hess f = J' hess_h J - (grad_h grad_g' + grad_g grad_h') / g^2 + 2 s grad_g grad_g' / g^2
+  //            - s hess_g / g,
+  // hess_g = sum_i (Q_i'Q_i - Q_i'u_i u_i'Q_i) / |Q_i d|, u_i = Q_i d / |Q_i d|.
+  double EvaluateSecondOrder(const Vector& d, Vector* gradient, Square* hessian) const {
+    ++evaluations;
+    double g = 0.0;
+    Vector grad_g = Vector::Zero(n);
+    Square hess_g = Square::Zero(n, n);
+    for (int i = 0; i < kNumFingers; ++i) {
+      const auto Qi = Q.template middleRows<3>(3 * i);
+      const Vector3 f = Qi * d;
+      const double ni = f.norm();
+      g += ni;
+      if (!(ni > 0.0)) continue;
+      const Vector qu = Qi.transpose() * (f / ni);
+      grad_g += qu;
+      hess_g.noalias() += (Qi.transpose() * Qi - qu * qu.transpose()) / ni;
+    }
+    const Vector w = d / g;
+    Vector grad_h;
+    Square hess_h;
+    const double value = CostSecondOrder(w, &grad_h, &hess_h);
+    const double s = w.dot(grad_h);
+    const Square J = (Square::Identity(n, n) - w * grad_g.transpose()) / g;
+    *gradient = J.transpose() * grad_h;
+    const Square cross = grad_h * grad_g.transpose();
+    *hessian = J.transpose() * hess_h * J - (cross + cross.transpose()) / (g * g) +
+               (2.0 * s / (g * g)) * (grad_g * grad_g.transpose()) - (s / g) * hess_g;
     return value;
   }
 };
@@ -238,77 +326,23 @@ int SampleCount(int n, const GripForceSearchOptions& options, bool piecewise) {
   return n >= 3 ? base << (n - 3) : std::max(base >> 1, 8);
 }
 
+// n - 1 orthonormal columns orthogonal to the unit vector d: in closed form for n = 3 (Duff et
+// al., "Building an orthonormal basis, revisited", JCGT 2017), else from a Householder reflection.
 template <int N>
 typename Sizes<N>::Chart ChartAt(const typename Sizes<N>::Vector& d) {
-  const Eigen::HouseholderQR<typename Sizes<N>::Vector> qr(d);
-  const typename Sizes<N>::Square full = qr.householderQ();
-  return full.rightCols(d.size() - 1);
-}
-
-template <int N>
-struct ChartData {
-  const Normalised<N>* problem;
-  typename Sizes<N>::Vector d0;
-  typename Sizes<N>::Chart U;
-  // 1 / C^2 at the start: L-BFGS stops on an absolute gradient tolerance, which on an O(1)
-  // objective leaves a relative cost error near 1e-16 rather than one that grows as C^2 shrinks.
-  double scale;
-  typename Sizes<N>::Vector At(const double* u, unsigned m) const {
-    return d0 + U * Eigen::Map<const typename Sizes<N>::ChartVector>(u, m);
+  if constexpr (N == 3) {
+    const double sign = std::copysign(1.0, d[2]);
+    const double a = -1.0 / (sign + d[2]);
+    const double b = d[0] * d[1] * a;
+    typename Sizes<N>::Chart U;
+    U.col(0) << 1.0 + sign * d[0] * d[0] * a, sign * b, -sign * d[0];
+    U.col(1) << b, sign + d[1] * d[1] * a, -d[1];
+    return U;
+  } else {
+    const Eigen::HouseholderQR<typename Sizes<N>::Vector> qr(d);
+    const typename Sizes<N>::Square full = qr.householderQ();
+    return full.rightCols(d.size() - 1);
   }
-};
-
-template <int N>
-double ChartObjective(unsigned m, const double* u, double* grad, void* data) {
-  const auto* chart = static_cast<const ChartData<N>*>(data);
-  typename Sizes<N>::Vector grad_d;
-  const double value =
-      chart->problem->Evaluate(chart->At(u, m), grad != nullptr ? &grad_d : nullptr);
-  if (grad != nullptr)
-    Eigen::Map<typename Sizes<N>::ChartVector>(grad, m) =
-        chart->scale * (chart->U.transpose() * grad_d);
-  return chart->scale * value;
-}
-
-// Newton steps on a chart at d, the Hessian from differences of the exact gradient, while the
-// gradient shrinks and the value does not grow: L-BFGS stops where the cost has stopped changing
-// in floating point, which leaves the point itself uncertain by about sqrt(1e-16); a smooth
-// minimum is then located to near round-off, so that results agree however K is scaled.
-template <int N>
-typename Sizes<N>::Vector Polish(const Normalised<N>& problem, typename Sizes<N>::Vector d) {
-  using ChartVector = typename Sizes<N>::ChartVector;
-  using ChartSquare = Eigen::Matrix<double, Sizes<N>::kChart, Sizes<N>::kChart, 0,
-                                    Sizes<N>::kMax - 1, Sizes<N>::kMax - 1>;
-  const int m = problem.n - 1;
-  constexpr double kStep = 1e-6;
-  for (int iteration = 0; iteration < 4; ++iteration) {
-    d.normalize();
-    const ChartData<N> chart{&problem, d, ChartAt<N>(d), 1.0};
-    const auto gradient = [&](const ChartVector& u, double* value) {
-      typename Sizes<N>::Vector g;
-      *value = problem.Evaluate(chart.At(u.data(), static_cast<unsigned>(m)), &g);
-      return ChartVector(chart.U.transpose() * g);
-    };
-    double f0 = 0.0;
-    const ChartVector zero = ChartVector::Zero(m);
-    const ChartVector g0 = gradient(zero, &f0);
-    if (!(g0.norm() > 0.0)) break;
-    ChartSquare H(m, m);
-    for (int j = 0; j < m; ++j) {
-      ChartVector u = zero;
-      u[j] = kStep;
-      double ignored = 0.0;
-      H.col(j) = (gradient(u, &ignored) - g0) / kStep;
-    }
-    const Eigen::LDLT<ChartSquare> ldlt(0.5 * (H + H.transpose()));
-    if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) break;
-    const ChartVector step = -ldlt.solve(g0);
-    double f1 = 0.0;
-    const ChartVector g1 = gradient(step, &f1);
-    if (!(g1.norm() < g0.norm()) || !(f1 <= f0 * (1.0 + 1e-14))) break;
-    d = chart.At(step.data(), static_cast<unsigned>(m));
-  }
-  return d;
 }
 
 enum class Source { kSample, kKink, kRefined };
@@ -318,9 +352,9 @@ struct Outcome {
   typename Sizes<N>::Vector d;
   double value{kInfinity};
   Source source{Source::kSample};
-  nlopt_result result{NLOPT_FAILURE};  // of the refinement that found d (source kRefined)
-  int kink_finger{-1};                 // whose force vanishes at d (source kKink)
-  double best_sample{kInfinity};       // the best sampled value
+  bool out_of_evaluations{false};  // of the refinement that found d (source kRefined)
+  int kink_finger{-1};             // whose force vanishes at d (source kKink)
+  double best_sample{kInfinity};   // the best sampled value
   int samples{0};
   int starts{0};
   int kinks{0};
@@ -330,33 +364,83 @@ template <int N>
 Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& options,
                   const std::vector<typename Sizes<N>::Vector>& hints, bool try_kinks);
 
-// One L-BFGS refinement on the chart at `start`; keeps its end point in `best` when it is better.
+// One refinement from `start` by Newton's method on charts of the sphere (the tangent plane at the
+// current unit d, d + U u), with the exact Hessian (Normalised::EvaluateSecondOrder); keeps its end
+// point in `best` when it is better. Each step uses the Hessian's eigenvalues' magnitudes (a
+// saddle-free step: a descent direction even where the cost is not convex), is capped at
+// kMaxStepRad and halved until the cost falls, or stays within round-off of it with a smaller
+// gradient. A smooth minimum is located to round-off (quadratic convergence; the search ends after
+// the second step below kConvergedStepRad), so that results agree however K is scaled. The
+// refinement ends converged when no step makes progress (at a kink of grip(w), or at round-off),
+// and out of evaluations after max_evaluations_per_start.
+constexpr double kMaxStepRad = 0.15;
+constexpr double kConvergedStepRad = 1e-8;
+constexpr int kMaxHalvings = 40;
+
 template <int N>
 void Refine(const Normalised<N>& problem, const GripForceSearchOptions& options,
             const typename Sizes<N>::Vector& start, Outcome<N>* best) {
-  using Vector = typename Sizes<N>::Vector;
-  const int n = problem.n;
+  using S = Sizes<N>;
+  using Vector = typename S::Vector;
+  using Square = typename S::Square;
+  using ChartVector = typename S::ChartVector;
+  using ChartSquare = Eigen::Matrix<double, S::kChart, S::kChart, 0, S::kMax - 1, S::kMax - 1>;
   ++best->starts;
-  const double at_start = problem.Evaluate(start, nullptr);
-  ChartData<N> chart{&problem, start, ChartAt<N>(start), at_start > 0.0 ? 1.0 / at_start : 1.0};
-  const NloptOptimizer opt(NLOPT_LD_LBFGS, n - 1);
-  nlopt_set_min_objective(opt.get(), ChartObjective<N>, &chart);
-  nlopt_set_xtol_rel(opt.get(), options.xtol_rel);
-  nlopt_set_xtol_abs1(opt.get(), options.xtol_rel);
-  nlopt_set_ftol_rel(opt.get(), 1e-15);
-  nlopt_set_maxeval(opt.get(), options.max_evaluations_per_start);
-  std::vector<double> u(n - 1, 0.0);
-  double ignored = 0.0;
-  const nlopt_result result = opt.Minimize(u, &ignored);
-  const Vector d = chart.At(u.data(), static_cast<unsigned>(n - 1));
-  const double value = problem.Evaluate(d, nullptr);  // a failed run may leave its value unset
+  const int budget = std::max(options.max_evaluations_per_start, 1);
+  Vector d = start.normalized();
+  Vector gradient;
+  Square hessian;
+  double value = problem.EvaluateSecondOrder(d, &gradient, &hessian);
+  int used = 1;
+  int small_steps = 0;
+  bool out_of_evaluations = false;
+  while (true) {
+    const typename S::Chart U = ChartAt<N>(d);
+    const ChartVector g = U.transpose() * gradient;
+    if (!(g.norm() > 0.0)) break;
+    const Eigen::SelfAdjointEigenSolver<ChartSquare> eigen(U.transpose() * hessian * U);
+    ChartVector magnitude = eigen.eigenvalues().cwiseAbs();
+    const double floor = std::max(magnitude.maxCoeff() * 1e-12, 1e-300);
+    magnitude = magnitude.cwiseMax(floor);
+    ChartVector step =
+        -(eigen.eigenvectors() * (eigen.eigenvectors().transpose() * g).cwiseQuotient(magnitude));
+    const double cap = std::tan(kMaxStepRad);
+    if (!(step.norm() <= cap)) step *= cap / step.norm();
+    bool accepted = false;
+    Vector next_d, next_gradient;
+    Square next_hessian;
+    for (int halving = 0; halving < kMaxHalvings; ++halving) {
+      if (used >= budget) {
+        out_of_evaluations = true;
+        break;
+      }
+      next_d = (d + U * step).normalized();
+      const double next = problem.EvaluateSecondOrder(next_d, &next_gradient, &next_hessian);
+      ++used;
+      if (next < value ||
+          (next <= value * (1.0 + 1e-14) && next_gradient.norm() < gradient.norm())) {
+        accepted = true;
+        value = next;
+        break;
+      }
+      step *= 0.5;
+    }
+    if (!accepted) break;  // converged (no progress within round-off) or out of evaluations
+    d = next_d;
+    gradient = next_gradient;
+    hessian = next_hessian;
+    // After a step below kConvergedStepRad the point is within about its square of the minimum;
+    // one more step takes it to round-off, so that answers are smooth in the inputs (a weight fit
+    // differentiates them by steps of 1e-6).
+    if (step.norm() < kConvergedStepRad && ++small_steps == 2) break;
+  }
   // A refined point wins ties against the samples it started from.
   if (value <= best->value ||
       (best->source == Source::kSample && value <= best->value * (1.0 + 1e-12))) {
     best->d = d;
     best->value = value;
     best->source = Source::kRefined;
-    best->result = result;
+    best->out_of_evaluations = out_of_evaluations;
   }
 }
 
@@ -417,8 +501,49 @@ void SearchAroundKink(const Normalised<N>& problem, const GripForceSearchOptions
   }
 }
 
-// The points where one finger's internal force vanishes, where grip(w) is not differentiable and
-// L-BFGS can stop with a failure code although its point is optimal: each is a candidate itself,
+// The way out of a kink point: where C^2 rises out of it in every direction (beta > 0 and
+// |M^(-1/2) c_e| <= beta, in the exits' coordinates x: slope c_e . x + beta sqrt(x' M x), M =
+// (Q_i E)'(Q_i E)) the point is a local minimum and stays a candidate as it is. Otherwise a minimum
+// can lie arbitrarily close to it (closer than any ring of SearchAroundKink, where Newton's steps,
+// shortened by grip's curvature 1 / |Q_i d| around the kink, spiral into the kink instead): the
+// steepest exit x* = -M^(-1) c_e (for beta > 0; -c_e otherwise) is probed at angles 1e-7 - 0.1 rad
+// and the best probe below the kink's value refined.
+template <int N>
+void LeaveKink(const Normalised<N>& problem, const GripForceSearchOptions& options,
+               const Kink<N>& kink, Outcome<N>* best) {
+  using Vector = typename Sizes<N>::Vector;
+  Vector c;
+  double beta = 0.0;
+  problem.KinkSlopes(kink.d, kink.finger, &c, &beta);
+  const Eigen::VectorXd c_e = kink.exits.transpose() * Eigen::VectorXd(c);
+  const Eigen::MatrixXd QE = problem.Q.template middleRows<3>(3 * kink.finger) * kink.exits;
+  const Eigen::MatrixXd M = QE.transpose() * QE;
+  Eigen::VectorXd x = -c_e;
+  if (beta > 0.0) {
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(M);
+    if (ldlt.info() != Eigen::Success) return;
+    x = -ldlt.solve(c_e);
+    // |M^(-1/2) c_e|^2 = c_e' M^(-1) c_e: no exit descends when it is at most beta^2.
+    if (!(c_e.dot(-x) > beta * beta)) return;
+  }
+  if (!(x.norm() > 0.0) || !x.allFinite()) return;
+  const Vector v = Vector(kink.exits * x).normalized();
+  Vector start;
+  double value = kink.value;
+  for (double angle = 1e-7; angle < 0.2; angle *= 10.0) {
+    const Vector d = std::cos(angle) * kink.d + std::sin(angle) * v;
+    const double probe = problem.Evaluate(d, nullptr);
+    if (probe < value) {
+      value = probe;
+      start = d;
+    }
+  }
+  if (value < kink.value) Refine(problem, options, start, best);
+}
+
+// The points where one finger's internal force vanishes, where grip(w) is not differentiable and a
+// local search can stall short of them (L-BFGS stopped there with a failure code although its point
+// was optimal; Newton's steps shrink as the Hessian grows): each is a candidate itself,
 // and the neighbourhoods of the kRingKinks best are searched (SearchAroundKink).
 template <int N>
 void TryKinks(const Normalised<N>& problem, const GripForceSearchOptions& options,
@@ -472,6 +597,10 @@ void TryKinks(const Normalised<N>& problem, const GripForceSearchOptions& option
   }
   std::stable_sort(kinks.begin(), kinks.end(),
                    [](const Kink<N>& x, const Kink<N>& y) { return x.value < y.value; });
+  for (const Kink<N>& kink : kinks) {
+    if (kink.value <= best->value * (1.0 + kKinkRingMargin))
+      LeaveKink(problem, options, kink, best);
+  }
   if (static_cast<int>(kinks.size()) > kRingKinks) kinks.resize(kRingKinks);
   for (const Kink<N>& kink : kinks) SearchAroundKink(problem, options, kink, best);
 }
@@ -548,14 +677,6 @@ Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& op
   }
   for (const Vector& start : starts) Refine(problem, options, start, &best);
   if (try_kinks) TryKinks(problem, options, &best);
-  if (best.source == Source::kRefined) {
-    const Vector polished = Polish(problem, best.d);
-    const double value = problem.Evaluate(polished, nullptr);
-    if (value <= best.value * (1.0 + 1e-14)) {
-      best.d = polished;
-      best.value = std::min(value, best.value);
-    }
-  }
   return best;
 }
 
@@ -574,7 +695,7 @@ std::string_view SourceName(Source source) {
     case Source::kKink:
       return "a kink direction";
     case Source::kRefined:
-      return "an L-BFGS refinement";
+      return "a Newton refinement";
   }
   return "unknown";
 }
@@ -608,10 +729,10 @@ GripForceSearchResult Finish(const GripForceSurface& surface, double c,
   SolverReport& report = result.report;
   report.evaluations = static_cast<int>(problem.evaluations);
   report.message =
-      Describe("best of ", best.samples, " directions, ", best.starts, " L-BFGS refinements and ",
+      Describe("best of ", best.samples, " directions, ", best.starts, " Newton refinements and ",
                best.kinks, " kink directions: ", SourceName(best.source));
-  if (best.source == Source::kRefined) {
-    report.message += Describe(" (NLopt result ", static_cast<int>(best.result), ")");
+  if (best.source == Source::kRefined && best.out_of_evaluations) {
+    report.message += " (its refinement ran out of evaluations)";
   } else if (best.source == Source::kKink) {
     report.message += Describe(" (finger ", best.kink_finger, "'s internal force zero)");
   }
@@ -626,8 +747,7 @@ GripForceSearchResult Finish(const GripForceSurface& surface, double c,
   } else if (best.source == Source::kSample) {
     report.status = SolverStatus::kFailure;
     report.message = "no refinement reached the best sampled direction (" + report.message + ")";
-  } else if (best.source == Source::kRefined &&
-             SolverStatusOf(best.result) == SolverStatus::kIterationLimit) {
+  } else if (best.source == Source::kRefined && best.out_of_evaluations) {
     report.status = SolverStatus::kIterationLimit;
   } else {
     report.status = SolverStatus::kConverged;

@@ -20,13 +20,16 @@
 ///    never from its expanded normal form (whose terms can cancel by orders of magnitude under a
 ///    load).
 /// 3. Tries the kink points explicitly: directions where one finger's internal force vanishes
-///    (Q_i w = 0), where grip(w) is not differentiable and L-BFGS can stop with a failure code
-///    although its point is optimal: the two directions of a one-dimensional null space of Q_i, or
+///    (Q_i w = 0), where grip(w) is not differentiable and a local search can stall short of
+///    them: the two directions of a one-dimensional null space of Q_i, or
 ///    the same search restricted to a larger one (soft fingers). Around the two cheapest kink
 ///    points, where several basins can meet within one spacing of the sample, rings of directions
 ///    (0.01 - 0.35 rad away) are sampled and their local minima within 5% of the best are refined.
-/// 4. Refines the best mutually separated samples (SeparatedBest) by L-BFGS (NLopt) on charts of
-///    the sphere, each finger's internal-force magnitude computed directly as |Q_i w|.
+/// 4. Refines the sample's discrete local minima, the hints and the best mutually separated samples
+///    (SeparatedBest) by Newton's method on charts of the sphere, with the exact Hessian of C^2
+///    through w = d / grip(d) (saddle-free steps, capped and halved until the cost falls), each
+///    finger's internal-force magnitude computed directly as |Q_i w|. A smooth minimum is located
+///    to near round-off, so that answers agree however K is scaled.
 /// 5. With a = 0 and symmetric weights C(z) = C(-z): returns the squeezing one of z and -z, the one
 ///    with sum_i F_i . (centroid - p_OC_i) > 0 (fingers pushing towards the contacts' centroid).
 /// 6. Reports kConverged when the returned z meets the constraint to 1e-9 c and no sampled or kink
@@ -58,10 +61,8 @@ struct GripForceSearchOptions {
   int refine_starts{5};
   /// Minimum angle between two refined starts, rad.
   double start_separation_rad{0.5};
-  /// Objective evaluations allowed per refinement.
+  /// Evaluations (value, gradient and Hessian) allowed per refinement.
   int max_evaluations_per_start{400};
-  /// Relative tolerance on the direction parameters for the refinement to stop.
-  double xtol_rel{1e-12};
 };
 
 /// The problem on the surface.
