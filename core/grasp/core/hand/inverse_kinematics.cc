@@ -9,6 +9,7 @@
 #include <string>
 
 #include "grasp/core/grasp_error.h"
+#include "grasp/core/hand/closed_form_inverse_kinematics.h"
 #include "grasp/core/input_rules.h"
 
 namespace grasp::core {
@@ -135,6 +136,12 @@ Vector4 SolveFingerInverseKinematics(const HandModel& hand, Finger finger,
   const FingerModel& model = hand.finger(finger);
   if ((rule.lower.array() > rule.upper.array()).any()) {
     throw UnreachableContactError(finger, std::numeric_limits<double>::infinity(), p_OC);
+  }
+  if (options.closed_form) {
+    if (const std::optional<Vector4> q = SolveFingerInverseKinematicsClosedForm(
+            hand, finger, X_OP, p_OC, thumb_ip_rad, options.tolerance_m)) {
+      return *q;
+    }
   }
   // Starts on a 3x3x3 grid over the free ranges: the middle of the ranges first (it usually
   // converges), then the others in order of how close their fingertip already is to the contact.
