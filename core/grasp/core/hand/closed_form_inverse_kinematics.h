@@ -1,15 +1,15 @@
 #pragma once
 /// @file
-/// The closed-form inverse kinematics of one finger, which SolveFingerInverseKinematics tries before
-/// its damped least squares (InverseKinematicsOptions::closed_form). The thumb (joint 4 fixed) is solved in
-/// closed form: its first two axes intersect, so the distance from their common point to the
-/// contact fixes joint 3 (elbow up or down), the contact's height along joint 1's axis then fixes
-/// joint 2 (two solutions) and its azimuth joint 1. Index and middle (joint 4 = r * joint 3) are
-/// solved by a one-dimensional root: joints 2..4 are parallel (and not parallel to joint 1), so the
-/// contact's height along joint 1's axis and its distance from it fix joint 1 (two branches) and
-/// the planar point the chain must reach; the distance to that point is an equation in joint 3
-/// alone, whose roots on the joint's range are isolated with certified bounds and refined by
-/// Newton's method; joint 2 then follows.
+/// The closed-form inverse kinematics of one finger, which SolveFingerInverseKinematics tries
+/// before its damped least squares (InverseKinematicsOptions::closed_form). The thumb (joint 4
+/// fixed) is solved in closed form: its first two axes intersect, so the distance from their common
+/// point to the contact fixes joint 3 (elbow up or down), the contact's height along joint 1's axis
+/// then fixes joint 2 (two solutions) and its azimuth joint 1. Index and middle (joint 4 = r *
+/// joint 3) are solved by a one-dimensional root: joints 2..4 are parallel (and not parallel to
+/// joint 1), so the contact's height along joint 1's axis and its distance from it fix joint 1 (two
+/// branches) and the planar point the chain must reach; the distance to that point is an equation
+/// in joint 3 alone, whose roots on the joint's range are isolated with certified bounds and
+/// refined by Newton's method; joint 2 then follows.
 ///
 /// The closed form returns a posture only when it is the ONLY one within the joint limits (the
 /// candidates of every branch and every 2 pi turn are counted, with margins), so that it is the

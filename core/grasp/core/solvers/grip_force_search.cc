@@ -87,11 +87,15 @@ struct Normalised {
   typename S::Torques A;
   JointTorques b;
   typename S::Square AtA;  // A'A: half the Hessian of C^2 in w for symmetric weights
+  std::array<typename S::Square, kNumFingers> QtQ;  // Q_i'Q_i, for grip's Hessian
   mutable long evaluations{0};
 
   int NullDimension() const { return static_cast<int>(B0.cols()); }
 
   void Precompute() {
+    for (int i = 0; i < kNumFingers; ++i) {
+      QtQ[i] = Q.template middleRows<3>(3 * i).transpose() * Q.template middleRows<3>(3 * i);
+    }
     if (NullDimension() > 0) {
       const NullMap A0 = kp.asDiagonal() * B0;
       L = A0.completeOrthogonalDecomposition().pseudoInverse();
@@ -231,7 +235,7 @@ struct Normalised {
       if (!(ni > 0.0)) continue;
       const Vector qu = Qi.transpose() * (f / ni);
       grad_g += qu;
-      hess_g.noalias() += (Qi.transpose() * Qi - qu * qu.transpose()) / ni;
+      hess_g.noalias() += (QtQ[i] - qu * qu.transpose()) / ni;
     }
     const Vector w = d / g;
     Vector grad_h;
@@ -251,13 +255,22 @@ template <typename Vector>
 std::vector<Vector> SeparatedBestOf(const std::vector<Vector>& directions,
                                     const std::vector<double>& value, int count,
                                     double min_angle_rad) {
+  // Ascending by value, ties by index (the order of a stable sort); only as much of the order is
+  // sorted as the walk below needs, usually a few times `count`.
   std::vector<size_t> order(directions.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](size_t x, size_t y) { return value[x] < value[y]; });
+  const auto before = [&](size_t x, size_t y) {
+    return value[x] < value[y] || (value[x] == value[y] && x < y);
+  };
   std::vector<Vector> starts;
   const double min_cos = std::cos(min_angle_rad);
-  for (size_t i : order) {
+  size_t sorted = 0;
+  for (size_t k = 0; k < order.size(); ++k) {
+    if (k == sorted) {
+      sorted = std::min(order.size(), std::max<size_t>(2 * sorted, 8 * std::max(count, 1)));
+      std::partial_sort(order.begin() + k, order.begin() + sorted, order.end(), before);
+    }
+    const size_t i = order[k];
     if (static_cast<int>(starts.size()) >= count || !std::isfinite(value[i])) break;
     const Vector d = directions[i].normalized();
     if (std::all_of(starts.begin(), starts.end(),
@@ -369,10 +382,11 @@ Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& op
 // point in `best` when it is better. Each step uses the Hessian's eigenvalues' magnitudes (a
 // saddle-free step: a descent direction even where the cost is not convex), is capped at
 // kMaxStepRad and halved until the cost falls, or stays within round-off of it with a smaller
-// gradient. A smooth minimum is located to round-off (quadratic convergence; the search ends after
-// the second step below kConvergedStepRad), so that results agree however K is scaled. The
-// refinement ends converged when no step makes progress (at a kink of grip(w), or at round-off),
-// and out of evaluations after max_evaluations_per_start.
+// gradient (a step below kConvergedStepRad that makes no progress ends the search instead). A
+// smooth minimum is located to round-off (quadratic convergence; the search ends after the second
+// step below kConvergedStepRad), so that results agree however K is scaled. The refinement ends
+// converged when no step makes progress (at a kink of grip(w), or at round-off), and out of
+// evaluations after max_evaluations_per_start.
 constexpr double kMaxStepRad = 0.15;
 constexpr double kConvergedStepRad = 1e-8;
 constexpr int kMaxHalvings = 40;
@@ -398,7 +412,13 @@ void Refine(const Normalised<N>& problem, const GripForceSearchOptions& options,
     const typename S::Chart U = ChartAt<N>(d);
     const ChartVector g = U.transpose() * gradient;
     if (!(g.norm() > 0.0)) break;
-    const Eigen::SelfAdjointEigenSolver<ChartSquare> eigen(U.transpose() * hessian * U);
+    const ChartSquare chart_hessian = U.transpose() * hessian * U;
+    Eigen::SelfAdjointEigenSolver<ChartSquare> eigen;
+    if constexpr (N == 3) {
+      eigen.computeDirect(chart_hessian);  // 2 x 2 in closed form
+    } else {
+      eigen.compute(chart_hessian);
+    }
     ChartVector magnitude = eigen.eigenvalues().cwiseAbs();
     const double floor = std::max(magnitude.maxCoeff() * 1e-12, 1e-300);
     magnitude = magnitude.cwiseMax(floor);
@@ -423,6 +443,8 @@ void Refine(const Normalised<N>& problem, const GripForceSearchOptions& options,
         value = next;
         break;
       }
+      // A step this small that makes no progress is round-off: d is the minimum.
+      if (step.norm() < kConvergedStepRad) break;
       step *= 0.5;
     }
     if (!accepted) break;  // converged (no progress within round-off) or out of evaluations

@@ -130,12 +130,10 @@ TEST(ClosedFormInverseKinematics, SamePosturesAsDampedLeastSquaresOnJitteredLayo
             << "\n closed form " << closed->transpose();
       }
       if (today) {
-        const Vector4 fast =
-            Solve(hand, f, X_OP, p_OC, DefaultThumbIpAngle());
+        const Vector4 fast = Solve(hand, f, X_OP, p_OC, DefaultThumbIpAngle());
         EXPECT_LE((*today - fast).cwiseAbs().maxCoeff(), 1e-9) << FingerName(f) << " " << layout;
       } else {
-        EXPECT_THROW(Solve(hand, f, X_OP, p_OC, DefaultThumbIpAngle()),
-                     UnreachableContactError);
+        EXPECT_THROW(Solve(hand, f, X_OP, p_OC, DefaultThumbIpAngle()), UnreachableContactError);
       }
     }
   }
@@ -288,8 +286,7 @@ TEST(ClosedFormInverseKinematics, AnUnreachableContactGivesNoPostureAndTheFallba
       SolveFingerInverseKinematicsClosedFormWithStatus(hand, Finger::kIndex, X_OP, target, 0.0)
           .status,
       ClosedFormStatus::kNoSolution);
-  EXPECT_THROW(Solve(hand, Finger::kIndex, X_OP, target, 0.0),
-               UnreachableContactError);
+  EXPECT_THROW(Solve(hand, Finger::kIndex, X_OP, target, 0.0), UnreachableContactError);
 }
 
 TEST(ClosedFormInverseKinematics, TwoPosturesWithinTheLimitsAreLeftToDampedLeastSquares) {
@@ -332,8 +329,8 @@ TEST(ClosedFormInverseKinematics, TheExampleHandIsTodaysPosture) {
   }
   const HandPosture fast =
       SolveHandInverseKinematics(hand, DefaultPalmPose(), contacts, DefaultThumbIpAngle());
-  const HandPosture today = SolveHandInverseKinematics(hand, DefaultPalmPose(), contacts,
-                                                       DefaultThumbIpAngle(), DampedLeastSquaresOnly());
+  const HandPosture today = SolveHandInverseKinematics(
+      hand, DefaultPalmPose(), contacts, DefaultThumbIpAngle(), DampedLeastSquaresOnly());
   EXPECT_LE((fast.q - today.q).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_TRUE(fast.X_OP.isApprox(today.X_OP));
 }
