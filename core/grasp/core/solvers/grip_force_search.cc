@@ -144,20 +144,28 @@ struct Normalised {
     return tau.dot(w2tau);
   }
 
-  // C^2 at the surface point d / grip(d) and, when asked, its gradient with respect to d.
-  double Evaluate(const Vector& d, Vector* gradient) const {
-    ++evaluations;
+  // grip(d) and its gradient, the magnitude of finger `left_out` (-1: none) left out of the
+  // gradient (at a kink it has none).
+  double GripWithGradient(const Vector& d, int left_out, Vector* grad_g) const {
     double g = 0.0;
-    Vector grad_g = Vector::Zero(n);
+    *grad_g = Vector::Zero(n);
     for (int i = 0; i < kNumFingers; ++i) {
       const Vector3 f = Q.template middleRows<3>(3 * i) * d;
       const double ni = f.norm();
       g += ni;
-      if (gradient != nullptr && ni > 0.0)
-        grad_g += Q.template middleRows<3>(3 * i).transpose() * (f / ni);
+      if (i != left_out && ni > 0.0)
+        *grad_g += Q.template middleRows<3>(3 * i).transpose() * (f / ni);
     }
+    return g;
+  }
+
+  // C^2 at the surface point d / grip(d) and, when asked, its gradient with respect to d.
+  double Evaluate(const Vector& d, Vector* gradient) const {
+    ++evaluations;
+    if (gradient == nullptr) return CostSquared(d / Grip(d), nullptr);
+    Vector grad_g;
+    const double g = GripWithGradient(d, -1, &grad_g);
     const Vector w = d / g;
-    if (gradient == nullptr) return CostSquared(w, nullptr);
     Vector grad_w;
     const double value = CostSquared(w, &grad_w);
     *gradient = (grad_w - grad_g * (d.dot(grad_w) / g)) / g;
@@ -168,14 +176,8 @@ struct Normalised {
   // a unit tangent v, C^2 changes at the rate c . v + beta |Q_i v|, with c the gradient of the
   // smooth part (finger i's magnitude left out of grip's gradient), beta = -s / g, s = w . grad_h.
   void KinkSlopes(const Vector& d, int finger, Vector* c, double* beta) const {
-    double g = 0.0;
-    Vector grad_g = Vector::Zero(n);
-    for (int i = 0; i < kNumFingers; ++i) {
-      const Vector3 f = Q.template middleRows<3>(3 * i) * d;
-      const double ni = f.norm();
-      g += ni;
-      if (i != finger && ni > 0.0) grad_g += Q.template middleRows<3>(3 * i).transpose() * (f / ni);
-    }
+    Vector grad_g;
+    const double g = GripWithGradient(d, finger, &grad_g);
     ++evaluations;
     const Vector w = d / g;
     Vector grad_h;
