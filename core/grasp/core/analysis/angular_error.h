@@ -29,6 +29,26 @@ FingerAngularErrors ComputeAngularErrors(const ContactPlane& plane, const Contac
                                          const ContactForces& predicted,
                                          AngularErrorMode mode = AngularErrorMode::kInPlane);
 
+/// One finger's angular error as a residual with its derivative, for fits by Gauss-Newton
+/// (weight_fit.h).
+struct AngularResidual {
+  /// kInPlane: the signed angle from the observed to the predicted in-plane force, rad in
+  /// (-pi, pi], positive counterclockwise about the plane's normal; k3d: the angle, rad in [0, pi].
+  /// Either way |value_rad| is ComputeAngularErrors' error, to rounding.
+  double value_rad{0.0};
+  /// d value_rad / d predicted force (3, rad/N, in O). k3d: zero where the angle is below 1e-12
+  /// (the angle is not differentiable at 0).
+  Vector3 gradient{Vector3::Zero()};
+};
+
+/// The residual of one finger: nullopt where ComputeAngularErrors' error is (a force without a
+/// direction).
+/// @param observed, predicted the finger's forces (3, N, in O).
+std::optional<AngularResidual> ComputeAngularResidual(const ContactPlane& plane,
+                                                      const Vector3& observed,
+                                                      const Vector3& predicted,
+                                                      AngularErrorMode mode);
+
 /// The statistics of the angular errors of a set of conditions, per finger and pooled.
 struct AngularErrorSummary {
   std::array<AngleStatistics, kNumFingers> per_finger;

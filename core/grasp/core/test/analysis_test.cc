@@ -1,6 +1,7 @@
 // The reported quantities: constraints, force focus, angular error, the valid-focus map.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -136,6 +137,47 @@ TEST(AngularError, InPlaneIgnoresTheNormalComponent) {
   // A vertical-only force has no in-plane direction.
   predicted << 0, 0, 1, 1, 0, 0, 1, 1, 0;
   EXPECT_FALSE(ComputeAngularErrors(plane, observed, predicted)[0].has_value());
+}
+
+TEST(AngularResidual, IsTheErrorWithItsSignAndItsGradientIsTheFiniteDifferences) {
+  // A tilted contact plane, random forces: |value| is ComputeAngularErrors' error, and the
+  // gradient matches central differences in each component of the predicted force.
+  TripodContacts contacts = ExampleContacts();
+  contacts[1].p_OC.z() += 0.01;
+  const ContactPlane plane = ComputeContactPlane(contacts);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Vector3 observed(g(rng), g(rng), g(rng)), predicted(g(rng), g(rng), g(rng));
+    ContactForces o = ContactForces::Zero(), p = ContactForces::Zero();
+    o.head<3>() = observed;
+    p.head<3>() = predicted;
+    for (AngularErrorMode mode : {AngularErrorMode::kInPlane, AngularErrorMode::k3d}) {
+      const std::optional<AngularResidual> r =
+          ComputeAngularResidual(plane, observed, predicted, mode);
+      ASSERT_TRUE(r.has_value());
+      EXPECT_NEAR(std::abs(r->value_rad), *ComputeAngularErrors(plane, o, p, mode)[0], 1e-14);
+      const double h = 1e-6;
+      for (int k = 0; k < 3; ++k) {
+        Vector3 plus = predicted, minus = predicted;
+        plus[k] += h;
+        minus[k] -= h;
+        const double fd = (ComputeAngularResidual(plane, observed, plus, mode)->value_rad -
+                           ComputeAngularResidual(plane, observed, minus, mode)->value_rad) /
+                          (2 * h);
+        EXPECT_NEAR(r->gradient[k], fd, 1e-7) << "trial " << trial << " component " << k;
+      }
+    }
+    // In plane the sign says which way: turning the predicted force counterclockwise about the
+    // plane's normal raises it.
+    const Vector3 turned = Eigen::AngleAxisd(0.01, plane.normal) * predicted;
+    EXPECT_GT(
+        ComputeAngularResidual(plane, observed, turned, AngularErrorMode::kInPlane)->value_rad,
+        ComputeAngularResidual(plane, observed, predicted, AngularErrorMode::kInPlane)->value_rad);
+  }
+  EXPECT_FALSE(
+      ComputeAngularResidual(plane, Vector3::Zero(), Vector3::UnitX(), AngularErrorMode::kInPlane)
+          .has_value());
 }
 
 TEST(AngularError, SummaryIsMeanAndSampleStandardDeviation) {
