@@ -260,7 +260,12 @@ def main():
         "evaluations": fit.evaluations, "best_start": fit.runs[fit.best_run]["name"],
         "runs": [{"name": r["name"], "initial_deg": math.degrees(r["initial_error"]),
                   "final_deg": math.degrees(r["final_error"]), "evaluations": r["evaluations"],
-                  "status": r["status"]} for r in fit.runs],
+                  "status": r["status"], "derivative_free_search": r["derivative_free_search"]}
+                 for r in fit.runs],
+        # null: infinite, a weight the stand-in does not determine
+        "log_weight_standard_errors": (None if fit.log_weight_standard_errors is None else
+                                       [round(float(s), 4) if math.isfinite(s) else None
+                                        for s in fit.log_weight_standard_errors]),
         "seconds": round(fit_seconds, 1)}
     (out / "claims.json").write_text(json.dumps(claims, indent=1) + "\n")
     for c in claims["claims"]:

@@ -94,6 +94,10 @@ FitOutcome FitWeightsFromRequest(const v1::FitWeightsRequest& request, ThreadPoo
     out->set_final_mean_error_rad(run.final_error_rad);
     out->set_evaluations(run.evaluations);
     out->set_status(ToProto(run.status));
+    out->set_derivative_free_search(run.derivative_free_search);
+  }
+  if (result.log_weight_standard_errors) {
+    for (double se : *result.log_weight_standard_errors) r.add_log_weight_standard_errors(se);
   }
   return outcome;
 }

@@ -267,6 +267,14 @@ int Fit(GraspClient& client, const CommandLine& args) {
       kDeg * response.mean_error_rad(), response.overall().count(),
       kDeg * response.per_finger(0).mean_rad(), kDeg * response.per_finger(1).mean_rad(),
       kDeg * response.per_finger(2).mean_rad());
+  if (response.log_weight_standard_errors_size() > 0) {
+    std::printf("standard error of ln k:");
+    for (int j = 0; j < response.log_weight_standard_errors_size(); ++j) {
+      std::printf("%s %.3g", j % 4 == 0 && j > 0 ? " |" : "",
+                  response.log_weight_standard_errors(j));
+    }
+    std::printf("\n");
+  }
   std::printf("%-10s %14s %14s %11s  %s\n", "start", "start (deg)", "fitted (deg)", "evaluations",
               "status");
   for (int r = 0; r < response.runs_size(); ++r) {

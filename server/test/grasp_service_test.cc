@@ -289,6 +289,30 @@ TEST(GraspService, FitWeightsRecoversTheWeightsThatMadeTheForces) {
   for (const v1::WeightFitRun& run : response.runs()) {
     EXPECT_LE(run.final_mean_error_rad(), run.initial_mean_error_rad()) << run.name();
   }
+  // By derivatives, on these smooth generated forces: the best run converged without the
+  // derivative-free search.
+  EXPECT_FALSE(response.runs(response.best_run()).derivative_free_search());
+  EXPECT_EQ(response.runs(response.best_run()).status(), v1::SOLVER_STATUS_CONVERGED);
+  // The standard errors: 12, zero for the fixed weights. A free weight with a finite one is the
+  // truth's (the forces are the model's own: the residuals are at rounding, and so is the error);
+  // an infinite one says the data do not determine it.
+  ASSERT_EQ(response.log_weight_standard_errors_size(), 12);
+  int determined = 0;
+  for (int j = 0; j < 12; ++j) {
+    const double se = response.log_weight_standard_errors(j);
+    if (j < 4 || j > 7) {
+      EXPECT_EQ(se, 0.0) << j;
+    } else if (std::isfinite(se)) {
+      ++determined;
+      EXPECT_GT(se, 0.0) << j;
+      EXPECT_LT(se, 1e-3) << j;
+      EXPECT_NEAR(std::log(response.weights().values(j) / truth[j]), 0.0, 1e-3) << j;
+    }
+  }
+  // Some is, and some is not: the fit found other weights than the truth's (the index finger's
+  // third at 1.37 where the truth has 3) with the same predictions to 0.1 deg.
+  EXPECT_GE(determined, 1);
+  EXPECT_LE(determined, 3);
   ASSERT_EQ(response.per_finger_size(), 3);
   EXPECT_EQ(response.overall().count(), 24);
   EXPECT_DOUBLE_EQ(response.overall().mean_rad(), response.mean_error_rad());

@@ -271,6 +271,10 @@ def _print_fit(fit, fmt):
     per = [deg * f.mean_rad for f in r.per_finger]
     print(f"mean angular error {deg * r.mean_error_rad:.3f} deg over {r.overall.count} finger forces "
           f"(thumb {per[0]:.3f}, index {per[1]:.3f}, middle {per[2]:.3f} deg)")
+    if len(r.log_weight_standard_errors):
+        errors = "".join(f"{' |' if j % 4 == 0 and j > 0 else ''} {v:.3g}"
+                         for j, v in enumerate(r.log_weight_standard_errors))
+        print(f"standard error of ln k:{errors}")
     print(f"{'start':<10} {'start (deg)':>14} {'fitted (deg)':>14} {'evaluations':>11}  status")
     for k, run in enumerate(r.runs):
         print(f"{run.name:<10} {deg * run.initial_mean_error_rad:14.3f} {deg * run.final_mean_error_rad:14.3f} "

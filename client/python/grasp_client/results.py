@@ -108,7 +108,11 @@ class WeightFit(FitTable):
     evaluations            int: objective evaluations over all runs
     best_run               int: index into runs of the best
     runs                   a dict per start: name ("Kb", "Kh", "uniform", "extra[i]"), initial and
-                           fitted ((12,) K), initial_error and final_error (rad), evaluations, status
+                           fitted ((12,) K), initial_error and final_error (rad), evaluations, status,
+                           derivative_free_search (bool: the derivative-free fallback ran)
+    log_weight_standard_errors
+                           (12,) the standard error of each fitted ln k (0 for weights not free;
+                           with all free, the geometric mean held), None where not available
     message                the grasp.v1 FitWeightsResponse
     """
     weights: np.ndarray
@@ -117,18 +121,23 @@ class WeightFit(FitTable):
     evaluations: int
     best_run: int
     runs: List[dict]
+    log_weight_standard_errors: Optional[np.ndarray]
     message: pb.FitWeightsResponse = field(repr=False)
 
     @classmethod
     def from_message(cls, r: pb.FitWeightsResponse) -> "WeightFit":
         runs = [{"name": run.name, "initial": np.array(run.initial.values), "fitted": np.array(run.fitted.values),
                  "initial_error": run.initial_mean_error_rad, "final_error": run.final_mean_error_rad,
-                 "evaluations": run.evaluations, "status": types_pb2.SolverStatus.Name(run.status)}
+                 "evaluations": run.evaluations, "status": types_pb2.SolverStatus.Name(run.status),
+                 "derivative_free_search": run.derivative_free_search}
                 for run in r.runs]
         return cls(weights=np.array(r.weights.values), mean_error=r.mean_error_rad,
                    per_finger_mean_error=np.array([f.mean_rad if f.HasField("mean_rad") else np.nan
                                                    for f in r.per_finger]),
-                   evaluations=r.evaluations, best_run=r.best_run, runs=runs, message=r)
+                   evaluations=r.evaluations, best_run=r.best_run, runs=runs,
+                   log_weight_standard_errors=(np.array(r.log_weight_standard_errors)
+                                               if len(r.log_weight_standard_errors) else None),
+                   message=r)
 
 
 @dataclass

@@ -437,6 +437,16 @@ def test_fit_weights_recovers_the_predictions_of_a_known_k(shared_server):
     assert [r["name"] for r in fit.runs] == ["Kb", "Kh", "uniform", "extra[0]"]
     assert all(r["final_error"] <= r["initial_error"] for r in fit.runs)
     assert fit.per_finger_mean_error.shape == (3,)
+    # The standard errors of the fitted ln k: zero for the fixed weights; for the free ones small where
+    # the data determine the weight (it is then the truth's), infinite where they do not.
+    se = fit.log_weight_standard_errors
+    assert se.shape == (12,)
+    assert np.all(se[[0, 1, 2, 3, 8, 9, 10, 11]] == 0.0)
+    determined = [j for j in range(4, 8) if np.isfinite(se[j])]
+    assert len(determined) >= 1
+    for j in determined:
+        assert 0 < se[j] < 1e-3 and abs(math.log(fit.weights[j] / truth[j])) < 1e-3, j
+    assert all(isinstance(r["derivative_free_search"], bool) for r in fit.runs)
 
 
 def test_stability_models_keep_the_margin_or_say_they_cannot(shared_server):

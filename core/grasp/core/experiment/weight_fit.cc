@@ -10,6 +10,7 @@
 #include <numeric>
 
 #include "grasp/core/grasp_error.h"
+#include "grasp/core/models/min_torque_sensitivity.h"
 #include "grasp/core/models/soft_finger.h"
 #include "grasp/core/statics/contact_plane.h"
 #include "grasp/core/statics/grip_force.h"
@@ -41,10 +42,11 @@ PreparedSample Prepare(const WeightFitSample& sample) {
   return p;
 }
 
-// The prediction's forces at weights k, by the very solves PredictGraspWithJacobian runs (the
-// problem is built once: only its weights depend on k), so that the objective is the error of the
-// predictions to rounding.
-ContactForces PredictedForces(const PreparedSample& s, const JointWeights& k) {
+// The prediction at weights k, by the very solves PredictGraspWithJacobian runs (the problem is
+// built once: only its weights depend on k), so that the objective is the error of the
+// predictions to rounding; with `sensitivity`, also dy/d ln k where it exists.
+ContactForces PredictedForces(const PreparedSample& s, const JointWeights& k,
+                              std::optional<InternalForceWeightJacobian>* sensitivity = nullptr) {
   MinTorqueProblem problem = s.problem;
   problem.k = k;
   problem.k_negative = k;
@@ -52,6 +54,7 @@ ContactForces PredictedForces(const PreparedSample& s, const JointWeights& k) {
   const InternalForceCoordinates y =
       s.grip_force_n ? SolveMinTorqueAtGripForce(problem, *s.grip_force_n, s.search).y
                      : SolveMinTorqueUnconstrained(problem);
+  if (sensitivity != nullptr) *sensitivity = MinTorqueWeightSensitivity(problem, y, s.grip_force_n);
   return problem.t_v + InternalForces(problem.E, y);
 }
 
@@ -60,17 +63,44 @@ struct ErrorTotals {
   double mean{0.0};
   double mean_square{0.0};
   int count{0};
+  // With derivatives asked for: every defined finger error as a residual (AngularResidual, in
+  // sample and finger order) and its derivatives with respect to the 12 log-weights; `jacobian`
+  // is unset where some derivative does not exist (a kink).
+  Eigen::VectorXd residuals;
+  std::optional<Eigen::MatrixXd> jacobian;
 };
 
-ErrorTotals Evaluate(
-    const std::vector<PreparedSample>& samples, const JointWeights& k, AngularErrorMode mode,
-    const std::function<void(int, const std::function<void(int)>&)>& parallel_for) {
+// One sample's residuals and their rows of the Jacobian.
+struct SampleResiduals {
+  std::array<std::optional<AngularResidual>, kNumFingers> residuals;
+  std::optional<Eigen::Matrix<double, kNumFingers, kNumJoints>> rows;
+};
+
+ErrorTotals Evaluate(const std::vector<PreparedSample>& samples, const JointWeights& k,
+                     AngularErrorMode mode,
+                     const std::function<void(int, const std::function<void(int)>&)>& parallel_for,
+                     bool with_derivatives = false) {
   ErrorTotals totals;
   totals.errors.resize(samples.size());
+  std::vector<SampleResiduals> residuals(with_derivatives ? samples.size() : 0);
   const auto body = [&](int i) {
     const PreparedSample& s = samples[i];
-    const ContactForces t = PredictedForces(s, k);
+    std::optional<InternalForceWeightJacobian> dy;
+    const ContactForces t = PredictedForces(s, k, with_derivatives ? &dy : nullptr);
     totals.errors[i] = ComputeAngularErrors(s.plane, s.observed, t, mode);
+    if (!with_derivatives) return;
+    SampleResiduals& r = residuals[i];
+    Eigen::Matrix<double, kNumFingers, kNumJoints> rows;
+    for (Finger f : kAllFingers) {
+      const int fi = FingerIndex(f);
+      r.residuals[fi] =
+          ComputeAngularResidual(s.plane, FingerForce(s.observed, f), FingerForce(t, f), mode);
+      if (dy && r.residuals[fi]) {
+        rows.row(fi) =
+            r.residuals[fi]->gradient.transpose() * (s.problem.E.middleRows<3>(3 * fi) * *dy);
+      }
+    }
+    if (dy) r.rows = rows;
   };
   const int n = static_cast<int>(samples.size());
   if (parallel_for) {
@@ -90,6 +120,25 @@ ErrorTotals Evaluate(
   }
   totals.mean = totals.count > 0 ? sum / totals.count : std::numeric_limits<double>::quiet_NaN();
   totals.mean_square = totals.count > 0 ? sum_squares / totals.count : totals.mean;
+  if (with_derivatives) {
+    int m = 0;
+    bool all_rows = true;
+    for (const SampleResiduals& r : residuals) {
+      all_rows = all_rows && r.rows.has_value();
+      for (const std::optional<AngularResidual>& ri : r.residuals) m += ri ? 1 : 0;
+    }
+    totals.residuals.resize(m);
+    if (all_rows) totals.jacobian.emplace(m, kNumJoints);
+    int row = 0;
+    for (const SampleResiduals& r : residuals) {
+      for (int fi = 0; fi < kNumFingers; ++fi) {
+        if (!r.residuals[fi]) continue;
+        totals.residuals[row] = r.residuals[fi]->value_rad;
+        if (all_rows) totals.jacobian->row(row) = r.rows->row(fi);
+        ++row;
+      }
+    }
+  }
   return totals;
 }
 
@@ -120,6 +169,11 @@ struct Run {
   int evaluations{0};
   bool stopped{false};
   std::exception_ptr error;  // thrown in the objective: rethrown after the search
+  // The last descent by derivatives ended where a step shorter than kDiscontinuityStep raised
+  // its objective by a jump: a prediction switched between local minima of its solve there (the
+  // minimum-torque forces at a grip force are discontinuous in K where two local minima cost the
+  // same).
+  bool met_discontinuity{false};
   bool smooth_phase{false};  // minimising the mean squared error (phase 1) instead of the mean
   double best_value{std::numeric_limits<double>::infinity()};
   std::vector<double> best_z;
@@ -196,6 +250,20 @@ struct Run {
     return smooth_phase ? totals.mean_square : totals.mean;
   }
 
+  // The same with the residuals and their derivatives (Evaluate's `with_derivatives`).
+  ErrorTotals Linearise(const std::vector<double>& z) {
+    ErrorTotals totals =
+        Evaluate(*samples, WeightsAt(z), options->angle_mode, options->parallel_for, true);
+    ++evaluations;
+    if (totals.mean < best_value) {
+      best_value = totals.mean;
+      best_z = z;
+    }
+    return totals;
+  }
+
+  bool OutOfBudget() { return evaluations >= budget || ShouldStop(); }
+
   bool ShouldStop() {
     stopped = stopped || (options->should_stop && options->should_stop());
     return stopped;
@@ -231,6 +299,17 @@ constexpr double kCoordinateSteps[] = {1e-2, 1e-3, 1e-4, 1e-5, 1e-6};
 // What counts as lowering the mean error, rad: above the rounding of its evaluation.
 constexpr double kImprovementRad = 1e-13;
 
+// The point z + sign h (e_j, less the mean with every weight free) when it is inside the bounds.
+std::optional<std::vector<double>> CoordinateStep(const Run& run, size_t j, double sign, double h) {
+  const size_t n = run.free_joints.size();
+  std::vector<double> z = run.best_z;
+  for (size_t i = 0; i < n; ++i) {
+    z[i] += sign * h * ((i == j ? 1.0 : 0.0) - (run.all_free ? 1.0 / static_cast<double>(n) : 0.0));
+    if (std::abs(z[i]) > run.L()) return std::nullopt;
+  }
+  return z;
+}
+
 // Coordinate (compass) search from the best point: takes every feasible coordinate step that
 // lowers the mean error, from the largest step to the smallest, until none does (true) or the
 // budget or a stop ends it (false).
@@ -242,23 +321,224 @@ bool PolishByCoordinateSteps(Run& run) {
       improved = false;
       for (size_t j = 0; j < n; ++j) {
         for (double sign : {1.0, -1.0}) {
-          std::vector<double> z = run.best_z;
-          bool feasible = true;
-          for (size_t i = 0; i < n; ++i) {
-            z[i] += sign * h *
-                    ((i == j ? 1.0 : 0.0) - (run.all_free ? 1.0 / static_cast<double>(n) : 0.0));
-            feasible = feasible && std::abs(z[i]) <= run.L();
-          }
-          if (!feasible) continue;
+          const std::optional<std::vector<double>> z = CoordinateStep(run, j, sign, h);
+          if (!z) continue;
           if (run.evaluations >= run.budget || run.ShouldStop()) return false;
           const double before = run.best_value;
-          run.Value(z);
+          run.Value(*z);
           improved = improved || run.best_value < before - kImprovementRad;
         }
       }
     }
   }
   return true;
+}
+
+enum class CheckEnd { kHolds, kGained, kOutOfBudget };
+
+// The coordinate check alone, every step from the best point z0: kGained when one lowers the
+// mean error by more than kImprovementRad (the run's best point is then the best such step);
+// kHolds when none does, the run's best point then z0 itself (a step that lowered it by less is
+// not taken, so that the point reported is the point checked).
+CheckEnd CheckCoordinateSteps(Run& run) {
+  const std::vector<double> z0 = run.best_z;
+  const double value0 = run.best_value;
+  const double gain_below = value0 - kImprovementRad;
+  for (double h : kCoordinateSteps) {
+    for (size_t j = 0; j < run.free_joints.size(); ++j) {
+      for (double sign : {1.0, -1.0}) {
+        const std::optional<std::vector<double>> z = CoordinateStep(run, j, sign, h);
+        if (!z) continue;
+        if (run.OutOfBudget()) return CheckEnd::kOutOfBudget;
+        const double value = Evaluate(*run.samples, run.WeightsAt(*z), run.options->angle_mode,
+                                      run.options->parallel_for)
+                                 .mean;
+        ++run.evaluations;
+        if (value < gain_below) {  // the first step that gains: descend on from there
+          run.best_z = *z;
+          run.best_value = value;
+          return CheckEnd::kGained;
+        }
+      }
+    }
+  }
+  run.best_z = z0;
+  run.best_value = value0;
+  return CheckEnd::kHolds;
+}
+
+enum class DescentEnd {
+  kStalled,       // no damped step lowers the objective any more
+  kNoDerivative,  // a prediction's derivative does not exist at the current point (a kink)
+  kOutOfBudget,   // the budget ran out or a stop was asked for
+};
+
+// A step this short (in log-weight) that raises the objective by this fraction or more met a
+// discontinuity: a smooth objective changes by about its gradient times the step, orders of
+// magnitude less.
+constexpr double kDiscontinuityStep = 1e-7;
+constexpr double kDiscontinuityRise = 1e-3;
+// ... and by this much at least (rad for the mean error, rad^2 for its square), so that the
+// rounding of an objective near zero is no discontinuity.
+constexpr double kDiscontinuityFloor = 1e-8;
+// Descents that end against a discontinuity before the derivative-free search takes over.
+constexpr int kMaxDiscontinuities = 3;
+// A residual this small weighs as if it were this large in the least-absolute steps.
+constexpr double kMinAbsoluteResidualRad = 1e-9;
+constexpr int kMaxGaussNewtonIterations = 200;
+// Rounds of least-absolute descent and coordinate check before the derivative-free search takes
+// over.
+constexpr int kMaxDerivativePasses = 30;
+
+// The free columns of the residuals' Jacobian: d residual / d z.
+Eigen::MatrixXd FreeColumns(const Eigen::MatrixXd& jacobian, const std::vector<int>& free_joints) {
+  Eigen::MatrixXd J(jacobian.rows(), static_cast<Eigen::Index>(free_joints.size()));
+  for (size_t i = 0; i < free_joints.size(); ++i)
+    J.col(static_cast<Eigen::Index>(i)) = jacobian.col(free_joints[i]);
+  return J;
+}
+
+// An orthonormal basis of the steps allowed (p x q): the `held` coordinates do not move and, with
+// every weight free, the steps keep sum z.
+Eigen::MatrixXd StepBasis(int p, const std::vector<int>& held, bool all_free) {
+  Eigen::MatrixXd C(static_cast<Eigen::Index>(held.size()) + (all_free ? 1 : 0), p);
+  C.setZero();
+  for (size_t r = 0; r < held.size(); ++r) C(static_cast<Eigen::Index>(r), held[r]) = 1.0;
+  if (all_free) C.row(C.rows() - 1).setOnes();
+  if (C.rows() == 0) return Eigen::MatrixXd::Identity(p, p);
+  // The right singular vectors beyond C's rank span its null space.
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(C, Eigen::ComputeFullV);
+  return svd.matrixV().rightCols(p - svd.rank());
+}
+
+// Levenberg-Marquardt from the run's best point on the free log-weights, the steps kept inside
+// the bounds (a coordinate at a bound that the descent would push out is held there) and, with
+// every weight free, on sum z = 0. `least_absolute` false: Gauss-Newton on the mean squared
+// error. True: on the mean error itself, by iteratively reweighted least squares (weights
+// 1 / |r_i|, whose quadratic model lies above sum |r_i| and touches it at the current point, so a
+// step that lowers the model lowers the mean error to first order). A step is kept only where it
+// lowers the objective evaluated by the predictions.
+DescentEnd DescendByGaussNewton(Run& run, bool least_absolute) {
+  const int p = static_cast<int>(run.free_joints.size());
+  const auto objective = [&](const ErrorTotals& t) {
+    return least_absolute ? t.mean : t.mean_square;
+  };
+  if (run.OutOfBudget()) return DescentEnd::kOutOfBudget;
+  Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(run.best_z.data(), p);
+  ErrorTotals at = run.Linearise(run.best_z);
+  double lambda = 1e-4;
+  for (int iteration = 0; iteration < kMaxGaussNewtonIterations; ++iteration) {
+    if (!at.jacobian) return DescentEnd::kNoDerivative;
+    const Eigen::MatrixXd J = FreeColumns(*at.jacobian, run.free_joints);
+    const Eigen::VectorXd w =
+        least_absolute
+            ? Eigen::VectorXd(
+                  at.residuals.cwiseAbs().cwiseMax(kMinAbsoluteResidualRad).cwiseInverse())
+            : Eigen::VectorXd::Ones(at.residuals.size());
+    const Eigen::MatrixXd A = J.transpose() * w.asDiagonal() * J;
+    const Eigen::VectorXd g = J.transpose() * w.cwiseProduct(at.residuals);
+    const double value = objective(at);
+    const auto at_upper = [&](int i) { return z[i] >= run.L() - 1e-12; };
+    const auto at_lower = [&](int i) { return z[i] <= -run.L() + 1e-12; };
+    for (bool accepted = false; !accepted;) {
+      if (lambda > 1e12) return DescentEnd::kStalled;
+      // The damped step with the coordinates it would push out of the bounds held, one more
+      // each time, until it pushes none out.
+      std::vector<int> held;
+      Eigen::VectorXd step;
+      for (;;) {
+        const Eigen::MatrixXd Z = StepBasis(p, held, run.all_free);
+        if (Z.cols() == 0) return DescentEnd::kStalled;
+        const Eigen::MatrixXd A_z = Z.transpose() * A * Z;
+        Eigen::MatrixXd damped = A_z;
+        damped.diagonal().array() +=
+            lambda * (A_z.diagonal().array() + 1e-12 * std::max(A_z.diagonal().maxCoeff(), 1e-300));
+        step = Z * Eigen::VectorXd(-damped.ldlt().solve(Z.transpose() * g));
+        if (!step.allFinite()) return DescentEnd::kStalled;
+        int out = -1;
+        for (int i = 0; i < p && out < 0; ++i) {
+          if ((at_upper(i) && step[i] > 0.0) || (at_lower(i) && step[i] < 0.0)) out = i;
+        }
+        if (out < 0) break;
+        held.push_back(out);
+      }
+      double t = 1.0;  // as far as the bounds allow
+      for (int i = 0; i < p; ++i) {
+        if (step[i] > 0.0 && !at_upper(i)) t = std::min(t, (run.L() - z[i]) / step[i]);
+        if (step[i] < 0.0 && !at_lower(i)) t = std::min(t, (-run.L() - z[i]) / step[i]);
+      }
+      if (!(t * step.norm() > 1e-13)) {
+        lambda *= 4.0;
+        continue;
+      }
+      const Eigen::VectorXd next_z = z + t * step;
+      if (run.OutOfBudget()) return DescentEnd::kOutOfBudget;
+      ErrorTotals next = run.Linearise(std::vector<double>(next_z.data(), next_z.data() + p));
+      if (t * step.norm() < kDiscontinuityStep &&
+          objective(next) > value + kDiscontinuityRise * value + kDiscontinuityFloor) {
+        run.met_discontinuity = true;
+        return DescentEnd::kStalled;  // against it: shorter steps would only rise the same way
+      }
+      if (objective(next) < value) {
+        accepted = true;
+        z = next_z;
+        at = std::move(next);
+        lambda = std::max(lambda / 3.0, 1e-12);
+        if (value - objective(at) <= 1e-15 * value) return DescentEnd::kStalled;
+      } else {
+        lambda *= 4.0;
+      }
+    }
+  }
+  return DescentEnd::kStalled;
+}
+
+// The standard errors of the free log-weights at `totals`' point (Gauss-Newton's approximation:
+// the residuals independent with one variance, estimated from them over m - p degrees of
+// freedom); zero for the fixed weights; nullopt without derivatives or degrees of freedom.
+// Directions the residuals barely see (singular values of J Z below kUndeterminedSingular x the
+// largest) are left out of the covariance, and every weight with a part in one of them (above
+// kUndeterminedPart, the direction taken with the common factor that makes it sparsest where
+// every weight is free) has an infinite standard error: the data do not determine it.
+std::optional<JointWeights> LogWeightStandardErrors(const ErrorTotals& totals,
+                                                    const std::vector<int>& free_joints,
+                                                    bool all_free) {
+  constexpr double kUndeterminedSingular = 1e-6;
+  constexpr double kUndeterminedPart = 1e-2;
+  if (!totals.jacobian) return std::nullopt;
+  const int p = static_cast<int>(free_joints.size());
+  const int identified = p - (all_free ? 1 : 0);
+  const int m = static_cast<int>(totals.residuals.size());
+  if (m <= identified) return std::nullopt;
+  // With every weight free the scale is not identified: the steps keep the geometric mean.
+  const Eigen::MatrixXd Z = StepBasis(p, {}, all_free);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(FreeColumns(*totals.jacobian, free_joints) * Z,
+                                              Eigen::ComputeThinV);
+  const Eigen::VectorXd sv = svd.singularValues();
+  if (!(sv.size() > 0 && sv[0] > 0.0)) return std::nullopt;
+  Eigen::MatrixXd covariance = Eigen::MatrixXd::Zero(p, p);
+  std::vector<char> undetermined(p, 0);
+  for (Eigen::Index i = 0; i < sv.size(); ++i) {
+    Eigen::VectorXd direction = Z * svd.matrixV().col(i);
+    if (sv[i] > kUndeterminedSingular * sv[0]) {
+      covariance += direction * direction.transpose() / (sv[i] * sv[i]);
+      continue;
+    }
+    if (all_free) {  // the common factor is free: the sparsest form subtracts the median
+      std::vector<double> sorted(direction.data(), direction.data() + p);
+      std::nth_element(sorted.begin(), sorted.begin() + p / 2, sorted.end());
+      direction.array() -= sorted[p / 2];
+    }
+    direction /= direction.cwiseAbs().maxCoeff();
+    for (int j = 0; j < p; ++j) undetermined[j] |= std::abs(direction[j]) > kUndeterminedPart;
+  }
+  const double variance = totals.residuals.squaredNorm() / (m - identified);
+  JointWeights se = JointWeights::Zero();
+  for (int i = 0; i < p; ++i) {
+    se[free_joints[i]] = undetermined[i] ? std::numeric_limits<double>::infinity()
+                                         : std::sqrt(covariance(i, i) * variance);
+  }
+  return se;
 }
 
 double GeometricMean(const JointWeights& k) { return std::exp(k.array().log().mean()); }
@@ -365,6 +645,32 @@ WeightFitResult FitWeights(const std::vector<WeightFitSample>& samples,
     run.budget = budget;
     bool converged = n == 0;
     if (n > 0) {
+      // First by derivatives: Gauss-Newton on the mean squared error, then on the mean error, then
+      // the coordinate check; while the check gains, the least-absolute descent goes on from its
+      // point.
+      int walls = 0;
+      for (int pass = 0; pass < kMaxDerivativePasses; ++pass) {
+        run.met_discontinuity = false;
+        DescentEnd end = DescentEnd::kStalled;
+        if (pass == 0) end = DescendByGaussNewton(run, false);
+        if (end == DescentEnd::kStalled && !run.met_discontinuity)
+          end = DescendByGaussNewton(run, true);
+        if (end != DescentEnd::kStalled) break;
+        // Against a discontinuity the point may have lower values along it that neither
+        // derivatives nor single coordinates find. The coordinate check may lead away from it;
+        // against discontinuities again and again, the derivative-free search goes on instead.
+        walls += run.met_discontinuity ? 1 : 0;
+        if (walls >= kMaxDiscontinuities) break;
+        const CheckEnd check = CheckCoordinateSteps(run);
+        if (check == CheckEnd::kOutOfBudget) break;
+        if (check == CheckEnd::kHolds) {
+          converged = !run.met_discontinuity;
+          break;
+        }
+      }
+    }
+    if (!converged && !run.stopped && run.evaluations < budget) {
+      report.derivative_free_search = true;
       // Rounds of two phases from the best point so far, until the budget is spent or a round
       // gains nothing: Brent's principal-axis method (PRAXIS), which learns the valleys of this
       // ill-conditioned problem, on the mean squared error (smooth where the mean error has a kink
@@ -403,10 +709,11 @@ WeightFitResult FitWeights(const std::vector<WeightFitSample>& samples,
           if (run.error) std::rethrow_exception(run.error);
         }
         if (run.stopped || run.best_value < round_start - 1e-12) continue;  // the rounds still gain
-        const double before_polish = run.best_value;
-        converged = PolishByCoordinateSteps(run);
-        if (!converged || !(run.best_value < before_polish - kImprovementRad)) break;
-        converged = false;  // a coordinate step gained: search on from there
+        if (!PolishByCoordinateSteps(run)) break;                           // out of budget
+        const CheckEnd check = CheckCoordinateSteps(run);
+        if (check == CheckEnd::kOutOfBudget) break;
+        converged = check == CheckEnd::kHolds;
+        if (converged) break;  // otherwise a coordinate step gained: search on from there
       }
     }
     report.fitted = run.WeightsAt(run.best_z);
@@ -433,6 +740,11 @@ WeightFitResult FitWeights(const std::vector<WeightFitSample>& samples,
       Evaluate(prepared, result.weights, options.angle_mode, options.parallel_for);
   result.mean_error_rad = best.mean;
   result.summary = SummariseAngularErrors(best.errors);
+  if (!result.stopped) {
+    result.log_weight_standard_errors = LogWeightStandardErrors(
+        Evaluate(prepared, result.weights, options.angle_mode, options.parallel_for, true),
+        free_joints, all_free);
+  }
   return result;
 }
 

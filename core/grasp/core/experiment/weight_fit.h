@@ -75,6 +75,10 @@ struct WeightFitRun {
   /// free, all then rescaled to the start's geometric mean), as far as the step keeps the bounds;
   /// kIterationLimit when the budget ran out first; kFailure when stopped.
   SolverStatus status{SolverStatus::kFailure};
+  /// Whether the derivative-free search ran: where the descent by derivatives could not finish (a
+  /// derivative did not exist on its way, it met a discontinuity of the mean error, or its passes
+  /// ran out before the coordinate check held).
+  bool derivative_free_search{false};
 };
 
 struct WeightFitResult {
@@ -89,6 +93,18 @@ struct WeightFitResult {
   /// Index into `runs` of the best.
   int best_run{0};
   std::vector<WeightFitRun> runs;
+  /// The standard error of each fitted log-weight ln k_j (12; 0 for the weights held fixed), from
+  /// the Jacobian of the residuals at the fitted weights: sqrt of the diagonal of
+  /// s^2 (J'J)^-1, s^2 = sum r^2 / (m - p) over the m finger errors (signed in plane) and the p
+  /// identified weights (with every weight free the scale is not identified: p = 11 and the
+  /// pseudo-inverse holds the geometric mean). The Gauss-Newton approximation: it treats the
+  /// errors as independent with one variance. Directions of the log-weights that change the
+  /// residuals by less than 1e-6 of the most sensitive one are left out, and every weight with a
+  /// part in one of them (above 1e-2 of the direction's largest, in its sparsest form where every
+  /// weight is free) has an infinite standard error: the data do not determine it (its joint's
+  /// torque no longer matters, or other weights can make up for it). Unset where a derivative does
+  /// not exist at the fitted weights (a kink), when m <= p, or when the fit was stopped.
+  std::optional<JointWeights> log_weight_standard_errors;
   /// `should_stop` stopped the fit before it finished.
   bool stopped{false};
 };
@@ -98,14 +114,18 @@ struct WeightFitResult {
 double MeanAngularError(const std::vector<WeightFitSample>& samples, const JointWeights& k,
                         AngularErrorMode mode, AngularErrorSummary* summary = nullptr);
 
-/// Fits K: for each start a derivative-free local search on the free log-weights, bounded to
-/// `max_log_change` around the start: rounds of NLopt's PRAXIS on the mean squared error, then
-/// Sbplx on the mean error, each round from the best point so far, until a round gains nothing;
-/// then a coordinate search (the steps of WeightFitRun::status) from the best point, and more
-/// rounds when it gained, until none does or the budget is spent. The best run wins. Every run's
-/// result is at least as good as its start (the search keeps its best point), every point it
-/// evaluates lies inside the bounds, and the fit is deterministic. Each run is a local search: the
-/// guarantee is its coordinate check, not a global optimum over the bounds.
+/// Fits K: for each start a local search on the free log-weights, bounded to `max_log_change`
+/// around the start. First by derivatives (min_torque_sensitivity.h for the predictions,
+/// AngularResidual for the errors): Levenberg-Marquardt on the mean squared error, then on the
+/// mean error by iteratively reweighted least squares, then the coordinate check (the steps of
+/// WeightFitRun::status), the last two again while the check gains. Where a derivative does not
+/// exist on the way or the passes run out, the derivative-free search takes over with the
+/// remaining budget: rounds of NLopt's PRAXIS on the mean squared error, then Sbplx on the mean
+/// error, each round from the best point so far, until a round gains nothing; then the coordinate
+/// check again, and more rounds when it gained, until none does or the budget is spent. The best
+/// run wins. Every run's result is at least as good as its start (the search keeps its best
+/// point), every point it evaluates lies inside the bounds, and the fit is deterministic. Each run
+/// is a local search: the guarantee is its coordinate check, not a global optimum over the bounds.
 /// @throws GraspError for no samples, a sample that is not a minimum-torque condition, a sample
 /// without a defined angular error, no free weight, or a start with a non-positive weight.
 WeightFitResult FitWeights(const std::vector<WeightFitSample>& samples,

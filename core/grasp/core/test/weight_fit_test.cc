@@ -125,14 +125,17 @@ TEST_P(FitWeightsRecovery, RecoversThePredictionsOfAKnownK) {
   // Each of Kh's or Kb's weights multiplied by a random factor (log-normal, sd 0.7).
   const JointWeights truth = KnownWeights(GetParam().first, GetParam().second);
   const auto samples = SamplesGeneratedWith(truth, 15);
-  // Twice the default budget: the derivative-free search is slow to finish the last tenths of a
-  // degree with 11 free weights. With the default 3,000 evaluations per start, Kb-seed-8 ends its
-  // best run at 0.30 deg (every run stopped by its budget, reported as such); with 6,000 at
-  // 0.0045 deg. A fit by derivatives (issue 20) is the real cure.
-  WeightFitOptions options;
-  options.max_evaluations_per_start = 6000;
+  // The default budget. (The derivative-free search alone, before the descent by derivatives,
+  // needed 6,000 evaluations per start to reach 0.0045 deg on Kb-seed-8.)
+  const WeightFitOptions options;
   const WeightFitResult fit = FitWeights(samples, options);
-  EXPECT_LT(fit.mean_error_rad, 0.1 * kDeg) << fit.weights.transpose();
+  EXPECT_LT(fit.mean_error_rad, 0.01 * kDeg) << fit.weights.transpose();
+  // By derivatives: the best run converged without the derivative-free search, in a few hundred
+  // evaluations.
+  const WeightFitRun& best = fit.runs[fit.best_run];
+  EXPECT_EQ(best.status, SolverStatus::kConverged);
+  EXPECT_FALSE(best.derivative_free_search);
+  EXPECT_LT(best.evaluations, 1500);
   ExpectHonestRuns(samples, options, fit);
   ASSERT_EQ(fit.runs.size(), 3u);
   EXPECT_EQ(fit.runs[0].name, "Kb");
@@ -150,7 +153,7 @@ TEST_P(FitWeightsRecovery, RecoversThePredictionsOfAKnownK) {
   EXPECT_DOUBLE_EQ(fit.mean_error_rad, fit.runs[fit.best_run].final_error_rad);
   // Its predictions on new conditions match the truth's too (it found K, not a coincidence).
   const auto fresh = SamplesGeneratedWith(truth, 7);
-  EXPECT_LT(MeanAngularError(fresh, fit.weights, AngularErrorMode::kInPlane), 0.2 * kDeg);
+  EXPECT_LT(MeanAngularError(fresh, fit.weights, AngularErrorMode::kInPlane), 0.02 * kDeg);
   // The report per finger is the summary of those errors.
   EXPECT_EQ(fit.summary.overall.count(), 3 * 15);
   EXPECT_NEAR(*fit.summary.overall.mean_rad(), fit.mean_error_rad, 1e-15);
@@ -228,6 +231,86 @@ TEST(FitWeights, OnlyTheFreeWeightsMove) {
   EXPECT_LT(fit.mean_error_rad, 0.1 * kDeg) << fit.weights.transpose();
   const auto fresh = SamplesGeneratedWith(truth, 7);
   EXPECT_LT(MeanAngularError(fresh, fit.weights, AngularErrorMode::kInPlane), 0.2 * kDeg);
+}
+
+// Forces generated with `truth`, each finger's direction then turned about the contact plane's
+// normal by a seeded Gaussian angle (sd `noise_rad`).
+std::vector<WeightFitSample> NoisySamples(const JointWeights& truth, int n, double noise_rad,
+                                          unsigned seed) {
+  std::vector<WeightFitSample> samples = SamplesGeneratedWith(truth, n);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> angle(0.0, noise_rad);
+  for (WeightFitSample& s : samples) {
+    const Vector3 normal = ComputeContactPlane(s.condition.contacts).normal;
+    for (int f = 0; f < kNumFingers; ++f) {
+      s.observed.segment<3>(3 * f) =
+          Eigen::AngleAxisd(angle(rng), normal) * s.observed.segment<3>(3 * f);
+    }
+  }
+  return samples;
+}
+
+TEST(FitWeights, StandardErrorsCoverTheTruthAndGrowWithTheNoise) {
+  // Five free weights, all determined by these conditions (the others fixed at the truth's, Kb),
+  // 40 conditions, directions turned by 1 deg and by 3 deg of noise. (With the middle finger's
+  // second weight free too, or another seed, a weight can wander to its bound along a valley the
+  // data hardly see: its standard error is then infinite, and the others', being local, no longer
+  // cover the truth.)
+  const std::array<int, 5> free = {0, 2, 5, 6, 11};
+  JointWeights truth = PresetWeights(WeightPreset::kBiomechanical);
+  WeightFitOptions options;
+  options.free.fill(false);
+  for (int j : free) {
+    options.free[j] = true;
+    truth[j] *= 1.0 + 0.15 * j;
+  }
+  std::array<JointWeights, 2> se;
+  for (int level = 0; level < 2; ++level) {
+    const double noise = (level == 0 ? 1.0 : 3.0) * kDeg;
+    const auto samples = NoisySamples(truth, 40, noise, 11);
+    const WeightFitResult fit = FitWeights(samples, options);
+    // The fit explains the forces about as well as the truth does, a little better (it adapts to
+    // the noise).
+    EXPECT_LT(fit.mean_error_rad, MeanAngularError(samples, truth, AngularErrorMode::kInPlane));
+    ASSERT_TRUE(fit.log_weight_standard_errors.has_value());
+    se[level] = *fit.log_weight_standard_errors;
+    for (int j = 0; j < kNumJoints; ++j) {
+      if (!options.free[j]) {
+        EXPECT_EQ(se[level][j], 0.0) << j;
+        continue;
+      }
+      EXPECT_GT(se[level][j], 0.0) << j;
+      EXPECT_TRUE(std::isfinite(se[level][j])) << j;
+      // Within 3 standard errors of the truth: fails if the errors are too small by a large
+      // factor.
+      EXPECT_LT(std::abs(std::log(fit.weights[j] / truth[j])), 3.0 * se[level][j])
+          << "joint " << j << " noise " << noise / kDeg << " deg: fitted " << fit.weights[j]
+          << ", truth " << truth[j] << ", se " << se[level][j];
+    }
+  }
+  // Three times the noise, larger standard errors, roughly in proportion (the fitted point moves
+  // too, so not exactly).
+  for (int j : free) {
+    EXPECT_GT(se[1][j] / se[0][j], 1.5) << j;
+    EXPECT_LT(se[1][j] / se[0][j], 4.5) << j;
+  }
+}
+
+TEST(FitWeights, AWeightTheDataDoNotDetermineHasAnInfiniteStandardError) {
+  // The thumb's first weight wanders to its bound on these noisy forces (seed 12): its joint's
+  // torque no longer matters there.
+  JointWeights truth = PresetWeights(WeightPreset::kBiomechanical);
+  WeightFitOptions options;
+  options.free.fill(false);
+  for (int j : {0, 2, 5, 6, 11}) {
+    options.free[j] = true;
+    truth[j] *= 1.0 + 0.15 * j;
+  }
+  const WeightFitResult fit = FitWeights(NoisySamples(truth, 40, 1.0 * kDeg, 12), options);
+  ASSERT_TRUE(fit.log_weight_standard_errors.has_value());
+  EXPECT_NEAR(std::abs(std::log(fit.weights[0] / options.base[0])), options.max_log_change, 1e-9);
+  EXPECT_TRUE(std::isinf((*fit.log_weight_standard_errors)[0]));
+  for (int j : {2, 5, 6, 11}) EXPECT_TRUE(std::isfinite((*fit.log_weight_standard_errors)[j])) << j;
 }
 
 TEST(FitWeights, NeverWorseThanItsStartEvenWithATinyBudget) {
