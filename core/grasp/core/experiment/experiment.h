@@ -39,6 +39,9 @@ struct ExperimentCondition {
   bool own_hand{false};
   /// The contact forces observed (9, N, in O; thumb, index, middle); unset: none observed.
   std::optional<ContactForces> observed;
+  /// Who was recorded, when the experiment pools several people; empty: not said. A model
+  /// comparison (model_comparison.h) can hold each subject out in turn.
+  std::string subject;
 };
 
 /// Runs body(i) for every i in [0, count), in any order and perhaps in parallel, and returns when
