@@ -33,7 +33,7 @@ FingerAngularErrors ComputeAngularErrors(const ContactPlane& plane, const Contac
 /// (weight_fit.h).
 struct AngularResidual {
   /// kInPlane: the signed angle from the observed to the predicted in-plane force, rad in
-  /// (-pi, pi], positive counterclockwise about the plane's normal; k3d: the angle, rad in [0, pi].
+  /// [-pi, pi], positive counterclockwise about the plane's normal; k3d: the angle, rad in [0, pi].
   /// Either way |value_rad| is ComputeAngularErrors' error, to rounding.
   double value_rad{0.0};
   /// d value_rad / d predicted force (3, rad/N, in O). k3d: zero where the angle is below 1e-12

@@ -77,6 +77,9 @@ std::optional<EstimateWithInterval> Bootstrap(const ErrorSums& a, const ErrorSum
       values.push_back(*v);
     }
   }
+  // A resample without any defined error (possible only when few conditions have one) is left
+  // out; with none left there is no interval.
+  if (values.empty()) return std::nullopt;
   std::sort(values.begin(), values.end());
   const auto quantile = [&](double q) {  // linear between order statistics (type 7)
     const double h = q * static_cast<double>(values.size() - 1);
@@ -289,10 +292,20 @@ ComparisonResult CompareModels(const std::vector<ExperimentCondition>& condition
       fit.should_stop = options.experiment.should_stop;
       for (int f = 0; f < result.folds; ++f) {
         std::vector<WeightFitSample> training;
+        std::vector<int> training_index;  // the condition of each training sample
         for (size_t i = 0; i < samples->size(); ++i) {
-          if (result.fold_of_condition[i] != f) training.push_back((*samples)[i]);
+          if (result.fold_of_condition[i] != f) {
+            training.push_back((*samples)[i]);
+            training_index.push_back(static_cast<int>(i));
+          }
         }
-        const WeightFitResult fitted = FitWeights(training, fit);
+        WeightFitResult fitted;
+        try {
+          fitted = FitWeights(training, fit);
+        } catch (const IndexedGraspError& e) {  // samples[j] of the training set: its condition
+          throw IndexedGraspError("conditions", training_index[e.index()], e.item_field(),
+                                  e.rule());
+        }
         if (fitted.stopped || stop()) {
           result.stopped = true;
           return result;
@@ -300,7 +313,12 @@ ComparisonResult CompareModels(const std::vector<ExperimentCondition>& condition
         score.fold_weights.push_back(fitted.weights);
         PredictHeldOut(*samples, fold_members[f], fitted.weights, mode, &score);
       }
-      const WeightFitResult all = FitWeights(*samples, fit);
+      WeightFitResult all;
+      try {
+        all = FitWeights(*samples, fit);
+      } catch (const IndexedGraspError& e) {  // samples[i] is conditions[i]
+        throw IndexedGraspError("conditions", e.index(), e.item_field(), e.rule());
+      }
       if (all.stopped) {
         result.stopped = true;
         return result;

@@ -7,6 +7,7 @@
 #include <exception>
 #include <limits>
 #include <memory>
+#include <numbers>
 #include <numeric>
 
 #include "grasp/core/grasp_error.h"
@@ -154,7 +155,7 @@ NloptOptimizer MakeOptimizer(nlopt_algorithm algorithm, unsigned n) {
 // One run's search space. The free log-weights relative to the start, z (one per free joint),
 // lie in the box |z_j| <= L = max_log_change. With some weights fixed the parameters are z. With
 // every weight free the scale is held, sum z = 0, and the box and that plane are reached through
-// 11 parameters x in [-2L, 2L] (the 12th is 0): z = clamp(x - c, -L, L) with c such that the z sum
+// 11 parameters x in [-L, L] (the 12th is 0): z = clamp(x - c, -L, L) with c such that the z sum
 // to 0. That map is continuous, onto the feasible set (z itself, shifted by its last value, is a
 // preimage), and the identity up to a shift inside it, so every point a search visits is inside
 // the bounds.
@@ -336,8 +337,8 @@ bool PolishByCoordinateSteps(Run& run) {
 
 enum class CheckEnd { kHolds, kGained, kOutOfBudget };
 
-// The coordinate check alone, every step from the best point z0: kGained when one lowers the
-// mean error by more than kImprovementRad (the run's best point is then the best such step);
+// The coordinate check alone, every step from the best point z0: kGained at the first that lowers
+// the mean error by more than kImprovementRad (the run's best point is then that step);
 // kHolds when none does, the run's best point then z0 itself (a step that lowered it by less is
 // not taken, so that the point reported is the point checked).
 CheckEnd CheckCoordinateSteps(Run& run) {
@@ -455,8 +456,10 @@ DescentEnd DescendByGaussNewton(Run& run, bool least_absolute) {
             lambda * (A_z.diagonal().array() + 1e-12 * std::max(A_z.diagonal().maxCoeff(), 1e-300));
         step = Z * Eigen::VectorXd(-damped.ldlt().solve(Z.transpose() * g));
         if (!step.allFinite()) return DescentEnd::kStalled;
+        for (int i : held) step[i] = 0.0;  // rounding of the basis aside, they do not move
         int out = -1;
         for (int i = 0; i < p && out < 0; ++i) {
+          if (std::find(held.begin(), held.end(), i) != held.end()) continue;
           if ((at_upper(i) && step[i] > 0.0) || (at_lower(i) && step[i] < 0.0)) out = i;
         }
         if (out < 0) break;
@@ -471,7 +474,8 @@ DescentEnd DescendByGaussNewton(Run& run, bool least_absolute) {
         lambda *= 4.0;
         continue;
       }
-      const Eigen::VectorXd next_z = z + t * step;
+      // On the bound exactly where the step reaches it (rounding must not leave it an ulp out).
+      const Eigen::VectorXd next_z = (z + t * step).cwiseMax(-run.L()).cwiseMin(run.L());
       if (run.OutOfBudget()) return DescentEnd::kOutOfBudget;
       ErrorTotals next = run.Linearise(std::vector<double>(next_z.data(), next_z.data() + p));
       if (t * step.norm() < kDiscontinuityStep &&
@@ -532,7 +536,11 @@ std::optional<JointWeights> LogWeightStandardErrors(const ErrorTotals& totals,
     direction /= direction.cwiseAbs().maxCoeff();
     for (int j = 0; j < p; ++j) undetermined[j] |= std::abs(direction[j]) > kUndeterminedPart;
   }
-  const double variance = totals.residuals.squaredNorm() / (m - identified);
+  // The fit minimises the mean |r|, not the mean r^2: the least-absolute estimator's asymptotic
+  // covariance is (J'J)^-1 / (4 f(0)^2), f the residuals' density, which for normal residuals is
+  // (pi / 2) sigma^2 (J'J)^-1.
+  const double variance =
+      std::numbers::pi / 2.0 * totals.residuals.squaredNorm() / (m - identified);
   JointWeights se = JointWeights::Zero();
   for (int i = 0; i < p; ++i) {
     se[free_joints[i]] = undetermined[i] ? std::numeric_limits<double>::infinity()

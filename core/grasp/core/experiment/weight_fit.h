@@ -76,8 +76,9 @@ struct WeightFitRun {
   /// kIterationLimit when the budget ran out first; kFailure when stopped.
   SolverStatus status{SolverStatus::kFailure};
   /// Whether the derivative-free search ran: where the descent by derivatives could not finish (a
-  /// derivative did not exist on its way, it met a discontinuity of the mean error, or its passes
-  /// ran out before the coordinate check held).
+  /// derivative did not exist on its way; three of its descents ended against a discontinuity of
+  /// the mean error, or the coordinate check held at a point against one; or its 30 passes ran
+  /// out before the check held).
   bool derivative_free_search{false};
 };
 
@@ -95,15 +96,17 @@ struct WeightFitResult {
   std::vector<WeightFitRun> runs;
   /// The standard error of each fitted log-weight ln k_j (12; 0 for the weights held fixed), from
   /// the Jacobian of the residuals at the fitted weights: sqrt of the diagonal of
-  /// s^2 (J'J)^-1, s^2 = sum r^2 / (m - p) over the m finger errors (signed in plane) and the p
-  /// identified weights (with every weight free the scale is not identified: p = 11 and the
-  /// pseudo-inverse holds the geometric mean). The Gauss-Newton approximation: it treats the
-  /// errors as independent with one variance. Directions of the log-weights that change the
-  /// residuals by less than 1e-6 of the most sensitive one are left out, and every weight with a
-  /// part in one of them (above 1e-2 of the direction's largest, in its sparsest form where every
-  /// weight is free) has an infinite standard error: the data do not determine it (its joint's
-  /// torque no longer matters, or other weights can make up for it). Unset where a derivative does
-  /// not exist at the fitted weights (a kink), when m <= p, or when the fit was stopped.
+  /// (pi/2) s^2 (J'J)^-1, s^2 = sum r^2 / (m - p) over the m finger errors (signed in plane) and
+  /// the p identified weights (with every weight free the scale is not identified: p = 11 and the
+  /// pseudo-inverse holds the geometric mean); pi/2 because the fit minimises the mean |r| (the
+  /// least-absolute estimator's asymptotic variance, for normal residuals). Linearised: it treats
+  /// the errors as independent and normal with one variance, and a weight at its bound as inside.
+  /// Directions of the log-weights that change the residuals by less than 1e-6 of the most
+  /// sensitive one are left out, and every weight with a part in one of them (above 1e-2 of the
+  /// direction's largest, in its sparsest form where every weight is free) has an infinite standard
+  /// error: the data do not determine it (its joint's torque no longer matters, or other weights
+  /// can make up for it). Unset where a derivative does not exist at the fitted weights (a kink),
+  /// when m <= p, or when the fit was stopped.
   std::optional<JointWeights> log_weight_standard_errors;
   /// `should_stop` stopped the fit before it finished.
   bool stopped{false};

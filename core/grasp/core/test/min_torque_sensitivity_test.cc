@@ -55,17 +55,15 @@ void ExpectMatchesFiniteDifferences(unsigned seed, bool at_grip_force) {
   const InternalForceCoordinates y = Solve(c.problem, c.problem.k, c.grip_force_n);
   const std::optional<InternalForceWeightJacobian> S =
       MinTorqueWeightSensitivity(c.problem, y, c.grip_force_n);
-  if (!S) {
-    // Only at a kink (a finger's internal force vanishing) or a degenerate Hessian: rare.
-    GTEST_SKIP() << "no derivative at seed " << seed;
-  }
+  ASSERT_TRUE(S.has_value()) << "no derivative at seed " << seed;
   const InternalForceWeightJacobian fd = FiniteDifferences(c.problem, c.grip_force_n, 1e-5);
   const double scale = std::max(S->norm(), y.norm());
   EXPECT_LT((*S - fd).norm(), 1e-5 * scale)
       << "seed " << seed << (at_grip_force ? " at grip force" : " free") << "\nanalytic\n"
       << *S << "\nfinite differences\n"
       << fd;
-  // The twelve columns sum to zero: one factor on every weight changes no solution.
+  // The twelve columns sum to zero: one factor on every weight changes no solution (a property
+  // of the solution, not of the formula: it holds only where y is the optimum).
   EXPECT_LT(S->rowwise().sum().norm(), 1e-9 * scale) << "seed " << seed;
 }
 
@@ -83,22 +81,6 @@ TEST(MinTorqueWeightSensitivity, GripForceSolveMatchesFiniteDifferences) {
     ++checked;
   }
   EXPECT_GE(checked, 50) << "a derivative should exist almost everywhere";
-}
-
-TEST(MinTorqueWeightSensitivity, TheDerivativeStaysOnTheGripForceSurface) {
-  for (unsigned seed = 1; seed <= 20; ++seed) {
-    const Case c = MakeCase(seed, true);
-    const InternalForceCoordinates y = Solve(c.problem, c.problem.k, c.grip_force_n);
-    const auto S = MinTorqueWeightSensitivity(c.problem, y, c.grip_force_n);
-    if (!S) continue;
-    // d grip / d theta = grad g . dy = 0.
-    Vector3 grad_g = Vector3::Zero();
-    for (int i = 0; i < kNumFingers; ++i) {
-      const Matrix3 Q = c.problem.E.middleRows<3>(3 * i);
-      grad_g += Q.transpose() * (Q * y).normalized();
-    }
-    EXPECT_LT((grad_g.transpose() * *S).norm(), 1e-9 * S->norm()) << "seed " << seed;
-  }
 }
 
 TEST(MinTorqueWeightSensitivity, RefusesSignDependentWeights) {

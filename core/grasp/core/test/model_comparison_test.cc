@@ -290,6 +290,15 @@ TEST(CompareModels, RefusesWhatItCannotCompareNamingTheField) {
   unobserved[2].observed.reset();
   expect_field([&] { CompareModels(unobserved, {Fixed("Kh", WeightPreset::kHeuristic)}); },
                "conditions[2].observed");
+  // A fit's refusal names the condition, not its place in a fold's training set: condition 1
+  // (neither grip force nor load: no direction to compare) is training sample 0 of fold 0.
+  auto directionless = conditions;
+  directionless[1].condition.grip_force_n.reset();
+  directionless[1].condition.w_ext.setZero();
+  ComparisonCandidate fitted = Fixed("fitted", WeightPreset::kHeuristic);
+  fitted.fitted_weights.emplace();
+  fitted.fitted_weights->fill(true);
+  expect_field([&] { CompareModels(directionless, {fitted}); }, "conditions[1]");
   ComparisonOptions options;
   options.bootstrap_samples = 10;
   expect_field([&] { CompareModels(conditions, {Fixed("Kh", WeightPreset::kHeuristic)}, options); },

@@ -308,7 +308,8 @@ TEST(FitWeights, AWeightTheDataDoNotDetermineHasAnInfiniteStandardError) {
   }
   const WeightFitResult fit = FitWeights(NoisySamples(truth, 40, 1.0 * kDeg, 12), options);
   ASSERT_TRUE(fit.log_weight_standard_errors.has_value());
-  EXPECT_NEAR(std::abs(std::log(fit.weights[0] / options.base[0])), options.max_log_change, 1e-9);
+  EXPECT_NEAR(std::abs(std::log(fit.weights[0] / fit.runs[fit.best_run].initial[0])),
+              options.max_log_change, 1e-9);
   EXPECT_TRUE(std::isinf((*fit.log_weight_standard_errors)[0]));
   for (int j : {2, 5, 6, 11}) EXPECT_TRUE(std::isfinite((*fit.log_weight_standard_errors)[j])) << j;
 }
