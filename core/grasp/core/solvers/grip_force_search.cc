@@ -38,6 +38,16 @@ constexpr unsigned kSphereSeed = 20261214;
 // C^2) a ring's local minimum may lie and still be refined.
 constexpr int kRingKinks = 2;
 constexpr std::array<double, 5> kKinkRingRadii{0.01, 0.03, 0.08, 0.18, 0.35};
+const std::array<double, kKinkRingRadii.size()> kKinkRingCos = [] {
+  std::array<double, kKinkRingRadii.size()> c{};
+  for (size_t k = 0; k < c.size(); ++k) c[k] = std::cos(kKinkRingRadii[k]);
+  return c;
+}();
+const std::array<double, kKinkRingRadii.size()> kKinkRingSin = [] {
+  std::array<double, kKinkRingRadii.size()> s{};
+  for (size_t k = 0; k < s.size(); ++k) s[k] = std::sin(kKinkRingRadii[k]);
+  return s;
+}();
 constexpr int kKinkRingDirections = 12;
 constexpr double kKinkRingMargin = 0.05;
 
@@ -53,6 +63,10 @@ struct Sizes {
   using Torques = Eigen::Matrix<double, kNumJoints, N, 0, kNumJoints, kMax>;
   using Forces = Eigen::Matrix<double, kNumForceComponents, N, 0, kNumForceComponents, kMax>;
   using Chart = Eigen::Matrix<double, N, kChart, 0, kMax, kMax - 1>;
+  static constexpr int kAugmented = N == Eigen::Dynamic ? Eigen::Dynamic : N + 1;
+  using Augmented = Eigen::Matrix<double, kAugmented, kAugmented, 0, kMax + 1, kMax + 1>;
+  using Residual = Eigen::Matrix<double, kAugmented, N, 0, kMax + 1, kMax>;
+  using ResidualVector = Eigen::Matrix<double, kAugmented, 1, 0, kMax + 1, 1>;
 };
 
 // Unknowns that move no internal force (Phi v = 0: with three soft fingers, normal torques that
@@ -81,12 +95,15 @@ struct Normalised {
   bool piecewise{false};
   // t*(w) = -L kp (a + B w) for symmetric weights (L = (kp B0)^+), the start of Newton otherwise.
   NullSolve L;
-  // C^2 = |A w + b|^2 for symmetric weights, t eliminated: the weighted torques' residual itself,
-  // not its expansion w' A'A w + 2 b'A w + b'b, whose terms can exceed C^2 by orders of magnitude
-  // under a load (their cancellation would leave the minimiser uncertain to about sqrt(1e-16)).
-  typename S::Torques A;
-  JointTorques b;
-  typename S::Square AtA;  // A'A: half the Hessian of C^2 in w for symmetric weights
+  // C^2 = |A w + b|^2 for symmetric weights, t eliminated, computed as |R_w w + r|^2 with
+  // [R_w r] the (n + 1) x (n + 1) triangle of the QR factorisation of the 12 x (n + 1) [A b]: a
+  // residual of its own, equal in norm (Q has orthonormal columns) and a third of the work for
+  // n = 3, not the expansion w' A'A w + 2 b'A w + b'b, whose terms can exceed C^2 by orders of
+  // magnitude under a load (their cancellation would leave the minimiser uncertain to about
+  // sqrt(1e-16)).
+  typename S::Residual R_w;
+  typename S::ResidualVector r;
+  typename S::Square RtR;  // R_w'R_w = A'A: half the Hessian of C^2 in w for symmetric weights
   std::array<typename S::Square, kNumFingers> QtQ;  // Q_i'Q_i, for grip's Hessian
   mutable long evaluations{0};
 
@@ -106,9 +123,16 @@ struct Normalised {
     Eigen::Matrix<double, kNumJoints, kNumJoints> project =
         Eigen::Matrix<double, kNumJoints, kNumJoints>::Identity();
     if (NullDimension() > 0) project -= (kp.asDiagonal() * B0) * L;
-    A = project * (kp.asDiagonal() * B);
-    b = project * kp.cwiseProduct(a);
-    AtA = A.transpose() * A;
+    Eigen::Matrix<double, kNumJoints, S::kAugmented, 0, kNumJoints, S::kMax + 1> Ab(kNumJoints,
+                                                                                    n + 1);
+    Ab.leftCols(n) = project * (kp.asDiagonal() * B);
+    Ab.col(n) = project * kp.cwiseProduct(a);
+    const Eigen::HouseholderQR<decltype(Ab)> qr(Ab);
+    const typename S::Augmented triangle =
+        qr.matrixQR().topRows(n + 1).template triangularView<Eigen::Upper>();
+    R_w = triangle.leftCols(n);
+    r = triangle.col(n);
+    RtR = R_w.transpose() * R_w;
   }
 
   // The best t at w (n0 entries): closed form, or Newton on the pieces.
@@ -128,8 +152,8 @@ struct Normalised {
 
   double CostSquared(const Vector& w, Vector* grad_w) const {
     if (!piecewise) {
-      const JointTorques residual = A * w + b;
-      if (grad_w != nullptr) *grad_w = 2.0 * (A.transpose() * residual);
+      const typename S::ResidualVector residual = R_w * w + r;
+      if (grad_w != nullptr) *grad_w = 2.0 * (R_w.transpose() * residual);
       return residual.squaredNorm();
     }
     JointTorques tau = a + B * w;
@@ -157,6 +181,74 @@ struct Normalised {
         *grad_g += Q.template middleRows<3>(3 * i).transpose() * (f / ni);
     }
     return g;
+  }
+
+  // C^2 at the surface points d_k / grip(d_k) of the rows d_k' of D (m x n), into values (m): the
+  // arithmetic of Evaluate, done for a block of rows at a time as array operations over the block
+  // (vectorised, no heap allocation), so that the coarse sample costs a few flops per direction.
+  template <typename Rows>
+  void EvaluateRows(const Rows& D, double* values) const {
+    const int m = static_cast<int>(D.rows());
+    if (piecewise && NullDimension() > 0) {  // t is solved for at each point: one at a time
+      for (int k = 0; k < m; ++k) values[k] = Evaluate(Vector(D.row(k).transpose()), nullptr);
+      return;
+    }
+    evaluations += m;
+    constexpr int kBlock = 64;
+    using Block = Eigen::Array<double, Eigen::Dynamic, 1, 0, kBlock, 1>;
+    Block grip, norm2, f, cost;
+    if constexpr (N == 3) {  // the hot path, each block in two fused loops
+      if (!piecewise) {
+        for (int start = 0; start < m; start += kBlock) {
+          const int rows = std::min(kBlock, m - start);
+          const auto x = D.col(0).segment(start, rows).array();
+          const auto y = D.col(1).segment(start, rows).array();
+          const auto z = D.col(2).segment(start, rows).array();
+          const auto force = [&](int row) { return x * Q(row, 0) + y * Q(row, 1) + z * Q(row, 2); };
+          const auto magnitude = [&](int i) {
+            return (force(3 * i).square() + force(3 * i + 1).square() + force(3 * i + 2).square())
+                .sqrt();
+          };
+          grip = (magnitude(0) + magnitude(1) + magnitude(2)).inverse();  // 1 / grip
+          // R_w is upper triangular (its last row zero).
+          cost = ((x * R_w(0, 0) + y * R_w(0, 1) + z * R_w(0, 2)) * grip + r[0]).square() +
+                 ((y * R_w(1, 1) + z * R_w(1, 2)) * grip + r[1]).square() +
+                 (z * R_w(2, 2) * grip + r[2]).square() + r[3] * r[3];
+          Eigen::Map<Eigen::ArrayXd>(values + start, rows) = cost;
+        }
+        return;
+      }
+    }
+    const auto combination = [&](int start, int rows, const auto& coefficients, Block* out) {
+      *out = D.col(0).segment(start, rows).array() * coefficients[0];
+      for (int c = 1; c < n; ++c) *out += D.col(c).segment(start, rows).array() * coefficients[c];
+    };
+    for (int start = 0; start < m; start += kBlock) {
+      const int rows = std::min(kBlock, m - start);
+      grip.setZero(rows);
+      for (int i = 0; i < kNumFingers; ++i) {
+        norm2.setZero(rows);
+        for (int component = 0; component < 3; ++component) {
+          combination(start, rows, Q.row(3 * i + component), &f);
+          norm2 += f.square();
+        }
+        grip += norm2.sqrt();
+      }
+      cost.setZero(rows);
+      if (!piecewise) {
+        for (int j = 0; j <= n; ++j) {
+          combination(start, rows, R_w.row(j), &f);
+          cost += (f / grip + r[j]).square();
+        }
+      } else {
+        for (int j = 0; j < kNumJoints; ++j) {
+          combination(start, rows, B.row(j), &f);
+          f = f / grip + a[j];
+          cost += ((f >= 0.0).select(Block::Constant(rows, kp[j]), kn[j]) * f).square();
+        }
+      }
+      Eigen::Map<Eigen::ArrayXd>(values + start, rows) = cost;
+    }
   }
 
   // C^2 at the surface point d / grip(d) and, when asked, its gradient with respect to d.
@@ -192,9 +284,9 @@ struct Normalised {
   // complement (the envelope of the minimum over t).
   double CostSecondOrder(const Vector& w, Vector* grad_w, Square* hessian_w) const {
     if (!piecewise) {
-      const JointTorques residual = A * w + b;
-      *grad_w = 2.0 * (A.transpose() * residual);
-      *hessian_w = 2.0 * AtA;
+      const typename S::ResidualVector residual = R_w * w + r;
+      *grad_w = 2.0 * (R_w.transpose() * residual);
+      *hessian_w = 2.0 * RtR;
       return residual.squaredNorm();
     }
     JointTorques tau = a + B * w;
@@ -235,51 +327,73 @@ struct Normalised {
       const double ni = f.norm();
       g += ni;
       if (!(ni > 0.0)) continue;
-      const Vector qu = Qi.transpose() * (f / ni);
+      const double inverse = 1.0 / ni;  // (one division, not twelve)
+      const Vector qu = Qi.transpose() * (f * inverse);
       grad_g += qu;
-      hess_g.noalias() += (QtQ[i] - qu * qu.transpose()) / ni;
+      hess_g.noalias() += (QtQ[i] - qu * qu.transpose()) * inverse;
     }
-    const Vector w = d / g;
+    const double inverse_g = 1.0 / g;
+    const Vector w = d * inverse_g;
     Vector grad_h;
     Square hess_h;
     const double value = CostSecondOrder(w, &grad_h, &hess_h);
     const double s = w.dot(grad_h);
-    const Square J = (Square::Identity(n, n) - w * grad_g.transpose()) / g;
-    *gradient = J.transpose() * grad_h;
-    const Square cross = grad_h * grad_g.transpose();
-    *hessian = J.transpose() * hess_h * J - (cross + cross.transpose()) / (g * g) +
-               (2.0 * s / (g * g)) * (grad_g * grad_g.transpose()) - (s / g) * hess_g;
+    *gradient = (grad_h - s * grad_g) * inverse_g;
+    // J' hess_h J with J = (I - w grad_g') / g, expanded, and the other terms gathered: with
+    // u = hess_h w + grad_h,
+    //   hess f = (hess_h - grad_g u' - u grad_g' + (w' hess_h w + 2 s) grad_g grad_g') / g^2
+    //            - s hess_g / g.
+    const Vector hw = hess_h * w;
+    const Vector u = hw + grad_h;
+    const Square outer = grad_g * u.transpose();
+    *hessian = (hess_h - outer - outer.transpose() +
+                (w.dot(hw) + 2.0 * s) * (grad_g * grad_g.transpose())) *
+                   (inverse_g * inverse_g) -
+               (s * inverse_g) * hess_g;
     return value;
   }
 };
 
-template <typename Vector>
-std::vector<Vector> SeparatedBestOf(const std::vector<Vector>& directions,
+// The `count` best directions by value (ascending, ties by index; non-finite values never chosen)
+// that are pairwise at least min_angle_rad apart: a walk through the values in ascending order,
+// of which only the lowest few are sorted (the walk rarely goes deeper than a few times `count`):
+// those at or below the pool-th lowest value (nth_element on the values alone), then, if the walk
+// needs them, the rest. `direction(i)` is the i-th of `size` directions.
+template <typename Vector, typename DirectionOf>
+std::vector<Vector> SeparatedBestOf(size_t size, const DirectionOf& direction,
                                     const std::vector<double>& value, int count,
                                     double min_angle_rad) {
-  // Ascending by value, ties by index (the order of a stable sort); only as much of the order is
-  // sorted as the walk below needs, usually a few times `count`.
-  std::vector<size_t> order(directions.size());
-  std::iota(order.begin(), order.end(), 0);
-  const auto before = [&](size_t x, size_t y) {
-    return value[x] < value[y] || (value[x] == value[y] && x < y);
-  };
   std::vector<Vector> starts;
-  const double min_cos = std::cos(min_angle_rad);
-  size_t sorted = 0;
-  for (size_t k = 0; k < order.size(); ++k) {
-    if (k == sorted) {
-      sorted = std::min(order.size(), std::max<size_t>(2 * sorted, 8 * std::max(count, 1)));
-      std::partial_sort(order.begin() + k, order.begin() + sorted, order.end(), before);
-    }
-    const size_t i = order[k];
-    if (static_cast<int>(starts.size()) >= count || !std::isfinite(value[i])) break;
-    const Vector d = directions[i].normalized();
-    if (std::all_of(starts.begin(), starts.end(),
-                    [&](const Vector& s) { return s.dot(d) < min_cos; })) {
-      starts.push_back(d);
-    }
+  if (count <= 0) return starts;
+  std::vector<double> finite;
+  finite.reserve(size);
+  for (size_t i = 0; i < size; ++i) {
+    if (std::isfinite(value[i])) finite.push_back(value[i]);
   }
+  if (finite.empty()) return starts;
+  const size_t pool = std::min(finite.size(), static_cast<size_t>(16 * count));
+  std::nth_element(finite.begin(), finite.begin() + (pool - 1), finite.end());
+  const double threshold = finite[pool - 1];
+  const double min_cos = std::cos(min_angle_rad);
+  // Walks the directions whose values `in_part` selects, in ascending order; false once enough.
+  std::vector<std::pair<double, size_t>> order;
+  const auto walk = [&](const auto& in_part) {
+    order.clear();
+    for (size_t i = 0; i < size; ++i) {
+      if (std::isfinite(value[i]) && in_part(value[i])) order.emplace_back(value[i], i);
+    }
+    std::sort(order.begin(), order.end());
+    for (const auto& [v, i] : order) {
+      const Vector d = direction(i).normalized();
+      if (std::all_of(starts.begin(), starts.end(),
+                      [&](const Vector& s) { return s.dot(d) < min_cos; })) {
+        starts.push_back(d);
+        if (static_cast<int>(starts.size()) >= count) return false;
+      }
+    }
+    return true;
+  };
+  if (walk([&](double v) { return v <= threshold; })) walk([&](double v) { return v > threshold; });
   return starts;
 }
 
@@ -294,7 +408,20 @@ struct Lattice {
   std::vector<std::vector<int>> neighbours;
   // How many directions the cost is evaluated at: all, or the first half of an antipodal lattice.
   int evaluated{0};
+  // Those `evaluated` directions as the rows of one matrix (evaluated x n), for EvaluateRows.
+  Eigen::MatrixXd rows;
+  // The directions as fixed-size vectors, for n = 3.
+  std::vector<Vector3> directions3;
 };
+
+template <int N>
+const std::vector<typename Sizes<N>::Vector>& TypedDirections(const Lattice& lattice) {
+  if constexpr (N == 3) {
+    return lattice.directions3;
+  } else {
+    return lattice.directions;
+  }
+}
 
 const Lattice& LatticeOf(int n, int count, bool antipodal) {
   static std::mutex mutex;
@@ -317,6 +444,12 @@ const Lattice& LatticeOf(int n, int count, bool antipodal) {
     } else {
       lattice->directions = surface_search::SampleSphere(n, count);
     }
+    if (n == 3) {
+      for (const SurfaceVector& d : lattice->directions) lattice->directions3.emplace_back(d);
+    }
+    lattice->rows.resize(lattice->evaluated, n);
+    for (int i = 0; i < lattice->evaluated; ++i)
+      lattice->rows.row(i) = lattice->directions[i].transpose();
     const int k = std::min(2 * n, count - 1);
     lattice->neighbours.resize(count);
     std::vector<std::pair<double, int>> by_angle(count);
@@ -372,6 +505,7 @@ struct Outcome {
   double best_sample{kInfinity};   // the best sampled value
   int samples{0};
   int starts{0};
+  int joined{0};  // refinements stopped in the basin of a minimum found before (kJoinedRad)
   int kinks{0};
 };
 
@@ -392,10 +526,19 @@ Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& op
 constexpr double kMaxStepRad = 0.15;
 constexpr double kConvergedStepRad = 1e-8;
 constexpr int kMaxHalvings = 40;
+// A refinement that comes this close (rad) to a minimum an earlier one ended in, at no lower cost,
+// is in that minimum's basin and stops there (refining on would only find it again).
+constexpr double kJoinedRad = 1e-2;
 
 template <int N>
-void Refine(const Normalised<N>& problem, const GripForceSearchOptions& options,
-            const typename Sizes<N>::Vector& start, Outcome<N>* best) {
+using KnownMinima = std::vector<std::pair<typename Sizes<N>::Vector, double>>;
+
+template <int N>
+std::pair<typename Sizes<N>::Vector, double> Refine(const Normalised<N>& problem,
+                                                    const GripForceSearchOptions& options,
+                                                    const typename Sizes<N>::Vector& start,
+                                                    Outcome<N>* best,
+                                                    const KnownMinima<N>* known = nullptr) {
   using S = Sizes<N>;
   using Vector = typename S::Vector;
   using Square = typename S::Square;
@@ -426,7 +569,7 @@ void Refine(const Normalised<N>& problem, const GripForceSearchOptions& options,
     magnitude = magnitude.cwiseMax(floor);
     ChartVector step =
         -(eigen.eigenvectors() * (eigen.eigenvectors().transpose() * g).cwiseQuotient(magnitude));
-    const double cap = std::tan(kMaxStepRad);
+    static const double cap = std::tan(kMaxStepRad);
     if (!(step.norm() <= cap)) step *= cap / step.norm();
     bool accepted = false;
     Vector next_d, next_gradient;
@@ -453,6 +596,13 @@ void Refine(const Normalised<N>& problem, const GripForceSearchOptions& options,
     d = next_d;
     gradient = next_gradient;
     hessian = next_hessian;
+    if (known != nullptr && std::any_of(known->begin(), known->end(), [&](const auto& minimum) {
+          return value >= minimum.second &&
+                 (d - minimum.first).squaredNorm() < kJoinedRad * kJoinedRad;
+        })) {
+      ++best->joined;
+      break;
+    }
     // After a step below kConvergedStepRad the point is within about its square of the minimum;
     // one more step takes it to round-off, so that answers are smooth in the inputs (a weight fit
     // differentiates them by steps of 1e-6).
@@ -466,6 +616,7 @@ void Refine(const Normalised<N>& problem, const GripForceSearchOptions& options,
     best->source = Source::kRefined;
     best->out_of_evaluations = out_of_evaluations;
   }
+  return {d, value};
 }
 
 // A point where one finger's internal force vanishes (Q_i d = 0), and the directions that leave it
@@ -475,7 +626,7 @@ struct Kink {
   typename Sizes<N>::Vector d;
   double value{kInfinity};
   int finger{-1};
-  Eigen::MatrixXd exits;
+  Eigen::Matrix<double, N, Eigen::Dynamic, 0, Sizes<N>::kMax, Sizes<N>::kMax> exits;
 };
 
 // The neighbourhood of a kink point, sampled in polar coordinates. The point is a vertex of the
@@ -490,27 +641,27 @@ void SearchAroundKink(const Normalised<N>& problem, const GripForceSearchOptions
                       const Kink<N>& kink, Outcome<N>* best) {
   using Vector = typename Sizes<N>::Vector;
   const int r = static_cast<int>(kink.exits.cols());
-  std::vector<Vector> ring_directions;
-  std::vector<std::vector<int>> ring_neighbours;
-  if (r == 1) {
-    ring_directions = {Vector(kink.exits.col(0)), Vector(-kink.exits.col(0))};
-    ring_neighbours = {{}, {}};
-  } else {
-    const Lattice& lattice = LatticeOf(r, kKinkRingDirections << (r - 2), false);
-    for (const SurfaceVector& u : lattice.directions)
-      ring_directions.emplace_back(kink.exits * Eigen::VectorXd(u));
-    ring_neighbours = lattice.neighbours;
-  }
-  const int m = static_cast<int>(ring_directions.size());
+  // The ring's directions in the exits' coordinates, and each one's neighbours on the ring.
+  static const std::vector<SurfaceVector> kTwoExits{SurfaceVector::Constant(1, 1.0),
+                                                    SurfaceVector::Constant(1, -1.0)};
+  static const std::vector<std::vector<int>> kNoNeighbours(2);
+  const Lattice* lattice = r == 1 ? nullptr : &LatticeOf(r, kKinkRingDirections << (r - 2), false);
+  const std::vector<SurfaceVector>& exit_directions =
+      lattice == nullptr ? kTwoExits : lattice->directions;
+  const std::vector<std::vector<int>>& ring_neighbours =
+      lattice == nullptr ? kNoNeighbours : lattice->neighbours;
+  const int m = static_cast<int>(exit_directions.size());
   const int radii = static_cast<int>(kKinkRingRadii.size());
-  std::vector<Vector> points;
-  std::vector<double> values;
-  for (double radius : kKinkRingRadii) {
-    for (const Vector& v : ring_directions) {
-      points.push_back(std::cos(radius) * kink.d + std::sin(radius) * v);
-      values.push_back(problem.Evaluate(points.back(), nullptr));
+  Eigen::Matrix<double, Eigen::Dynamic, N, 0, Eigen::Dynamic, Sizes<N>::kMax> points(radii * m,
+                                                                                     problem.n);
+  for (int k = 0; k < m; ++k) {
+    const Vector v = kink.exits * exit_directions[k];
+    for (int ring = 0; ring < radii; ++ring) {
+      points.row(ring * m + k) = (kKinkRingCos[ring] * kink.d + kKinkRingSin[ring] * v).transpose();
     }
   }
+  std::vector<double> values(radii * m);
+  problem.EvaluateRows(points, values.data());
   const double threshold = best->value * (1.0 + kKinkRingMargin);
   for (int ring = 0; ring < radii; ++ring) {
     for (int k = 0; k < m; ++k) {
@@ -520,7 +671,7 @@ void SearchAroundKink(const Normalised<N>& problem, const GripForceSearchOptions
                                  [&](int j) { return value <= values[ring * m + j]; });
       if (ring > 0) minimum = minimum && value <= values[(ring - 1) * m + k];
       if (ring + 1 < radii) minimum = minimum && value <= values[(ring + 1) * m + k];
-      if (minimum) Refine(problem, options, points[ring * m + k], best);
+      if (minimum) Refine(problem, options, Vector(points.row(ring * m + k).transpose()), best);
     }
   }
 }
@@ -539,12 +690,16 @@ void LeaveKink(const Normalised<N>& problem, const GripForceSearchOptions& optio
   Vector c;
   double beta = 0.0;
   problem.KinkSlopes(kink.d, kink.finger, &c, &beta);
-  const Eigen::VectorXd c_e = kink.exits.transpose() * Eigen::VectorXd(c);
-  const Eigen::MatrixXd QE = problem.Q.template middleRows<3>(3 * kink.finger) * kink.exits;
-  const Eigen::MatrixXd M = QE.transpose() * QE;
-  Eigen::VectorXd x = -c_e;
+  constexpr int kMax = Sizes<N>::kMax;
+  using ExitVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMax, 1>;
+  using ExitSquare = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMax, kMax>;
+  const ExitVector c_e = kink.exits.transpose() * c;
+  const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMax> QE =
+      problem.Q.template middleRows<3>(3 * kink.finger) * kink.exits;
+  const ExitSquare M = QE.transpose() * QE;
+  ExitVector x = -c_e;
   if (beta > 0.0) {
-    const Eigen::LDLT<Eigen::MatrixXd> ldlt(M);
+    const Eigen::LDLT<ExitSquare> ldlt(M);
     if (ldlt.info() != Eigen::Success) return;
     x = -ldlt.solve(c_e);
     // |M^(-1/2) c_e|^2 = c_e' M^(-1) c_e: no exit descends when it is at most beta^2.
@@ -634,44 +789,57 @@ Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& op
                   const std::vector<typename Sizes<N>::Vector>& hints, bool try_kinks) {
   using Vector = typename Sizes<N>::Vector;
   const int n = problem.n;
-  std::vector<Vector> directions;
   // With no load and weights independent of the torques' signs, C(-w) = C(w).
   const bool antipodal = problem.a.isZero(0.0) && !problem.piecewise;
   const Lattice& lattice = LatticeOf(n, SampleCount(n, options, problem.piecewise), antipodal);
-  const int lattice_size = static_cast<int>(lattice.directions.size());
-  for (const SurfaceVector& d : lattice.directions) directions.emplace_back(d);
+  const std::vector<Vector>& lattice_directions = TypedDirections<N>(lattice);
+  const int lattice_size = static_cast<int>(lattice_directions.size());
+  // The directions sampled: the lattice's, then these.
+  std::vector<Vector> extras;
+  extras.reserve(hints.size() + 1);
   if (!problem.a.isZero(0.0)) {  // the unconstrained optimum's direction
-    Eigen::MatrixXd B_all(kNumJoints, n + problem.NullDimension());
-    B_all << problem.B, problem.B0;
-    const Eigen::MatrixXd A = problem.kp.asDiagonal() * B_all;
-    Eigen::VectorXd x = A.completeOrthogonalDecomposition().solve(
-        Eigen::VectorXd(-problem.kp.cwiseProduct(problem.a)));
+    // (n + n0 is the number of the caller's unknowns, at most kMaxSurfaceDimension)
+    using All = SurfaceVector;
+    using AllMap =
+        Eigen::Matrix<double, kNumJoints, Eigen::Dynamic, 0, kNumJoints, kMaxSurfaceDimension>;
+    AllMap A(kNumJoints, n + problem.NullDimension());
+    A << problem.B, problem.B0;
+    const AllMap B_all = A;
+    A = problem.kp.asDiagonal() * A;
+    All x = A.completeOrthogonalDecomposition().solve(
+        JointTorques(-problem.kp.cwiseProduct(problem.a)));
     if (problem.piecewise)
       x = MinimizePiecewiseQuadratic(B_all, problem.a, problem.kp, problem.kn, x);
     const Vector w = x.head(n);
-    if (w.norm() > 0.0 && w.allFinite()) directions.push_back(w);
+    if (w.norm() > 0.0 && w.allFinite()) extras.push_back(w);
   }
-  for (const Vector& h : hints) directions.push_back(h);
+  for (const Vector& h : hints) extras.push_back(h);
+  const size_t total = lattice_size + extras.size();
+  const auto direction = [&](size_t k) -> const Vector& {
+    return static_cast<int>(k) < lattice_size ? lattice_directions[k] : extras[k - lattice_size];
+  };
 
   Outcome<N> best;
-  std::vector<double> values(directions.size());
+  std::vector<double> values(total);
   // (the opposites of an antipodal lattice are not candidates of their own)
-  std::vector<double> candidate_values(directions.size(), kInfinity);
-  for (size_t k = 0; k < directions.size(); ++k) {
-    const bool opposite =
-        static_cast<int>(k) >= lattice.evaluated && static_cast<int>(k) < lattice_size;
-    if (opposite) {
+  std::vector<double> candidate_values(total, kInfinity);
+  problem.EvaluateRows(lattice.rows, values.data());
+  for (size_t k = 0; k < total; ++k) {
+    if (static_cast<int>(k) < lattice.evaluated) {
+      candidate_values[k] = values[k];
+    } else if (static_cast<int>(k) < lattice_size) {  // an opposite
       values[k] = values[k - lattice.evaluated];
       continue;
+    } else {
+      values[k] = candidate_values[k] = problem.Evaluate(direction(k), nullptr);
     }
-    values[k] = candidate_values[k] = problem.Evaluate(directions[k], nullptr);
     if (values[k] < best.value) {
-      best.d = directions[k];
+      best.d = direction(k);
       best.value = values[k];
     }
   }
   best.best_sample = best.value;
-  best.samples = static_cast<int>(directions.size()) - (lattice_size - lattice.evaluated);
+  best.samples = static_cast<int>(total) - (lattice_size - lattice.evaluated);
 
   // Starts: the discrete local minima of the lattice (best first, at most twice the starts asked
   // for), the hints, then the best separated samples up to the starts asked for.
@@ -686,20 +854,25 @@ Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& op
                    [&](int x, int y) { return values[x] < values[y]; });
   if (static_cast<int>(minima.size()) > 2 * count) minima.resize(2 * count);
   std::vector<Vector> starts;
-  for (int i : minima) starts.push_back(directions[i]);
-  for (size_t k = lattice_size; k < directions.size(); ++k)
-    starts.push_back(directions[k].normalized());
-  for (const Vector& d :
-       SeparatedBestOf(directions, candidate_values, count, options.start_separation_rad)) {
-    if (static_cast<int>(starts.size()) >=
-        count + static_cast<int>(directions.size()) - lattice_size)
-      break;
+  starts.reserve(minima.size() + extras.size() + count);
+  for (int i : minima) starts.push_back(direction(i));
+  for (const Vector& d : extras) starts.push_back(d.normalized());
+  const int enough = count + static_cast<int>(extras.size());
+  const std::vector<Vector> separated =
+      static_cast<int>(starts.size()) >= enough
+          ? std::vector<Vector>{}
+          : SeparatedBestOf<Vector>(total, direction, candidate_values, count,
+                                    options.start_separation_rad);
+  for (const Vector& d : separated) {
+    if (static_cast<int>(starts.size()) >= enough) break;
     if (std::none_of(starts.begin(), starts.end(),
                      [&](const Vector& s0) { return (s0 - d).norm() < 1e-12; })) {
       starts.push_back(d);
     }
   }
-  for (const Vector& start : starts) Refine(problem, options, start, &best);
+  // Each refinement stops where it joins a minimum an earlier one found (kJoinedRad).
+  KnownMinima<N> ends;
+  for (const Vector& start : starts) ends.push_back(Refine(problem, options, start, &best, &ends));
   if (try_kinks) TryKinks(problem, options, &best);
   return best;
 }
@@ -725,10 +898,14 @@ std::string_view SourceName(Source source) {
 }
 
 // z = c (Z_w w + Z_t t), the caller's unknowns from the normalised ones.
+using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxSurfaceDimension,
+                                  kMaxSurfaceDimension>;
+using ForceMap = Eigen::Matrix<double, kNumForceComponents, Eigen::Dynamic, 0, kNumForceComponents,
+                               kMaxSurfaceDimension>;
 struct Coordinates {
-  Eigen::MatrixXd Z_w;  // n x r
-  Eigen::MatrixXd Z_t;  // n x n0
-  Eigen::MatrixXd W_z;  // r x n: w = W_z z
+  SmallMatrix Z_w;  // n x r
+  SmallMatrix Z_t;  // n x n0
+  SmallMatrix W_z;  // r x n: w = W_z z
 };
 
 template <int N>
@@ -752,17 +929,23 @@ GripForceSearchResult Finish(const GripForceSurface& surface, double c,
   result.grip_force_error_n = std::abs(GripOf(surface.Phi, result.z) - c);
   SolverReport& report = result.report;
   report.evaluations = static_cast<int>(problem.evaluations);
-  report.message =
-      Describe("best of ", best.samples, " directions, ", best.starts, " Newton refinements and ",
-               best.kinks, " kink directions: ", SourceName(best.source));
+  // (integers only, so std::to_string: a string stream costs more than a small search)
+  std::string& message = report.message;
+  message = "best of " + std::to_string(best.samples) + " directions, " +
+            std::to_string(best.starts) + " Newton refinements";
+  if (best.joined > 0) {
+    message += " (" + std::to_string(best.joined) + " stopped on joining a minimum found before)";
+  }
+  message += " and " + std::to_string(best.kinks) + " kink directions: ";
+  message += SourceName(best.source);
   if (best.source == Source::kRefined && best.out_of_evaluations) {
-    report.message += " (its refinement ran out of evaluations)";
+    message += " (its refinement ran out of evaluations)";
   } else if (best.source == Source::kKink) {
-    report.message += Describe(" (finger ", best.kink_finger, "'s internal force zero)");
+    message += " (finger " + std::to_string(best.kink_finger) + "'s internal force zero)";
   }
   if (problem.NullDimension() > 0) {
-    report.message += Describe("; ", problem.NullDimension(),
-                               " unknown(s) moving no internal force solved at each point");
+    message += "; " + std::to_string(problem.NullDimension()) +
+               " unknown(s) moving no internal force solved at each point";
   }
   if (!(result.grip_force_error_n <= 1e-9 * c)) {
     report.status = SolverStatus::kFailure;
@@ -782,7 +965,7 @@ GripForceSearchResult Finish(const GripForceSurface& surface, double c,
 template <int N>
 GripForceSearchResult Run(const GripForceSurface& surface, double c,
                           const GripForceSearchOptions& options,
-                          const std::vector<SurfaceVector>& hints, const Eigen::MatrixXd& U_r,
+                          const std::vector<SurfaceVector>& hints, const ForceMap& U_r,
                           const Coordinates& coordinates) {
   const double scale = surface.sign_dependent
                            ? std::max(surface.k_positive.maxCoeff(), surface.k_negative.maxCoeff())
@@ -829,9 +1012,13 @@ GripForceSearchResult SearchGripForceSurface(const GripForceSurface& surface, do
   }
   // Phi = U Sigma V': w = Sigma V_r' z moves the internal forces U_r w (orthonormal columns), t =
   // V_0' z none.
-  const Eigen::MatrixXd phi = surface.Phi;
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(phi, Eigen::ComputeThinU | Eigen::ComputeFullV);
-  const Eigen::VectorXd sigma = svd.singularValues();
+  // (both sizes dynamic: Eigen 3.4's JacobiSVD sizes its QR workspace wrongly for a fixed number
+  // of rows and a dynamic number of columns)
+  using PhiMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kNumForceComponents,
+                                  kMaxSurfaceDimension>;
+  const Eigen::JacobiSVD<PhiMatrix> svd(PhiMatrix(surface.Phi),
+                                        Eigen::ComputeThinU | Eigen::ComputeFullV);
+  const SurfaceVector sigma = svd.singularValues();
   int rank = 0;
   for (int k = 0; k < sigma.size(); ++k) rank += sigma[k] > 1e-10 * sigma[0];
   if (rank < 2) {
@@ -842,7 +1029,7 @@ GripForceSearchResult SearchGripForceSurface(const GripForceSurface& surface, do
   coordinates.Z_w = svd.matrixV().leftCols(rank) * sigma.head(rank).cwiseInverse().asDiagonal();
   coordinates.Z_t = svd.matrixV().rightCols(n - rank);
   coordinates.W_z = sigma.head(rank).asDiagonal() * svd.matrixV().leftCols(rank).transpose();
-  const Eigen::MatrixXd U_r = svd.matrixU().leftCols(rank);
+  const ForceMap U_r = svd.matrixU().leftCols(rank);
   if (rank == 3) return Run<3>(surface, grip_force_n, options, hints, U_r, coordinates);
   return Run<Eigen::Dynamic>(surface, grip_force_n, options, hints, U_r, coordinates);
 }
@@ -873,7 +1060,9 @@ std::vector<SurfaceVector> SampleSphere(int n, int count) {
 std::vector<SurfaceVector> SeparatedBest(const std::vector<SurfaceVector>& directions,
                                          const std::vector<double>& value, int count,
                                          double min_angle_rad) {
-  return SeparatedBestOf(directions, value, count, min_angle_rad);
+  return SeparatedBestOf<SurfaceVector>(
+      directions.size(), [&](size_t i) -> const SurfaceVector& { return directions[i]; }, value,
+      count, min_angle_rad);
 }
 
 Eigen::MatrixXd ChartBasis(const SurfaceVector& d) { return ChartAt<Eigen::Dynamic>(d); }

@@ -29,7 +29,8 @@
 ///    (SeparatedBest) by Newton's method on charts of the sphere, with the exact Hessian of C^2
 ///    through w = d / grip(d) (saddle-free steps, capped and halved until the cost falls), each
 ///    finger's internal-force magnitude computed directly as |Q_i w|. A smooth minimum is located
-///    to near round-off, so that answers agree however K is scaled.
+///    to near round-off, so that answers agree however K is scaled. A refinement that comes
+///    within 0.01 rad of a minimum an earlier one ended in, at no lower cost, stops there.
 /// 5. With a = 0 and symmetric weights C(z) = C(-z): returns the squeezing one of z and -z, the one
 ///    with sum_i F_i . (centroid - p_OC_i) > 0 (fingers pushing towards the contacts' centroid).
 /// 6. Reports kConverged when the returned z meets the constraint to 1e-9 c and no sampled or kink
