@@ -38,15 +38,12 @@ constexpr unsigned kSphereSeed = 20261214;
 // C^2) a ring's local minimum may lie and still be refined.
 constexpr int kRingKinks = 2;
 constexpr std::array<double, 5> kKinkRingRadii{0.01, 0.03, 0.08, 0.18, 0.35};
-const std::array<double, kKinkRingRadii.size()> kKinkRingCos = [] {
-  std::array<double, kKinkRingRadii.size()> c{};
-  for (size_t k = 0; k < c.size(); ++k) c[k] = std::cos(kKinkRingRadii[k]);
-  return c;
-}();
-const std::array<double, kKinkRingRadii.size()> kKinkRingSin = [] {
-  std::array<double, kKinkRingRadii.size()> s{};
-  for (size_t k = 0; k < s.size(); ++k) s[k] = std::sin(kKinkRingRadii[k]);
-  return s;
+// {cos, sin} of each ring's radius, computed once.
+const std::array<std::pair<double, double>, kKinkRingRadii.size()> kKinkRingCosSin = [] {
+  std::array<std::pair<double, double>, kKinkRingRadii.size()> cos_sin{};
+  for (size_t k = 0; k < cos_sin.size(); ++k)
+    cos_sin[k] = {std::cos(kKinkRingRadii[k]), std::sin(kKinkRingRadii[k])};
+  return cos_sin;
 }();
 constexpr int kKinkRingDirections = 12;
 constexpr double kKinkRingMargin = 0.05;
@@ -657,7 +654,8 @@ void SearchAroundKink(const Normalised<N>& problem, const GripForceSearchOptions
   for (int k = 0; k < m; ++k) {
     const Vector v = kink.exits * exit_directions[k];
     for (int ring = 0; ring < radii; ++ring) {
-      points.row(ring * m + k) = (kKinkRingCos[ring] * kink.d + kKinkRingSin[ring] * v).transpose();
+      const auto [cos_r, sin_r] = kKinkRingCosSin[ring];
+      points.row(ring * m + k) = (cos_r * kink.d + sin_r * v).transpose();
     }
   }
   std::vector<double> values(radii * m);
@@ -799,14 +797,13 @@ Outcome<N> Search(const Normalised<N>& problem, const GripForceSearchOptions& op
   extras.reserve(hints.size() + 1);
   if (!problem.a.isZero(0.0)) {  // the unconstrained optimum's direction
     // (n + n0 is the number of the caller's unknowns, at most kMaxSurfaceDimension)
-    using All = SurfaceVector;
     using AllMap =
         Eigen::Matrix<double, kNumJoints, Eigen::Dynamic, 0, kNumJoints, kMaxSurfaceDimension>;
     AllMap A(kNumJoints, n + problem.NullDimension());
     A << problem.B, problem.B0;
     const AllMap B_all = A;
     A = problem.kp.asDiagonal() * A;
-    All x = A.completeOrthogonalDecomposition().solve(
+    SurfaceVector x = A.completeOrthogonalDecomposition().solve(
         JointTorques(-problem.kp.cwiseProduct(problem.a)));
     if (problem.piecewise)
       x = MinimizePiecewiseQuadratic(B_all, problem.a, problem.kp, problem.kn, x);
