@@ -404,6 +404,11 @@ FieldViolations ValidateFitWeightsRequest(const v1::FitWeightsRequest& request,
     for (int j = 0; j < core::kNumJoints; ++j) k[j] = values[j];
     c.Apply([&](core::RuleViolations* out) { core::CheckWeights(k, path, out); });
   }
+  if (request.stall_evaluations() < 0 || request.stall_evaluations() > kMaxFitEvaluations) {
+    c.Add("stall_evaluations",
+          core::Describe("must lie in 0..", kMaxFitEvaluations, " (0: the default), got ",
+                         request.stall_evaluations()));
+  }
   const int budget = request.max_evaluations_per_start();
   if (budget < 0 || budget > kMaxFitEvaluations) {
     c.Add("max_evaluations_per_start",

@@ -37,6 +37,7 @@ core::WeightFitOptions FitOptionsOf(const v1::FitWeightsRequest& request) {
   }
   fit.angle_mode = ExperimentOptionsOf(options).angle_mode;
   fit.max_evaluations_per_start = static_cast<int>(FitEvaluationsPerStart(request));
+  if (request.stall_evaluations() > 0) fit.stall_evaluations = request.stall_evaluations();
   return fit;
 }
 
@@ -106,6 +107,7 @@ FitOutcome FitWeightsFromRequest(const v1::FitWeightsRequest& request, ThreadPoo
     out->set_evaluations(run.evaluations);
     out->set_status(ToProto(run.status));
     out->set_derivative_free_search(run.derivative_free_search);
+    out->set_stalled(run.stalled);
   }
   if (result.log_weight_standard_errors) {
     for (double se : *result.log_weight_standard_errors) r.add_log_weight_standard_errors(se);

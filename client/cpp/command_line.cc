@@ -199,6 +199,10 @@ ParsedCommandLine ParseCommandLine(
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   AddOptional(*fit, "--evaluations", c.max_evaluations_per_start, "evaluations per start")
       ->check(CLI::PositiveNumber);
+  AddOptional(*fit, "--stall-evaluations", c.stall_evaluations,
+              "a start's derivative-free search ends after this many evaluations without progress "
+              "(default 200; at least --evaluations: never)")
+      ->check(CLI::PositiveNumber);
   fit->add_flag("--per-subject", c.per_subject,
                 "also fit each subject's conditions alone (the batch's subjects)");
 

@@ -65,6 +65,8 @@ struct CommandLine {
   std::vector<int> free_joints;  ///< --free J1,J2,... (0..11, checked by the server)
   /// fit and compare: --evaluations N, N >= 1 (objective evaluations per start of a fit of K)
   std::optional<int> max_evaluations_per_start;
+  /// fit: --stall-evaluations N, N >= 1 (FitWeightsRequest.stall_evaluations)
+  std::optional<int> stall_evaluations;
   bool per_subject{false};  ///< fit --per-subject: each subject's conditions fitted alone too
 
   // compare

@@ -3,7 +3,8 @@
 //   grasp-client [common flags] predict [FILE.json] [--contact px,py,pz,nx,ny,nz,mu]x3 ...
 //   grasp-client [common flags] evaluate BATCH.json [--format table|json|csv] [--per-condition]
 //                [--allow-partial] [--timing]
-//   grasp-client [common flags] fit BATCH.json [--free 4,5,6,7] [--evaluations N] [--per-subject]
+//   grasp-client [common flags] fit BATCH.json [--free 4,5,6,7] [--evaluations N]
+//                [--stall-evaluations N] [--per-subject]
 //   grasp-client [common flags] compare BATCH.json [--candidates Kb,Kh,virtual-finger,fitted-K,
 //                fitted-margin,fitted-lambda] [--validation loo|k-fold|loso] [--folds K]
 //                [--fold-seed S] [--bootstrap N] [--bootstrap-seed S] [--confidence 0.95]
@@ -253,6 +254,7 @@ int Fit(GraspClient& client, const CommandLine& args) {
   for (const int j : args.free_joints) request.add_free_joints(j);  // the server checks 0..11
   if (args.max_evaluations_per_start)
     request.set_max_evaluations_per_start(*args.max_evaluations_per_start);
+  if (args.stall_evaluations) request.set_stall_evaluations(*args.stall_evaluations);
   request.set_per_subject(args.per_subject);
   grasp::v1::FitWeightsResponse response;
   const grpc::Status status = client.FitWeights(request, &response);
@@ -288,10 +290,10 @@ int Fit(GraspClient& client, const CommandLine& args) {
               "status");
   for (int r = 0; r < response.runs_size(); ++r) {
     const auto& run = response.runs(r);
-    std::printf("%-10s %14.3f %14.3f %11d  %s%s\n", run.name().c_str(),
+    std::printf("%-10s %14.3f %14.3f %11d  %s%s%s\n", run.name().c_str(),
                 kDeg * run.initial_mean_error_rad(), kDeg * run.final_mean_error_rad(),
                 run.evaluations(), grasp::v1::SolverStatus_Name(run.status()).c_str(),
-                r == response.best_run() ? "  (best)" : "");
+                run.stalled() ? " (stalled)" : "", r == response.best_run() ? "  (best)" : "");
   }
   if (response.per_subject_size() > 0) {
     std::printf("\neach subject's conditions fitted alone\n%-16s %10s %10s  %s\n", "subject",

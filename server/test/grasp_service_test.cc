@@ -327,6 +327,45 @@ TEST(GraspService, FitWeightsRecoversTheWeightsThatMadeTheForces) {
   EXPECT_NEAR(evaluated.summary().overall().mean_rad(), response.mean_error_rad(), 1e-9);
 }
 
+TEST(GraspService, FitWeightsStallEvaluationsEndAStartsDerivativeFreeSearch) {
+  test::InProcessServer server;
+  // Forces from a known K, each turned in a way no K explains: the derivative-free search runs.
+  v1::FitWeightsRequest request =
+      FitRequestGeneratedWith(core::PresetWeights(core::WeightPreset::kHeuristic), 6);
+  for (int i = 0; i < request.conditions_size(); ++i) {
+    for (int f = 0; f < 3; ++f) {
+      v1::Vector3* force = request.mutable_conditions(i)->mutable_observed()->mutable_forces_n(f);
+      const double angle = 0.3 * std::sin(1.0 + 3.0 * i + f), x = force->x(), y = force->y();
+      force->set_x(std::cos(angle) * x - std::sin(angle) * y);
+      force->set_y(std::sin(angle) * x + std::cos(angle) * y);
+    }
+  }
+  request.set_max_evaluations_per_start(600);
+  const auto fit = [&](int stall_evaluations) {
+    request.set_stall_evaluations(stall_evaluations);
+    v1::FitWeightsResponse response;
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+    const grpc::Status status = server.stub().FitWeights(&context, request, &response);
+    EXPECT_TRUE(status.ok()) << status.error_message();
+    return response;
+  };
+  const v1::FitWeightsResponse quick = fit(10);
+  const v1::FitWeightsResponse full = fit(600);  // at least the budget: never
+  ASSERT_EQ(quick.runs_size(), 3);
+  ASSERT_EQ(full.runs_size(), 3);
+  int stalled = 0;
+  for (int r = 0; r < 3; ++r) {
+    EXPECT_FALSE(full.runs(r).stalled()) << full.runs(r).name();
+    if (!quick.runs(r).stalled()) continue;
+    ++stalled;
+    EXPECT_TRUE(quick.runs(r).derivative_free_search()) << quick.runs(r).name();
+    EXPECT_EQ(quick.runs(r).status(), v1::SOLVER_STATUS_ITERATION_LIMIT) << quick.runs(r).name();
+    EXPECT_LT(quick.runs(r).evaluations(), full.runs(r).evaluations()) << quick.runs(r).name();
+  }
+  EXPECT_GT(stalled, 0) << "no start stalled: the test tests nothing";
+}
+
 TEST(GraspService, FitWeightsPerSubjectFitsEachSubjectsConditionsAlone) {
   test::InProcessServer server;
   core::JointWeights truth = core::PresetWeights(core::WeightPreset::kHeuristic);

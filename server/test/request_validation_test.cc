@@ -168,6 +168,26 @@ TEST(RequestValidation, AListFarTooLongIsOneViolationWithItsCount) {
   EXPECT_LE(v.size(), 3u) << "one count per list, not one per non-finite angle";
 }
 
+TEST(RequestValidation, FitStallEvaluationsLieInTheirRange) {
+  v1::FitWeightsRequest fit;
+  *fit.add_conditions()->mutable_condition() = test::ExampleConditionMessage();
+  const auto on_stall = [&] {
+    std::vector<std::string> found;
+    for (const FieldViolation& one : ValidateFitWeightsRequest(fit, 10000)) {
+      if (one.field == "stall_evaluations") found.push_back(one.description);
+    }
+    return found;
+  };
+  for (int ok : {0, 1, 200, 100000}) {
+    fit.set_stall_evaluations(ok);
+    EXPECT_TRUE(on_stall().empty()) << ok;
+  }
+  fit.set_stall_evaluations(-1);
+  EXPECT_EQ(on_stall(), std::vector<std::string>{"must lie in 0..100000 (0: the default), got -1"});
+  fit.set_stall_evaluations(100001);
+  EXPECT_EQ(on_stall().size(), 1u);
+}
+
 TEST(RequestValidation, BatchRules) {
   v1::EvaluateConditionsRequest request = test::ExampleBatch(3);
   EXPECT_TRUE(ValidateBatchRequest(request, 10).empty());

@@ -6,7 +6,8 @@
                          [--thumb-ip-rad A] [--format table|json|csv] [--plot OUT.png]
   python -m grasp_client evaluate BATCH.json [--format table|json|csv] [--per-condition] [--allow-partial]
                          [--timing] [--plot OUT.png]
-  python -m grasp_client fit BATCH.json [--free J1,J2,...] [--evaluations N] [--per-subject] [--format table|json|csv]
+  python -m grasp_client fit BATCH.json [--free J1,J2,...] [--evaluations N] [--stall-evaluations N] [--per-subject]
+                         [--format table|json|csv]
   python -m grasp_client compare BATCH.json [--candidates Kb,Kh,virtual-finger,fitted-K,fitted-margin,fitted-lambda]
                          [--validation loo|k-fold|loso] [--folds K] [--fold-seed S] [--bootstrap N]
                          [--bootstrap-seed S] [--confidence C] [--evaluations N] [--format table|json|csv]
@@ -349,7 +350,8 @@ def _print_fit(fit, fmt):
     print(f"{'start':<10} {'start (deg)':>14} {'fitted (deg)':>14} {'evaluations':>11}  status")
     for k, run in enumerate(r.runs):
         print(f"{run.name:<10} {deg * run.initial_mean_error_rad:14.3f} {deg * run.final_mean_error_rad:14.3f} "
-              f"{run.evaluations:11d}  {types_pb2.SolverStatus.Name(run.status)}{'  (best)' if k == r.best_run else ''}")
+              f"{run.evaluations:11d}  {types_pb2.SolverStatus.Name(run.status)}{' (stalled)' if run.stalled else ''}"
+              f"{'  (best)' if k == r.best_run else ''}")
     if len(r.per_subject):
         print(f"\neach subject's conditions fitted alone\n{'subject':<16} {'conditions':>10} {'mean (deg)':>10}  "
               "fitted K (thumb 1..4 | index 1..4 | middle 1..4)")
@@ -548,6 +550,9 @@ def _parser() -> argparse.ArgumentParser:
     fi.add_argument("--free", type=lambda t: [int(v) for v in t.split(",")],
                     help="J1,J2,...: the joints (0..11) to fit (default all)")
     fi.add_argument("--evaluations", type=int, default=0, help="evaluations per start")
+    fi.add_argument("--stall-evaluations", type=int, default=0,
+                    help="a start's derivative-free search ends after this many evaluations without progress "
+                         "(default 200; at least --evaluations: never)")
     fi.add_argument("--per-subject", action="store_true",
                     help="also fit each subject's conditions alone (the batch's subjects)")
     _add_format(fi)
@@ -693,7 +698,7 @@ def main(argv=None) -> int:
             return 0
         if args.command == "fit":
             fit = client.fit_weights(request, free_joints=args.free, max_evaluations_per_start=args.evaluations,
-                                     per_subject=args.per_subject)
+                                     per_subject=args.per_subject, stall_evaluations=args.stall_evaluations)
             _print_fit(fit, args.format)
             return 0
         if args.command == "compare":  # the request grasp-client sends: every setting, folds when given

@@ -300,15 +300,20 @@ class _GraspMethods:
     # Fitting K --------------------------------------------------------------------------------
     def fit_weights(self, batch: Union[pb.EvaluateConditionsRequest, dict, str],
                     free_joints: Optional[Sequence[int]] = None, extra_starts: Sequence[Sequence[float]] = (),
-                    max_evaluations_per_start: int = 0, per_subject: bool = False) -> WeightFit:
+                    max_evaluations_per_start: int = 0, per_subject: bool = False,
+                    stall_evaluations: int = 0) -> WeightFit:
         """The diagonal K whose minimum-torque predictions best match the batch's observed forces
         (FitWeights; one call, no chunks). `batch` as for evaluate, every condition with observed
         forces; its options.weights give the weights that stay fixed. `free_joints`: indices 0..11
         of the weights to fit (default all); `extra_starts`: more starting K's (12 values each);
-        `per_subject`: also fit each subject's conditions alone (WeightFit.per_subject)."""
+        `max_evaluations_per_start` (0: 3,000); `stall_evaluations`: a start's derivative-free
+        search ends after this many evaluations without lowering its mean error by 1e-5 rad (0: the
+        server's 200; at least max_evaluations_per_start: never); `per_subject`: also fit each
+        subject's conditions alone (WeightFit.per_subject)."""
         source = batch if isinstance(batch, pb.EvaluateConditionsRequest) else batch_io.load_batch(batch)
         request = pb.FitWeightsRequest(max_evaluations_per_start=int(max_evaluations_per_start),
-                                       per_subject=bool(per_subject))
+                                       per_subject=bool(per_subject),
+                                       stall_evaluations=int(stall_evaluations))
         request.conditions.extend(source.conditions)
         request.options.CopyFrom(source.options)
         request.free_joints.extend(int(j) for j in (free_joints or []))

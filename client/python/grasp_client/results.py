@@ -109,7 +109,9 @@ class WeightFit(FitTable):
     best_run               int: index into runs of the best
     runs                   a dict per start: name ("Kb", "Kh", "uniform", "extra[i]"), initial and
                            fitted ((12,) K), initial_error and final_error (rad), evaluations, status,
-                           derivative_free_search (bool: the derivative-free fallback ran)
+                           derivative_free_search (bool: the derivative-free fallback ran),
+                           stalled (bool: that search ended on stall_evaluations, before its
+                           budget)
     log_weight_standard_errors
                            (12,) the standard error of each fitted ln k (0 for weights not free;
                            with all free, the geometric mean held), None where not available
@@ -134,7 +136,7 @@ class WeightFit(FitTable):
         runs = [{"name": run.name, "initial": np.array(run.initial.values), "fitted": np.array(run.fitted.values),
                  "initial_error": run.initial_mean_error_rad, "final_error": run.final_mean_error_rad,
                  "evaluations": run.evaluations, "status": types_pb2.SolverStatus.Name(run.status),
-                 "derivative_free_search": run.derivative_free_search}
+                 "derivative_free_search": run.derivative_free_search, "stalled": run.stalled}
                 for run in r.runs]
         return cls(weights=np.array(r.weights.values), mean_error=r.mean_error_rad,
                    per_finger_mean_error=np.array([f.mean_rad if f.HasField("mean_rad") else np.nan

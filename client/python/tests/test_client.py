@@ -450,6 +450,21 @@ def test_fit_weights_recovers_the_predictions_of_a_known_k(shared_server):
     for j in determined:
         assert 0 < se[j] < 1e-3 and abs(math.log(fit.weights[j] / truth[j])) < 1e-3, j
     assert all(isinstance(r["derivative_free_search"], bool) for r in fit.runs)
+    assert all(isinstance(r["stalled"], bool) for r in fit.runs)
+
+
+def test_fit_weights_stall_evaluations_reach_the_server(shared_server):
+    # The example batch's stand-in forces (the virtual finger's): no K explains them, and the
+    # derivative-free search runs.
+    batch = example_batch_dict()
+    with GraspClient(shared_server.address, deadline_s=300) as client:
+        quick = client.fit_weights(batch, max_evaluations_per_start=200, stall_evaluations=5)
+        full = client.fit_weights(batch, max_evaluations_per_start=200, stall_evaluations=200)
+    assert any(r["stalled"] for r in quick.runs), quick.runs
+    assert not any(r["stalled"] for r in full.runs)
+    for q, f in zip(quick.runs, full.runs):
+        if q["stalled"]:
+            assert q["status"] == "SOLVER_STATUS_ITERATION_LIMIT" and q["evaluations"] < f["evaluations"]
 
 
 def test_per_subject_summaries_and_fits_are_the_servers(shared_server):

@@ -178,6 +178,12 @@ struct Run {
   bool smooth_phase{false};  // minimising the mean squared error (phase 1) instead of the mean
   double best_value{std::numeric_limits<double>::infinity()};
   std::vector<double> best_z;
+  // The derivative-free search's progress (WeightFitOptions::stall_evaluations): watched once it
+  // runs; the best mean error when it last fell by more than the tolerance, and the evaluations
+  // then.
+  bool watch_stall{false};
+  double stall_reference{0.0};
+  int last_gain{0};
 
   double L() const { return options->max_log_change; }
   unsigned Parameters() const {
@@ -239,15 +245,35 @@ struct Run {
     return k;
   }
 
-  // The objective of the current phase at z; the run keeps the point of least mean error.
+  // Counts an evaluation of mean error `mean` at z; the run keeps the point of least mean error.
+  void Record(double mean, const std::vector<double>& z) {
+    ++evaluations;
+    if (mean < best_value) {
+      best_value = mean;
+      best_z = z;
+    }
+    StartStallWatch(false);
+  }
+
+  // Starts watching for a stall from the best point (`restart`), or notes progress since.
+  void StartStallWatch(bool restart) {
+    if (restart) watch_stall = true;
+    if (restart || best_value < stall_reference - options->stall_tolerance_rad) {
+      stall_reference = best_value;
+      last_gain = evaluations;
+    }
+  }
+
+  bool Stalled() const {
+    return watch_stall && options->stall_evaluations > 0 &&
+           evaluations - last_gain >= options->stall_evaluations;
+  }
+
+  // The objective of the current phase at z.
   double Value(const std::vector<double>& z) {
     const ErrorTotals totals =
         Evaluate(*samples, WeightsAt(z), options->angle_mode, options->parallel_for);
-    ++evaluations;
-    if (totals.mean < best_value) {
-      best_value = totals.mean;
-      best_z = z;
-    }
+    Record(totals.mean, z);
     return smooth_phase ? totals.mean_square : totals.mean;
   }
 
@@ -255,15 +281,11 @@ struct Run {
   ErrorTotals Linearise(const std::vector<double>& z) {
     ErrorTotals totals =
         Evaluate(*samples, WeightsAt(z), options->angle_mode, options->parallel_for, true);
-    ++evaluations;
-    if (totals.mean < best_value) {
-      best_value = totals.mean;
-      best_z = z;
-    }
+    Record(totals.mean, z);
     return totals;
   }
 
-  bool OutOfBudget() { return evaluations >= budget || ShouldStop(); }
+  bool OutOfBudget() { return evaluations >= budget || Stalled() || ShouldStop(); }
 
   bool ShouldStop() {
     stopped = stopped || (options->should_stop && options->should_stop());
@@ -274,7 +296,7 @@ struct Run {
 double RunObjective(unsigned n, const double* x, double* grad, void* data) {
   (void)grad;  // derivative-free
   auto* run = static_cast<Run*>(data);
-  if (run->error || run->evaluations >= run->budget || run->ShouldStop()) {
+  if (run->error || run->OutOfBudget()) {
     nlopt_force_stop(run->opt);
     return run->best_value;
   }
@@ -324,7 +346,7 @@ bool PolishByCoordinateSteps(Run& run) {
         for (double sign : {1.0, -1.0}) {
           const std::optional<std::vector<double>> z = CoordinateStep(run, j, sign, h);
           if (!z) continue;
-          if (run.evaluations >= run.budget || run.ShouldStop()) return false;
+          if (run.OutOfBudget()) return false;
           const double before = run.best_value;
           run.Value(*z);
           improved = improved || run.best_value < before - kImprovementRad;
@@ -354,12 +376,11 @@ CheckEnd CheckCoordinateSteps(Run& run) {
         const double value = Evaluate(*run.samples, run.WeightsAt(*z), run.options->angle_mode,
                                       run.options->parallel_for)
                                  .mean;
-        ++run.evaluations;
         if (value < gain_below) {  // the first step that gains: descend on from there
-          run.best_z = *z;
-          run.best_value = value;
+          run.Record(value, *z);
           return CheckEnd::kGained;
         }
+        ++run.evaluations;
       }
     }
   }
@@ -369,7 +390,7 @@ CheckEnd CheckCoordinateSteps(Run& run) {
 }
 
 enum class DescentEnd {
-  kStalled,       // no damped step lowers the objective any more
+  kSettled,       // no damped step lowers the objective any more
   kNoDerivative,  // a prediction's derivative does not exist at the current point (a kink)
   kOutOfBudget,   // the budget ran out or a stop was asked for
 };
@@ -442,20 +463,20 @@ DescentEnd DescendByGaussNewton(Run& run, bool least_absolute) {
     const auto at_upper = [&](int i) { return z[i] >= run.L() - 1e-12; };
     const auto at_lower = [&](int i) { return z[i] <= -run.L() + 1e-12; };
     for (bool accepted = false; !accepted;) {
-      if (lambda > 1e12) return DescentEnd::kStalled;
+      if (lambda > 1e12) return DescentEnd::kSettled;
       // The damped step with the coordinates it would push out of the bounds held, one more
       // each time, until it pushes none out.
       std::vector<int> held;
       Eigen::VectorXd step;
       for (;;) {
         const Eigen::MatrixXd Z = StepBasis(p, held, run.all_free);
-        if (Z.cols() == 0) return DescentEnd::kStalled;
+        if (Z.cols() == 0) return DescentEnd::kSettled;
         const Eigen::MatrixXd A_z = Z.transpose() * A * Z;
         Eigen::MatrixXd damped = A_z;
         damped.diagonal().array() +=
             lambda * (A_z.diagonal().array() + 1e-12 * std::max(A_z.diagonal().maxCoeff(), 1e-300));
         step = Z * Eigen::VectorXd(-damped.ldlt().solve(Z.transpose() * g));
-        if (!step.allFinite()) return DescentEnd::kStalled;
+        if (!step.allFinite()) return DescentEnd::kSettled;
         for (int i : held) step[i] = 0.0;  // rounding of the basis aside, they do not move
         int out = -1;
         for (int i = 0; i < p && out < 0; ++i) {
@@ -481,20 +502,20 @@ DescentEnd DescendByGaussNewton(Run& run, bool least_absolute) {
       if (t * step.norm() < kDiscontinuityStep &&
           objective(next) > value + kDiscontinuityRise * value + kDiscontinuityFloor) {
         run.met_discontinuity = true;
-        return DescentEnd::kStalled;  // against it: shorter steps would only rise the same way
+        return DescentEnd::kSettled;  // against it: shorter steps would only rise the same way
       }
       if (objective(next) < value) {
         accepted = true;
         z = next_z;
         at = std::move(next);
         lambda = std::max(lambda / 3.0, 1e-12);
-        if (value - objective(at) <= 1e-15 * value) return DescentEnd::kStalled;
+        if (value - objective(at) <= 1e-15 * value) return DescentEnd::kSettled;
       } else {
         lambda *= 4.0;
       }
     }
   }
-  return DescentEnd::kStalled;
+  return DescentEnd::kSettled;
 }
 
 // The standard errors of the free log-weights at `totals`' point (Gauss-Newton's approximation:
@@ -550,6 +571,116 @@ std::optional<JointWeights> LogWeightStandardErrors(const ErrorTotals& totals,
 }
 
 double GeometricMean(const JointWeights& k) { return std::exp(k.array().log().mean()); }
+
+// One start's search (FitWeights).
+WeightFitRun FitFromStart(const std::vector<PreparedSample>& prepared,
+                          const WeightFitOptions& options, const std::vector<int>& free_joints,
+                          bool all_free, const WeightFitStart& start, int index) {
+  Run run;
+  run.samples = &prepared;
+  run.options = &options;
+  run.free_joints = free_joints;
+  run.all_free = all_free;
+  run.start = options.base;
+  for (int j : free_joints) run.start[j] = start.weights[j];
+
+  WeightFitRun report;
+  report.name = start.name;
+  report.initial = run.start;
+  const ErrorTotals initial =
+      Evaluate(prepared, run.start, options.angle_mode, options.parallel_for);
+  if (initial.count == 0) throw GraspError("samples", "no sample has a defined angular error");
+  report.initial_error_rad = initial.mean;
+  run.best_value = initial.mean;
+  run.best_z.assign(free_joints.size(), 0.0);
+
+  const unsigned n = run.Parameters();
+  const int budget = options.max_evaluations_per_start;
+  run.budget = budget;
+  bool converged = n == 0;
+  if (n > 0) {
+    // First by derivatives: Gauss-Newton on the mean squared error, then on the mean error, then
+    // the coordinate check; while the check gains, the least-absolute descent goes on from its
+    // point.
+    int walls = 0;
+    for (int pass = 0; pass < kMaxDerivativePasses; ++pass) {
+      run.met_discontinuity = false;
+      DescentEnd end = DescentEnd::kSettled;
+      if (pass == 0) end = DescendByGaussNewton(run, false);
+      if (end == DescentEnd::kSettled && !run.met_discontinuity)
+        end = DescendByGaussNewton(run, true);
+      if (end != DescentEnd::kSettled) break;
+      // Against a discontinuity the point may have lower values along it that neither
+      // derivatives nor single coordinates find. The coordinate check may lead away from it;
+      // against discontinuities again and again, the derivative-free search goes on instead.
+      walls += run.met_discontinuity ? 1 : 0;
+      if (walls >= kMaxDiscontinuities) break;
+      const CheckEnd check = CheckCoordinateSteps(run);
+      if (check == CheckEnd::kOutOfBudget) break;
+      if (check == CheckEnd::kHolds) {
+        converged = !run.met_discontinuity;
+        break;
+      }
+    }
+  }
+  if (!converged && !run.stopped && run.evaluations < budget) {
+    report.derivative_free_search = true;
+    run.StartStallWatch(true);
+    // Rounds of two phases from the best point so far, until the budget is spent or a round
+    // gains nothing: Brent's principal-axis method (PRAXIS), which learns the valleys of this
+    // ill-conditioned problem, on the mean squared error (smooth where the mean error has a kink
+    // at zero), then Sbplx on the mean error itself. (Measured on forces generated with known
+    // weights, PRAXIS got 3 to 30 times closer within the same budget than BOBYQA, NEWUOA or
+    // COBYLA.) PRAXIS draws random numbers from NLopt's generator, which is thread-local: it is
+    // seeded per run, so that a fit is deterministic. Then the coordinate check: converged only
+    // where no coordinate step lowers the error; where one does, it is taken and the rounds go
+    // on from there.
+    nlopt_srand(static_cast<unsigned long>(1 + index));
+    const std::vector<double> lower(n, -run.ParameterBound()), upper(n, run.ParameterBound());
+    for (int round = 0; !run.stopped && !run.Stalled() && run.evaluations < budget; ++round) {
+      const double round_start = run.best_value;
+      for (int phase = 0; phase < 2 && !run.stopped && !run.Stalled(); ++phase) {
+        const int remaining = budget - run.evaluations;
+        const int phase_budget =
+            std::min(remaining, std::max(1, phase == 0 ? budget / 3 : budget / 6));
+        if (phase_budget <= 0) break;
+        run.smooth_phase = phase == 0;
+        const NloptOptimizer opt = MakeOptimizer(phase == 0 ? NLOPT_LN_PRAXIS : NLOPT_LN_SBPLX, n);
+        run.opt = opt.get();
+        nlopt_set_min_objective(opt.get(), RunObjective, &run);
+        nlopt_set_lower_bounds(opt.get(), lower.data());
+        nlopt_set_upper_bounds(opt.get(), upper.data());
+        const std::vector<double> step(n, phase == 0 ? 0.5 / (1 + round) : 0.05);
+        nlopt_set_initial_step(opt.get(), step.data());
+        nlopt_set_xtol_abs1(opt.get(), 1e-8);
+        nlopt_set_ftol_abs(opt.get(), phase == 0 ? 1e-16 : 1e-12);
+        nlopt_set_maxeval(opt.get(), phase_budget);
+        std::vector<double> x = run.XOf(run.best_z);
+        double value = 0.0;
+        // Its status is not the run's: the coordinate check below judges the point.
+        (void)nlopt_optimize(opt.get(), x.data(), &value);
+        run.opt = nullptr;
+        if (run.error) std::rethrow_exception(run.error);
+      }
+      if (run.stopped || run.Stalled()) break;
+      if (run.best_value < round_start - 1e-12) continue;  // the rounds still gain
+      if (!PolishByCoordinateSteps(run)) break;            // out of budget
+      const CheckEnd check = CheckCoordinateSteps(run);
+      if (check == CheckEnd::kOutOfBudget) break;
+      converged = check == CheckEnd::kHolds;
+      if (converged) break;  // otherwise a coordinate step gained: search on from there
+    }
+  }
+  report.fitted = run.WeightsAt(run.best_z);
+  report.final_error_rad = run.best_value;
+  report.evaluations = run.evaluations + 1;
+  report.stalled = !converged && !run.stopped && run.Stalled() && run.evaluations < budget;
+  // Not converged and not stopped: the budget ran out, or the search stalled.
+  report.status = run.stopped ? SolverStatus::kFailure
+                  : converged ? SolverStatus::kConverged
+                              : SolverStatus::kIterationLimit;
+  return report;
+}
 
 }  // namespace
 
@@ -617,6 +748,14 @@ WeightFitResult FitWeights(const std::vector<WeightFitSample>& samples,
     throw GraspError("max_evaluations_per_start",
                      Describe("must be >= 1, got ", options.max_evaluations_per_start));
   }
+  if (options.stall_evaluations < 0) {
+    throw GraspError("stall_evaluations",
+                     Describe("must be >= 0, got ", options.stall_evaluations));
+  }
+  if (!(options.stall_tolerance_rad >= 0.0 && std::isfinite(options.stall_tolerance_rad))) {
+    throw GraspError("stall_tolerance_rad",
+                     Describe("must be finite and >= 0, got ", options.stall_tolerance_rad));
+  }
 
   std::vector<WeightFitStart> starts = {
       {"Kb", PresetWeights(WeightPreset::kBiomechanical)},
@@ -629,111 +768,16 @@ WeightFitResult FitWeights(const std::vector<WeightFitSample>& samples,
 
   const bool all_free = free_joints.size() == static_cast<size_t>(kNumJoints);
   WeightFitResult result;
-  for (const WeightFitStart& start : starts) {
-    Run run;
-    run.samples = &prepared;
-    run.options = &options;
-    run.free_joints = free_joints;
-    run.all_free = all_free;
-    run.start = options.base;
-    for (int j : free_joints) run.start[j] = start.weights[j];
-
-    WeightFitRun report;
-    report.name = start.name;
-    report.initial = run.start;
-    const ErrorTotals initial =
-        Evaluate(prepared, run.start, options.angle_mode, options.parallel_for);
-    if (initial.count == 0) throw GraspError("samples", "no sample has a defined angular error");
-    report.initial_error_rad = initial.mean;
-    run.best_value = initial.mean;
-    run.best_z.assign(free_joints.size(), 0.0);
-
-    const unsigned n = run.Parameters();
-    const int budget = options.max_evaluations_per_start;
-    run.budget = budget;
-    bool converged = n == 0;
-    if (n > 0) {
-      // First by derivatives: Gauss-Newton on the mean squared error, then on the mean error, then
-      // the coordinate check; while the check gains, the least-absolute descent goes on from its
-      // point.
-      int walls = 0;
-      for (int pass = 0; pass < kMaxDerivativePasses; ++pass) {
-        run.met_discontinuity = false;
-        DescentEnd end = DescentEnd::kStalled;
-        if (pass == 0) end = DescendByGaussNewton(run, false);
-        if (end == DescentEnd::kStalled && !run.met_discontinuity)
-          end = DescendByGaussNewton(run, true);
-        if (end != DescentEnd::kStalled) break;
-        // Against a discontinuity the point may have lower values along it that neither
-        // derivatives nor single coordinates find. The coordinate check may lead away from it;
-        // against discontinuities again and again, the derivative-free search goes on instead.
-        walls += run.met_discontinuity ? 1 : 0;
-        if (walls >= kMaxDiscontinuities) break;
-        const CheckEnd check = CheckCoordinateSteps(run);
-        if (check == CheckEnd::kOutOfBudget) break;
-        if (check == CheckEnd::kHolds) {
-          converged = !run.met_discontinuity;
-          break;
-        }
-      }
-    }
-    if (!converged && !run.stopped && run.evaluations < budget) {
-      report.derivative_free_search = true;
-      // Rounds of two phases from the best point so far, until the budget is spent or a round
-      // gains nothing: Brent's principal-axis method (PRAXIS), which learns the valleys of this
-      // ill-conditioned problem, on the mean squared error (smooth where the mean error has a kink
-      // at zero), then Sbplx on the mean error itself. (Measured on forces generated with known
-      // weights, PRAXIS got 3 to 30 times closer within the same budget than BOBYQA, NEWUOA or
-      // COBYLA.) PRAXIS draws random numbers from NLopt's generator, which is thread-local: it is
-      // seeded per run, so that a fit is deterministic. Then the coordinate check: converged only
-      // where no coordinate step lowers the error; where one does, it is taken and the rounds go
-      // on from there.
-      nlopt_srand(static_cast<unsigned long>(1 + result.runs.size()));
-      const std::vector<double> lower(n, -run.ParameterBound()), upper(n, run.ParameterBound());
-      for (int round = 0; !run.stopped && run.evaluations < budget; ++round) {
-        const double round_start = run.best_value;
-        for (int phase = 0; phase < 2 && !run.stopped; ++phase) {
-          const int remaining = budget - run.evaluations;
-          const int phase_budget =
-              std::min(remaining, std::max(1, phase == 0 ? budget / 3 : budget / 6));
-          if (phase_budget <= 0) break;
-          run.smooth_phase = phase == 0;
-          const NloptOptimizer opt =
-              MakeOptimizer(phase == 0 ? NLOPT_LN_PRAXIS : NLOPT_LN_SBPLX, n);
-          run.opt = opt.get();
-          nlopt_set_min_objective(opt.get(), RunObjective, &run);
-          nlopt_set_lower_bounds(opt.get(), lower.data());
-          nlopt_set_upper_bounds(opt.get(), upper.data());
-          const std::vector<double> step(n, phase == 0 ? 0.5 / (1 + round) : 0.05);
-          nlopt_set_initial_step(opt.get(), step.data());
-          nlopt_set_xtol_abs1(opt.get(), 1e-8);
-          nlopt_set_ftol_abs(opt.get(), phase == 0 ? 1e-16 : 1e-12);
-          nlopt_set_maxeval(opt.get(), phase_budget);
-          std::vector<double> x = run.XOf(run.best_z);
-          double value = 0.0;
-          // Its status is not the run's: the coordinate check below judges the point.
-          (void)nlopt_optimize(opt.get(), x.data(), &value);
-          run.opt = nullptr;
-          if (run.error) std::rethrow_exception(run.error);
-        }
-        if (run.stopped || run.best_value < round_start - 1e-12) continue;  // the rounds still gain
-        if (!PolishByCoordinateSteps(run)) break;                           // out of budget
-        const CheckEnd check = CheckCoordinateSteps(run);
-        if (check == CheckEnd::kOutOfBudget) break;
-        converged = check == CheckEnd::kHolds;
-        if (converged) break;  // otherwise a coordinate step gained: search on from there
-      }
-    }
-    report.fitted = run.WeightsAt(run.best_z);
-    report.final_error_rad = run.best_value;
-    report.evaluations = run.evaluations + 1;
-    // Not converged and not stopped: the budget ran out.
-    report.status = run.stopped ? SolverStatus::kFailure
-                    : converged ? SolverStatus::kConverged
-                                : SolverStatus::kIterationLimit;
-    result.evaluations += report.evaluations;
-    result.runs.push_back(report);
-    if (run.stopped) {
+  for (size_t i = 0; i < starts.size(); ++i) {
+    // Each start's search depends on nothing but its index (NLopt's generator is seeded with it).
+    // The starts run one after another, each evaluation's predictions through parallel_for:
+    // measured on the paper batch (2026-12-24, docs/performance.md), the starts in parallel
+    // instead were no quicker with the default stall rule and 1.2x slower without it (three
+    // starts on two cores).
+    result.runs.push_back(
+        FitFromStart(prepared, options, free_joints, all_free, starts[i], static_cast<int>(i)));
+    result.evaluations += result.runs.back().evaluations;
+    if (result.runs.back().status == SolverStatus::kFailure) {  // stopped
       result.stopped = true;
       break;
     }

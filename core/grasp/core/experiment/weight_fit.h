@@ -51,10 +51,20 @@ struct WeightFitOptions {
   AngularErrorMode angle_mode{AngularErrorMode::kInPlane};
   /// Objective evaluations allowed per start (each evaluation predicts every sample).
   int max_evaluations_per_start{3000};
+  /// A start's derivative-free search ends, stalled, once this many evaluations in a row have not
+  /// lowered its mean error by more than `stall_tolerance_rad` (>= 0; 0 or at least
+  /// `max_evaluations_per_start`: it runs to its budget or its coordinate check). Against the
+  /// discontinuities of the mean error (docs/model.md, "Fitting K") a search keeps finding small
+  /// gains far apart; this bounds what it spends on them.
+  int stall_evaluations{200};
+  /// What counts as progress for `stall_evaluations`, rad (>= 0).
+  double stall_tolerance_rad{1e-5};
   /// Each free log-weight stays within this of its start (ln 1000: each weight within a factor
   /// 1000 of its start), at every point the fit evaluates, the geometric mean held included.
   double max_log_change{6.907755278982137};
   /// Runs `body(i)` for i in [0, count); may run them in parallel (the default runs them in order).
+  /// Each evaluation runs its samples' predictions through it; the fit is the same however it
+  /// runs them.
   std::function<void(int count, const std::function<void(int)>& body)> parallel_for;
   /// Polled before each evaluation; true stops the fit (the result then says `stopped`).
   std::function<bool()> should_stop;
@@ -73,8 +83,11 @@ struct WeightFitRun {
   /// kConverged only where no coordinate step lowers the mean error by more than 1e-13 rad: no
   /// free weight alone multiplied by e^h or e^-h, h = 1e-2, 1e-3, ..., 1e-6 (with every weight
   /// free, all then rescaled to the start's geometric mean), as far as the step keeps the bounds;
-  /// kIterationLimit when the budget ran out first; kFailure when stopped.
+  /// kIterationLimit when the budget ran out or the search stalled first (`stalled`); kFailure
+  /// when stopped.
   SolverStatus status{SolverStatus::kFailure};
+  /// The derivative-free search ended on WeightFitOptions::stall_evaluations, before its budget.
+  bool stalled{false};
   /// Whether the derivative-free search ran: where the descent by derivatives could not finish (a
   /// derivative did not exist on its way; three of its descents ended against a discontinuity of
   /// the mean error, or the coordinate check held at a point against one; or its 30 passes ran
@@ -125,10 +138,11 @@ double MeanAngularError(const std::vector<WeightFitSample>& samples, const Joint
 /// exist on the way or the passes run out, the derivative-free search takes over with the
 /// remaining budget: rounds of NLopt's PRAXIS on the mean squared error, then Sbplx on the mean
 /// error, each round from the best point so far, until a round gains nothing; then the coordinate
-/// check again, and more rounds when it gained, until none does or the budget is spent. The best
-/// run wins. Every run's result is at least as good as its start (the search keeps its best
-/// point), every point it evaluates lies inside the bounds, and the fit is deterministic. Each run
-/// is a local search: the guarantee is its coordinate check, not a global optimum over the bounds.
+/// check again, and more rounds when it gained, until none does, the budget is spent or the search
+/// stalls (`stall_evaluations`). The best run wins. Every run's result is at least as good as its
+/// start (the search keeps its best point), every point it evaluates lies inside the bounds, and
+/// the fit is deterministic. Each run is a local search: the guarantee is its coordinate check, not
+/// a global optimum over the bounds.
 /// @throws GraspError for no samples, a sample that is not a minimum-torque condition, a sample
 /// without a defined angular error, no free weight, or a start with a non-positive weight.
 WeightFitResult FitWeights(const std::vector<WeightFitSample>& samples,

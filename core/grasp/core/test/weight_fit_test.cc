@@ -6,10 +6,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <random>
 #include <string>
+#include <thread>
 
 #include "grasp/core/grasp_error.h"
 #include "grasp/core/statics/contact_plane.h"
@@ -335,21 +337,73 @@ TEST(FitWeights, StopsWhenAsked) {
   options.should_stop = [&] { return ++polls > 20; };
   const WeightFitResult fit = FitWeights(samples, options);
   EXPECT_TRUE(fit.stopped);
-  EXPECT_EQ(fit.runs.size(), 1u);
+  ASSERT_EQ(fit.runs.size(), 1u);  // the later starts do not run
+  EXPECT_EQ(fit.runs[0].status, SolverStatus::kFailure);
   EXPECT_LE(fit.evaluations, 22);
 }
 
+void ExpectSameFit(const WeightFitResult& a, const WeightFitResult& b) {
+  EXPECT_EQ(a.weights, b.weights);
+  EXPECT_EQ(a.mean_error_rad, b.mean_error_rad);
+  EXPECT_EQ(a.evaluations, b.evaluations);
+  ASSERT_EQ(a.runs.size(), b.runs.size());
+  for (size_t r = 0; r < a.runs.size(); ++r) {
+    EXPECT_EQ(a.runs[r].fitted, b.runs[r].fitted) << a.runs[r].name;
+    EXPECT_EQ(a.runs[r].evaluations, b.runs[r].evaluations) << a.runs[r].name;
+    EXPECT_EQ(a.runs[r].status, b.runs[r].status) << a.runs[r].name;
+  }
+}
+
 TEST(FitWeights, ParallelEvaluationGivesTheSameFit) {
-  const auto samples = SamplesGeneratedWith(KnownWeights(), 6);
+  // Noisy forces, so that the derivative-free search (PRAXIS draws random numbers) runs too.
+  const auto samples = NoisySamples(KnownWeights(), 6, 5.0 * kDeg, 3);
   WeightFitOptions options;
   options.max_evaluations_per_start = 200;
   const WeightFitResult serial = FitWeights(samples, options);
+  EXPECT_TRUE(std::any_of(serial.runs.begin(), serial.runs.end(),
+                          [](const WeightFitRun& run) { return run.derivative_free_search; }));
   options.parallel_for = [](int count, const std::function<void(int)>& body) {
     for (int i = count - 1; i >= 0; --i) body(i);  // another order: the result must not care
   };
-  const WeightFitResult reordered = FitWeights(samples, options);
-  EXPECT_EQ(serial.weights, reordered.weights);
-  EXPECT_EQ(serial.mean_error_rad, reordered.mean_error_rad);
+  ExpectSameFit(serial, FitWeights(samples, options));
+  options.parallel_for = [](int count, const std::function<void(int)>& body) {
+    std::vector<std::thread> threads;  // every sample on a thread of its own, all at once
+    for (int i = 0; i < count; ++i) threads.emplace_back(body, i);
+    for (std::thread& t : threads) t.join();
+  };
+  ExpectSameFit(serial, FitWeights(samples, options));
+}
+
+TEST(FitWeights, AStalledSearchEndsBeforeItsBudgetOnThePathOfTheFullOne) {
+  // Noisy forces: the derivative-free search runs and, against the discontinuities of the mean
+  // error, keeps finding small gains far apart.
+  const auto samples = NoisySamples(KnownWeights(), 8, 10.0 * kDeg, 5);
+  WeightFitOptions options;
+  options.max_evaluations_per_start = 1500;
+  options.stall_evaluations = 60;
+  options.stall_tolerance_rad = 1e-4;
+  const WeightFitResult fit = FitWeights(samples, options);
+  ExpectHonestRuns(samples, options, fit);
+  options.stall_evaluations = 0;  // the same searches to their budgets
+  const WeightFitResult full = FitWeights(samples, options);
+  int stalled = 0;
+  for (size_t r = 0; r < fit.runs.size(); ++r) {
+    const WeightFitRun& run = fit.runs[r];
+    EXPECT_FALSE(full.runs[r].stalled) << run.name;
+    if (!run.stalled) {
+      EXPECT_EQ(run.fitted, full.runs[r].fitted) << run.name << ": it ended as the full one did";
+      continue;
+    }
+    ++stalled;
+    EXPECT_TRUE(run.derivative_free_search) << run.name;
+    EXPECT_EQ(run.status, SolverStatus::kIterationLimit) << run.name;
+    EXPECT_LT(run.evaluations, options.max_evaluations_per_start) << run.name;
+    // The stalled search is the beginning of the full one: the full one is as good or better,
+    // and took more evaluations.
+    EXPECT_GT(full.runs[r].evaluations, run.evaluations) << run.name;
+    EXPECT_LE(full.runs[r].final_error_rad, run.final_error_rad) << run.name;
+  }
+  EXPECT_GT(stalled, 0) << "no search stalled: the test tests nothing";
 }
 
 TEST(FitWeights, RejectsWhatItCannotFit) {
@@ -358,6 +412,12 @@ TEST(FitWeights, RejectsWhatItCannotFit) {
   options.free.fill(false);
   EXPECT_THROW(FitWeights(samples, options), GraspError);
   EXPECT_THROW(FitWeights({}), GraspError);
+  options = {};
+  options.stall_evaluations = -1;
+  EXPECT_THROW(FitWeights(samples, options), GraspError);
+  options = {};
+  options.stall_tolerance_rad = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(FitWeights(samples, options), GraspError);
   samples[1].condition.model = GraspModel::kVirtualFinger;
   try {
     FitWeights(samples);
