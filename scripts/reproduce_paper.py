@@ -278,7 +278,8 @@ def main():
         "evaluations": fit.evaluations, "best_start": fit.runs[fit.best_run]["name"],
         "runs": [{"name": r["name"], "initial_deg": math.degrees(r["initial_error"]),
                   "final_deg": math.degrees(r["final_error"]), "evaluations": r["evaluations"],
-                  "status": r["status"], "derivative_free_search": r["derivative_free_search"]}
+                  "status": r["status"], "derivative_free_search": r["derivative_free_search"],
+                  "stalled": r["stalled"]}
                  for r in fit.runs],
         # null: infinite, a weight the stand-in does not determine
         "log_weight_standard_errors": (None if fit.log_weight_standard_errors is None else
