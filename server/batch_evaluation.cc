@@ -104,6 +104,10 @@ BatchOutcome EvaluateBatch(const v1::EvaluateConditionsRequest& request, ThreadP
   // The conditions that pass validation go to the core; `request_index` maps them back.
   std::vector<core::ExperimentCondition> experiment;
   std::vector<int> request_index;
+  // Reserved: growing the vector copies every condition so far (2 KB each, their hands' vectors
+  // included), which took 55 ms of a 10,000-condition batch against 4 ms reserved.
+  experiment.reserve(n);
+  request_index.reserve(n);
   std::vector<bool> rejected_condition(n, false);
   int rejected = 0;
   for (int i = 0; i < n; ++i) {

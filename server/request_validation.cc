@@ -36,6 +36,17 @@ class Collector {
     rule(&violations);
     AddAll("", violations);
   }
+  // Runs a core rule on the empty field name and records what it finds with `name()` in front of
+  // each field (the core's rules append their own suffixes to the name they are given), so that
+  // the name is built only when a rule is broken: the checks of a valid condition build no string.
+  template <typename Name, typename Rule>
+  void ApplyNamed(Name&& name, Rule&& rule) {
+    core::RuleViolations violations;
+    rule(&violations);
+    if (violations.empty()) return;
+    const std::string prefix = name();
+    for (core::RuleViolation& v : violations) Add(prefix + v.field, std::move(v.rule));
+  }
   // Runs a core validator and records every violation it throws, each field below `prefix`.
   template <typename F>
   bool Check(const std::string& prefix, F&& validator) {
@@ -58,13 +69,20 @@ std::string Show(const v1::Vector3& v) {
   return core::Describe("(", v.x(), ", ", v.y(), ", ", v.z(), ")");
 }
 
-void CheckPosition(Collector& c, const std::string& field, const v1::Vector3& p) {
+// `field()` names the position; it is called only when a rule is broken.
+template <typename FieldName>
+void CheckPositionNamed(Collector& c, FieldName&& field, const v1::Vector3& p) {
   if (!Finite(p)) {
-    c.Add(field, core::Describe("must be finite, got ", Show(p)));
+    c.Add(field(), core::Describe("must be finite, got ", Show(p)));
   } else if (ToCore(p).norm() > core::kMaxPositionM) {
-    c.Add(field, core::Describe("must lie within ", core::kMaxPositionM, " m of O's origin, got ",
-                                Show(p), " (a unit mix-up? positions are in metres)"));
+    c.Add(field(), core::Describe("must lie within ", core::kMaxPositionM, " m of O's origin, got ",
+                                  Show(p), " (a unit mix-up? positions are in metres)"));
   }
+}
+
+void CheckPosition(Collector& c, const std::string& field, const v1::Vector3& p) {
+  CheckPositionNamed(
+      c, [&] { return field; }, p);
 }
 
 void CheckForce(Collector& c, const std::string& field, const v1::Vector3& f) {
@@ -191,25 +209,30 @@ void CheckFullHand(Collector& c, const std::string& field, const v1::FullHand& h
 
 void CheckContacts(Collector& c, const std::string& prefix,
                    const google::protobuf::RepeatedPtrField<v1::Contact>& list) {
-  const std::string contacts = JoinFieldPath(prefix, "contacts");
   if (list.size() != core::kNumFingers) {
-    CheckCount(c, contacts, list.size(), core::kNumFingers, "contacts (thumb, index, middle)");
+    CheckCount(c, JoinFieldPath(prefix, "contacts"), list.size(), core::kNumFingers,
+               "contacts (thumb, index, middle)");
   } else {
     bool contacts_valid = true;
     core::TripodContacts converted;
     for (int i = 0; i < core::kNumFingers; ++i) {
       const v1::Contact& contact = list[i];
-      const std::string path = contacts + "[" + std::to_string(i) + "]";  // no stream: hot path
+      // Built only for a violation: a valid batch's 30,000 contacts build no string.
+      const auto path = [&] {
+        return JoinFieldPath(prefix, "contacts") + "[" + std::to_string(i) + "]";
+      };
       const size_t before = c.size();
-      CheckPosition(c, path + ".position_m", contact.position_m());
+      CheckPositionNamed(
+          c, [&] { return path() + ".position_m"; }, contact.position_m());
       if (!v1::ContactModel_IsValid(contact.model())) {
-        c.Add(path + ".model", core::Describe("unknown contact model ", contact.model()));
+        c.Add(path() + ".model", core::Describe("unknown contact model ", contact.model()));
       }
       if (c.size() == before) {
         converted[i] = ToCore(contact);
         core::NormaliseNearUnitNormal(
             &converted[i].n_O);  // checked as the conversion will accept it
-        c.Apply([&](core::RuleViolations* out) { core::CheckContact(converted[i], path, out); });
+        c.ApplyNamed(path,
+                     [&](core::RuleViolations* out) { core::CheckContact(converted[i], "", out); });
       }
       contacts_valid = contacts_valid && c.size() == before;
     }
@@ -685,7 +708,9 @@ FieldViolations ValidateBatchCondition(const v1::BatchCondition& condition, int 
                  "forces (thumb, index, middle)");
     } else {
       for (int i = 0; i < core::kNumFingers; ++i) {
-        CheckForce(c, core::Describe(prefix, ".observed.forces_n[", i, "]"), forces[i]);
+        c.ApplyNamed(
+            [&] { return prefix + ".observed.forces_n[" + std::to_string(i) + "]"; },
+            [&](core::RuleViolations* out) { core::CheckForce(ToCore(forces[i]), "", out); });
       }
     }
   }

@@ -168,6 +168,26 @@ TEST(RequestValidation, AListFarTooLongIsOneViolationWithItsCount) {
   EXPECT_LE(v.size(), 3u) << "one count per list, not one per non-finite angle";
 }
 
+// The field names of a batch condition's violations are built only when a rule is broken; each
+// still names its field in full.
+TEST(RequestValidation, ABatchConditionsViolationsNameTheirFieldsInFull) {
+  v1::BatchCondition bc;
+  *bc.mutable_condition() = test::ExampleConditionMessage();
+  EXPECT_TRUE(ValidateBatchCondition(bc, 7).empty());
+  for (int f = 0; f < 3; ++f) {
+    v1::Vector3* force = bc.mutable_observed()->add_forces_n();
+    force->set_x(f == 1 ? kNan : 1.0);
+  }
+  bc.mutable_condition()->mutable_contacts(2)->mutable_position_m()->set_y(kNan);
+  bc.mutable_condition()->mutable_contacts(0)->set_friction_coefficient(-1.0);
+  std::vector<std::string> fields;
+  for (const FieldViolation& v : ValidateBatchCondition(bc, 7)) fields.push_back(v.field);
+  EXPECT_EQ(fields,
+            (std::vector<std::string>{"conditions[7].condition.contacts[0].friction_coefficient",
+                                      "conditions[7].condition.contacts[2].position_m",
+                                      "conditions[7].observed.forces_n[1]"}));
+}
+
 TEST(RequestValidation, FitStallEvaluationsLieInTheirRange) {
   v1::FitWeightsRequest fit;
   *fit.add_conditions()->mutable_condition() = test::ExampleConditionMessage();
