@@ -351,12 +351,16 @@ TEST(GraspService, FitWeightsStallEvaluationsEndAStartsDerivativeFreeSearch) {
     return response;
   };
   const v1::FitWeightsResponse quick = fit(10);
-  const v1::FitWeightsResponse full = fit(600);  // at least the budget: never
+  const v1::FitWeightsResponse by_default = fit(0);  // the core's 200
+  const v1::FitWeightsResponse full = fit(600);      // at least the budget: never
   ASSERT_EQ(quick.runs_size(), 3);
+  ASSERT_EQ(by_default.runs_size(), 3);
   ASSERT_EQ(full.runs_size(), 3);
-  int stalled = 0;
+  int stalled = 0, sooner = 0;
   for (int r = 0; r < 3; ++r) {
     EXPECT_FALSE(full.runs(r).stalled()) << full.runs(r).name();
+    // The request's 10, not the default: that start ended sooner than it does by default.
+    sooner += quick.runs(r).evaluations() < by_default.runs(r).evaluations() ? 1 : 0;
     if (!quick.runs(r).stalled()) continue;
     ++stalled;
     EXPECT_TRUE(quick.runs(r).derivative_free_search()) << quick.runs(r).name();
@@ -364,6 +368,7 @@ TEST(GraspService, FitWeightsStallEvaluationsEndAStartsDerivativeFreeSearch) {
     EXPECT_LT(quick.runs(r).evaluations(), full.runs(r).evaluations()) << quick.runs(r).name();
   }
   EXPECT_GT(stalled, 0) << "no start stalled: the test tests nothing";
+  EXPECT_GT(sooner, 0) << "stall_evaluations did not reach the fit";
 }
 
 TEST(GraspService, FitWeightsPerSubjectFitsEachSubjectsConditionsAlone) {

@@ -550,7 +550,7 @@ def _parser() -> argparse.ArgumentParser:
     fi.add_argument("--free", type=lambda t: [int(v) for v in t.split(",")],
                     help="J1,J2,...: the joints (0..11) to fit (default all)")
     fi.add_argument("--evaluations", type=int, default=0, help="evaluations per start")
-    fi.add_argument("--stall-evaluations", type=int, default=0,
+    fi.add_argument("--stall-evaluations", type=_integer(1, INT32_MAX, "a positive integer"), default=0,
                     help="a start's derivative-free search ends after this many evaluations without progress "
                          "(default 200; at least --evaluations: never)")
     fi.add_argument("--per-subject", action="store_true",

@@ -252,16 +252,18 @@ struct Run {
       best_value = mean;
       best_z = z;
     }
-    StartStallWatch(false);
+    if (best_value < stall_reference - options->stall_tolerance_rad) NoteProgress();
   }
 
-  // Starts watching for a stall from the best point (`restart`), or notes progress since.
-  void StartStallWatch(bool restart) {
-    if (restart) watch_stall = true;
-    if (restart || best_value < stall_reference - options->stall_tolerance_rad) {
-      stall_reference = best_value;
-      last_gain = evaluations;
-    }
+  // From here on a stall ends the search (the derivative-free search starts).
+  void WatchForStall() {
+    watch_stall = true;
+    NoteProgress();
+  }
+
+  void NoteProgress() {
+    stall_reference = best_value;
+    last_gain = evaluations;
   }
 
   bool Stalled() const {
@@ -285,7 +287,9 @@ struct Run {
     return totals;
   }
 
-  bool OutOfBudget() { return evaluations >= budget || Stalled() || ShouldStop(); }
+  bool OutOfBudget() { return evaluations >= budget || ShouldStop(); }
+  // What ends the derivative-free search's rounds and polish: the budget, a stop or a stall.
+  bool SearchEnds() { return OutOfBudget() || Stalled(); }
 
   bool ShouldStop() {
     stopped = stopped || (options->should_stop && options->should_stop());
@@ -296,7 +300,7 @@ struct Run {
 double RunObjective(unsigned n, const double* x, double* grad, void* data) {
   (void)grad;  // derivative-free
   auto* run = static_cast<Run*>(data);
-  if (run->error || run->OutOfBudget()) {
+  if (run->error || run->SearchEnds()) {
     nlopt_force_stop(run->opt);
     return run->best_value;
   }
@@ -335,7 +339,7 @@ std::optional<std::vector<double>> CoordinateStep(const Run& run, size_t j, doub
 
 // Coordinate (compass) search from the best point: takes every feasible coordinate step that
 // lowers the mean error, from the largest step to the smallest, until none does (true) or the
-// budget or a stop ends it (false).
+// budget, a stop or a stall ends it (false).
 bool PolishByCoordinateSteps(Run& run) {
   run.smooth_phase = false;
   const size_t n = run.free_joints.size();
@@ -346,7 +350,7 @@ bool PolishByCoordinateSteps(Run& run) {
         for (double sign : {1.0, -1.0}) {
           const std::optional<std::vector<double>> z = CoordinateStep(run, j, sign, h);
           if (!z) continue;
-          if (run.OutOfBudget()) return false;
+          if (run.SearchEnds()) return false;
           const double before = run.best_value;
           run.Value(*z);
           improved = improved || run.best_value < before - kImprovementRad;
@@ -392,7 +396,7 @@ CheckEnd CheckCoordinateSteps(Run& run) {
 enum class DescentEnd {
   kSettled,       // no damped step lowers the objective any more
   kNoDerivative,  // a prediction's derivative does not exist at the current point (a kink)
-  kOutOfBudget,   // the budget ran out or a stop was asked for
+  kOutOfBudget,   // the budget ran out or a stop was asked for (a stall cannot happen here)
 };
 
 // A step this short (in log-weight) that raises the objective by this fraction or more met a
@@ -625,19 +629,25 @@ WeightFitRun FitFromStart(const std::vector<PreparedSample>& prepared,
   }
   if (!converged && !run.stopped && run.evaluations < budget) {
     report.derivative_free_search = true;
-    run.StartStallWatch(true);
-    // Rounds of two phases from the best point so far, until the budget is spent or a round
-    // gains nothing: Brent's principal-axis method (PRAXIS), which learns the valleys of this
-    // ill-conditioned problem, on the mean squared error (smooth where the mean error has a kink
-    // at zero), then Sbplx on the mean error itself. (Measured on forces generated with known
-    // weights, PRAXIS got 3 to 30 times closer within the same budget than BOBYQA, NEWUOA or
-    // COBYLA.) PRAXIS draws random numbers from NLopt's generator, which is thread-local: it is
-    // seeded per run, so that a fit is deterministic. Then the coordinate check: converged only
-    // where no coordinate step lowers the error; where one does, it is taken and the rounds go
-    // on from there.
+    run.WatchForStall();
+    // Rounds of two phases from the best point so far, until the budget is spent, the search
+    // stalls or a round gains nothing: Brent's principal-axis method (PRAXIS), which learns the
+    // valleys of this ill-conditioned problem, on the mean squared error (smooth where the mean
+    // error has a kink at zero), then Sbplx on the mean error itself. (Measured on forces generated
+    // with known weights, PRAXIS got 3 to 30 times closer within the same budget than BOBYQA,
+    // NEWUOA or COBYLA.) PRAXIS draws random numbers from NLopt's generator, which is thread-local:
+    // it is seeded per run, so that a fit is deterministic. Then the coordinate check: converged
+    // only where no coordinate step lowers the error; where one does, it is taken and the rounds go
+    // on from there. A stalled search still takes the check (at most 10 steps a free weight, not
+    // cut by the stall): its point may hold it.
     nlopt_srand(static_cast<unsigned long>(1 + index));
     const std::vector<double> lower(n, -run.ParameterBound()), upper(n, run.ParameterBound());
-    for (int round = 0; !run.stopped && !run.Stalled() && run.evaluations < budget; ++round) {
+    bool stalled = false;
+    for (int round = 0; !run.stopped && run.evaluations < budget; ++round) {
+      if (run.Stalled()) {
+        stalled = !run.OutOfBudget();
+        break;
+      }
       const double round_start = run.best_value;
       for (int phase = 0; phase < 2 && !run.stopped && !run.Stalled(); ++phase) {
         const int remaining = budget - run.evaluations;
@@ -662,19 +672,27 @@ WeightFitRun FitFromStart(const std::vector<PreparedSample>& prepared,
         run.opt = nullptr;
         if (run.error) std::rethrow_exception(run.error);
       }
-      if (run.stopped || run.Stalled()) break;
+      if (run.stopped) break;
+      if (run.Stalled()) {
+        stalled = !run.OutOfBudget();
+        break;
+      }
       if (run.best_value < round_start - 1e-12) continue;  // the rounds still gain
-      if (!PolishByCoordinateSteps(run)) break;            // out of budget
+      if (!PolishByCoordinateSteps(run)) {                 // out of budget, stopped or stalled
+        stalled = run.Stalled() && !run.OutOfBudget();
+        break;
+      }
       const CheckEnd check = CheckCoordinateSteps(run);
       if (check == CheckEnd::kOutOfBudget) break;
       converged = check == CheckEnd::kHolds;
       if (converged) break;  // otherwise a coordinate step gained: search on from there
     }
+    if (stalled) converged = CheckCoordinateSteps(run) == CheckEnd::kHolds;
+    report.stalled = stalled && !converged && !run.stopped;
   }
   report.fitted = run.WeightsAt(run.best_z);
   report.final_error_rad = run.best_value;
   report.evaluations = run.evaluations + 1;
-  report.stalled = !converged && !run.stopped && run.Stalled() && run.evaluations < budget;
   // Not converged and not stopped: the budget ran out, or the search stalled.
   report.status = run.stopped ? SolverStatus::kFailure
                   : converged ? SolverStatus::kConverged

@@ -55,7 +55,8 @@ struct WeightFitOptions {
   /// lowered its mean error by more than `stall_tolerance_rad` (>= 0; 0 or at least
   /// `max_evaluations_per_start`: it runs to its budget or its coordinate check). Against the
   /// discontinuities of the mean error (docs/model.md, "Fitting K") a search keeps finding small
-  /// gains far apart; this bounds what it spends on them.
+  /// gains far apart; this bounds what it spends on them. A stalled search still takes the
+  /// coordinate check (WeightFitRun::status): its point may hold it.
   int stall_evaluations{200};
   /// What counts as progress for `stall_evaluations`, rad (>= 0).
   double stall_tolerance_rad{1e-5};
@@ -86,7 +87,8 @@ struct WeightFitRun {
   /// kIterationLimit when the budget ran out or the search stalled first (`stalled`); kFailure
   /// when stopped.
   SolverStatus status{SolverStatus::kFailure};
-  /// The derivative-free search ended on WeightFitOptions::stall_evaluations, before its budget.
+  /// The derivative-free search ended on WeightFitOptions::stall_evaluations, before its budget,
+  /// and its point then failed the coordinate check (a point that holds it is kConverged).
   bool stalled{false};
   /// Whether the derivative-free search ran: where the descent by derivatives could not finish (a
   /// derivative did not exist on its way; three of its descents ended against a discontinuity of
@@ -144,7 +146,9 @@ double MeanAngularError(const std::vector<WeightFitSample>& samples, const Joint
 /// the fit is deterministic. Each run is a local search: the guarantee is its coordinate check, not
 /// a global optimum over the bounds.
 /// @throws GraspError for no samples, a sample that is not a minimum-torque condition, a sample
-/// without a defined angular error, no free weight, or a start with a non-positive weight.
+/// without a defined angular error, no free weight, a start with a non-positive weight,
+/// max_evaluations_per_start < 1, stall_evaluations < 0, or a negative or non-finite
+/// stall_tolerance_rad.
 WeightFitResult FitWeights(const std::vector<WeightFitSample>& samples,
                            const WeightFitOptions& options = {});
 

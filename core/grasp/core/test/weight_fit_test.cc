@@ -359,6 +359,7 @@ TEST(FitWeights, ParallelEvaluationGivesTheSameFit) {
   const auto samples = NoisySamples(KnownWeights(), 6, 5.0 * kDeg, 3);
   WeightFitOptions options;
   options.max_evaluations_per_start = 200;
+  options.stall_evaluations = 30;  // so that the stall rule runs too
   const WeightFitResult serial = FitWeights(samples, options);
   EXPECT_TRUE(std::any_of(serial.runs.begin(), serial.runs.end(),
                           [](const WeightFitRun& run) { return run.derivative_free_search; }));
@@ -374,36 +375,59 @@ TEST(FitWeights, ParallelEvaluationGivesTheSameFit) {
   ExpectSameFit(serial, FitWeights(samples, options));
 }
 
-TEST(FitWeights, AStalledSearchEndsBeforeItsBudgetOnThePathOfTheFullOne) {
+TEST(FitWeights, AStalledSearchEndsBeforeTheFullOneAndStillTakesTheCoordinateCheck) {
   // Noisy forces: the derivative-free search runs and, against the discontinuities of the mean
   // error, keeps finding small gains far apart.
   const auto samples = NoisySamples(KnownWeights(), 8, 10.0 * kDeg, 5);
   WeightFitOptions options;
   options.max_evaluations_per_start = 1500;
+  options.stall_evaluations = 0;  // no stall rule: each start runs to its budget or its check
+  const WeightFitResult full = FitWeights(samples, options);
+  options.stall_evaluations = options.max_evaluations_per_start;  // a rule that cannot bite
+  ExpectSameFit(full, FitWeights(samples, options));
   options.stall_evaluations = 60;
   options.stall_tolerance_rad = 1e-4;
   const WeightFitResult fit = FitWeights(samples, options);
-  ExpectHonestRuns(samples, options, fit);
-  options.stall_evaluations = 0;  // the same searches to their budgets
-  const WeightFitResult full = FitWeights(samples, options);
+  ExpectHonestRuns(samples, options, fit);  // a converged run's check holds, re-checked
   int stalled = 0;
   for (size_t r = 0; r < fit.runs.size(); ++r) {
     const WeightFitRun& run = fit.runs[r];
     EXPECT_FALSE(full.runs[r].stalled) << run.name;
-    if (!run.stalled) {
-      EXPECT_EQ(run.fitted, full.runs[r].fitted) << run.name << ": it ended as the full one did";
+    EXPECT_LE(run.final_error_rad, run.initial_error_rad) << run.name;
+    if (run.evaluations == full.runs[r].evaluations) {  // the rule never bit: the same search
+      EXPECT_EQ(run.fitted, full.runs[r].fitted) << run.name;
+      EXPECT_FALSE(run.stalled) << run.name;
       continue;
     }
-    ++stalled;
+    // It ended on the rule, before the full search did, in the derivative-free search: stalled,
+    // or converged where the coordinate check it still took held.
+    EXPECT_LT(run.evaluations, full.runs[r].evaluations) << run.name;
     EXPECT_TRUE(run.derivative_free_search) << run.name;
-    EXPECT_EQ(run.status, SolverStatus::kIterationLimit) << run.name;
-    EXPECT_LT(run.evaluations, options.max_evaluations_per_start) << run.name;
-    // The stalled search is the beginning of the full one: the full one is as good or better,
-    // and took more evaluations.
-    EXPECT_GT(full.runs[r].evaluations, run.evaluations) << run.name;
-    EXPECT_LE(full.runs[r].final_error_rad, run.final_error_rad) << run.name;
+    EXPECT_EQ(run.status, run.stalled ? SolverStatus::kIterationLimit : SolverStatus::kConverged)
+        << run.name;
+    EXPECT_LE(run.evaluations, options.max_evaluations_per_start) << run.name;
+    stalled += run.stalled ? 1 : 0;
   }
   EXPECT_GT(stalled, 0) << "no search stalled: the test tests nothing";
+}
+
+TEST(FitWeights, TheStallRuleLeavesTheDescentByDerivativesAlone) {
+  // On the model's own forces the best start converges by derivatives before the derivative-free
+  // search would run: the tightest rule changes nothing there.
+  const auto samples = SamplesGeneratedWith(KnownWeights(), 8);
+  WeightFitOptions options;
+  options.stall_evaluations = 0;
+  const WeightFitResult full = FitWeights(samples, options);
+  options.stall_evaluations = 1;
+  const WeightFitResult tight = FitWeights(samples, options);
+  for (size_t r = 0; r < full.runs.size(); ++r) {
+    if (full.runs[r].derivative_free_search) continue;
+    EXPECT_EQ(tight.runs[r].fitted, full.runs[r].fitted) << full.runs[r].name;
+    EXPECT_EQ(tight.runs[r].evaluations, full.runs[r].evaluations) << full.runs[r].name;
+  }
+  const WeightFitRun& best = full.runs[full.best_run];
+  ASSERT_FALSE(best.derivative_free_search) << "the test tests nothing";
+  EXPECT_EQ(tight.weights, full.weights);
 }
 
 TEST(FitWeights, RejectsWhatItCannotFit) {
