@@ -38,6 +38,13 @@ grpc::Status Evaluate(test::InProcessServer& server, const v1::EvaluateCondition
   return server.stub().EvaluateConditions(&context, request, response);
 }
 
+grpc::Status Fit(test::InProcessServer& server, const v1::FitWeightsRequest& request,
+                 v1::FitWeightsResponse* response) {
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+  return server.stub().FitWeights(&context, request, response);
+}
+
 TEST(GraspService, PredictGraspReturnsTheCoresPrediction) {
   test::InProcessServer server;
   v1::PredictGraspRequest request;
@@ -273,9 +280,7 @@ TEST(GraspService, FitWeightsRecoversTheWeightsThatMadeTheForces) {
   request.mutable_options()->mutable_weights()->set_preset(v1::WEIGHT_PRESET_KH);
   for (int j : {4, 5, 6, 7}) request.add_free_joints(j);
   v1::FitWeightsResponse response;
-  grpc::ClientContext context;
-  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
-  const grpc::Status status = server.stub().FitWeights(&context, request, &response);
+  const grpc::Status status = Fit(server, request, &response);
   ASSERT_TRUE(status.ok()) << status.error_message();
   EXPECT_LT(response.mean_error_rad(), 0.1 * std::numbers::pi / 180.0);
   ASSERT_EQ(response.weights().values_size(), 12);
@@ -344,9 +349,7 @@ TEST(GraspService, FitWeightsStallEvaluationsEndAStartsDerivativeFreeSearch) {
   const auto fit = [&](int stall_evaluations) {
     request.set_stall_evaluations(stall_evaluations);
     v1::FitWeightsResponse response;
-    grpc::ClientContext context;
-    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
-    const grpc::Status status = server.stub().FitWeights(&context, request, &response);
+    const grpc::Status status = Fit(server, request, &response);
     EXPECT_TRUE(status.ok()) << status.error_message();
     return response;
   };
@@ -383,9 +386,7 @@ TEST(GraspService, FitWeightsPerSubjectFitsEachSubjectsConditionsAlone) {
     request.mutable_conditions(i)->set_subject(i == 8 ? "" : (i % 2 == 0 ? "b" : "a"));
   request.set_per_subject(true);
   v1::FitWeightsResponse response;
-  grpc::ClientContext context;
-  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
-  const grpc::Status status = server.stub().FitWeights(&context, request, &response);
+  const grpc::Status status = Fit(server, request, &response);
   ASSERT_TRUE(status.ok()) << status.error_message();
   ASSERT_EQ(response.per_subject_size(), 2);
   EXPECT_EQ(response.per_subject(0).subject(), "b");  // in the order they first appear

@@ -642,12 +642,7 @@ WeightFitRun FitFromStart(const std::vector<PreparedSample>& prepared,
     // cut by the stall): its point may hold it.
     nlopt_srand(static_cast<unsigned long>(1 + index));
     const std::vector<double> lower(n, -run.ParameterBound()), upper(n, run.ParameterBound());
-    bool stalled = false;
-    for (int round = 0; !run.stopped && run.evaluations < budget; ++round) {
-      if (run.Stalled()) {
-        stalled = !run.OutOfBudget();
-        break;
-      }
+    for (int round = 0; !run.stopped && !run.Stalled() && run.evaluations < budget; ++round) {
       const double round_start = run.best_value;
       for (int phase = 0; phase < 2 && !run.stopped && !run.Stalled(); ++phase) {
         const int remaining = budget - run.evaluations;
@@ -672,21 +667,16 @@ WeightFitRun FitFromStart(const std::vector<PreparedSample>& prepared,
         run.opt = nullptr;
         if (run.error) std::rethrow_exception(run.error);
       }
-      if (run.stopped) break;
-      if (run.Stalled()) {
-        stalled = !run.OutOfBudget();
-        break;
-      }
+      if (run.stopped || run.Stalled()) break;
       if (run.best_value < round_start - 1e-12) continue;  // the rounds still gain
-      if (!PolishByCoordinateSteps(run)) {                 // out of budget, stopped or stalled
-        stalled = run.Stalled() && !run.OutOfBudget();
-        break;
-      }
+      if (!PolishByCoordinateSteps(run)) break;            // out of budget, stopped or stalled
       const CheckEnd check = CheckCoordinateSteps(run);
       if (check == CheckEnd::kOutOfBudget) break;
       converged = check == CheckEnd::kHolds;
       if (converged) break;  // otherwise a coordinate step gained: search on from there
     }
+    // Ended on the rule, before its budget (a check that held may have stalled it too: converged).
+    const bool stalled = !converged && run.Stalled() && !run.OutOfBudget();
     if (stalled) converged = CheckCoordinateSteps(run) == CheckEnd::kHolds;
     report.stalled = stalled && !converged && !run.stopped;
   }
