@@ -40,7 +40,11 @@ std::array<Vector3, kNumFingers> ComputeFingertipPositions(const HandModel& hand
 
 std::array<FingerJointPositions, kNumFingers> ComputeJointPositions(const HandModel& hand,
                                                                     const HandPosture& posture) {
-  const auto kin = ComputeHandKinematics(hand, posture);
+  return JointPositionsOf(ComputeHandKinematics(hand, posture));
+}
+
+std::array<FingerJointPositions, kNumFingers> JointPositionsOf(
+    const std::array<FingerKinematics, kNumFingers>& kin) {
   std::array<FingerJointPositions, kNumFingers> positions;
   for (int i = 0; i < kNumFingers; ++i) {
     for (int j = 0; j < kJointsPerFinger; ++j) positions[i][j] = kin[i].p_OJ[j];
@@ -51,8 +55,12 @@ std::array<FingerJointPositions, kNumFingers> ComputeJointPositions(const HandMo
 
 HandJacobian ComputeHandJacobian(const HandModel& hand, const HandPosture& posture,
                                  const TripodContacts& contacts) {
+  return HandJacobianOf(ComputeHandKinematics(hand, posture), contacts);
+}
+
+HandJacobian HandJacobianOf(const std::array<FingerKinematics, kNumFingers>& kin,
+                            const TripodContacts& contacts) {
   HandJacobian J = HandJacobian::Zero();
-  const auto kin = ComputeHandKinematics(hand, posture);
   for (int i = 0; i < kNumFingers; ++i) {
     J.block<3, kJointsPerFinger>(3 * i, kJointsPerFinger * i) =
         ComputeFingerJacobian(kin[i], contacts[i].p_OC);

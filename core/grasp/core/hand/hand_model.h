@@ -54,10 +54,21 @@ using FingerJointPositions = std::array<Vector3, kJointsPerFinger + 1>;
 std::array<FingerJointPositions, kNumFingers> ComputeJointPositions(const HandModel& hand,
                                                                     const HandPosture& posture);
 
+/// The same from forward kinematics already computed (ComputeHandKinematics).
+/// @param kinematics the three fingers' kinematics, thumb, index, middle.
+std::array<FingerJointPositions, kNumFingers> JointPositionsOf(
+    const std::array<FingerKinematics, kNumFingers>& kinematics);
+
 /// The hand Jacobian J (9x12), block diagonal: block (f, f) is the Jacobian of contact point f,
 /// taken as rigidly attached to finger f's distal phalanx. tau = J^T t gives the joint torques that
 /// produce contact forces t.
 HandJacobian ComputeHandJacobian(const HandModel& hand, const HandPosture& posture,
                                  const TripodContacts& contacts);
+
+/// The same from forward kinematics already computed (ComputeHandKinematics).
+/// @param kinematics the three fingers' kinematics, thumb, index, middle.
+/// @param contacts the three contacts; only their points p_OC (m, in O) are used.
+HandJacobian HandJacobianOf(const std::array<FingerKinematics, kNumFingers>& kinematics,
+                            const TripodContacts& contacts);
 
 }  // namespace grasp::core

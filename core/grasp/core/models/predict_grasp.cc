@@ -1,5 +1,6 @@
 #include "grasp/core/models/predict_grasp.h"
 
+#include <array>
 #include <cmath>
 #include <utility>
 
@@ -29,6 +30,12 @@ void CheckModelRules(const GraspCondition& condition, RuleViolations* violations
   }
 }
 
+// PredictGraspWithJacobian with the joint positions known too (from the same forward kinematics
+// as J, or from the posture).
+Prediction PredictGraspWith(const GraspCondition& condition, const HandPosture& posture,
+                            const HandJacobian& J,
+                            const std::array<FingerJointPositions, kNumFingers>& joint_positions);
+
 }  // namespace
 
 void ValidateGraspCondition(const GraspCondition& condition) {
@@ -53,17 +60,28 @@ void ValidateGraspCondition(const GraspCondition& condition) {
 }
 
 Prediction PredictGraspAtPosture(const GraspCondition& condition, const HandPosture& posture) {
-  return PredictGraspWithJacobian(condition, posture,
-                                  ComputeHandJacobian(condition.hand, posture, condition.contacts));
+  // One forward kinematics for both the Jacobian and the joint positions.
+  const std::array<FingerKinematics, kNumFingers> kinematics =
+      ComputeHandKinematics(condition.hand, posture);
+  return PredictGraspWith(condition, posture, HandJacobianOf(kinematics, condition.contacts),
+                          JointPositionsOf(kinematics));
 }
 
 Prediction PredictGraspWithJacobian(const GraspCondition& condition, const HandPosture& posture,
                                     const HandJacobian& J) {
+  return PredictGraspWith(condition, posture, J, ComputeJointPositions(condition.hand, posture));
+}
+
+namespace {
+
+Prediction PredictGraspWith(const GraspCondition& condition, const HandPosture& posture,
+                            const HandJacobian& J,
+                            const std::array<FingerJointPositions, kNumFingers>& joint_positions) {
   Prediction prediction;
   prediction.model = condition.model;
   prediction.posture = posture;
   prediction.J = J;
-  prediction.joint_positions = ComputeJointPositions(condition.hand, posture);
+  prediction.joint_positions = joint_positions;
   const MinTorqueProblem problem =
       MakeMinTorqueProblem(condition.contacts, prediction.J, condition.weights,
                            condition.weights_negative.value_or(condition.weights), condition.w_ext);
@@ -83,6 +101,8 @@ Prediction PredictGraspWithJacobian(const GraspCondition& condition, const HandP
   AppendPredictionWarnings(condition, prediction, &prediction.warnings);
   return prediction;
 }
+
+}  // namespace
 
 HandPosture PostureOf(const GraspCondition& condition) {
   if (!condition.joint_angles) {

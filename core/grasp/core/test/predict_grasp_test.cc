@@ -48,6 +48,25 @@ TEST(PredictGrasp, CarriesThePosturesJointPositionsWithTheFingertipsAtTheContact
   }
 }
 
+// PredictGraspAtPosture takes J and the joint positions from one forward kinematics: the same,
+// bit for bit, as J from ComputeHandJacobian given to PredictGraspWithJacobian.
+TEST(PredictGrasp, AtAPostureIsTheSameAsWithTheJacobianComputedApart) {
+  GraspCondition condition;
+  condition.w_ext = GravityWrench(1.5);
+  for (std::optional<double> grip : {std::optional<double>{}, std::optional<double>{4.0}}) {
+    condition.grip_force_n = grip;
+    const HandPosture posture = PostureOf(condition);
+    const Prediction at = PredictGraspAtPosture(condition, posture);
+    const Prediction with = PredictGraspWithJacobian(
+        condition, posture, ComputeHandJacobian(condition.hand, posture, condition.contacts));
+    EXPECT_EQ(at.J, with.J);
+    EXPECT_EQ(at.joint_positions, with.joint_positions);
+    EXPECT_EQ(at.solution.forces, with.solution.forces);
+    EXPECT_EQ(at.solution.cost, with.solution.cost);
+    EXPECT_FALSE(at.J.isZero());
+  }
+}
+
 TEST(PredictGrasp, WithAFixedPostureNormalsDoNotChangeThePrediction) {
   // The cost ignores the surfaces (paper 2.6): only the constraint report may change.
   GraspCondition condition;
