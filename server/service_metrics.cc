@@ -19,12 +19,37 @@ ServiceMetrics::ServiceMetrics(prometheus::Registry& registry)
                              .Register(registry)
                              .Add({})) {}
 
-void ServiceMetrics::RecordCall(const std::string& method, int code, double latency_s,
-                                int conditions_solved) {
-  calls_.Add({{"method", method}, {"code", std::to_string(code)}}).Increment();
+ServiceMetrics::MethodSeries& ServiceMetrics::SeriesOf(std::string_view method) {
+  auto found = series_.find(method);
+  if (found != series_.end()) return found->second;
   static const prometheus::Histogram::BucketBoundaries kBuckets = {
       1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2, 0.1, 0.3, 1.0, 3.0, 10.0};
-  latency_.Add({{"method", method}}, kBuckets).Observe(latency_s);
+  MethodSeries& series = series_[std::string(method)];
+  series.latency = &latency_.Add({{"method", std::string(method)}}, kBuckets);
+  return series;
+}
+
+void ServiceMetrics::RecordCall(std::string_view method, int code, double latency_s,
+                                int conditions_solved) {
+  prometheus::Counter* calls = nullptr;
+  prometheus::Histogram* latency = nullptr;
+  {
+    std::lock_guard lock(mutex_);
+    MethodSeries& series = SeriesOf(method);
+    latency = series.latency;
+    if (code >= 0 && code < kStatusCodes) {
+      prometheus::Counter*& counter = series.calls[static_cast<size_t>(code)];
+      if (counter == nullptr)
+        counter = &calls_.Add({{"method", std::string(method)}, {"code", std::to_string(code)}});
+      calls = counter;
+    } else {  // not a gRPC code: counted, but not worth a slot
+      calls = &calls_.Add({{"method", std::string(method)}, {"code", std::to_string(code)}});
+    }
+  }
+  // The series live as long as their families (the registry): safe outside the lock, and
+  // prometheus-cpp's counters and histograms are thread-safe.
+  calls->Increment();
+  latency->Observe(latency_s);
   if (conditions_solved > 0) conditions_solved_.Increment(conditions_solved);
 }
 
