@@ -1,5 +1,7 @@
 #include "server/grasp_service.h"
 
+#include <google/protobuf/arena.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -35,6 +37,14 @@ grpc::Status SerializeResponse(const google::protobuf::Message& response, grpc::
   return ErrorStatus(grpc::StatusCode::INTERNAL,
                      "internal error: the response did not serialise: " + status.error_message(),
                      error_reason::kInternalError);
+}
+
+// A short call's arena: its first block holds a PredictGrasp's request and response (about 5 KB of
+// messages), so that one allocation serves the whole call.
+google::protobuf::ArenaOptions ArenaForShortCalls() {
+  google::protobuf::ArenaOptions options;
+  options.start_block_size = 8192;
+  return options;
 }
 
 double NowSeconds() {
@@ -73,8 +83,16 @@ class GraspServiceImpl::Call final
   std::optional<PoolBacklog::Ticket> backlog;
   grpc::ByteBuffer request_bytes;
   grpc::ByteBuffer response_bytes;
-  std::unique_ptr<google::protobuf::Message> request;
-  std::unique_ptr<google::protobuf::Message> response;
+  // For work run on gRPC's thread (short calls): the request and response live on this arena, a
+  // block or two instead of an allocation per message and repeated field. Work for the pool keeps
+  // them on the heap, where the domain call's own response is swapped in without a copy.
+  std::optional<google::protobuf::Arena> arena;
+  // The parsed request and the response: on `arena`, or else owned by `owned_request` and
+  // `owned_response`.
+  google::protobuf::Message* request{nullptr};
+  google::protobuf::Message* response{nullptr};
+  std::unique_ptr<google::protobuf::Message> owned_request;
+  std::unique_ptr<google::protobuf::Message> owned_response;
 
  private:
   std::function<void(Call*, bool)> on_request_;
@@ -132,10 +150,16 @@ GraspServiceImpl::Call* GraspServiceImpl::Start(const UnaryMethod<Request, Respo
 
 template <typename Request, typename Response>
 void GraspServiceImpl::Serve(const UnaryMethod<Request, Response>& method, Call* call) {
-  call->request = std::make_unique<Request>();
-  call->response = std::make_unique<Response>();
-  auto* request = static_cast<Request*>(call->request.get());
-  auto* response = static_cast<Response*>(call->response.get());
+  if (!method.on_pool) call->arena.emplace(ArenaForShortCalls());
+  google::protobuf::Arena* arena = call->arena ? &*call->arena : nullptr;
+  auto* request = google::protobuf::Arena::CreateMessage<Request>(arena);
+  auto* response = google::protobuf::Arena::CreateMessage<Response>(arena);
+  call->request = request;
+  call->response = response;
+  if (arena == nullptr) {
+    call->owned_request.reset(request);
+    call->owned_response.reset(response);
+  }
   const size_t request_bytes = call->request_bytes.Length();
   const bool parsed = ParseRequest(&call->request_bytes, request);
   call->request_bytes.Clear();  // the parsed request holds it from here
@@ -199,8 +223,8 @@ void GraspServiceImpl::Serve(const UnaryMethod<Request, Response>& method, Call*
       status = RunUnaryMethod(method, *request, response, std::ref(call->stop), &outcome);
     }
     if (outcome.stopped) status = call->stop.Status(method.done_what);
-    if (status.ok()) status = CheckResponseSize(*response);
     if (status.ok()) status = SerializeResponse(*response, &call->response_bytes);
+    if (status.ok()) status = CheckResponseSize(&call->response_bytes);
     call->backlog.reset();  // the workers are done with it
     Finish(call, status, status.ok() ? outcome.solved : 0);
   };
@@ -223,13 +247,14 @@ void GraspServiceImpl::RefuseBusy(Call* call, const std::string& why,
          0);
 }
 
-grpc::Status GraspServiceImpl::CheckResponseSize(google::protobuf::Message& response) const {
+grpc::Status GraspServiceImpl::CheckResponseSize(grpc::ByteBuffer* response_bytes) const {
   // gRPC would fail to send it and the client get a bare RESOURCE_EXHAUSTED while the log and the
-  // metrics said OK: say it here, where both record what the client receives.
-  const size_t bytes = response.ByteSizeLong();
+  // metrics said OK: say it here, where both record what the client receives. Measured on the
+  // serialised bytes: the message's size is not worked out twice.
+  const size_t bytes = response_bytes->Length();
   const size_t limit = static_cast<size_t>(MaxMessageBytes(options_.max_batch));
   if (bytes <= limit) return grpc::Status::OK;
-  response.Clear();
+  response_bytes->Clear();
   return ErrorStatus(
       grpc::StatusCode::RESOURCE_EXHAUSTED,
       "the response would be " + std::to_string(bytes) + " bytes, over the send limit of " +

@@ -254,6 +254,8 @@ void ToProto(const core::Prediction& prediction, OptionalPredictionFields fields
              v1::Prediction* out) {
   const core::GraspSolution& s = prediction.solution;
   out->set_model(ToProto(prediction.model));
+  // Every repeated field reserved at its final size: one allocation each, not one per doubling.
+  out->mutable_fingers()->Reserve(core::kNumFingers);
   for (core::Finger f : core::kAllFingers) {
     const int i = core::FingerIndex(f);
     v1::FingerPrediction* finger = out->add_fingers();
@@ -273,15 +275,20 @@ void ToProto(const core::Prediction& prediction, OptionalPredictionFields fields
     c->set_torsional_holds(r.torsional_holds);
     finger->set_normal_torque_nm(Canonical(s.normal_torques_nm[i]));
     c->set_friction_holds(r.friction_holds);
+    finger->mutable_joint_torques_nm()->Reserve(core::kJointsPerFinger);
+    finger->mutable_joint_angles_rad()->Reserve(core::kJointsPerFinger);
     for (int j = 0; j < core::kJointsPerFinger; ++j) {
       finger->add_joint_torques_nm(s.joint_torques[4 * i + j]);
       finger->add_joint_angles_rad(prediction.posture.q[4 * i + j]);
     }
     if (fields.joint_positions) {
+      finger->mutable_joint_positions_m()->Reserve(
+          static_cast<int>(prediction.joint_positions[i].size()));
       for (const core::Vector3& p_OJ : prediction.joint_positions[i])
         ToProto(p_OJ, finger->add_joint_positions_m());
     }
   }
+  out->mutable_internal_force_coordinates_n()->Reserve(3);
   for (int k = 0; k < 3; ++k) out->add_internal_force_coordinates_n(s.y[k]);
   out->set_cost_nm(Canonical(s.cost));
   out->set_grip_force_n(Canonical(s.grip_force_n));
@@ -303,11 +310,13 @@ void ToProto(const core::Prediction& prediction, OptionalPredictionFields fields
   }
   v1::Posture* posture = out->mutable_posture();
   ToProto(prediction.posture.X_OP, posture->mutable_palm_pose());
+  posture->mutable_joint_angles_rad()->Reserve(core::kNumJoints);
   for (int j = 0; j < core::kNumJoints; ++j) posture->add_joint_angles_rad(prediction.posture.q[j]);
   if (fields.hand_jacobian) {
     v1::Matrix* J = posture->mutable_hand_jacobian();
     J->set_rows(core::kNumForceComponents);
     J->set_cols(core::kNumJoints);
+    J->mutable_values()->Reserve(core::kNumForceComponents * core::kNumJoints);
     for (int r = 0; r < core::kNumForceComponents; ++r) {
       for (int col = 0; col < core::kNumJoints; ++col) J->add_values(prediction.J(r, col));
     }
