@@ -11,11 +11,13 @@
 //                [--evaluations N] [--format table|json|csv]
 //   grasp-client [common flags] health [--service NAME]
 //   grasp-client [common flags] load [--rpc predict|check|evaluate] [--concurrency N] ...
+#include <google/protobuf/arena.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
 #include <chrono>
+#include <cstddef>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -357,6 +359,18 @@ int Health(GraspClient& client, const CommandLine& args) {
   return serving ? 0 : kExitRpcError;
 }
 
+// Each load call parses its response onto an arena whose first block is on the caller's stack
+// (a PredictGrasp response takes about 4 KB of messages): the generator's own cost per call is the
+// parse, not an allocation per message, so that the load measures the server. Larger responses
+// continue in blocks from the heap.
+constexpr size_t kLoadArenaBytes = 8192;
+google::protobuf::ArenaOptions LoadArenaOptions(char* block) {
+  google::protobuf::ArenaOptions options;
+  options.initial_block = block;
+  options.initial_block_size = kLoadArenaBytes;
+  return options;
+}
+
 int Load(GraspClient& client, const CommandLine& args) {
   const std::string& rpc = args.rpc;
   grasp::client::LoadOptions options;  // ranges checked by the parser
@@ -388,16 +402,22 @@ int Load(GraspClient& client, const CommandLine& args) {
     *request.mutable_condition() = batch.conditions(0).condition();
     report = grasp::client::RunLoad(
         "grasp.v1.GraspService/PredictGrasp", options, [&](grpc::ClientContext* c) {
-          grasp::v1::PredictGraspResponse response;
+          alignas(std::max_align_t) char block[kLoadArenaBytes];
+          google::protobuf::Arena arena(LoadArenaOptions(block));
+          auto* response =
+              google::protobuf::Arena::CreateMessage<grasp::v1::PredictGraspResponse>(&arena);
           client.PrepareContext(c);
-          return client.stub(client.NextReplica()).PredictGrasp(c, request, &response);
+          return client.stub(client.NextReplica()).PredictGrasp(c, request, response);
         });
   } else if (rpc == "evaluate") {
     report = grasp::client::RunLoad(
         "grasp.v1.GraspService/EvaluateConditions", options, [&](grpc::ClientContext* c) {
-          grasp::v1::EvaluateConditionsResponse response;
+          alignas(std::max_align_t) char block[kLoadArenaBytes];
+          google::protobuf::Arena arena(LoadArenaOptions(block));
+          auto* response =
+              google::protobuf::Arena::CreateMessage<grasp::v1::EvaluateConditionsResponse>(&arena);
           client.PrepareContext(c);
-          return client.stub(client.NextReplica()).EvaluateConditions(c, batch, &response);
+          return client.stub(client.NextReplica()).EvaluateConditions(c, batch, response);
         });
   } else {
     return Fail(kExitUsage, "--rpc: predict, check or evaluate");
