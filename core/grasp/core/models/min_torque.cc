@@ -1,5 +1,6 @@
 #include "grasp/core/models/min_torque.h"
 
+#include <Eigen/QR>
 #include <Eigen/SVD>
 #include <cmath>
 
@@ -92,9 +93,12 @@ double MinTorqueCost(const MinTorqueProblem& problem, const InternalForceCoordin
 InternalForceCoordinates SolveMinTorqueUnconstrained(const MinTorqueProblem& problem) {
   const Matrix12x3 A = WeightedTorqueMap(problem);
   const JointTorques b = WeightedTorqueOffset(problem);
-  const Eigen::JacobiSVD<Matrix12x3> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  CheckRank(svd.singularValues(), "");
-  const Vector3 y = svd.solve(-b);
+  // A = Q R (Householder, Q with orthonormal columns): the least-squares y solves R y = -Q^T b,
+  // and A's singular values are R's, from a 3x3 SVD (a 12x3 one forms its full 12x12 U).
+  const Eigen::HouseholderQR<Matrix12x3> qr(A);
+  const Eigen::Matrix3d R = qr.matrixQR().topRows<3>().triangularView<Eigen::Upper>();
+  CheckRank(Eigen::JacobiSVD<Eigen::Matrix3d>(R).singularValues(), "");
+  const Vector3 y = qr.solve(-b);
   if (!problem.sign_dependent) return y;
   CheckLighterRank(problem);
   return SolvePiecewiseUnconstrained(problem, y);

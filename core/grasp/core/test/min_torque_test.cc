@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/SVD>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -12,6 +13,7 @@
 #include "grasp/core/models/joint_weights.h"
 #include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/statics/grip_force.h"
+#include "grasp/core/test/random_grip_conditions.h"
 
 namespace grasp::core {
 namespace {
@@ -34,6 +36,29 @@ TEST(MinTorqueUnconstrained, MatchesTheNormalEquations) {
     const Vector3 y = SolveMinTorqueUnconstrained(p);
     EXPECT_LT((y - closed_form).norm(), 1e-9 * (1.0 + closed_form.norm()));
   }
+}
+
+// The QR solve against the full SVD of A = K J^T E it replaced, on seeded random grasps: the same
+// minimum to 1e-12 relative, never costlier beyond rounding, and A^T (A y + b) = 0.
+TEST(MinTorqueUnconstrained, IsTheLeastSquaresMinimumOnRandomGrasps) {
+  int solved = 0;
+  for (unsigned seed = 1; seed <= 3000; ++seed) {
+    const test::RandomGripCondition c = test::MakeRandomGripCondition(seed);
+    const MinTorqueProblem p = MakeMinTorqueProblem(c.contacts, c.J, c.k, c.w_ext);
+    const Eigen::Matrix<double, 12, 3> A = p.k.asDiagonal() * (p.J.transpose() * p.E);
+    const JointTorques b = p.k.asDiagonal() * (p.J.transpose() * p.t_v);
+    const Eigen::JacobiSVD<Eigen::Matrix<double, 12, 3>> svd(
+        A, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Vector3 reference = svd.solve(-b);
+    const Vector3 y = SolveMinTorqueUnconstrained(p);
+    ASSERT_LT((y - reference).norm(), 1e-12 * (1.0 + reference.norm())) << "seed " << seed;
+    EXPECT_LE(MinTorqueCost(p, y), MinTorqueCost(p, reference) * (1.0 + 1e-14)) << "seed " << seed;
+    EXPECT_LE((A.transpose() * (A * y + b)).norm(),
+              1e-10 * A.norm() * (A.norm() * y.norm() + b.norm()))
+        << "seed " << seed;
+    ++solved;
+  }
+  EXPECT_EQ(solved, 3000);
 }
 
 TEST(MinTorqueUnconstrained, NoPerturbationLowersTheCost) {
