@@ -18,6 +18,7 @@
 #include "server/call_stop.h"
 #include "server/error_status.h"
 #include "server/server_config.h"
+#include "server/short_call_arena.h"
 #include "server/unary_methods.h"
 
 namespace grasp::server {
@@ -37,14 +38,6 @@ grpc::Status SerializeResponse(const google::protobuf::Message& response, grpc::
   return ErrorStatus(grpc::StatusCode::INTERNAL,
                      "internal error: the response did not serialise: " + status.error_message(),
                      error_reason::kInternalError);
-}
-
-// A short call's arena: its first block holds a PredictGrasp's request and response (about 5 KB of
-// messages), so that one allocation serves the whole call.
-google::protobuf::ArenaOptions ArenaForShortCalls() {
-  google::protobuf::ArenaOptions options;
-  options.start_block_size = 8192;
-  return options;
 }
 
 double NowSeconds() {
@@ -150,7 +143,7 @@ GraspServiceImpl::Call* GraspServiceImpl::Start(const UnaryMethod<Request, Respo
 
 template <typename Request, typename Response>
 void GraspServiceImpl::Serve(const UnaryMethod<Request, Response>& method, Call* call) {
-  if (!method.on_pool) call->arena.emplace(ArenaForShortCalls());
+  if (!method.on_pool) call->arena.emplace(ShortCallArenaOptions());
   google::protobuf::Arena* arena = call->arena ? &*call->arena : nullptr;
   auto* request = google::protobuf::Arena::CreateMessage<Request>(arena);
   auto* response = google::protobuf::Arena::CreateMessage<Response>(arena);
@@ -223,8 +216,13 @@ void GraspServiceImpl::Serve(const UnaryMethod<Request, Response>& method, Call*
       status = RunUnaryMethod(method, *request, response, std::ref(call->stop), &outcome);
     }
     if (outcome.stopped) status = call->stop.Status(method.done_what);
+    // A long call's response can be large: its size is checked before it is serialised (beyond
+    // 2 GB it would not serialise at all). A short call's is checked on its bytes, its size not
+    // worked out twice.
+    if (status.ok() && method.on_pool) status = CheckResponseSize(response->ByteSizeLong());
     if (status.ok()) status = SerializeResponse(*response, &call->response_bytes);
-    if (status.ok()) status = CheckResponseSize(&call->response_bytes);
+    if (status.ok() && !method.on_pool) status = CheckResponseSize(call->response_bytes.Length());
+    if (!status.ok()) call->response_bytes.Clear();
     call->backlog.reset();  // the workers are done with it
     Finish(call, status, status.ok() ? outcome.solved : 0);
   };
@@ -247,14 +245,11 @@ void GraspServiceImpl::RefuseBusy(Call* call, const std::string& why,
          0);
 }
 
-grpc::Status GraspServiceImpl::CheckResponseSize(grpc::ByteBuffer* response_bytes) const {
+grpc::Status GraspServiceImpl::CheckResponseSize(size_t bytes) const {
   // gRPC would fail to send it and the client get a bare RESOURCE_EXHAUSTED while the log and the
-  // metrics said OK: say it here, where both record what the client receives. Measured on the
-  // serialised bytes: the message's size is not worked out twice.
-  const size_t bytes = response_bytes->Length();
+  // metrics said OK: say it here, where both record what the client receives.
   const size_t limit = static_cast<size_t>(MaxMessageBytes(options_.max_batch));
   if (bytes <= limit) return grpc::Status::OK;
-  response_bytes->Clear();
   return ErrorStatus(
       grpc::StatusCode::RESOURCE_EXHAUSTED,
       "the response would be " + std::to_string(bytes) + " bytes, over the send limit of " +

@@ -68,9 +68,9 @@ class GraspServiceImpl final : public grpc::Service {
   Call* Start(const UnaryMethod<Request, Response>& method, grpc::CallbackServerContext* context);
   template <typename Request, typename Response>
   void Serve(const UnaryMethod<Request, Response>& method, Call* call);
-  // OK, or RESOURCE_EXHAUSTED (reason RESPONSE_TOO_LARGE, `response_bytes` cleared) when the
-  // serialised response would pass the send limit (MaxMessageBytes(max_batch)).
-  grpc::Status CheckResponseSize(grpc::ByteBuffer* response_bytes) const;
+  // OK, or RESOURCE_EXHAUSTED (reason RESPONSE_TOO_LARGE) when a response of `bytes` would pass
+  // the send limit (MaxMessageBytes(max_batch)).
+  grpc::Status CheckResponseSize(size_t bytes) const;
   // Finishes `call` with RESOURCE_EXHAUSTED, reason SERVER_BUSY, the retry hint (RetryInfo and
   // both trailers) and `why`.
   void RefuseBusy(Call* call, const std::string& why,

@@ -302,6 +302,7 @@ void ToProto(const core::Prediction& prediction, OptionalPredictionFields fields
   out->set_solver_status(ToProto(s.status));
   out->set_evaluations(s.evaluations);
   out->set_solver_message(s.solver_message);
+  out->mutable_warnings()->Reserve(static_cast<int>(prediction.warnings.size()));
   for (const core::Warning& w : prediction.warnings) {
     v1::Warning* warning = out->add_warnings();
     warning->set_reason(ToProto(w.reason));

@@ -37,7 +37,10 @@ struct UnaryMethod {
   /// What the work is, for "deadline expired before <done_what>".
   const char* done_what;
   /// True for work that may take long (batches, sweeps, fits): it runs on the pool, off gRPC's
-  /// callback threads. False runs it on the callback thread.
+  /// callback threads, with its request and response on the heap (`run` may Swap its own
+  /// response in without a copy). False runs it on the callback thread, with the request and
+  /// response on the call's arena (short_call_arena.h): there a Swap with a heap message would
+  /// copy it.
   bool on_pool;
   /// The domain call: converts the request, calls the core, converts the result into `response`.
   /// Polls `stop` (true: the call is cancelled or past its deadline, CallStop) where it can take

@@ -94,7 +94,8 @@ InternalForceCoordinates SolveMinTorqueUnconstrained(const MinTorqueProblem& pro
   const Matrix12x3 A = WeightedTorqueMap(problem);
   const JointTorques b = WeightedTorqueOffset(problem);
   // A = Q R (Householder, Q with orthonormal columns): the least-squares y solves R y = -Q^T b,
-  // and A's singular values are R's, from a 3x3 SVD (a 12x3 one forms its full 12x12 U).
+  // and A's singular values are R's, from a 3x3 SVD (a 12x3 one forms its full 12x12 U). They
+  // equal, to rounding (eps |A|), those ValidateTorqueMapRank takes from A itself.
   const Eigen::HouseholderQR<Matrix12x3> qr(A);
   const Eigen::Matrix3d R = qr.matrixQR().topRows<3>().triangularView<Eigen::Upper>();
   CheckRank(Eigen::JacobiSVD<Eigen::Matrix3d>(R).singularValues(), "");

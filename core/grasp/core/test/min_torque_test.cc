@@ -11,6 +11,7 @@
 #include "grasp/core/hand/default_hand.h"
 #include "grasp/core/hand/inverse_kinematics.h"
 #include "grasp/core/models/joint_weights.h"
+#include "grasp/core/solvers/piecewise_quadratic.h"
 #include "grasp/core/statics/external_wrench.h"
 #include "grasp/core/statics/grip_force.h"
 #include "grasp/core/test/random_grip_conditions.h"
@@ -39,12 +40,28 @@ TEST(MinTorqueUnconstrained, MatchesTheNormalEquations) {
 }
 
 // The QR solve against the full SVD of A = K J^T E it replaced, on seeded random grasps: the same
-// minimum to 1e-12 relative, never costlier beyond rounding, and A^T (A y + b) = 0.
+// minimum to 1e-12 relative, never costlier beyond rounding, and A^T (A y + b) = 0; with
+// sign-dependent weights (a third of the random ones), the piecewise minimum started from either
+// is the same.
 TEST(MinTorqueUnconstrained, IsTheLeastSquaresMinimumOnRandomGrasps) {
-  int solved = 0;
+  int sign_dependent = 0;
   for (unsigned seed = 1; seed <= 3000; ++seed) {
     const test::RandomGripCondition c = test::MakeRandomGripCondition(seed);
-    const MinTorqueProblem p = MakeMinTorqueProblem(c.contacts, c.J, c.k, c.w_ext);
+    const MinTorqueProblem p = MakeMinTorqueProblem(c.contacts, c.J, c.k, c.k_negative, c.w_ext);
+    if (p.sign_dependent) {
+      ++sign_dependent;
+      const Eigen::Matrix<double, 12, 3> B = p.J.transpose() * p.E;
+      const JointTorques a = p.J.transpose() * p.t_v;
+      const Eigen::JacobiSVD<Eigen::Matrix<double, 12, 3>> svd(
+          p.k.asDiagonal() * B, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      const Vector3 start = svd.solve(-(p.k.asDiagonal() * a).eval());
+      const Vector3 reference = MinimizePiecewiseQuadratic(B, a, p.k, p.k_negative, start);
+      const Vector3 y = SolveMinTorqueUnconstrained(p);
+      EXPECT_LE(MinTorqueCost(p, y), MinTorqueCost(p, reference) * (1.0 + 1e-12) + 1e-15)
+          << "seed " << seed;
+      EXPECT_LT((y - reference).norm(), 1e-9 * (1.0 + reference.norm())) << "seed " << seed;
+      continue;
+    }
     const Eigen::Matrix<double, 12, 3> A = p.k.asDiagonal() * (p.J.transpose() * p.E);
     const JointTorques b = p.k.asDiagonal() * (p.J.transpose() * p.t_v);
     const Eigen::JacobiSVD<Eigen::Matrix<double, 12, 3>> svd(
@@ -56,9 +73,8 @@ TEST(MinTorqueUnconstrained, IsTheLeastSquaresMinimumOnRandomGrasps) {
     EXPECT_LE((A.transpose() * (A * y + b)).norm(),
               1e-10 * A.norm() * (A.norm() * y.norm() + b.norm()))
         << "seed " << seed;
-    ++solved;
   }
-  EXPECT_EQ(solved, 3000);
+  EXPECT_GT(sign_dependent, 300);  // the sign-dependent path was compared too
 }
 
 TEST(MinTorqueUnconstrained, NoPerturbationLowersTheCost) {
