@@ -76,16 +76,13 @@ class GraspServiceImpl::Call final
   std::optional<PoolBacklog::Ticket> backlog;
   grpc::ByteBuffer request_bytes;
   grpc::ByteBuffer response_bytes;
-  // For work run on gRPC's thread (short calls): the request and response live on this arena, a
-  // block or two instead of an allocation per message and repeated field. Work for the pool keeps
-  // them on the heap, where the domain call's own response is swapped in without a copy.
+  // For work run on gRPC's thread (short calls): the request and response live on this arena, one
+  // block instead of an allocation per message and repeated field. Work for the pool keeps them on
+  // the heap, in `heap_request` and `heap_response`, where the domain call's own response is
+  // swapped in without a copy.
   std::optional<google::protobuf::Arena> arena;
-  // The parsed request and the response: on `arena`, or else owned by `owned_request` and
-  // `owned_response`.
-  google::protobuf::Message* request{nullptr};
-  google::protobuf::Message* response{nullptr};
-  std::unique_ptr<google::protobuf::Message> owned_request;
-  std::unique_ptr<google::protobuf::Message> owned_response;
+  std::unique_ptr<google::protobuf::Message> heap_request;
+  std::unique_ptr<google::protobuf::Message> heap_response;
 
  private:
   std::function<void(Call*, bool)> on_request_;
@@ -147,11 +144,9 @@ void GraspServiceImpl::Serve(const UnaryMethod<Request, Response>& method, Call*
   google::protobuf::Arena* arena = call->arena ? &*call->arena : nullptr;
   auto* request = google::protobuf::Arena::CreateMessage<Request>(arena);
   auto* response = google::protobuf::Arena::CreateMessage<Response>(arena);
-  call->request = request;
-  call->response = response;
   if (arena == nullptr) {
-    call->owned_request.reset(request);
-    call->owned_response.reset(response);
+    call->heap_request.reset(request);
+    call->heap_response.reset(response);
   }
   const size_t request_bytes = call->request_bytes.Length();
   const bool parsed = ParseRequest(&call->request_bytes, request);

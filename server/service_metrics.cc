@@ -37,13 +37,13 @@ void ServiceMetrics::RecordCall(std::string_view method, int code, double latenc
     std::lock_guard lock(mutex_);
     MethodSeries& series = SeriesOf(method);
     latency = series.latency;
-    if (code >= 0 && code < kStatusCodes) {
-      prometheus::Counter*& counter = series.calls[static_cast<size_t>(code)];
-      if (counter == nullptr)
-        counter = &calls_.Add({{"method", std::string(method)}, {"code", std::to_string(code)}});
-      calls = counter;
-    } else {  // not a gRPC code: counted, but not worth a slot
+    // A code that is not gRPC's is counted too, but not worth a slot.
+    prometheus::Counter** slot =
+        code >= 0 && code < kStatusCodes ? &series.calls[static_cast<size_t>(code)] : nullptr;
+    calls = slot != nullptr ? *slot : nullptr;
+    if (calls == nullptr) {
       calls = &calls_.Add({{"method", std::string(method)}, {"code", std::to_string(code)}});
+      if (slot != nullptr) *slot = calls;
     }
   }
   // The series live as long as their families (the registry): safe outside the lock, and

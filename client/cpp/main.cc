@@ -359,17 +359,28 @@ int Health(GraspClient& client, const CommandLine& args) {
   return serving ? 0 : kExitRpcError;
 }
 
-// Each load call parses its response onto an arena whose first block is on the caller's stack
-// (a PredictGrasp response takes about 4 KB of messages): the generator's own cost per call is the
+// A load call's response, parsed onto an arena whose first block is on the caller's stack (a
+// PredictGrasp response takes about 4 KB of messages): the generator's own cost per call is the
 // parse, not an allocation per message, so that the load measures the server. Larger responses
 // continue in blocks from the heap.
-constexpr size_t kLoadArenaBytes = 8192;
-google::protobuf::ArenaOptions LoadArenaOptions(char* block) {
-  google::protobuf::ArenaOptions options;
-  options.initial_block = block;
-  options.initial_block_size = kLoadArenaBytes;
-  return options;
-}
+template <typename Response>
+class StackArenaResponse {
+ public:
+  StackArenaResponse() : arena_(Options(block_)) {}
+  Response* get() { return response_; }
+
+ private:
+  static constexpr size_t kBlockBytes = 8192;
+  static google::protobuf::ArenaOptions Options(char* block) {
+    google::protobuf::ArenaOptions options;
+    options.initial_block = block;
+    options.initial_block_size = kBlockBytes;
+    return options;
+  }
+  alignas(std::max_align_t) char block_[kBlockBytes];  // before arena_, which uses it
+  google::protobuf::Arena arena_;
+  Response* response_{google::protobuf::Arena::CreateMessage<Response>(&arena_)};
+};
 
 int Load(GraspClient& client, const CommandLine& args) {
   const std::string& rpc = args.rpc;
@@ -402,22 +413,16 @@ int Load(GraspClient& client, const CommandLine& args) {
     *request.mutable_condition() = batch.conditions(0).condition();
     report = grasp::client::RunLoad(
         "grasp.v1.GraspService/PredictGrasp", options, [&](grpc::ClientContext* c) {
-          alignas(std::max_align_t) char block[kLoadArenaBytes];
-          google::protobuf::Arena arena(LoadArenaOptions(block));
-          auto* response =
-              google::protobuf::Arena::CreateMessage<grasp::v1::PredictGraspResponse>(&arena);
+          StackArenaResponse<grasp::v1::PredictGraspResponse> response;
           client.PrepareContext(c);
-          return client.stub(client.NextReplica()).PredictGrasp(c, request, response);
+          return client.stub(client.NextReplica()).PredictGrasp(c, request, response.get());
         });
   } else if (rpc == "evaluate") {
     report = grasp::client::RunLoad(
         "grasp.v1.GraspService/EvaluateConditions", options, [&](grpc::ClientContext* c) {
-          alignas(std::max_align_t) char block[kLoadArenaBytes];
-          google::protobuf::Arena arena(LoadArenaOptions(block));
-          auto* response =
-              google::protobuf::Arena::CreateMessage<grasp::v1::EvaluateConditionsResponse>(&arena);
+          StackArenaResponse<grasp::v1::EvaluateConditionsResponse> response;
           client.PrepareContext(c);
-          return client.stub(client.NextReplica()).EvaluateConditions(c, batch, response);
+          return client.stub(client.NextReplica()).EvaluateConditions(c, batch, response.get());
         });
   } else {
     return Fail(kExitUsage, "--rpc: predict, check or evaluate");

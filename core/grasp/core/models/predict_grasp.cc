@@ -34,7 +34,31 @@ void CheckModelRules(const GraspCondition& condition, RuleViolations* violations
 // as J, or from the posture).
 Prediction PredictGraspWith(const GraspCondition& condition, const HandPosture& posture,
                             const HandJacobian& J,
-                            const std::array<FingerJointPositions, kNumFingers>& joint_positions);
+                            const std::array<FingerJointPositions, kNumFingers>& joint_positions) {
+  Prediction prediction;
+  prediction.model = condition.model;
+  prediction.posture = posture;
+  prediction.J = J;
+  prediction.joint_positions = joint_positions;
+  const MinTorqueProblem problem =
+      MakeMinTorqueProblem(condition.contacts, prediction.J, condition.weights,
+                           condition.weights_negative.value_or(condition.weights), condition.w_ext);
+  // The model rules again, for callers that skip ValidateGraspCondition (one average J for a
+  // whole experiment): a solve function may rely on them.
+  RuleViolations violations;
+  CheckModelRules(condition, &violations);
+  ThrowIfAny(std::move(violations));
+  ModelOutput solved = DescribeModel(condition.model).solve({condition, posture, J, problem});
+  prediction.solution = std::move(solved.solution);
+  SolverReport& report = solved.report;
+  // The one place a model's solver report reaches the prediction.
+  prediction.solution.status = report.status;
+  prediction.solution.evaluations = report.evaluations;
+  prediction.solution.solver_message = std::move(report.message);
+  prediction.warnings = condition.input_warnings;
+  AppendPredictionWarnings(condition, prediction, &prediction.warnings);
+  return prediction;
+}
 
 }  // namespace
 
@@ -71,38 +95,6 @@ Prediction PredictGraspWithJacobian(const GraspCondition& condition, const HandP
                                     const HandJacobian& J) {
   return PredictGraspWith(condition, posture, J, ComputeJointPositions(condition.hand, posture));
 }
-
-namespace {
-
-Prediction PredictGraspWith(const GraspCondition& condition, const HandPosture& posture,
-                            const HandJacobian& J,
-                            const std::array<FingerJointPositions, kNumFingers>& joint_positions) {
-  Prediction prediction;
-  prediction.model = condition.model;
-  prediction.posture = posture;
-  prediction.J = J;
-  prediction.joint_positions = joint_positions;
-  const MinTorqueProblem problem =
-      MakeMinTorqueProblem(condition.contacts, prediction.J, condition.weights,
-                           condition.weights_negative.value_or(condition.weights), condition.w_ext);
-  // The model rules again, for callers that skip ValidateGraspCondition (one average J for a
-  // whole experiment): a solve function may rely on them.
-  RuleViolations violations;
-  CheckModelRules(condition, &violations);
-  ThrowIfAny(std::move(violations));
-  ModelOutput solved = DescribeModel(condition.model).solve({condition, posture, J, problem});
-  prediction.solution = std::move(solved.solution);
-  SolverReport& report = solved.report;
-  // The one place a model's solver report reaches the prediction.
-  prediction.solution.status = report.status;
-  prediction.solution.evaluations = report.evaluations;
-  prediction.solution.solver_message = std::move(report.message);
-  prediction.warnings = condition.input_warnings;
-  AppendPredictionWarnings(condition, prediction, &prediction.warnings);
-  return prediction;
-}
-
-}  // namespace
 
 HandPosture PostureOf(const GraspCondition& condition) {
   if (!condition.joint_angles) {
